@@ -1,0 +1,305 @@
+"""The `semaforr` command line.
+
+    semaforr up                      the main job (today: simulator node + scripted wanderer)
+    semaforr simulator               run the simulator node alone
+    semaforr router                  a Zenoh router (stands in for the eclipse/zenoh image)
+    semaforr world list|show|info    the worlds
+    semaforr bench sim WORLD         laser speed and exactness
+    semaforr config                  every parameter, its value and its paper section
+
+Every command takes `--config FILE.yaml` and `--set section.field=value` (repeatable).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+import uuid
+from pathlib import Path
+
+from shared.config import Config, ConfigError, describe, load_config
+
+log = logging.getLogger("semaforr")
+
+
+def _config(args) -> Config:
+    return load_config(getattr(args, "config", None), getattr(args, "set", None) or [])
+
+
+def free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+# -- services -----------------------------------------------------------------------------------
+
+def _bus_from_args(cfg: Config, args, serve: bool) -> None:
+    """Endpoint flags: `--listen EP` (peer that others connect to) or `--connect EP` (to a peer or router)."""
+    if getattr(args, "connect", None):
+        cfg.bus.connect = [args.connect]
+        cfg.bus.listen = []
+        if args.mode:
+            cfg.bus.mode = args.mode
+    elif serve:
+        cfg.bus.listen = [args.listen or f"tcp/127.0.0.1:{7447}"]
+        cfg.bus.mode = args.mode or "peer"
+
+
+def cmd_simulator(args) -> int:
+    from shared.logging import Recording
+    from services.simulator.node import SimulatorNode
+
+    cfg = _config(args)
+    _bus_from_args(cfg, args, serve=True)
+    rec = Recording(args.run, rrd_path=args.rrd or cfg.log.rrd, connect_url=args.rerun_connect or cfg.log.connect)
+    node = SimulatorNode(cfg, args.world, args.run, rec)
+    signal.signal(signal.SIGTERM, lambda *_: node.stop())
+    signal.signal(signal.SIGINT, lambda *_: node.stop())
+    node.start()
+    print(f"simulator ready: run {args.run}, world {node.core.world.name}", flush=True)
+    try:
+        node.run()
+    finally:
+        node.close()
+    return 0
+
+
+def cmd_router(args) -> int:
+    from shared import bus
+
+    cfg = _config(args)
+    cfg.bus.mode = "router"
+    cfg.bus.listen = [args.listen]
+    cfg.bus.connect = []
+    session = bus.open_session(cfg.bus)
+    print(f"router listening on {args.listen}", flush=True)
+    stop = {"now": False}
+    signal.signal(signal.SIGTERM, lambda *_: stop.update(now=True))
+    signal.signal(signal.SIGINT, lambda *_: stop.update(now=True))
+    while not stop["now"]:
+        time.sleep(0.2)
+    session.close()
+    return 0
+
+
+def spawn_service(argv: list[str], env: dict | None = None) -> subprocess.Popen:
+    """Start `semaforr <argv>` as a separate OS process with this interpreter."""
+    return subprocess.Popen([sys.executable, "-m", "services.cli", *argv], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def stop_service(proc: subprocess.Popen, timeout_s: float = 10.0) -> str:
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGTERM)
+        try:
+            proc.wait(timeout_s)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+    return proc.stdout.read() if proc.stdout else ""
+
+
+def cmd_up(args) -> int:
+    """The main job: the simulator as its own process, driven over Zenoh by the wanderer."""
+    from shared import bus
+    from services.simulator.client import SimClient
+    from services.simulator.wanderer import Wanderer
+
+    cfg = _config(args)
+    run_id = args.run or f"up-{uuid.uuid4().hex[:8]}"
+    endpoint = args.listen or f"tcp/127.0.0.1:{free_port()}"
+    rrd = str(Path(args.rrd).resolve())
+    sim_argv = ["simulator", "--world", args.world, "--run", run_id, "--listen", endpoint, "--rrd", rrd]
+    for item in args.set or []:
+        sim_argv += ["--set", item]
+    if args.config:
+        sim_argv += ["--config", args.config]
+    sim = spawn_service(sim_argv)
+    cfg.bus.mode, cfg.bus.listen, cfg.bus.connect = "peer", [], [endpoint]
+    session = bus.open_session(cfg.bus)
+    try:
+        client = SimClient(session, run_id, cfg.bus.request_timeout_s)
+        client.wait_ready()
+        driver = Wanderer(cfg, seed=args.seed)
+        view = client.reset(seed=args.seed)
+        collisions = 0
+        t0 = time.perf_counter()
+        for _ in _progress(range(args.steps), "steps"):
+            view = client.act(view.step, driver.decide(view))
+            collisions += view.collided
+        wall = time.perf_counter() - t0
+    finally:
+        session.close()
+        out = stop_service(sim)
+    if sim.returncode not in (0, None):
+        print(out, file=sys.stderr)
+        print(f"simulator exited with {sim.returncode}", file=sys.stderr)
+        return 1
+    summary = {"run_id": run_id, "world": args.world, "steps": view.step, "sim_time_s": round(view.sim_time_s, 3),
+               "final_pose": [round(view.pose.x, 3), round(view.pose.y, 3), round(view.pose.theta, 4)],
+               "collisions": collisions, "wall_time_s": round(wall, 3),
+               "ms_per_step_over_zenoh": round(1000 * wall / max(1, args.steps), 3), "rrd": rrd}
+    print(json.dumps(summary, indent=2))
+    print(f"open the recording with: rerun {rrd}")
+    return 0
+
+
+def _progress(it, unit: str):
+    """A progress bar on a terminal (tqdm), plain iteration elsewhere."""
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover - tqdm is optional
+        return it
+    return tqdm(it, unit=unit, disable=not sys.stderr.isatty())
+
+
+# -- worlds -------------------------------------------------------------------------------------
+
+def cmd_world_list(args) -> int:
+    from worlds import DEFAULT_WORLD, builtin_names
+
+    for name in builtin_names():
+        print(name + ("  (default)" if name == DEFAULT_WORLD else ""))
+    return 0
+
+
+def cmd_world_show(args) -> int:
+    from worlds import load_world
+    from worlds.render import render_png
+
+    cfg = _config(args)
+    world = load_world(args.world, cfg.robot.radius_m)
+    render_png(world, args.png)
+    print(f"wrote {args.png}")
+    return 0
+
+
+def cmd_world_info(args) -> int:
+    from worlds import load_world
+    from worlds.render import world_info
+
+    cfg = _config(args)
+    info = world_info(load_world(args.world, cfg.robot.radius_m))
+    if args.json:
+        print(json.dumps(info, indent=2))
+    else:
+        for key, value in info.items():
+            print(f"{key:>14}: {value}")
+    return 0
+
+
+# -- benchmarks ---------------------------------------------------------------------------------
+
+def cmd_bench_sim(args) -> int:
+    from services.simulator.bench import bench_laser
+
+    cfg = _config(args)
+    result = bench_laser(args.world, cfg, scans=args.scans, reference_scans=args.reference_scans, seed=args.seed)
+    if args.json:
+        print(json.dumps(result, indent=2))
+    else:
+        for key, value in result.items():
+            print(f"{key:>18}: {value}")
+    return 0
+
+
+def cmd_config(args) -> int:
+    cfg = _config(args)
+    for key, value, text in describe(cfg):
+        print(f"{key} = {value!r}\n    {text}")
+    return 0
+
+
+# -- parser -------------------------------------------------------------------------------------
+
+def build_parser() -> argparse.ArgumentParser:
+    from worlds import DEFAULT_WORLD
+
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--config", help="YAML file of parameters (see `semaforr config`)")
+    common.add_argument("--set", action="append", metavar="KEY=VALUE",
+                        help="override one parameter, e.g. --set laser.beams=360 (repeatable)")
+    common.add_argument("-v", "--verbose", action="store_true")
+
+    p = argparse.ArgumentParser(prog="semaforr", description=__doc__.split("\n")[0], parents=[common])
+    sub = p.add_subparsers(dest="command", required=True)
+
+    up = sub.add_parser("up", parents=[common], help="run the main job on a world and write an .rrd")
+    up.add_argument("--world", default=DEFAULT_WORLD)
+    up.add_argument("--steps", type=int, default=600)
+    up.add_argument("--seed", type=int, default=0)
+    up.add_argument("--rrd", default="semaforr-up.rrd")
+    up.add_argument("--run", default="", help="run id (default: a fresh one)")
+    up.add_argument("--listen", default="", help="endpoint for the simulator (default: a free loopback port)")
+    up.set_defaults(func=cmd_up)
+
+    def service(name: str, func, help_text: str):
+        s = sub.add_parser(name, parents=[common], help=help_text)
+        s.add_argument("--run", default="default", help="run id: keys live under semaforr/<run>/")
+        s.add_argument("--listen", default="", help="endpoint to listen on as a peer (default tcp/127.0.0.1:7447)")
+        s.add_argument("--connect", default="", help="endpoint of a router or peer to connect to instead")
+        s.add_argument("--mode", default="", choices=["", "peer", "client"], help="Zenoh mode (default: peer; "
+                       "client with --connect to a router)")
+        s.add_argument("--rrd", default="", help="write a Rerun recording here")
+        s.add_argument("--rerun-connect", default="", help="stream to a Rerun viewer at this URL instead")
+        s.set_defaults(func=func)
+        return s
+
+    sim = service("simulator", cmd_simulator, "run the simulator node")
+    sim.add_argument("--world", default=os.environ.get("SEMAFORR_WORLD", DEFAULT_WORLD))
+
+    router = sub.add_parser("router", parents=[common], help="a Zenoh router in Python (for compose and tests)")
+    router.add_argument("--listen", default="tcp/0.0.0.0:7447")
+    router.set_defaults(func=cmd_router)
+
+    world = sub.add_parser("world", parents=[common], help="list, draw and describe worlds")
+    wsub = world.add_subparsers(dest="world_command", required=True)
+    wl = wsub.add_parser("list", parents=[common], help="the built-in worlds")
+    wl.set_defaults(func=cmd_world_list)
+    ws = wsub.add_parser("show", parents=[common], help="draw a world with its start and targets")
+    ws.add_argument("world")
+    ws.add_argument("--png", required=True)
+    ws.set_defaults(func=cmd_world_show)
+    wi = wsub.add_parser("info", parents=[common], help="size, segments and free area")
+    wi.add_argument("world")
+    wi.add_argument("--json", action="store_true")
+    wi.set_defaults(func=cmd_world_info)
+
+    bench = sub.add_parser("bench", parents=[common], help="benchmarks that print figures")
+    bsub = bench.add_subparsers(dest="bench_command", required=True)
+    bs = bsub.add_parser("sim", parents=[common], help="laser scan speed and worst deviation from the exact reference")
+    bs.add_argument("world")
+    bs.add_argument("--scans", type=int, default=2000)
+    bs.add_argument("--reference-scans", type=int, default=50)
+    bs.add_argument("--seed", type=int, default=0)
+    bs.add_argument("--json", action="store_true")
+    bs.set_defaults(func=cmd_bench_sim)
+
+    c = sub.add_parser("config", parents=[common], help="print every parameter with its doc")
+    c.set_defaults(func=cmd_config)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    from worlds import WorldError
+
+    args = build_parser().parse_args(argv)
+    logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO,
+                        format="%(asctime)s %(name)s %(levelname)s %(message)s", stream=sys.stderr)
+    try:
+        return args.func(args)
+    except (ConfigError, WorldError) as exc:
+        print(f"semaforr: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,160 @@
+"""The simulator's pure core: one robot in one world, lock-step, no I/O.
+
+`reset` places the robot and returns view 0; each `act` executes one action from the
+configured action set and returns the next view, numbered one higher. Motion uses pymunk: a
+forward move sweeps the robot's disc along its heading against the static walls and stops
+just short of the first contact (the view then says `collided`). Rotations are in place and a
+disc cannot collide while turning. Localization is exact, as in the paper; optional seeded noise
+perturbs motion and ranges. The same world, seed and actions give the same views, bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pymunk
+
+from shared.config import Config
+from shared.messages import Action, Pose, View
+from worlds.model import World
+
+from .laser import Laser
+
+
+class ActionRefused(ValueError):
+    """An action the simulator will not execute (outside the action set, wrong step, no reset)."""
+
+
+def wrap_angle(a: float) -> float:
+    """Angle in (-pi, pi]."""
+    a = math.fmod(a + math.pi, 2.0 * math.pi)
+    if a <= 0.0:
+        a += 2.0 * math.pi
+    return a - math.pi
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What one action did: how far the robot moved and turned, whether it hit a wall, how long it took."""
+
+    moved_m: float
+    turned_rad: float
+    collided: bool
+    duration_s: float
+
+
+class Simulator:
+    def __init__(self, world: World, config: Config):
+        self.world = world
+        self.config = config
+        self.radius = config.robot.radius_m
+        las = config.laser
+        self.laser = Laser(world.segments, las.angle_min_rad, las.angle_increment_rad, las.beams,
+                           las.range_max_m, las.range_min_m)
+        self.space = pymunk.Space()
+        self.space.add(*[pymunk.Segment(self.space.static_body, (a, b), (c, d), 0.0)
+                         for a, b, c, d in world.segments])
+        self._filter = pymunk.ShapeFilter()
+        self.run_id = ""
+        self.pose: Pose | None = None
+        self.step = -1
+        self.sim_time_s = 0.0
+        self.rng = np.random.default_rng(0)
+        self.last_outcome: Outcome | None = None
+
+    # -- lock-step interface ------------------------------------------------------------------
+
+    def reset(self, run_id: str, start: Pose | None = None, seed: int = 0) -> View:
+        s = start or Pose(self.world.start.x, self.world.start.y, self.world.start.theta)
+        room = self.clearance(s.x, s.y)
+        if room < self.radius:
+            raise ActionRefused(f"no free space at ({s.x:g}, {s.y:g}): nearest wall {room:.3f} m, "
+                                f"the body needs {self.radius:g} m")
+        self.run_id = run_id
+        self.pose = Pose(float(s.x), float(s.y), wrap_angle(float(s.theta)))
+        self.step = 0
+        self.sim_time_s = 0.0
+        self.rng = np.random.default_rng(seed)
+        self.last_outcome = None
+        return self._view(None, False)
+
+    def act(self, step: int, action: Action) -> View:
+        if self.pose is None:
+            raise ActionRefused("no run: reset first")
+        if step != self.step:
+            raise ActionRefused(f"step {step} does not answer the current view {self.step} (lock-step)")
+        self.check_action(action)
+        outcome = self._execute(action)
+        self.last_outcome = outcome
+        self.step += 1
+        self.sim_time_s += outcome.duration_s
+        return self._view(action, outcome.collided)
+
+    def check_action(self, action: Action) -> None:
+        sizes = {"forward": self.config.actions.forward_m, "left": self.config.actions.rotate_rad,
+                 "right": self.config.actions.rotate_rad, "pause": [0.0]}[action.kind]
+        if not 0 <= action.size < len(sizes):
+            raise ActionRefused(f"action {action.kind} size {action.size} is outside the action set "
+                                f"({action.kind} has sizes 0..{len(sizes) - 1})")
+
+    # -- physics ------------------------------------------------------------------------------
+
+    def _execute(self, action: Action) -> Outcome:
+        assert self.pose is not None
+        sim = self.config.sim
+        period = 1.0 / self.config.laser.views_per_s
+        x, y, th = self.pose.x, self.pose.y, self.pose.theta
+        if action.kind == "forward":
+            length = self.config.actions.forward_m[action.size]
+            if sim.motion_noise > 0:
+                length = max(0.0, length * (1.0 + sim.motion_noise * float(self.rng.standard_normal())))
+            moved, collided = self.sweep(x, y, th, length)
+            x, y = x + moved * math.cos(th), y + moved * math.sin(th)
+            turned = 0.0
+            duration = max(period, moved / sim.linear_speed_m_s)
+        elif action.kind in ("left", "right"):
+            turned = self.config.actions.rotate_rad[action.size] * (1.0 if action.kind == "left" else -1.0)
+            moved, collided = 0.0, False
+            duration = max(period, abs(turned) / sim.angular_speed_rad_s)
+        else:
+            moved, turned, collided, duration = 0.0, 0.0, False, period
+        if sim.turn_noise_rad > 0:
+            turned += sim.turn_noise_rad * float(self.rng.standard_normal())
+        self.pose = Pose(x, y, wrap_angle(th + turned))
+        return Outcome(moved, turned, collided, duration)
+
+    def sweep(self, x: float, y: float, theta: float, length: float) -> tuple[float, bool]:
+        """How far the disc can move along `theta` (up to `length`) before touching a wall."""
+        if length <= 0:
+            return 0.0, False
+        end = (x + length * math.cos(theta), y + length * math.sin(theta))
+        hit = self.space.segment_query_first((x, y), end, self.radius, self._filter)
+        if hit is None:
+            return length, False
+        return max(0.0, hit.alpha * length - self.config.sim.contact_gap_m), True
+
+    def clearance(self, x: float, y: float) -> float:
+        """Distance from the point to the nearest wall (pymunk's nearest-point query)."""
+        q = self.space.point_query_nearest((x, y), self.config.laser.range_max_m + 1.0, self._filter)
+        return float("inf") if q is None else float(q.distance)
+
+    # -- perception ---------------------------------------------------------------------------
+
+    def scan(self) -> np.ndarray:
+        assert self.pose is not None
+        r = self.laser.scan(self.pose.x, self.pose.y, self.pose.theta)
+        noise = self.config.laser.range_noise_m
+        if noise > 0:
+            r = np.clip(r + noise * self.rng.standard_normal(r.size), self.laser.range_min, self.laser.range_max)
+        return r
+
+    def _view(self, action: Action | None, collided: bool) -> View:
+        assert self.pose is not None
+        ranges = self.scan().astype("<f4")
+        return View(run_id=self.run_id, step=self.step, sim_time_s=self.sim_time_s, pose=self.pose,
+                    angle_min=self.laser.angle_min, angle_max=self.laser.angle_max,
+                    angle_increment=self.laser.angle_increment, range_min=self.laser.range_min,
+                    range_max=self.laser.range_max, ranges=ranges.tobytes(), collided=collided,
+                    action=action)

@@ -1,0 +1,148 @@
+"""The simulator node: a thin Zenoh adapter around `Simulator`, with Rerun logging.
+
+It serves `sim/reset` and `sim/act` as queryables (lock-step: one act -> one new view with the
+next step number), publishes every view on `sim/view`, serves its counters on `sim/stats` and
+holds a liveliness token on `sim/alive`. A payload that does not decode is logged, counted and
+answered with a refusal; the node keeps serving.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+
+import numpy as np
+import zenoh
+
+from shared import bus
+from shared.config import Config
+from shared.logging import Recording
+from shared.messages import ActRequest, MessageError, NodeStats, ResetRequest, SimReply, View, decode, encode
+from worlds import WorldError, load_world
+
+from .core import ActionRefused, Simulator
+
+log = logging.getLogger("semaforr.simulator")
+
+
+class SimulatorNode:
+    def __init__(self, config: Config, world: str, run_id: str, recording: Recording | None = None):
+        self.config = config
+        self.keys = bus.Keys(run_id)
+        self.world_spec = world
+        self.core = Simulator(load_world(world, config.robot.radius_m), config)
+        self.recording = recording or Recording(run_id)
+        self.lock = threading.Lock()
+        self.stats = {"received": 0, "served": 0, "dropped": 0, "refused": 0}
+        self.last_error = ""
+        self.stopped = threading.Event()
+        self.session: zenoh.Session | None = None
+        self._log_world()
+
+    # -- lifecycle ----------------------------------------------------------------------------
+
+    def start(self) -> "SimulatorNode":
+        self.session = bus.open_session(self.config.bus)
+        s, k = self.session, self.keys
+        self._pub = s.declare_publisher(k.sim_view, encoding=bus.MSGPACK, express=True)
+        self._queryables = [
+            s.declare_queryable(k.sim_reset, lambda q: self._serve(q, self._on_reset)),
+            s.declare_queryable(k.sim_act, lambda q: self._serve(q, self._on_act)),
+            s.declare_queryable(k.sim_stats, self._on_stats),
+        ]
+        self._token = s.liveliness().declare_token(k.sim_alive)
+        log.info("simulator serving %s on %s (world %s, %d segments)", k.run_id,
+                 self.config.bus.listen or self.config.bus.connect, self.core.world.name,
+                 len(self.core.world.segments))
+        return self
+
+    def run(self) -> None:
+        """Serve until `stop()` (a signal handler calls it)."""
+        self.stopped.wait()
+
+    def stop(self) -> None:
+        self.stopped.set()
+
+    def close(self) -> None:
+        if self.session is not None:
+            self._token.undeclare()
+            for q in self._queryables:
+                q.undeclare()
+            self.session.close()
+            self.session = None
+        self.recording.close()
+
+    # -- handlers -----------------------------------------------------------------------------
+
+    def _serve(self, query: zenoh.Query, handler) -> None:
+        with self.lock:
+            self.stats["received"] += 1
+            try:
+                if query.payload is None:
+                    raise MessageError("request", "", "empty payload")
+                reply = handler(query.payload.to_bytes())
+                self.stats["served"] += 1
+            except MessageError as exc:
+                self.stats["dropped"] += 1
+                self.last_error = str(exc)
+                log.warning("dropped a malformed request on %s: %s", query.key_expr, exc)
+                reply = SimReply(ok=False, error=f"malformed request: {exc}")
+            except (ActionRefused, WorldError) as exc:
+                self.stats["refused"] += 1
+                self.last_error = str(exc)
+                log.warning("refused a request on %s: %s", query.key_expr, exc)
+                self.recording.event(f"refused: {exc}", level="WARN")
+                reply = SimReply(ok=False, error=str(exc))
+            except Exception as exc:  # a bug must not take the node down mid-run; it is counted
+                self.stats["refused"] += 1
+                self.last_error = f"internal error: {exc!r}"
+                log.exception("internal error serving %s", query.key_expr)
+                reply = SimReply(ok=False, error=self.last_error)
+            query.reply(query.key_expr, encode(reply), encoding=bus.MSGPACK)
+
+    def _on_reset(self, payload: bytes) -> SimReply:
+        req = decode(payload, ResetRequest)
+        if req.run_id != self.keys.run_id:
+            raise ActionRefused(f"run id {req.run_id!r} is not this node's {self.keys.run_id!r}")
+        if req.world and req.world != self.world_spec:
+            self.core = Simulator(load_world(req.world, self.config.robot.radius_m), self.config)
+            self.world_spec = req.world
+            self._log_world()
+        view = self.core.reset(req.run_id, req.start, req.seed)
+        self.recording.event(f"reset: world {self.core.world.name}, seed {req.seed}, start "
+                             f"({view.pose.x:.2f}, {view.pose.y:.2f}, {view.pose.theta:.3f})")
+        return self._publish(view)
+
+    def _on_act(self, payload: bytes) -> SimReply:
+        req = decode(payload, ActRequest)
+        if req.run_id != self.keys.run_id:
+            raise ActionRefused(f"run id {req.run_id!r} is not this node's {self.keys.run_id!r}")
+        return self._publish(self.core.act(req.step, req.action))
+
+    def _on_stats(self, query: zenoh.Query) -> None:
+        with self.lock:
+            msg = NodeStats(node="simulator", last_error=self.last_error, **self.stats)
+        query.reply(query.key_expr, encode(msg), encoding=bus.MSGPACK)
+
+    # -- output -------------------------------------------------------------------------------
+
+    def _publish(self, view: View) -> SimReply:
+        self._pub.put(encode(view))
+        self._log_view(view)
+        return SimReply(ok=True, view=view)
+
+    def _log_world(self) -> None:
+        self.recording.walls(self.core.world.segments)
+        self.recording.targets(self.core.world.targets)
+
+    def _log_view(self, view: View) -> None:
+        rec = self.recording
+        if not rec.enabled:
+            return
+        rec.set_time(view.step, view.sim_time_s)
+        p = view.pose
+        rec.robot(p.x, p.y, p.theta, self.core.radius)
+        if view.step % self.config.log.scan_every == 0:
+            rec.scan(p.x, p.y, p.theta, view.ranges_array().astype(np.float64), view.angles(), view.range_max)
+        if view.collided:
+            rec.event(f"step {view.step}: {view.action} stopped at contact", level="WARN")

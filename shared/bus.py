@@ -1,0 +1,114 @@
+"""The one way to open a Zenoh session, and the one table of key expressions.
+
+Embedded default: peers on loopback with explicit endpoints and multicast scouting off, so a
+run never meets strangers on the LAN. Compose: clients of a router (`eclipse/zenoh`).
+
+Every key lives under `semaforr/<run_id>/`. The table below is also in the README.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import threading
+import time
+from dataclasses import dataclass
+
+import zenoh
+
+from .config import BusConfig
+
+log = logging.getLogger("semaforr.bus")
+
+PREFIX = "semaforr"
+MSGPACK = zenoh.Encoding("application/msgpack")
+DEFAULT_PORT = 7447
+DEFAULT_ENDPOINT = f"tcp/127.0.0.1:{DEFAULT_PORT}"
+
+# name -> (key under semaforr/<run_id>/, kind of endpoint, message, who serves or publishes)
+KEY_TABLE: dict[str, tuple[str, str, str, str]] = {
+    "sim_reset": ("sim/reset", "queryable", "ResetRequest -> SimReply", "simulator"),
+    "sim_act": ("sim/act", "queryable", "ActRequest -> SimReply", "simulator"),
+    "sim_view": ("sim/view", "publisher", "View (every view, after reset and after each act)", "simulator"),
+    "sim_stats": ("sim/stats", "queryable", "-> NodeStats", "simulator"),
+    "sim_alive": ("sim/alive", "liveliness", "token while the simulator serves", "simulator"),
+}
+
+
+@dataclass(frozen=True)
+class Keys:
+    """The concrete key expressions of one run."""
+
+    run_id: str
+
+    def __post_init__(self):
+        if not self.run_id or any(c in self.run_id for c in "/*$?#"):
+            raise ValueError(f"run_id {self.run_id!r} must be non-empty and free of / * $ ? #")
+
+    def key(self, name: str) -> str:
+        return f"{PREFIX}/{self.run_id}/{KEY_TABLE[name][0]}"
+
+    def __getattr__(self, name: str) -> str:
+        if name in KEY_TABLE:
+            return self.key(name)
+        raise AttributeError(name)
+
+    @property
+    def everything(self) -> str:
+        return f"{PREFIX}/{self.run_id}/**"
+
+
+def key_table_markdown() -> str:
+    rows = ["| key (under `semaforr/<run_id>/`) | kind | message | served by |", "|---|---|---|---|"]
+    for key, kind, message, who in KEY_TABLE.values():
+        rows.append(f"| `{key}` | {kind} | {message} | {who} |")
+    return "\n".join(rows)
+
+
+def zenoh_config(bus: BusConfig) -> zenoh.Config:
+    """Build the session config: explicit endpoints, multicast scouting off unless asked."""
+    cfg = zenoh.Config()
+    cfg.insert_json5("mode", json.dumps(bus.mode))
+    cfg.insert_json5("listen/endpoints", json.dumps(list(bus.listen)))
+    cfg.insert_json5("connect/endpoints", json.dumps(list(bus.connect)))
+    cfg.insert_json5("scouting/multicast/enabled", "true" if bus.multicast_scouting else "false")
+    return cfg
+
+
+def open_session(bus: BusConfig) -> zenoh.Session:
+    return zenoh.open(zenoh_config(bus))
+
+
+def wait_for_liveliness(session: zenoh.Session, key: str, timeout_s: float) -> bool:
+    """Block until a liveliness token matching `key` is seen (or time out).
+
+    A connected peer does not mean its queryables are known yet: waiting on the server's token
+    before the first request avoids a first get that silently finds nobody.
+    """
+    seen = threading.Event()
+
+    def on_sample(sample: zenoh.Sample) -> None:
+        if sample.kind == zenoh.SampleKind.PUT:
+            seen.set()
+
+    sub = session.liveliness().declare_subscriber(key, on_sample, history=True)
+    try:
+        return seen.wait(timeout_s)
+    finally:
+        sub.undeclare()
+
+
+class RequestTimeout(TimeoutError):
+    pass
+
+
+def request(session: zenoh.Session, key: str, payload: bytes, timeout_s: float) -> bytes:
+    """One get with one expected reply; raises RequestTimeout or RuntimeError on an error reply."""
+    deadline = time.monotonic() + timeout_s
+    replies = session.get(key, payload=payload, encoding=MSGPACK, timeout=timeout_s)
+    for reply in replies:
+        if reply.ok is not None:
+            return bytes(reply.ok.payload.to_bytes())
+        raise RuntimeError(f"{key}: error reply: {reply.err.payload.to_bytes()!r}")
+    waited = timeout_s - max(0.0, deadline - time.monotonic())
+    raise RequestTimeout(f"{key}: no reply within {waited:.1f} s (is the service running on this run id?)")

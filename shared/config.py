@@ -1,0 +1,253 @@
+"""Every parameter in one place, with the paper's defaults.
+
+Sections of the paper are cited in each field's doc ("V: 660 beams"). A config loads from YAML
+(`load_config(path)`), and any field can be overridden from the command line as
+`--set section.field=value` (`apply_overrides`). Unknown keys and wrong types are refused with
+a message naming the key.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+
+def doc(text: str, **kw):
+    """A config field with its documentation (and paper section) attached."""
+    return field(metadata={"doc": text}, **kw)
+
+
+@dataclass
+class RobotConfig:
+    body_width_m: float = doc("V: Freight's body is 0.8 m wide; simulated as a disc of this diameter", default=0.8)
+
+    @property
+    def radius_m(self) -> float:
+        return self.body_width_m / 2
+
+
+@dataclass
+class LaserConfig:
+    beams: int = doc("V: 660 distances per view", default=660)
+    angle_increment_rad: float = doc("V: every 1/3 degree", default=math.radians(1.0 / 3.0))
+    range_min_m: float = doc("LaserScan range_min; readings are never below it", default=0.0)
+    range_max_m: float = doc("V: distances within 25 m; beams with no return report range_max", default=25.0)
+    views_per_s: float = doc("V: fifteen views per second; the shortest action lasts one view period", default=15.0)
+    range_noise_m: float = doc("std of Gaussian range noise (seeded); 0 = exact, as in the paper", default=0.0)
+
+    @property
+    def angle_min_rad(self) -> float:
+        """Beams are centred on the heading: 660 beams x 1/3 degree span the paper's 220 degrees."""
+        return -(self.beams - 1) / 2 * self.angle_increment_rad
+
+    @property
+    def angle_max_rad(self) -> float:
+        return self.angle_min_rad + (self.beams - 1) * self.angle_increment_rad
+
+
+@dataclass
+class ActionConfig:
+    forward_m: list[float] = doc("III-A: six forward lengths (authors' code: 0.1 to 3.2 m)",
+                                 default_factory=lambda: [0.1, 0.2, 0.4, 0.8, 1.6, 3.2])
+    rotate_rad: list[float] = doc("III-A: four rotation sizes each way; ours: 5, 15, 45 and 90 degrees",
+                                  default_factory=lambda: [math.radians(d) for d in (5.0, 15.0, 45.0, 90.0)])
+
+
+@dataclass
+class SimConfig:
+    linear_speed_m_s: float = doc("forward speed; the paper's tasks averaged ~0.8 m/s with turns included, "
+                                  "so straight moves run at 1.0 m/s", default=1.0)
+    angular_speed_rad_s: float = doc("rotation speed in place (90 degrees take ~1.6 s)", default=1.0)
+    motion_noise: float = doc("std of forward-length noise as a fraction of the move (seeded); 0 = exact", default=0.0)
+    turn_noise_rad: float = doc("std of heading noise per action, radians (seeded); 0 = exact", default=0.0)
+    contact_gap_m: float = doc("a move that would collide stops this far short of contact", default=0.001)
+
+
+@dataclass
+class ExplorerConfig:
+    move_m: float = doc("V: moves of 0.8 m during exploration, to match Freight's size", default=0.8)
+    obstruction_margin_m: float = doc("V: Freight moves away from any obstruction within 0.15 m", default=0.15)
+    stretch_min_m: float = doc("III-A / V: a stretch is at least d = 7 m long", default=7.0)
+    orientation_window: int = doc("III-B / V: passage orientation averaged over the last 40 decision points",
+                                  default=40)
+    decisions_per_candidate: int = doc("V: at most 750 decisions per candidate", default=750)
+    minutes: float = doc("V: exploration is limited to 20 minutes (simulated time)", default=20.0)
+
+
+@dataclass
+class NavigationConfig:
+    actions_per_target: int = doc("V: a target fails if not reached within 750 actions", default=750)
+    reached_within_m: float = doc("a target counts as reached within this distance (authors' code: 1 m)",
+                                  default=1.0)
+
+
+@dataclass
+class BusConfig:
+    mode: str = doc("Zenoh session mode: 'peer' (embedded default, loopback) or 'client' (to a router, compose)",
+                    default="peer")
+    listen: list[str] = doc("endpoints this session listens on (peer mode)", default_factory=list)
+    connect: list[str] = doc("endpoints this session connects to (the router in client mode)",
+                             default_factory=list)
+    multicast_scouting: bool = doc("off by default: multicast finds strangers on the LAN", default=False)
+    request_timeout_s: float = doc("how long a lock-step request waits for its reply", default=10.0)
+
+
+@dataclass
+class LogConfig:
+    rrd: str = doc("Rerun recording file written by default ('' = none)", default="")
+    connect: str = doc("stream to a Rerun viewer at this URL instead, e.g. rerun+http://127.0.0.1:9876/proxy",
+                       default="")
+    scan_every: int = doc("log every n-th scan to Rerun (scans dominate the recording's size)", default=1)
+
+
+@dataclass
+class Config:
+    robot: RobotConfig = field(default_factory=RobotConfig)
+    laser: LaserConfig = field(default_factory=LaserConfig)
+    actions: ActionConfig = field(default_factory=ActionConfig)
+    sim: SimConfig = field(default_factory=SimConfig)
+    explorer: ExplorerConfig = field(default_factory=ExplorerConfig)
+    navigation: NavigationConfig = field(default_factory=NavigationConfig)
+    bus: BusConfig = field(default_factory=BusConfig)
+    log: LogConfig = field(default_factory=LogConfig)
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+class ConfigError(ValueError):
+    pass
+
+
+def _coerce(where: str, tp: Any, value: Any) -> Any:
+    origin = typing.get_origin(tp)
+    if origin is list:
+        (item,) = typing.get_args(tp)
+        if not isinstance(value, list):
+            raise ConfigError(f"{where}: expected a list, got {value!r}")
+        return [_coerce(f"{where}[{k}]", item, v) for k, v in enumerate(value)]
+    if tp is bool:
+        if isinstance(value, bool):
+            return value
+        raise ConfigError(f"{where}: expected true or false, got {value!r}")
+    if tp is int:
+        if isinstance(value, int) and not isinstance(value, bool):
+            return value
+        raise ConfigError(f"{where}: expected an integer, got {value!r}")
+    if tp is float:
+        if isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value):
+            return float(value)
+        raise ConfigError(f"{where}: expected a finite number, got {value!r}")
+    if tp is str:
+        if isinstance(value, str):
+            return value
+        raise ConfigError(f"{where}: expected a string, got {value!r}")
+    raise ConfigError(f"{where}: unsupported type {tp!r}")  # pragma: no cover
+
+
+def _merge(obj: Any, data: dict, prefix: str) -> None:
+    hints = typing.get_type_hints(type(obj))
+    names = {f.name for f in dataclasses.fields(obj)}
+    for key, value in data.items():
+        where = f"{prefix}{key}"
+        if key not in names:
+            raise ConfigError(f"{where}: unknown setting (known: {', '.join(sorted(names))})")
+        current = getattr(obj, key)
+        if dataclasses.is_dataclass(current):
+            if not isinstance(value, dict):
+                raise ConfigError(f"{where}: expected a mapping, got {value!r}")
+            _merge(current, value, where + ".")
+        else:
+            setattr(obj, key, _coerce(where, hints[key], value))
+
+
+def validate(cfg: Config) -> Config:
+    checks = [
+        (cfg.robot.body_width_m > 0, "robot.body_width_m must be > 0"),
+        (cfg.laser.beams >= 1, "laser.beams must be >= 1"),
+        (cfg.laser.angle_increment_rad > 0, "laser.angle_increment_rad must be > 0"),
+        (cfg.laser.beams * cfg.laser.angle_increment_rad <= 2 * math.pi + 1e-9,
+         "laser.beams x angle_increment_rad exceeds a full turn"),
+        (0 <= cfg.laser.range_min_m < cfg.laser.range_max_m, "need 0 <= laser.range_min_m < laser.range_max_m"),
+        (cfg.laser.views_per_s > 0, "laser.views_per_s must be > 0"),
+        (len(cfg.actions.forward_m) >= 1 and all(v > 0 for v in cfg.actions.forward_m),
+         "actions.forward_m must be a non-empty list of positive lengths"),
+        (len(cfg.actions.rotate_rad) >= 1 and all(0 < v <= math.pi for v in cfg.actions.rotate_rad),
+         "actions.rotate_rad must be a non-empty list of angles in (0, pi]"),
+        (cfg.sim.linear_speed_m_s > 0 and cfg.sim.angular_speed_rad_s > 0, "sim speeds must be > 0"),
+        (min(cfg.sim.motion_noise, cfg.sim.turn_noise_rad, cfg.laser.range_noise_m) >= 0, "noise must be >= 0"),
+        (cfg.bus.mode in ("peer", "client", "router"), "bus.mode must be peer, client or router"),
+        (cfg.bus.request_timeout_s > 0, "bus.request_timeout_s must be > 0"),
+        (cfg.log.scan_every >= 1, "log.scan_every must be >= 1"),
+    ]
+    for ok, message in checks:
+        if not ok:
+            raise ConfigError(message)
+    return cfg
+
+
+def from_dict(data: dict | None) -> Config:
+    cfg = Config()
+    if data:
+        if not isinstance(data, dict):
+            raise ConfigError(f"expected a mapping at the top level, got {type(data).__name__}")
+        _merge(cfg, data, "")
+    return validate(cfg)
+
+
+def load_config(path: str | Path | None = None, overrides: list[str] | None = None) -> Config:
+    data: dict = {}
+    if path:
+        try:
+            with open(path, encoding="utf-8") as fh:
+                data = yaml.safe_load(fh) or {}
+        except FileNotFoundError:
+            raise ConfigError(f"{path}: no such config file") from None
+        except yaml.YAMLError as exc:
+            raise ConfigError(f"{path}: not valid YAML: {exc}") from None
+        try:
+            cfg = from_dict(data)
+        except ConfigError as exc:
+            raise ConfigError(f"{path}: {exc}") from None
+    else:
+        cfg = Config()
+    apply_overrides(cfg, overrides or [])
+    return validate(cfg)
+
+
+def apply_overrides(cfg: Config, overrides: list[str]) -> Config:
+    """Apply `section.field=value` strings; the value is parsed as YAML (numbers, lists, bools)."""
+    for item in overrides:
+        if "=" not in item:
+            raise ConfigError(f"--set {item!r}: expected section.field=value")
+        key, raw = item.split("=", 1)
+        parts = key.strip().split(".")
+        try:
+            value = yaml.safe_load(raw)
+        except yaml.YAMLError as exc:
+            raise ConfigError(f"--set {item!r}: value is not valid YAML: {exc}") from None
+        nested: Any = value
+        for part in reversed(parts):
+            nested = {part: nested}
+        try:
+            _merge(cfg, nested, "")
+        except ConfigError as exc:
+            raise ConfigError(f"--set {item!r}: {exc}") from None
+    return validate(cfg)
+
+
+def describe(cfg: Config | None = None) -> list[tuple[str, Any, str]]:
+    """(key, value, doc) for every field: `semaforr config` prints this."""
+    cfg = cfg or Config()
+    rows = []
+    for section in dataclasses.fields(cfg):
+        sub = getattr(cfg, section.name)
+        for f in dataclasses.fields(sub):
+            rows.append((f"{section.name}.{f.name}", getattr(sub, f.name), f.metadata.get("doc", "")))
+    return rows

@@ -1,0 +1,116 @@
+"""Rerun logging: one entity-path layout and two timelines for every service.
+
+Layout (all in metres, world frame, y up):
+
+| entity path            | archetype      | what                                  |
+|------------------------|----------------|---------------------------------------|
+| `world/walls`          | LineStrips2D   | the walls (static)                    |
+| `world/targets/<list>` | Points2D       | a world's target lists (static)       |
+| `world/robot`          | Points2D       | the robot's disc (radius = body)      |
+| `world/robot/heading`  | Arrows2D       | its heading                           |
+| `world/robot/trail`    | LineStrips2D   | the path so far                       |
+| `world/robot/scan`     | Points2D       | laser hits (beams that hit a wall)    |
+| `sim/events`           | TextLog        | resets, refusals, collisions          |
+| `model/...`, `plan/...`, `arbiter/...` | | later services, same scheme         |
+
+Timelines: `step` (sequence: the view number) and `sim_time` (duration, seconds).
+A recording goes to an `.rrd` file by default; `connect` streams to a viewer instead.
+Several processes may log to one recording by sharing its recording id (the run id).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import rerun as rr
+
+APP_ID = "semaforr"
+
+WALLS = "world/walls"
+TARGETS = "world/targets"
+ROBOT = "world/robot"
+HEADING = "world/robot/heading"
+TRAIL = "world/robot/trail"
+SCAN = "world/robot/scan"
+SIM_EVENTS = "sim/events"
+
+WALL_COLOR = (60, 60, 70)
+ROBOT_COLOR = (230, 120, 20)
+SCAN_COLOR = (220, 30, 60)
+TRAIL_COLOR = (40, 120, 220)
+
+
+class Recording:
+    """A thin wrapper over a Rerun RecordingStream that knows the layout above."""
+
+    def __init__(self, run_id: str, rrd_path: str = "", connect_url: str = "", trail_every: int = 10):
+        self.rec = rr.RecordingStream(APP_ID, recording_id=run_id)
+        if connect_url:
+            self.rec.connect_grpc(connect_url)
+        elif rrd_path:
+            self.rec.save(rrd_path)
+        else:
+            self.rec = None  # logging disabled: every call below is a no-op
+        self.trail: list[tuple[float, float]] = []
+        self.trail_every = max(1, trail_every)
+
+    @property
+    def enabled(self) -> bool:
+        return self.rec is not None
+
+    def set_time(self, step: int, sim_time_s: float) -> None:
+        if self.rec is not None:
+            self.rec.set_time("step", sequence=int(step))
+            self.rec.set_time("sim_time", duration=float(sim_time_s))
+
+    def walls(self, segments: np.ndarray) -> None:
+        if self.rec is None:
+            return
+        strips = np.asarray(segments, dtype=np.float32).reshape(-1, 2, 2)
+        self.rec.log(WALLS, rr.LineStrips2D(strips, colors=[WALL_COLOR], radii=[0.04]), static=True)
+
+    def targets(self, targets: dict[str, list[tuple[float, float]]]) -> None:
+        if self.rec is None:
+            return
+        for name, pts in targets.items():
+            if pts:
+                labels = [str(k) for k in range(len(pts))]
+                self.rec.log(f"{TARGETS}/{name}", rr.Points2D(np.asarray(pts, dtype=np.float32), radii=[0.3],
+                                                               labels=labels, show_labels=False), static=True)
+
+    def robot(self, x: float, y: float, theta: float, radius: float) -> None:
+        if self.rec is None:
+            return
+        self.rec.log(ROBOT, rr.Points2D([[x, y]], radii=[radius], colors=[ROBOT_COLOR]))
+        self.rec.log(HEADING, rr.Arrows2D(origins=[[x, y]], vectors=[[radius * 1.5 * np.cos(theta),
+                                                                      radius * 1.5 * np.sin(theta)]],
+                                          colors=[ROBOT_COLOR]))
+        self.trail.append((x, y))
+        if len(self.trail) % self.trail_every == 1 or self.trail_every == 1:
+            self.flush_trail()
+
+    def flush_trail(self) -> None:
+        if self.rec is not None and len(self.trail) >= 2:
+            self.rec.log(TRAIL, rr.LineStrips2D([np.asarray(self.trail, dtype=np.float32)],
+                                                colors=[TRAIL_COLOR], radii=[0.05]))
+
+    def scan(self, x: float, y: float, theta: float, ranges: np.ndarray, angles: np.ndarray,
+             range_max: float) -> None:
+        if self.rec is None:
+            return
+        hit = ranges < range_max
+        a = theta + angles[hit]
+        r = ranges[hit]
+        pts = np.stack([x + r * np.cos(a), y + r * np.sin(a)], axis=1).astype(np.float32)
+        self.rec.log(SCAN, rr.Points2D(pts, radii=[0.05], colors=[SCAN_COLOR]))
+
+    def event(self, text: str, level: str = "INFO", path: str = SIM_EVENTS) -> None:
+        if self.rec is not None:
+            self.rec.log(path, rr.TextLog(text, level=level))
+
+    def close(self) -> None:
+        """Flush and write the footer: a recording not closed is still readable, but slower to open."""
+        if self.rec is not None:
+            self.flush_trail()
+            self.rec.flush()
+            self.rec.disconnect()
+            self.rec = None

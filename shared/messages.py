@@ -1,0 +1,284 @@
+"""The one message contract: every message any service sends, in one module.
+
+Each message is a small frozen dataclass with a `KIND` and a schema `VERSION`. `encode(msg)`
+gives msgpack bytes (a map with `kind`, `v` and the fields); `decode(payload, cls)` checks
+everything strictly and raises `MessageError` naming the field and the problem, so a receiver
+can log, count and drop a bad payload instead of dying on it.
+
+Units are SI and frames REP-103 (x forward, y left, angles counter-clockwise, radians). Laser
+ranges travel as float32 bytes with LaserScan-style metadata, which is ~20x faster to encode
+than a list of floats.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import typing
+from dataclasses import dataclass
+from typing import Any, ClassVar, TypeVar
+
+import msgpack
+import numpy as np
+
+MAX_BEAMS = 100_000  # a sanity cap: no laser we simulate has more; refuses absurd arrays
+
+
+class MessageError(ValueError):
+    """A payload that does not decode to the expected message."""
+
+    def __init__(self, kind: str, field_name: str, problem: str):
+        self.kind = kind
+        self.field = field_name
+        self.problem = problem
+        super().__init__(f"{kind}.{field_name}: {problem}" if field_name else f"{kind}: {problem}")
+
+
+ACTION_KINDS = ("forward", "left", "right", "pause")
+
+
+@dataclass(frozen=True)
+class Pose:
+    x: float
+    y: float
+    theta: float
+
+
+@dataclass(frozen=True)
+class Action:
+    """An action from the configured action set: a kind and an index into its sizes.
+
+    `forward` sizes index `ActionConfig.forward_m`, `left`/`right` index `rotate_rad`
+    (left = counter-clockwise), `pause` takes size 0.
+    """
+
+    KIND: ClassVar[str] = "action"
+    VERSION: ClassVar[int] = 1
+    kind: str
+    size: int
+
+    def __post_init__(self):
+        if self.kind not in ACTION_KINDS:
+            raise MessageError("action", "kind", f"expected one of {', '.join(ACTION_KINDS)}, got {self.kind!r}")
+        if self.size < 0:
+            raise MessageError("action", "size", f"must be >= 0, got {self.size}")
+
+    def __str__(self) -> str:
+        return "pause" if self.kind == "pause" else f"{self.kind}[{self.size}]"
+
+
+@dataclass(frozen=True)
+class View:
+    """What the robot perceives after a step: its pose and one laser scan."""
+
+    KIND: ClassVar[str] = "view"
+    VERSION: ClassVar[int] = 1
+    run_id: str
+    step: int
+    sim_time_s: float
+    pose: Pose
+    angle_min: float
+    angle_max: float
+    angle_increment: float
+    range_min: float
+    range_max: float
+    ranges: bytes  # float32 little-endian, one per beam, angle_min + i * angle_increment
+    collided: bool = False  # the action that led here stopped at contact with a wall
+    action: Action | None = None  # the action that led here; None after a reset
+
+    @property
+    def beams(self) -> int:
+        return len(self.ranges) // 4
+
+    def ranges_array(self) -> np.ndarray:
+        """Read-only float32 view of the ranges (no copy)."""
+        return np.frombuffer(self.ranges, dtype="<f4")
+
+    def angles(self) -> np.ndarray:
+        """Beam angles relative to the robot's heading, radians."""
+        return self.angle_min + self.angle_increment * np.arange(self.beams)
+
+    def check(self) -> None:
+        if self.step < 0:
+            raise MessageError(self.KIND, "step", f"must be >= 0, got {self.step}")
+        if self.sim_time_s < 0:
+            raise MessageError(self.KIND, "sim_time_s", f"must be >= 0, got {self.sim_time_s}")
+        if self.angle_increment <= 0:
+            raise MessageError(self.KIND, "angle_increment", f"must be > 0, got {self.angle_increment}")
+        if not 0 <= self.range_min < self.range_max:
+            raise MessageError(self.KIND, "range_max", f"need 0 <= range_min < range_max, got "
+                               f"{self.range_min}, {self.range_max}")
+        if len(self.ranges) % 4:
+            raise MessageError(self.KIND, "ranges", f"{len(self.ranges)} bytes is not a whole number of float32")
+        n = self.beams
+        if n == 0 or n > MAX_BEAMS:
+            raise MessageError(self.KIND, "ranges", f"{n} beams (expected 1..{MAX_BEAMS})")
+        expected = round((self.angle_max - self.angle_min) / self.angle_increment) + 1
+        if expected != n:
+            raise MessageError(self.KIND, "ranges", f"{n} beams, but angle_min/angle_max/angle_increment "
+                               f"describe {expected}")
+        r = self.ranges_array()
+        if not np.isfinite(r).all():
+            raise MessageError(self.KIND, "ranges", "contains NaN or infinite values")
+        if (r < 0).any():
+            raise MessageError(self.KIND, "ranges", "contains negative ranges")
+
+
+@dataclass(frozen=True)
+class ResetRequest:
+    """Start a new run: which world, where the robot starts, which seed drives the noise."""
+
+    KIND: ClassVar[str] = "reset"
+    VERSION: ClassVar[int] = 1
+    run_id: str
+    world: str = ""  # built-in name or path; empty keeps the node's current world
+    start: Pose | None = None  # None: the world's own start pose
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class ActRequest:
+    """One lock-step action: answers the view numbered `step`, producing view `step + 1`."""
+
+    KIND: ClassVar[str] = "act"
+    VERSION: ClassVar[int] = 1
+    run_id: str
+    step: int
+    action: Action
+
+    def check(self) -> None:
+        if self.step < 0:
+            raise MessageError(self.KIND, "step", f"must be >= 0, got {self.step}")
+
+
+@dataclass(frozen=True)
+class SimReply:
+    """The simulator's answer to a reset or an act: the new view, or why it refused."""
+
+    KIND: ClassVar[str] = "sim_reply"
+    VERSION: ClassVar[int] = 1
+    ok: bool
+    error: str = ""
+    view: View | None = None
+
+
+@dataclass(frozen=True)
+class NodeStats:
+    """A node's counters, served on its `stats` key."""
+
+    KIND: ClassVar[str] = "node_stats"
+    VERSION: ClassVar[int] = 1
+    node: str
+    received: int
+    served: int
+    dropped: int  # payloads that did not decode
+    refused: int  # decoded, but not acceptable (unknown action, stale step, ...)
+    last_error: str = ""
+
+
+MESSAGES: dict[str, type] = {c.KIND: c for c in (Action, View, ResetRequest, ActRequest, SimReply, NodeStats)}
+M = TypeVar("M")
+
+
+# -- codec ------------------------------------------------------------------------------------
+
+def _to_plain(value: Any) -> Any:
+    if dataclasses.is_dataclass(value):
+        return {f.name: _to_plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    return value
+
+
+def encode(msg: Any) -> bytes:
+    body = _to_plain(msg)
+    body["kind"] = msg.KIND
+    body["v"] = msg.VERSION
+    return msgpack.packb(body, use_bin_type=True)
+
+
+_HINTS: dict[type, dict[str, Any]] = {}
+
+
+def _hints(cls: type) -> dict[str, Any]:
+    if cls not in _HINTS:
+        _HINTS[cls] = typing.get_type_hints(cls)
+    return _HINTS[cls]
+
+
+def _convert(kind: str, where: str, tp: Any, value: Any) -> Any:
+    origin = typing.get_origin(tp)
+    if origin in (typing.Union, getattr(__import__("types"), "UnionType", None)):
+        args = [a for a in typing.get_args(tp) if a is not type(None)]
+        if value is None:
+            return None
+        return _convert(kind, where, args[0], value)
+    if tp is bool:
+        if not isinstance(value, bool):
+            raise MessageError(kind, where, f"expected a bool, got {type(value).__name__}")
+        return value
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise MessageError(kind, where, f"expected an integer, got {type(value).__name__}")
+        return value
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise MessageError(kind, where, f"expected a number, got {type(value).__name__}")
+        if not math.isfinite(value):
+            raise MessageError(kind, where, f"expected a finite number, got {value!r}")
+        return float(value)
+    if tp is str:
+        if not isinstance(value, str):
+            raise MessageError(kind, where, f"expected a string, got {type(value).__name__}")
+        return value
+    if tp is bytes:
+        if not isinstance(value, (bytes, bytearray)):
+            raise MessageError(kind, where, f"expected bytes, got {type(value).__name__}")
+        return bytes(value)
+    if dataclasses.is_dataclass(tp):
+        return _build(tp, value, kind, where + ".")
+    raise MessageError(kind, where, f"unsupported field type {tp!r}")  # pragma: no cover
+
+
+def _build(cls: type, body: Any, kind: str, prefix: str = "") -> Any:
+    if not isinstance(body, dict):
+        raise MessageError(kind, prefix.rstrip(".") or "", f"expected a map, got {type(body).__name__}")
+    hints = _hints(cls)
+    names = {f.name for f in dataclasses.fields(cls)}
+    for key in body:
+        if key not in names and not (prefix == "" and key in ("kind", "v")):
+            raise MessageError(kind, f"{prefix}{key}", "unknown field")
+    values = {}
+    for f in dataclasses.fields(cls):
+        where = f"{prefix}{f.name}"
+        if f.name not in body:
+            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+                raise MessageError(kind, where, "missing")
+            continue
+        values[f.name] = _convert(kind, where, hints[f.name], body[f.name])
+    try:
+        obj = cls(**values)
+    except MessageError as exc:
+        raise MessageError(kind, prefix + exc.field, exc.problem) from None
+    check = getattr(obj, "check", None)
+    if check is not None:
+        try:
+            check()
+        except MessageError as exc:
+            raise MessageError(kind, prefix + exc.field, exc.problem) from None
+    return obj
+
+
+def decode(payload: bytes | bytearray | memoryview, cls: type[M]) -> M:
+    """Decode and validate one message of type `cls`; raise MessageError on anything wrong."""
+    kind = cls.KIND  # type: ignore[attr-defined]
+    try:
+        body = msgpack.unpackb(bytes(payload), raw=False, strict_map_key=True)
+    except Exception as exc:  # msgpack raises several unrelated types for garbage
+        raise MessageError(kind, "", f"not msgpack ({type(exc).__name__}: {exc})") from None
+    if not isinstance(body, dict):
+        raise MessageError(kind, "", f"expected a map, got {type(body).__name__}")
+    if body.get("kind") != kind:
+        raise MessageError(kind, "kind", f"expected {kind!r}, got {body.get('kind')!r}")
+    if body.get("v") != cls.VERSION:  # type: ignore[attr-defined]
+        raise MessageError(kind, "v", f"unsupported schema version {body.get('v')!r} "
+                           f"(this build speaks {cls.VERSION})")  # type: ignore[attr-defined]
+    return _build(cls, body, kind)

@@ -1,0 +1,80 @@
+"""The simulator node as a separate OS process, driven over Zenoh from the test."""
+
+import threading
+
+import numpy as np
+import pytest
+
+from services.simulator.client import SimClient, SimRefused
+from services.simulator.core import Simulator
+from shared import bus
+from shared.config import Config
+from shared.messages import Action, NodeStats, SimReply, View, decode
+from worlds import load_world
+from worlds.native import save_native
+
+from ..simulator.conftest import cluttered_world
+from ..simulator.test_core import random_actions
+
+pytestmark = pytest.mark.integration
+
+
+@pytest.fixture
+def world_file(tmp_path):
+    path = tmp_path / "cluttered.yaml"
+    save_native(cluttered_world(), path)
+    return str(path)
+
+
+def test_views_over_zenoh_equal_the_in_process_core(world_file, endpoint, start_service, session_to):
+    start_service("simulator", "--world", world_file, "--run", "itest", "--listen", endpoint)
+    session = session_to(endpoint)
+    published: list[View] = []
+    sub = session.declare_subscriber(bus.Keys("itest").sim_view,
+                                     lambda s: published.append(decode(s.payload.to_bytes(), View)))
+    client = SimClient(session, "itest")
+    client.wait_ready()
+
+    local = Simulator(load_world(world_file), Config())
+    remote_views = [client.reset(seed=3)]
+    local_views = [local.reset("itest", None, 3)]
+    for action in random_actions(40, seed=2):
+        remote_views.append(client.act(remote_views[-1].step, action))
+        local_views.append(local.act(local_views[-1].step, action))
+    assert remote_views == local_views
+    assert [v.step for v in remote_views] == list(range(41))
+    assert any(v.collided for v in remote_views) or max(v.pose.x for v in remote_views) > 2
+    sub.undeclare()
+    assert published == remote_views  # every view was also published, in order
+
+
+def test_a_malformed_request_is_counted_and_the_node_keeps_serving(world_file, endpoint, start_service,
+                                                                    session_to):
+    start_service("simulator", "--world", world_file, "--run", "bad", "--listen", endpoint)
+    session = session_to(endpoint)
+    client = SimClient(session, "bad")
+    client.wait_ready()
+    view = client.reset()
+    keys = bus.Keys("bad")
+    for garbage in (b"\xc1\xc1 not msgpack", b"\x93\x01\x02\x03", b""):
+        reply = decode(bus.request(session, keys.sim_act, garbage, 5.0), SimReply)
+        assert not reply.ok and "malformed request" in reply.error
+    stats = decode(bus.request(session, keys.sim_stats, b"", 5.0), NodeStats)
+    assert stats.dropped == 3 and stats.refused == 0
+    view = client.act(view.step, Action("forward", 3))  # still serving
+    assert view.step == 1
+
+
+def test_an_action_outside_the_action_set_gets_a_clear_refusal(world_file, endpoint, start_service, session_to):
+    start_service("simulator", "--world", world_file, "--run", "oos", "--listen", endpoint)
+    session = session_to(endpoint)
+    client = SimClient(session, "oos")
+    client.wait_ready()
+    view = client.reset()
+    with pytest.raises(SimRefused, match="forward size 9 is outside the action set"):
+        client.act(view.step, Action("forward", 9))
+    with pytest.raises(SimRefused, match="does not answer the current view"):
+        client.act(view.step + 5, Action("pause", 0))
+    stats = decode(bus.request(session, bus.Keys("oos").sim_stats, b"", 5.0), NodeStats)
+    assert stats.refused == 2 and stats.dropped == 0
+    assert client.act(view.step, Action("pause", 0)).step == 1

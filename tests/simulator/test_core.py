@@ -1,0 +1,95 @@
+import math
+
+import numpy as np
+import pytest
+
+from services.simulator.core import ActionRefused, Simulator
+from shared.messages import Action, Pose
+from worlds.raster import clearance
+
+from .conftest import box_world, cluttered_world
+
+
+def random_actions(n, seed=0):
+    rng = np.random.default_rng(seed)
+    kinds = ["forward"] * 5 + ["left", "right", "pause"]
+    out = []
+    for _ in range(n):
+        k = kinds[rng.integers(len(kinds))]
+        out.append(Action(k, 0 if k == "pause" else int(rng.integers(6 if k == "forward" else 4))))
+    return out
+
+
+def test_the_body_never_passes_through_a_wall(config):
+    world = cluttered_world()
+    sim = Simulator(world, config)
+    view = sim.reset("r", Pose(1.5, 1.5, 0.3))
+    collisions = 0
+    for action in random_actions(1500, seed=5):
+        view = sim.act(view.step, action)
+        collisions += view.collided
+        assert clearance(world, view.pose.x, view.pose.y) >= config.robot.radius_m - 1e-9
+    assert collisions > 10  # the walk really did run into things
+
+
+def test_a_move_into_a_wall_stops_at_contact_and_says_so(config):
+    sim = Simulator(box_world(), config)
+    view = sim.reset("r", Pose(27.0, 1.5, 0.0))
+    view = sim.act(0, Action("forward", 5))  # 3.2 m, but the wall is 3 m ahead
+    assert view.collided
+    assert view.pose.x == pytest.approx(30.0 - 0.4 - config.sim.contact_gap_m, abs=1e-6)
+    assert view.step == 1
+
+
+def test_sim_time_advances_by_each_actions_duration(config):
+    sim = Simulator(box_world(), config)
+    view = sim.reset("r")
+    view = sim.act(0, Action("forward", 3))  # 0.8 m at 1 m/s
+    assert view.sim_time_s == pytest.approx(0.8)
+    view = sim.act(1, Action("left", 3))  # 90 degrees at 1 rad/s
+    assert view.sim_time_s == pytest.approx(0.8 + math.pi / 2)
+    assert view.pose.theta == pytest.approx(math.pi / 2)
+    view = sim.act(2, Action("pause", 0))
+    assert view.sim_time_s == pytest.approx(0.8 + math.pi / 2 + 1 / 15)
+
+
+def test_same_seed_and_actions_give_the_same_views_bit_for_bit(config):
+    config.sim.motion_noise = 0.05
+    config.sim.turn_noise_rad = 0.01
+    config.laser.range_noise_m = 0.02
+    world = cluttered_world()
+
+    def run(seed):
+        sim = Simulator(world, config)
+        views = [sim.reset("r", None, seed)]
+        for a in random_actions(200, seed=9):
+            views.append(sim.act(views[-1].step, a))
+        return views
+
+    a, b, c = run(11), run(11), run(12)
+    assert a == b
+    assert a != c
+
+
+def test_an_action_outside_the_action_set_is_refused(config):
+    sim = Simulator(box_world(), config)
+    sim.reset("r")
+    with pytest.raises(ActionRefused, match="forward size 6 is outside the action set"):
+        sim.act(0, Action("forward", 6))
+    with pytest.raises(ActionRefused, match="left size 4 is outside"):
+        sim.act(0, Action("left", 4))
+
+
+def test_a_stale_step_is_refused_and_nothing_moves(config):
+    sim = Simulator(box_world(), config)
+    view = sim.reset("r")
+    sim.act(0, Action("forward", 2))
+    with pytest.raises(ActionRefused, match="step 0 does not answer the current view 1"):
+        sim.act(0, Action("forward", 2))
+    assert sim.step == 1 and sim.pose.x == pytest.approx(view.pose.x + 0.4)
+
+
+def test_a_start_inside_a_wall_is_refused(config):
+    sim = Simulator(box_world(), config)
+    with pytest.raises(ActionRefused, match="no free space"):
+        sim.reset("r", Pose(0.1, 1.5, 0.0))

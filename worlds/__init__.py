@@ -1,0 +1,90 @@
+"""Worlds: the native YAML format, importers for SemaFORR/Menge XML and ROS map_server maps,
+the office-floor generator, and the built-in named worlds.
+
+`load_world(spec)` takes a built-in name (see `builtin_names()`) or a path in any format.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .model import Area, LaserSpec, StartPose, World, WorldError
+from .raster import clearance
+
+BUILTIN_DIR = Path(__file__).parent / "builtin"
+DEFAULT_WORLD = "office-default"
+
+
+def builtin_names() -> list[str]:
+    return sorted(p.stem for p in BUILTIN_DIR.glob("*.yaml"))
+
+
+def _resolve_dir(path: Path) -> Path:
+    """A folder stands for the world file inside it (SemaFORR keeps one scene per folder)."""
+    scenes = sorted(path.glob("*S.xml")) or sorted(path.glob("*.xml"))
+    if scenes:
+        return scenes[0]
+    for name in ("map.yaml", "world.yaml"):
+        if (path / name).exists():
+            return path / name
+    yamls = sorted(path.glob("*.yaml"))
+    if yamls:
+        return yamls[0]
+    raise WorldError(str(path), "<folder>", "no world file inside (looked for *S.xml, *.xml, map.yaml, *.yaml)")
+
+
+def load_world(spec: str | Path, body_radius: float = 0.4) -> World:
+    """Load a built-in world by name, or a world file (native YAML, Menge XML, ROS map YAML).
+
+    The start pose is checked to have room for the body (`body_radius`, metres).
+    """
+    spec_s = str(spec)
+    path = Path(spec_s)
+    if not path.exists() and (BUILTIN_DIR / f"{spec_s}.yaml").exists():
+        path = BUILTIN_DIR / f"{spec_s}.yaml"
+    elif not path.exists():
+        names = ", ".join(builtin_names()) or "none"
+        raise WorldError(spec_s, "<file>", f"no such file, and not a built-in world (built-in: {names})")
+    if path.is_dir():
+        path = _resolve_dir(path)
+    world = _load_file(path)
+    check_start(world, body_radius)
+    return world
+
+
+def _load_file(path: Path) -> World:
+    suffix = path.suffix.lower()
+    if suffix == ".xml":
+        from .menge import load_menge
+        return load_menge(path)
+    if suffix in (".yaml", ".yml"):
+        from .native import _Loader
+        import yaml
+        try:
+            with open(path, encoding="utf-8") as fh:
+                doc = yaml.load(fh, Loader=_Loader)
+        except yaml.YAMLError as exc:
+            raise WorldError(str(path), "<yaml>", f"not valid YAML: {exc}") from None
+        if isinstance(doc, dict) and "image" in doc and "semaforr_world" not in doc:
+            from .rosmap import parse_rosmap
+            return parse_rosmap(doc, path)
+        from .native import parse_native
+        return parse_native(doc, str(path))
+    raise WorldError(str(path), "<file>", f"unknown world format {suffix!r} (expected .yaml, .yml or .xml)")
+
+
+def check_start(world: World, body_radius: float) -> None:
+    """Refuse a world whose start pose leaves no room for the body."""
+    xmin, ymin, xmax, ymax = world.bounds
+    s = world.start
+    if not (xmin <= s.x <= xmax and ymin <= s.y <= ymax):
+        raise WorldError(world.source, "start", f"({s.x:g}, {s.y:g}) lies outside the world's bounds "
+                         f"[{xmin:g}, {ymin:g}, {xmax:g}, {ymax:g}]")
+    room = clearance(world, s.x, s.y)
+    if room < body_radius:
+        raise WorldError(world.source, "start", f"no free space at ({s.x:g}, {s.y:g}): the nearest wall is "
+                         f"{room:.3f} m away, the body needs {body_radius:g} m")
+
+
+__all__ = ["Area", "LaserSpec", "StartPose", "World", "WorldError", "load_world", "builtin_names",
+           "check_start", "DEFAULT_WORLD"]

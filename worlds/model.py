@@ -1,0 +1,94 @@
+"""The in-memory world every importer produces and every service reads.
+
+A world is a set of wall segments in metres (REP-103 frame: x right on the map, y up,
+angles counter-clockwise), a robot start pose, named target lists, optional bounds and
+optional ground truth: labelled areas (hallway, room, doorway) the generator writes so the
+explorer's passage detection can be scored later.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+AREA_KINDS = ("hallway", "room", "doorway")
+
+
+class WorldError(ValueError):
+    """A world file that cannot be used: names the file, the field and the problem."""
+
+    def __init__(self, path: str, field_name: str, problem: str):
+        self.path = str(path)
+        self.field = field_name
+        self.problem = problem
+        super().__init__(f"{self.path}: {field_name}: {problem}")
+
+
+@dataclass(frozen=True)
+class Area:
+    """A labelled axis-aligned rectangle of ground truth, [x0, y0, x1, y1] in metres."""
+
+    kind: str
+    rect: tuple[float, float, float, float]
+    name: str = ""
+
+    def contains(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        x0, y0, x1, y1 = self.rect
+        return (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)
+
+
+@dataclass(frozen=True)
+class StartPose:
+    x: float
+    y: float
+    theta: float = 0.0
+
+
+@dataclass(frozen=True)
+class LaserSpec:
+    """Laser limits a world file may carry (Menge's robot profile does)."""
+
+    angle_min: float
+    angle_increment: float
+    beams: int
+    range_max: float
+
+
+@dataclass(frozen=True)
+class World:
+    name: str
+    segments: np.ndarray  # (N, 4) float64: x0, y0, x1, y1 in metres
+    start: StartPose
+    bounds: tuple[float, float, float, float]  # xmin, ymin, xmax, ymax
+    targets: dict[str, list[tuple[float, float]]] = field(default_factory=dict)
+    areas: tuple[Area, ...] = ()
+    laser: LaserSpec | None = None
+    source: str = ""
+
+    @property
+    def width_m(self) -> float:
+        return self.bounds[2] - self.bounds[0]
+
+    @property
+    def height_m(self) -> float:
+        return self.bounds[3] - self.bounds[1]
+
+    def with_start(self, start: StartPose) -> "World":
+        return World(self.name, self.segments, start, self.bounds, self.targets,
+                     self.areas, self.laser, self.source)
+
+
+def bounds_of(segments: np.ndarray, margin: float = 0.0) -> tuple[float, float, float, float]:
+    xs = np.concatenate([segments[:, 0], segments[:, 2]])
+    ys = np.concatenate([segments[:, 1], segments[:, 3]])
+    return (float(xs.min() - margin), float(ys.min() - margin),
+            float(xs.max() + margin), float(ys.max() + margin))
+
+
+def clean_segments(segments: np.ndarray) -> np.ndarray:
+    """Drop zero-length pieces and non-finite rows; return a contiguous float64 (N, 4) array."""
+    seg = np.asarray(segments, dtype=np.float64).reshape(-1, 4)
+    ok = np.isfinite(seg).all(axis=1)
+    ok &= np.hypot(seg[:, 2] - seg[:, 0], seg[:, 3] - seg[:, 1]) > 1e-9
+    return np.ascontiguousarray(seg[ok])

@@ -1,0 +1,194 @@
+"""The native world format: one YAML file, walls in metres.
+
+```yaml
+semaforr_world: 1                 # format version (required)
+name: tiny-corridor               # optional; defaults to the file's stem
+bounds: [0, 0, 30, 10]            # optional [xmin, ymin, xmax, ymax]; else the walls' extent
+start: {x: 2.0, y: 5.0, theta: 0.0}
+walls:
+  segments: [[x0, y0, x1, y1], ...]      # optional
+  polylines: [[[x, y], [x, y], ...], ...]  # optional; open chains
+  polygons: [[[x, y], [x, y], ...], ...]   # optional; closed rings (posts, blocks)
+targets:                          # optional named lists of [x, y]
+  task-1: [[10, 5], [25, 5]]
+areas:                            # optional ground truth
+  - {kind: hallway, rect: [x0, y0, x1, y1], name: main}
+```
+Every error names the file, the field (as a path such as `walls.segments[3][1]`) and the problem.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from .model import AREA_KINDS, Area, StartPose, World, WorldError, bounds_of, clean_segments
+
+FORMAT_VERSION = 1
+
+try:  # the C loader is ~10x faster on worlds of thousands of segments
+    _Loader = yaml.CSafeLoader
+    _Dumper = yaml.CSafeDumper
+except AttributeError:  # pragma: no cover - PyYAML built without libyaml
+    _Loader = yaml.SafeLoader
+    _Dumper = yaml.SafeDumper
+
+
+def _number(path: str, where: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise WorldError(path, where, f"expected a number, got {value!r}")
+    if not math.isfinite(value):
+        raise WorldError(path, where, f"expected a finite number, got {value!r}")
+    return float(value)
+
+
+def _point(path: str, where: str, value: Any) -> tuple[float, float]:
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise WorldError(path, where, f"expected [x, y], got {value!r}")
+    return _number(path, f"{where}[0]", value[0]), _number(path, f"{where}[1]", value[1])
+
+
+def _list(path: str, where: str, value: Any) -> list:
+    if not isinstance(value, list):
+        raise WorldError(path, where, f"expected a list, got {type(value).__name__}")
+    return value
+
+
+def _chain(path: str, where: str, value: Any, closed: bool) -> list[list[float]]:
+    pts = [_point(path, f"{where}[{k}]", p) for k, p in enumerate(_list(path, where, value))]
+    if len(pts) < 2:
+        raise WorldError(path, where, f"needs at least 2 points, got {len(pts)}")
+    if closed and pts[0] != pts[-1]:
+        pts.append(pts[0])
+    return [[*pts[k], *pts[k + 1]] for k in range(len(pts) - 1)]
+
+
+def parse_native(doc: Any, path: str) -> World:
+    if not isinstance(doc, dict):
+        raise WorldError(path, "<root>", "expected a mapping at the top level")
+    known = {"semaforr_world", "name", "bounds", "start", "walls", "targets", "areas"}
+    for key in doc:
+        if key not in known:
+            raise WorldError(path, str(key), f"unknown field (known: {', '.join(sorted(known))})")
+    if "semaforr_world" not in doc:
+        raise WorldError(path, "semaforr_world", "missing (the format version, e.g. 1)")
+    if doc["semaforr_world"] != FORMAT_VERSION:
+        raise WorldError(path, "semaforr_world",
+                         f"unsupported version {doc['semaforr_world']!r} (this reader knows {FORMAT_VERSION})")
+    name = doc.get("name", Path(path).stem)
+    if not isinstance(name, str) or not name:
+        raise WorldError(path, "name", f"expected a non-empty string, got {name!r}")
+
+    walls = doc.get("walls")
+    if not isinstance(walls, dict):
+        raise WorldError(path, "walls", "missing or not a mapping of segments/polylines/polygons")
+    for key in walls:
+        if key not in ("segments", "polylines", "polygons"):
+            raise WorldError(path, f"walls.{key}", "unknown field (known: segments, polylines, polygons)")
+    rows: list[list[float]] = []
+    for k, seg in enumerate(_list(path, "walls.segments", walls.get("segments", []))):
+        where = f"walls.segments[{k}]"
+        if not isinstance(seg, (list, tuple)) or len(seg) != 4:
+            raise WorldError(path, where, f"expected [x0, y0, x1, y1], got {seg!r}")
+        rows.append([_number(path, f"{where}[{i}]", v) for i, v in enumerate(seg)])
+    for k, chain in enumerate(_list(path, "walls.polylines", walls.get("polylines", []))):
+        rows.extend(_chain(path, f"walls.polylines[{k}]", chain, closed=False))
+    for k, ring in enumerate(_list(path, "walls.polygons", walls.get("polygons", []))):
+        rows.extend(_chain(path, f"walls.polygons[{k}]", ring, closed=True))
+    segments = clean_segments(np.array(rows, dtype=np.float64).reshape(-1, 4))
+    if len(segments) == 0:
+        raise WorldError(path, "walls", "no wall segments")
+
+    if "start" not in doc:
+        raise WorldError(path, "start", "missing (the robot's start pose {x, y, theta})")
+    start_doc = doc["start"]
+    if not isinstance(start_doc, dict):
+        raise WorldError(path, "start", f"expected a mapping {{x, y, theta}}, got {start_doc!r}")
+    for key in ("x", "y"):
+        if key not in start_doc:
+            raise WorldError(path, f"start.{key}", "missing")
+    start = StartPose(_number(path, "start.x", start_doc["x"]), _number(path, "start.y", start_doc["y"]),
+                      _number(path, "start.theta", start_doc.get("theta", 0.0)))
+
+    if "bounds" in doc:
+        b = _list(path, "bounds", doc["bounds"])
+        if len(b) != 4:
+            raise WorldError(path, "bounds", f"expected [xmin, ymin, xmax, ymax], got {b!r}")
+        bounds = tuple(_number(path, f"bounds[{i}]", v) for i, v in enumerate(b))
+        if bounds[2] <= bounds[0] or bounds[3] <= bounds[1]:
+            raise WorldError(path, "bounds", f"empty box {list(bounds)}")
+    else:
+        bounds = bounds_of(segments)
+
+    targets: dict[str, list[tuple[float, float]]] = {}
+    tdoc = doc.get("targets", {}) or {}
+    if not isinstance(tdoc, dict):
+        raise WorldError(path, "targets", "expected a mapping of list name -> [[x, y], ...]")
+    for tname, pts in tdoc.items():
+        targets[str(tname)] = [_point(path, f"targets.{tname}[{k}]", p)
+                               for k, p in enumerate(_list(path, f"targets.{tname}", pts))]
+
+    areas = []
+    for k, a in enumerate(_list(path, "areas", doc.get("areas", []) or [])):
+        where = f"areas[{k}]"
+        if not isinstance(a, dict):
+            raise WorldError(path, where, "expected a mapping {kind, rect, name}")
+        kind = a.get("kind")
+        if kind not in AREA_KINDS:
+            raise WorldError(path, f"{where}.kind", f"expected one of {', '.join(AREA_KINDS)}, got {kind!r}")
+        r = _list(path, f"{where}.rect", a.get("rect"))
+        if len(r) != 4:
+            raise WorldError(path, f"{where}.rect", f"expected [x0, y0, x1, y1], got {r!r}")
+        rect = tuple(_number(path, f"{where}.rect[{i}]", v) for i, v in enumerate(r))
+        rect = (min(rect[0], rect[2]), min(rect[1], rect[3]), max(rect[0], rect[2]), max(rect[1], rect[3]))
+        areas.append(Area(kind, rect, str(a.get("name", ""))))
+
+    return World(name=name, segments=segments, start=start, bounds=bounds,  # type: ignore[arg-type]
+                 targets=targets, areas=tuple(areas), source=str(path))
+
+
+def load_native(path: str | Path) -> World:
+    path = str(path)
+    try:
+        with open(path, encoding="utf-8") as fh:
+            doc = yaml.load(fh, Loader=_Loader)
+    except FileNotFoundError:
+        raise WorldError(path, "<file>", "no such file") from None
+    except yaml.YAMLError as exc:
+        raise WorldError(path, "<yaml>", f"not valid YAML: {exc}") from None
+    return parse_native(doc, path)
+
+
+def to_native(world: World) -> dict:
+    """The YAML document for a world (segments written with millimetre precision)."""
+    doc: dict[str, Any] = {
+        "semaforr_world": FORMAT_VERSION,
+        "name": world.name,
+        "bounds": [round(float(v), 3) for v in world.bounds],
+        "start": {"x": round(world.start.x, 3), "y": round(world.start.y, 3),
+                  "theta": round(world.start.theta, 6)},
+        "walls": {"segments": [[round(float(v), 3) for v in row] for row in world.segments]},
+    }
+    if world.targets:
+        doc["targets"] = {k: [[round(x, 3), round(y, 3)] for x, y in v] for k, v in world.targets.items()}
+    if world.areas:
+        doc["areas"] = [{"kind": a.kind, "rect": [round(v, 3) for v in a.rect], "name": a.name}
+                        for a in world.areas]
+    return doc
+
+
+def save_native(world: World, path: str | Path) -> None:
+    class _FlowRows(_Dumper):  # rows of numbers on one line each keeps big worlds diffable
+        pass
+
+    def _repr_list(dumper, data):
+        flow = all(isinstance(v, (int, float)) for v in data)
+        return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=flow)
+
+    _FlowRows.add_representer(list, _repr_list)
+    with open(path, "w", encoding="utf-8") as fh:
+        yaml.dump(to_native(world), fh, Dumper=_FlowRows, sort_keys=False, width=200)
