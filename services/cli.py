@@ -2,6 +2,7 @@
 
     semaforr up                      the main job (today: simulator node + scripted wanderer)
     semaforr simulator               run the simulator node alone
+    semaforr wander                  drive a running simulator with the scripted wall-follower
     semaforr router                  a Zenoh router (stands in for the eclipse/zenoh image)
     semaforr world list|show|info    the worlds
     semaforr bench sim WORLD         laser speed and exactness
@@ -90,9 +91,17 @@ def cmd_router(args) -> int:
     return 0
 
 
+def child_env(env: dict | None = None) -> dict:
+    """The environment for a child service: it imports the same code as this process."""
+    env = dict(os.environ if env is None else env)
+    root = str(Path(__file__).resolve().parents[1])
+    env["PYTHONPATH"] = os.pathsep.join([root, *filter(None, [env.get("PYTHONPATH", "")])])
+    return env
+
+
 def spawn_service(argv: list[str], env: dict | None = None) -> subprocess.Popen:
     """Start `semaforr <argv>` as a separate OS process with this interpreter."""
-    return subprocess.Popen([sys.executable, "-m", "services.cli", *argv], env=env,
+    return subprocess.Popen([sys.executable, "-m", "services.cli", *argv], env=child_env(env),
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
 
@@ -107,11 +116,49 @@ def stop_service(proc: subprocess.Popen, timeout_s: float = 10.0) -> str:
     return proc.stdout.read() if proc.stdout else ""
 
 
+def drive(client, cfg: Config, steps: int, seed: int) -> dict:
+    """Reset the simulator and drive it `steps` actions with the wanderer; a summary of the run."""
+    from services.simulator.wanderer import Wanderer
+
+    driver = Wanderer(cfg, seed=seed)
+    view = client.reset(seed=seed)
+    collisions = 0
+    t0 = time.perf_counter()
+    for _ in _progress(range(steps), "steps"):
+        view = client.act(view.step, driver.decide(view))
+        collisions += view.collided
+    wall = time.perf_counter() - t0
+    return {"steps": view.step, "sim_time_s": round(view.sim_time_s, 3),
+            "final_pose": [round(view.pose.x, 3), round(view.pose.y, 3), round(view.pose.theta, 4)],
+            "collisions": collisions, "wall_time_s": round(wall, 3),
+            "ms_per_step": round(1000 * wall / max(1, steps), 3)}
+
+
+def cmd_wander(args) -> int:
+    """Drive a running simulator over Zenoh with the scripted wanderer."""
+    from shared import bus
+    from services.simulator.client import SimClient
+
+    cfg = _config(args)
+    _bus_from_args(cfg, args, serve=False)
+    if not cfg.bus.connect:
+        cfg.bus.connect = ["tcp/127.0.0.1:7447"]
+    cfg.bus.listen = []
+    session = bus.open_session(cfg.bus)
+    try:
+        client = SimClient(session, args.run, cfg.bus.request_timeout_s)
+        client.wait_ready(args.wait)
+        summary = {"run_id": args.run, **drive(client, cfg, args.steps, args.seed)}
+    finally:
+        session.close()
+    print(json.dumps(summary, indent=2))
+    return 0
+
+
 def cmd_up(args) -> int:
     """The main job: the simulator as its own process, driven over Zenoh by the wanderer."""
     from shared import bus
     from services.simulator.client import SimClient
-    from services.simulator.wanderer import Wanderer
 
     cfg = _config(args)
     run_id = args.run or f"up-{uuid.uuid4().hex[:8]}"
@@ -128,25 +175,15 @@ def cmd_up(args) -> int:
     try:
         client = SimClient(session, run_id, cfg.bus.request_timeout_s)
         client.wait_ready()
-        driver = Wanderer(cfg, seed=args.seed)
-        view = client.reset(seed=args.seed)
-        collisions = 0
-        t0 = time.perf_counter()
-        for _ in _progress(range(args.steps), "steps"):
-            view = client.act(view.step, driver.decide(view))
-            collisions += view.collided
-        wall = time.perf_counter() - t0
+        summary = {"run_id": run_id, "world": args.world, **drive(client, cfg, args.steps, args.seed)}
     finally:
         session.close()
         out = stop_service(sim)
-    if sim.returncode not in (0, None):
+    if sim.returncode != 0:
         print(out, file=sys.stderr)
         print(f"simulator exited with {sim.returncode}", file=sys.stderr)
         return 1
-    summary = {"run_id": run_id, "world": args.world, "steps": view.step, "sim_time_s": round(view.sim_time_s, 3),
-               "final_pose": [round(view.pose.x, 3), round(view.pose.y, 3), round(view.pose.theta, 4)],
-               "collisions": collisions, "wall_time_s": round(wall, 3),
-               "ms_per_step_over_zenoh": round(1000 * wall / max(1, args.steps), 3), "rrd": rrd}
+    summary["rrd"] = rrd
     print(json.dumps(summary, indent=2))
     print(f"open the recording with: rerun {rrd}")
     return 0
@@ -243,18 +280,28 @@ def build_parser() -> argparse.ArgumentParser:
 
     def service(name: str, func, help_text: str):
         s = sub.add_parser(name, parents=[common], help=help_text)
-        s.add_argument("--run", default="default", help="run id: keys live under semaforr/<run>/")
-        s.add_argument("--listen", default="", help="endpoint to listen on as a peer (default tcp/127.0.0.1:7447)")
-        s.add_argument("--connect", default="", help="endpoint of a router or peer to connect to instead")
-        s.add_argument("--mode", default="", choices=["", "peer", "client"], help="Zenoh mode (default: peer; "
-                       "client with --connect to a router)")
-        s.add_argument("--rrd", default="", help="write a Rerun recording here")
+        env = os.environ.get
+        s.add_argument("--run", default=env("SEMAFORR_RUN", "default"),
+                       help="run id: keys live under semaforr/<run>/ (env SEMAFORR_RUN)")
+        s.add_argument("--listen", default=env("SEMAFORR_LISTEN", ""),
+                       help="endpoint to listen on as a peer (default tcp/127.0.0.1:7447; env SEMAFORR_LISTEN)")
+        s.add_argument("--connect", default=env("SEMAFORR_CONNECT", ""),
+                       help="endpoint of a router or peer to connect to instead (env SEMAFORR_CONNECT)")
+        s.add_argument("--mode", default=env("SEMAFORR_MODE", ""), choices=["", "peer", "client"],
+                       help="Zenoh mode (default: peer; client with --connect to a router; env SEMAFORR_MODE)")
+        s.add_argument("--rrd", default=env("SEMAFORR_RRD", ""), help="write a Rerun recording here (env SEMAFORR_RRD)")
         s.add_argument("--rerun-connect", default="", help="stream to a Rerun viewer at this URL instead")
         s.set_defaults(func=func)
         return s
 
     sim = service("simulator", cmd_simulator, "run the simulator node")
-    sim.add_argument("--world", default=os.environ.get("SEMAFORR_WORLD", DEFAULT_WORLD))
+    sim.add_argument("--world", default=os.environ.get("SEMAFORR_WORLD", DEFAULT_WORLD),
+                     help="built-in name or world file (env SEMAFORR_WORLD)")
+
+    wander = service("wander", cmd_wander, "drive a running simulator with the scripted wall-follower")
+    wander.add_argument("--steps", type=int, default=int(os.environ.get("SEMAFORR_STEPS", "600")))
+    wander.add_argument("--seed", type=int, default=0)
+    wander.add_argument("--wait", type=float, default=60.0, help="seconds to wait for the simulator to appear")
 
     router = sub.add_parser("router", parents=[common], help="a Zenoh router in Python (for compose and tests)")
     router.add_argument("--listen", default="tcp/0.0.0.0:7447")

@@ -1,0 +1,69 @@
+"""docker-compose.yml: valid for docker-compose, and its service commands work as local processes.
+
+There is no Docker engine here, so the file is checked two ways: Debian's `docker-compose config`
+validates it, and each service's own `command` and `environment` are started as local processes
+with the Python router standing in for the eclipse/zenoh image.
+"""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from services.cli import child_env, free_port, spawn_service, stop_service
+
+ROOT = Path(__file__).resolve().parents[2]
+COMPOSE = ROOT / "docker-compose.yml"
+
+pytestmark = pytest.mark.integration
+
+
+def test_compose_file_is_valid_for_docker_compose():
+    exe = shutil.which("docker-compose")
+    if exe is None:
+        if os.environ.get("CI"):
+            pytest.fail("docker-compose is not installed; .ci/run installs Debian's docker-compose package")
+        pytest.skip("Debian's docker-compose is not installed here (.ci/run installs it in CI)")
+    done = subprocess.run([exe, "-f", str(COMPOSE), "config", "-q"], capture_output=True, text=True, cwd=ROOT)
+    assert done.returncode == 0, done.stderr
+
+
+def _service_env(service: dict, endpoint: str, data: Path) -> dict:
+    env = child_env()
+    for key, value in (service.get("environment") or {}).items():
+        value = str(value)
+        if key.startswith("SEMAFORR_") and "${" in value:  # compose interpolation: take the default
+            value = value.split(":-", 1)[1].rstrip("}")
+        env[key] = value.replace("/data", str(data))
+    env["SEMAFORR_CONNECT"] = endpoint
+    return env
+
+
+def test_compose_services_run_as_local_processes_against_a_python_router(tmp_path):
+    spec = yaml.safe_load(COMPOSE.read_text())
+    services = spec["services"]
+    assert services["zenoh"]["image"].startswith("eclipse/zenoh")
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    router = spawn_service(["router", "--listen", endpoint])
+    started = [router]
+    try:
+        sim_env = _service_env(services["simulator"], endpoint, tmp_path)
+        sim_env["SEMAFORR_WORLD"] = "corridor"  # the default floor works too; a small one keeps this quick
+        sim = subprocess.Popen([sys.executable, "-m", "services.cli", *services["simulator"]["command"]],
+                               env=sim_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        started.append(sim)
+        wander_env = _service_env(services["wanderer"], endpoint, tmp_path)
+        wander_env["SEMAFORR_STEPS"] = "25"
+        done = subprocess.run([sys.executable, "-m", "services.cli", *services["wanderer"]["command"]],
+                              env=wander_env, capture_output=True, text=True, timeout=120)
+        assert done.returncode == 0, done.stdout + done.stderr
+        assert json.loads(done.stdout)["steps"] == 25
+    finally:
+        outputs = [stop_service(p) for p in reversed(started)]
+    assert sim.returncode == 0, outputs
+    assert (tmp_path / "simulator.rrd").stat().st_size > 0

@@ -1,0 +1,25 @@
+"""The README's main job, run as a user runs it, and its recording read back."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+from rerun.chunk import RrdReader
+
+from services.cli import child_env
+
+pytestmark = pytest.mark.integration
+
+
+def test_main_job_writes_a_recording_with_walls_robot_and_scans(tmp_path):
+    rrd = tmp_path / "up.rrd"
+    done = subprocess.run([sys.executable, "-m", "services.cli", "up", "--steps", "40", "--rrd", str(rrd)],
+                          capture_output=True, text=True, timeout=180, cwd=tmp_path,
+                          env=child_env())
+    assert done.returncode == 0, done.stderr
+    summary = json.loads(done.stdout[: done.stdout.rindex("}") + 1])
+    assert summary["steps"] == 40 and summary["sim_time_s"] > 0
+    store = RrdReader(str(rrd)).store()  # refuses a file without a footer: the node closed cleanly
+    paths = set(store.schema().entity_paths())
+    assert {"/world/walls", "/world/robot", "/world/robot/scan", "/world/robot/trail"} <= paths
