@@ -165,6 +165,8 @@ def cmd_up(args) -> int:
     endpoint = args.listen or f"tcp/127.0.0.1:{free_port()}"
     rrd = str(Path(args.rrd).resolve())
     sim_argv = ["simulator", "--world", args.world, "--run", run_id, "--listen", endpoint, "--rrd", rrd]
+    if args.rerun_connect:
+        sim_argv += ["--rerun-connect", args.rerun_connect]
     for item in args.set or []:
         sim_argv += ["--set", item]
     if args.config:
@@ -276,6 +278,8 @@ def build_parser() -> argparse.ArgumentParser:
     up.add_argument("--rrd", default="semaforr-up.rrd")
     up.add_argument("--run", default="", help="run id (default: a fresh one)")
     up.add_argument("--listen", default="", help="endpoint for the simulator (default: a free loopback port)")
+    up.add_argument("--rerun-connect", default="", help="stream to a running Rerun viewer at this URL instead of "
+                    "writing --rrd, e.g. rerun+http://127.0.0.1:9876/proxy")
     up.set_defaults(func=cmd_up)
 
     def service(name: str, func, help_text: str):

@@ -21,5 +21,8 @@ def test_main_job_writes_a_recording_with_walls_robot_and_scans(tmp_path):
     summary = json.loads(done.stdout[: done.stdout.rindex("}") + 1])
     assert summary["steps"] == 40 and summary["sim_time_s"] > 0
     store = RrdReader(str(rrd)).store()  # refuses a file without a footer: the node closed cleanly
-    paths = set(store.schema().entity_paths())
+    schema = store.schema()
+    paths = set(schema.entity_paths())
+    timelines = {str(c) for c in schema.index_columns()}
+    assert any("step" in t for t in timelines) and any("sim_time" in t for t in timelines)
     assert {"/world/walls", "/world/robot", "/world/robot/scan", "/world/robot/trail"} <= paths
