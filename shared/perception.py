@@ -1,0 +1,57 @@
+"""What a single view says about the space around the robot (robot frame, REP-103).
+
+Small vectorised kernels every service shares: the scan's hit points, and how far the robot's
+disc could travel in a direction before touching anything the view saw. Beams that returned
+nothing (range_max) are free out to range_max, not obstacles.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .messages import View
+
+
+def scan_points(view: View, hits_only: bool = True) -> np.ndarray:
+    """(N, 2) end points of the beams in the robot frame (x forward, y left), metres."""
+    r = view.ranges_array().astype(np.float64)
+    a = view.angles()
+    if hits_only:
+        keep = r < view.range_max
+        r, a = r[keep], a[keep]
+    return np.stack([r * np.cos(a), r * np.sin(a)], axis=1)
+
+
+def free_distances(view: View, radius: float, directions: np.ndarray) -> np.ndarray:
+    """For each direction (radians, robot frame), how far the disc can move before touching a hit point.
+
+    A hit point at (x, y) in the direction's frame stops the disc at x - sqrt(R^2 - y^2) when
+    |y| < R and it lies ahead. Directions with nothing in the way give range_max.
+    """
+    pts = scan_points(view)
+    directions = np.atleast_1d(np.asarray(directions, dtype=np.float64))
+    out = np.full(directions.shape, float(view.range_max))
+    if len(pts) == 0:
+        return out
+    c, s = np.cos(directions)[:, None], np.sin(directions)[:, None]
+    along = pts[:, 0][None, :] * c + pts[:, 1][None, :] * s
+    across = -pts[:, 0][None, :] * s + pts[:, 1][None, :] * c
+    blocking = (np.abs(across) < radius) & (along > -radius)
+    stop = np.where(blocking, along - np.sqrt(np.maximum(radius * radius - across * across, 0.0)), np.inf)
+    return np.minimum(out, np.maximum(stop.min(axis=1), 0.0))
+
+
+def free_distance(view: View, radius: float, direction: float = 0.0) -> float:
+    return float(free_distances(view, radius, np.array([direction]))[0])
+
+
+def free_distance_reference(view: View, radius: float, direction: float = 0.0, step: float = 0.001) -> float:
+    """Slow reference: march the disc forward in `step`s until a hit point lies inside it."""
+    pts = scan_points(view)
+    d = np.array([np.cos(direction), np.sin(direction)])
+    t = 0.0
+    while t < view.range_max:
+        if len(pts) and (np.hypot(*(pts - t * d).T) < radius).any():
+            return max(0.0, t - step)
+        t += step
+    return float(view.range_max)
