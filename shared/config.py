@@ -78,6 +78,58 @@ class ExplorerConfig:
                                   default=40)
     decisions_per_candidate: int = doc("V: at most 750 decisions per candidate", default=750)
     minutes: float = doc("V: exploration is limited to 20 minutes (simulated time)", default=20.0)
+    # Table 1 sectors (the paper names them; the angles are ours, after the authors' code bundles)
+    front_half_angle_rad: float = doc("Table 1: 'in front' = beams within +-45 degrees of the heading",
+                                      default=math.radians(45.0))
+    side_angle_rad: float = doc("Table 1: 'left' / 'right' sectors centred at +-90 degrees", default=math.pi / 2)
+    side_half_angle_rad: float = doc("Table 1: half-width of the left/right sectors (41 beams in the authors' "
+                                     "code)", default=math.radians(20.0 / 3.0))
+    # III-A: stretches and candidates
+    stretch_probe_step_rad: float = doc("III-A: stretches are sought along headings this far apart", 
+                                        default=math.radians(2.0))
+    stretch_probe_margin_m: float = doc("III-A: a stretch must be free for the body plus this margin each side",
+                                        default=0.1)
+    front_factor: float = doc("III-A: a candidate goes to the front of the list when its average length "
+                              "exceeds this many d (2d)", default=2.0)
+    similar_within_m: float = doc("III-A: two stretches are similar when within 1 m ...", default=1.0)
+    similar_overlap: float = doc("III-A: ... with an Allen-relation overlap of at least 1/3 of their mean length",
+                                 default=1.0 / 3.0)
+    # III-B: pursuing a candidate
+    end_within_m: float = doc("III-B: a passage ends within 0.5 m of its stretch's end", default=0.5)
+    end_ahead_m: float = doc("III-B: ... or with only 0.1 m directly in front", default=0.1)
+    hard_turn_rad: float = doc("III-B: a turn of more than 45 degrees off the passage's average orientation "
+                               "ends it", default=math.radians(45.0))
+    widening_factor: float = doc("III-B: a passage ends when length + max distance ahead < 1.5 x the average "
+                                 "maximum width", default=1.5)
+    widening_after: int = doc("III-B: the widening test starts after this many decision points of a passage "
+                              "(a passage that begins at a junction sees both side hallways at once)", default=8)
+    continuation_rad: float = doc("III-B: stretches within this angle of a passage's orientation continue it "
+                                  "(the passage may curve or run past the laser's range)",
+                                  default=math.radians(30.0))
+    aim_tolerance_rad: float = doc("III-B: heading error tolerated before turning back toward the stretch",
+                                   default=math.radians(8.0))
+    # III-B: occupancy mapping and the passage grid
+    cell_m: float = doc("III-B: passage grid cells are 1 m x 1 m", default=1.0)
+    unobstructed_ratio: float = doc("III-B: a cell is unobstructed when hits / (hits + passes) <= 0.5",
+                                    default=0.5)
+    adjacent_m: float = doc("III-B: cells join the passage only within 2 m, immediately left or right", default=2.0)
+    obstructed_within_m: float = doc("III-B: obstructed cells within 4 m are labelled obstructed", default=4.0)
+    # III-C: travel between candidates
+    near_start_m: float = doc("III-C: a candidate's start within 1 m is approached directly ...", default=1.0)
+    start_within_m: float = doc("III-C: ... to within 0.5 m", default=0.5)
+    waypoint_within_m: float = doc("III-C: a travel waypoint counts as reached within this distance",
+                                   default=0.4)
+    travel_move_m: float = doc("III-C: longest forward move when travelling along known passages (ours: "
+                               "the path is known, so it need not creep at 0.8 m)", default=1.6)
+    travel_decisions: int = doc("III-C: bound on decisions spent travelling to one candidate's start",
+                                default=400)
+    last_attempts: int = doc("III-C: when the list empties, trips to the farthest labelled cell to look again",
+                             default=1)
+    # III-C: the skeleton
+    region_min_radius_m: float = doc("III-C: smallest region kept (a circle around a decision point)",
+                                     default=0.5)
+    region_max_radius_m: float = doc("III-C: regions are capped at this radius", default=6.0)
+    room_rules: str = doc("III-A: room classifier rules file ('' = the one shipped with the package)", default="")
 
 
 @dataclass

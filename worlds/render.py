@@ -56,6 +56,104 @@ def image_size(world: World, px_per_m: float | None = None, max_px: int = 2000) 
             int(math.ceil(world.height_m * s - 1e-6)) + 2 * MARGIN_PX)
 
 
+class MapCanvas:
+    """A world drawn y-up at a scale, for pictures that put more on top (passages, skeletons, plans)."""
+
+    def __init__(self, world: World, px_per_m: float | None = None, max_px: int = 2000, areas: bool = True):
+        self.world = world
+        self.s = scale_for(world, px_per_m, max_px)
+        self.size = image_size(world, px_per_m, max_px)
+        self.img = Image.new("RGB", self.size, (255, 255, 255))
+        self.legend: list[tuple[str, tuple[int, int, int]]] = []
+        self.small = _font(max(10, min(16, int(0.5 * self.s) + 8)))
+        if areas and world.areas:
+            self.rects([a.rect for a in world.areas],
+                       [_AREA_FILL.get(a.kind, (200, 200, 200, 80)) for a in world.areas])
+        self.draw = ImageDraw.Draw(self.img)
+        xmin, ymin, _, ymax = world.bounds
+        (bx0, bx1), (by0, by1) = self.px([world.bounds[0], world.bounds[2]], [ymax, ymin])
+        self.draw.rectangle([float(bx0), float(by0), float(bx1), float(by1)], outline=(215, 215, 215))
+
+    def px(self, x, y):
+        xmin, _, _, ymax = self.world.bounds
+        # y up: the map's ymax is the image's top row.
+        return MARGIN_PX + (np.asarray(x) - xmin) * self.s, MARGIN_PX + (ymax - np.asarray(y)) * self.s
+
+    def rects(self, rects, fills) -> None:
+        """Translucent filled rectangles [x0, y0, x1, y1] in metres (fills are RGBA)."""
+        overlay = Image.new("RGBA", self.size, (0, 0, 0, 0))
+        od = ImageDraw.Draw(overlay)
+        for (x0, y0, x1, y1), fill in zip(rects, fills):
+            (ax0, ax1), (ay1, ay0) = self.px([x0, x1], [y0, y1])
+            od.rectangle([float(ax0), float(ay0), float(ax1), float(ay1)], fill=tuple(fill))
+        self.img = Image.alpha_composite(self.img.convert("RGBA"), overlay).convert("RGB")
+        self.draw = ImageDraw.Draw(self.img)
+
+    def walls(self, colour=_WALL) -> None:
+        seg = self.world.segments
+        if len(seg):
+            x0, y0 = self.px(seg[:, 0], seg[:, 1])
+            x1, y1 = self.px(seg[:, 2], seg[:, 3])
+            line_w = max(1, int(round(0.05 * self.s)))
+            for row in np.column_stack([x0, y0, x1, y1]).tolist():
+                self.draw.line(row, fill=colour, width=line_w)
+
+    def polyline(self, points, colour, width: int = 2, name: str = "") -> None:
+        pts = np.asarray(list(points), dtype=np.float64).reshape(-1, 2)
+        if len(pts) == 0:
+            return
+        xs, ys = self.px(pts[:, 0], pts[:, 1])
+        if len(pts) > 1:
+            self.draw.line(list(zip(xs.tolist(), ys.tolist())), fill=colour, width=width)
+        else:
+            self.draw.ellipse([xs[0] - 3, ys[0] - 3, xs[0] + 3, ys[0] + 3], fill=colour)
+        if name:
+            self.legend.append((name, colour))
+
+    def circles(self, circles, colour, width: int = 2) -> None:
+        """Outlined circles (x, y, radius) in metres."""
+        for x, y, r in circles:
+            cx, cy = (float(v) for v in self.px(x, y))
+            rp = max(1.0, r * self.s)
+            self.draw.ellipse([cx - rp, cy - rp, cx + rp, cy + rp], outline=colour, width=width)
+
+    def robot(self, x: float, y: float, theta: float, colour=_START) -> None:
+        cx, cy = (float(v) for v in self.px(x, y))
+        r = max(3.0, ROBOT_RADIUS_M * self.s)
+        self.draw.ellipse([cx - r, cy - r, cx + r, cy + r], outline=colour, width=2)
+        tick = max(2.0 * r, 8.0)
+        # Image y points down, so a counter-clockwise heading subtracts its sine.
+        self.draw.line([cx, cy, cx + tick * math.cos(theta), cy - tick * math.sin(theta)], fill=colour, width=2)
+
+    def targets(self) -> None:
+        world = self.world
+        n_targets = sum(len(v) for v in world.targets.values())
+        arm = min(8.0, max(3.0, 0.25 * self.s))
+        for k, (name, points) in enumerate(world.targets.items()):
+            colour = _LIST_COLOURS[k % len(_LIST_COLOURS)]
+            for i, (tx, ty) in enumerate(points):
+                cx, cy = (float(v) for v in self.px(tx, ty))
+                self.draw.line([cx - arm, cy - arm, cx + arm, cy + arm], fill=colour, width=2)
+                self.draw.line([cx - arm, cy + arm, cx + arm, cy - arm], fill=colour, width=2)
+                if n_targets <= _NUMBER_LABELS_UP_TO:
+                    self.draw.text((cx + arm + 1, cy - arm - 1), str(i + 1), fill=colour, font=self.small)
+            self.legend.append((f"x {name}", colour))
+
+    def save(self, out_path: str | Path, caption: str | None = None) -> tuple[int, int]:
+        world = self.world
+        title = _font(18)
+        caption = caption or (f"{world.name}   {world.width_m:.1f} m x {world.height_m:.1f} m   "
+                              f"{len(world.segments)} segments")
+        self.draw.text((MARGIN_PX, 8), caption, fill=(0, 0, 0), font=title)
+        x_text = MARGIN_PX + self.draw.textlength(caption, font=title) + 20
+        for label, colour in self.legend:
+            self.draw.text((x_text, 11), label, fill=colour, font=self.small)
+            x_text += self.draw.textlength(label, font=self.small) + 12
+        _scale_bar(self.draw, self.s, self.size[1], self.small)
+        self.img.save(Path(out_path), format="PNG")
+        return self.size
+
+
 def render_png(world: World, out_path: str | Path, px_per_m: float | None = None, max_px: int = 2000,
                extra: Mapping[str, Iterable[tuple[float, float]]] | None = None) -> tuple[int, int]:
     """Draw `world` to a PNG at `out_path`; returns the image's (width, height) in pixels.
@@ -63,89 +161,13 @@ def render_png(world: World, out_path: str | Path, px_per_m: float | None = None
     `extra`: optional named paths, each a sequence of (x, y) metres (a robot's trajectory, a
     plan), drawn as polylines and listed under the title.
     """
-    s = scale_for(world, px_per_m, max_px)
-    width, height = image_size(world, px_per_m, max_px)
-    xmin, ymin, _, ymax = world.bounds
-
-    def px(x, y):
-        # y up: the map's ymax is the image's top row.
-        return MARGIN_PX + (np.asarray(x) - xmin) * s, MARGIN_PX + (ymax - np.asarray(y)) * s
-
-    img = Image.new("RGB", (width, height), (255, 255, 255))
-    if world.areas:
-        overlay = Image.new("RGBA", (width, height), (0, 0, 0, 0))
-        od = ImageDraw.Draw(overlay)
-        for area in world.areas:
-            x0, y0, x1, y1 = area.rect
-            (ax0, ax1), (ay1, ay0) = px([x0, x1], [y0, y1])
-            od.rectangle([float(ax0), float(ay0), float(ax1), float(ay1)],
-                         fill=_AREA_FILL.get(area.kind, (200, 200, 200, 80)))
-        img = Image.alpha_composite(img.convert("RGBA"), overlay).convert("RGB")
-    draw = ImageDraw.Draw(img)
-
-    # The bounds, faintly, so an empty margin in the world reads as such.
-    (bx0, bx1), (by0, by1) = px([world.bounds[0], world.bounds[2]], [ymax, ymin])
-    draw.rectangle([float(bx0), float(by0), float(bx1), float(by1)], outline=(215, 215, 215))
-
-    seg = world.segments
-    if len(seg):
-        x0, y0 = px(seg[:, 0], seg[:, 1])
-        x1, y1 = px(seg[:, 2], seg[:, 3])
-        line_w = max(1, int(round(0.05 * s)))
-        for row in np.column_stack([x0, y0, x1, y1]).tolist():
-            draw.line(row, fill=_WALL, width=line_w)
-
-    small = _font(max(10, min(16, int(0.5 * s) + 8)))
-    n_targets = sum(len(v) for v in world.targets.values())
-    arm = min(8.0, max(3.0, 0.25 * s))
-    for k, (name, points) in enumerate(world.targets.items()):
-        colour = _LIST_COLOURS[k % len(_LIST_COLOURS)]
-        for i, (tx, ty) in enumerate(points):
-            cx, cy = (float(v) for v in px(tx, ty))
-            draw.line([cx - arm, cy - arm, cx + arm, cy + arm], fill=colour, width=2)
-            draw.line([cx - arm, cy + arm, cx + arm, cy - arm], fill=colour, width=2)
-            if n_targets <= _NUMBER_LABELS_UP_TO:
-                draw.text((cx + arm + 1, cy - arm - 1), str(i + 1), fill=colour, font=small)
-
-    extra_names = []
+    canvas = MapCanvas(world, px_per_m, max_px)
+    canvas.walls()
+    canvas.targets()
     for k, (name, points) in enumerate((extra or {}).items()):
-        pts = np.asarray(list(points), dtype=np.float64).reshape(-1, 2)
-        if len(pts) == 0:
-            continue
-        colour = _LIST_COLOURS[(k + len(world.targets)) % len(_LIST_COLOURS)]
-        xs, ys = px(pts[:, 0], pts[:, 1])
-        if len(pts) > 1:
-            draw.line(list(zip(xs.tolist(), ys.tolist())), fill=colour, width=2)
-        else:
-            draw.ellipse([xs[0] - 3, ys[0] - 3, xs[0] + 3, ys[0] + 3], fill=colour)
-        extra_names.append((name, colour))
-
-    st = world.start
-    cx, cy = (float(v) for v in px(st.x, st.y))
-    r = max(3.0, ROBOT_RADIUS_M * s)
-    draw.ellipse([cx - r, cy - r, cx + r, cy + r], outline=_START, width=2)
-    tick = max(2.0 * r, 8.0)
-    # Image y points down, so a counter-clockwise heading subtracts its sine.
-    draw.line([cx, cy, cx + tick * math.cos(st.theta), cy - tick * math.sin(st.theta)], fill=_START, width=2)
-
-    title = _font(18)
-    caption = f"{world.name}   {world.width_m:.1f} m x {world.height_m:.1f} m   {len(seg)} segments"
-    draw.text((MARGIN_PX, 8), caption, fill=(0, 0, 0), font=title)
-    x_text = MARGIN_PX + draw.textlength(caption, font=title) + 20
-    for k, (name, points) in enumerate(world.targets.items()):
-        colour = _LIST_COLOURS[k % len(_LIST_COLOURS)]
-        label = f"x {name}"
-        draw.text((x_text, 11), label, fill=colour, font=small)
-        x_text += draw.textlength(label, font=small) + 12
-    for name, colour in extra_names:
-        label = f"- {name}"
-        draw.text((x_text, 11), label, fill=colour, font=small)
-        x_text += draw.textlength(label, font=small) + 12
-
-    _scale_bar(draw, s, height, small)
-    out_path = Path(out_path)
-    img.save(out_path, format="PNG")
-    return width, height
+        canvas.polyline(points, _LIST_COLOURS[(k + len(world.targets)) % len(_LIST_COLOURS)], name=f"- {name}")
+    canvas.robot(world.start.x, world.start.y, world.start.theta)
+    return canvas.save(out_path)
 
 
 def _scale_bar(draw: ImageDraw.ImageDraw, s: float, height: int, font) -> None:

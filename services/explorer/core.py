@@ -1,0 +1,549 @@
+"""HLC (III): deliberate exploration for high-level connectivity. Pure: views in, actions out.
+
+`HLCExplorer.decide(view)` is called once per decision point, in lock-step, and returns the
+next action, or None when exploration is over (no candidate remains, or the time limit).
+
+The plan reads like section III because it is written as a coroutine that yields actions:
+spin in place until a first candidate appears; then repeatedly take the best candidate from
+the list, travel to its start through the passage network (breadth-first search), orient along
+its stretch and pursue it as a passage until one of the three stopping conditions; when the
+list is empty, travel to the labelled cell farthest away and look again. Every decision point
+also records its pose, view and Table 1 features, glimpses stretches for the candidate list,
+and maps occupancy into the passage grid. After each passage, the skeleton is rebuilt.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Generator
+
+import numpy as np
+
+from shared.config import Config
+from shared.messages import Action, Pose, View
+from shared.perception import free_distance, free_distances
+
+from .features import sector_masks, view_features
+from .grid import OBSTRUCTED, PassageGrid, PassageNetwork, occupancy_counts, unobstructed
+from .rooms import RoomClassifier
+from .skeleton import Region, Skeleton, build_skeleton, grow_regions
+from .stretches import Candidate, Stretch, find_stretches, similar, wrap
+
+Plan = Generator[Action, View, None]
+
+
+@dataclass
+class DecisionPoint:
+    step: int
+    x: float
+    y: float
+    theta: float
+    sim_time_s: float
+    features: np.ndarray
+    clearance: float  # nearest obstruction in the view (its minimum range), metres
+    passage: int  # the passage being explored at this decision point, 0 when not pursuing
+    ranges: np.ndarray  # the view itself (float32), kept for visibility queries later
+
+
+@dataclass
+class PassageRecord:
+    number: int
+    candidate: Candidate
+    steps: list[int] = field(default_factory=list)
+    length_m: float = 0.0
+    ended_by: str = ""
+
+
+def circular_mean(angles) -> float:
+    a = np.asarray(angles, dtype=np.float64)
+    return float(math.atan2(np.sin(a).sum(), np.cos(a).sum()))
+
+
+class HLCExplorer:
+    def __init__(self, bounds: tuple[float, float, float, float], config: Config,
+                 rooms: RoomClassifier | None = None):
+        self.cfg = config
+        self.x = config.explorer
+        self.radius = config.robot.radius_m
+        self.grid = PassageGrid(bounds, self.x.cell_m)
+        self.network = PassageNetwork()
+        self.rooms = rooms or (RoomClassifier.from_file(self.x.room_rules) if self.x.room_rules
+                               else RoomClassifier.default())
+        self.candidates: list[Candidate] = []
+        self.considered: list[Stretch] = []  # every stretch ever listed (III-A, second condition)
+        self.explored: list[Stretch] = []
+        self.passages: dict[int, PassageRecord] = {}
+        self.points: list[DecisionPoint] = []
+        self.path: list[tuple[float, float]] = []
+        self.regions: list[Region] = []
+        self.skeleton = Skeleton()
+        self.skeleton_updates: list[Skeleton] = []  # versions produced since the last drain
+        self.distance_m = 0.0
+        self.done = False
+        self.ended_by = ""
+        self.current_passage = 0
+        self._passage_heading = 0.0
+        self.events: list[str] = []  # what happened, for logs (drained by the node)
+        self.phase = "look"
+        self.time_by_phase: dict[str, float] = {}
+        self.decisions_by_phase: dict[str, int] = {}
+        self._view: View | None = None
+        self._stretches: list[Stretch] = []
+        self._plan: Plan | None = None
+        rot = np.asarray(config.actions.rotate_rad)
+        self._big_turn = int(np.argmin(np.abs(rot - math.radians(45))))
+        self._small_turn = int(np.argmin(np.abs(rot - math.radians(15))))
+
+    # -- the lock-step interface --------------------------------------------------------------
+
+    def decide(self, view: View) -> Action | None:
+        if self.done:
+            return None
+        if self._view is not None:  # charge the last action's time to the phase that chose it
+            spent = view.sim_time_s - self._view.sim_time_s
+            self.time_by_phase[self.phase] = self.time_by_phase.get(self.phase, 0.0) + spent
+            self.decisions_by_phase[self.phase] = self.decisions_by_phase.get(self.phase, 0) + 1
+        self._record(view)
+        if view.sim_time_s >= self.x.minutes * 60.0:
+            self._finish("time limit")
+            return None
+        try:
+            if self._plan is None:
+                self._plan = self._explore()
+                action = next(self._plan)
+            else:
+                action = self._plan.send(view)
+        except StopIteration:
+            self._finish(self.ended_by or "no candidates remain")
+            return None
+        return action
+
+    def drain_skeleton_updates(self) -> list[Skeleton]:
+        out, self.skeleton_updates = self.skeleton_updates, []
+        return out
+
+    def drain_events(self) -> list[str]:
+        out, self.events = self.events, []
+        return out
+
+    def _finish(self, why: str) -> None:
+        if self.current_passage:
+            self._close_passage(why)
+        self.done = True
+        self.ended_by = why
+        self.events.append(f"exploration ends: {why}")
+
+    # -- every decision point -----------------------------------------------------------------
+
+    def _record(self, view: View) -> None:
+        p = view.pose
+        previous = self.path[-1] if self.path else None
+        if previous is not None:
+            step = math.hypot(p.x - previous[0], p.y - previous[1])
+            self.distance_m += step
+            if self.current_passage:
+                self.passages[self.current_passage].length_m += step
+        self.path.append((p.x, p.y))
+        ranges = view.ranges_array()
+        self.points.append(DecisionPoint(view.step, p.x, p.y, p.theta, view.sim_time_s,
+                                         view_features(view, self.x), float(ranges.min()),
+                                         self.current_passage, np.array(ranges)))
+        self._view = view
+        self._map_occupancy(view)
+        if previous is not None:  # after mapping: the cell just entered may only now be labelled
+            self._connect_travel(previous, (p.x, p.y))
+        self._stretches = find_stretches(view, self.radius, self.x)
+        if self._stretches and not self.rooms.is_room(self.points[-1].features):
+            for s in self._stretches:
+                if self.current_passage and abs(wrap(s.direction - self._passage_heading)) < self.x.continuation_rad:
+                    continue  # the passage being explored, seen further on: _extend follows it
+                self._offer(Candidate(s, p, view.step, tuple(self.points[-1].features)))
+
+    def _map_occupancy(self, view: View) -> None:
+        """III-B: label adjacent unobstructed cells with the current passage, obstructed ones within 4 m."""
+        p = view.pose
+        counts = occupancy_counts(p.x, p.y, p.theta, view.ranges_array(), view.angles(), view.range_max,
+                                  self.grid, self.x.obstructed_within_m)
+        here = self.grid.cell_of(p.x, p.y)
+        if self.current_passage and self.grid.inside(here):
+            self.grid.labels[here] = self.current_passage
+            self.network.add_cell(here)
+        for cell, hp in counts.items():
+            if not self.grid.inside(cell) or cell == here:
+                continue
+            cx, cy = self.grid.centre(cell)
+            dist = math.hypot(cx - p.x, cy - p.y)
+            if not unobstructed(hp, self.x.unobstructed_ratio):
+                if dist <= self.x.obstructed_within_m and self.grid.labels[cell] == 0:
+                    self.grid.labels[cell] = OBSTRUCTED
+                continue
+            if self.current_passage and dist <= self.x.adjacent_m and self._beside(here, cell, p.theta):
+                if self.grid.labels[cell] <= 0:
+                    self.grid.labels[cell] = self.current_passage
+                self.network.add_cell(cell)
+                self._link_sideways(here, cell)
+
+    def _beside(self, here: tuple[int, int], cell: tuple[int, int], theta: float) -> bool:
+        """Immediately left or right of the robot: across its heading, not ahead or behind."""
+        dx, dy = cell[0] - here[0], cell[1] - here[1]
+        along = dx * math.cos(theta) + dy * math.sin(theta)
+        return abs(along) <= 0.75
+
+    def _link_sideways(self, here: tuple[int, int], cell: tuple[int, int]) -> None:
+        """A view labelled an adjacent cell: link it to the robot's cell through its neighbours."""
+        di, dj = cell[0] - here[0], cell[1] - here[1]
+        steps = max(abs(di), abs(dj))
+        prev = here
+        for k in range(1, steps + 1):
+            nxt = (here[0] + round(di * k / steps), here[1] + round(dj * k / steps))
+            if nxt in self.network.graph and prev in self.network.graph:
+                self.network.connect(prev, nxt)
+            prev = nxt
+
+    def _connect_travel(self, a: tuple[float, float], b: tuple[float, float]) -> None:
+        ca, cb = self.grid.cell_of(*a), self.grid.cell_of(*b)
+        if ca != cb and ca in self.network.graph and cb in self.network.graph:
+            self.network.connect(ca, cb)
+
+    # -- the candidate list (III-A) -----------------------------------------------------------
+
+    def _qualifies(self, s: Stretch) -> str:
+        """'' when the stretch qualifies as a candidate, else the condition it fails."""
+        if not s.length > s.width:
+            return "not longer than wide"
+        if any(similar(s, t, self.x.similar_within_m, self.x.similar_overlap) for t in self.considered):
+            return "similar to a listed or considered candidate"
+        return self._uncovered(s)
+
+    def _uncovered(self, s: Stretch) -> str:
+        labels = [self.grid.label_at(*pt) for pt in s.points()]
+        if any(lab == OBSTRUCTED for lab in labels):
+            return "start, midpoint or end obstructed"
+        if sum(lab > 0 for lab in labels) > 1:
+            return "already covered by a passage"
+        return ""
+
+    def _offer(self, c: Candidate) -> None:
+        if self._qualifies(c.stretch):
+            return
+        self.considered.append(c.stretch)
+        if c.stretch.average_length > self.x.front_factor * self.x.stretch_min_m:
+            self.candidates.insert(0, c)
+        else:
+            self.candidates.append(c)
+
+    def _next_candidate(self) -> Candidate | None:
+        while self.candidates:
+            c = self.candidates.pop(0)
+            if self._uncovered(c.stretch):
+                continue
+            if any(similar(c.stretch, t, self.x.similar_within_m, self.x.similar_overlap) for t in self.explored):
+                continue
+            return c
+        return None
+
+    # -- the plan -------------------------------------------------------------------------------
+
+    def _explore(self) -> Plan:
+        yield from self._look_around(until_candidate=True)
+        attempts = 0
+        while True:
+            cand = self._next_candidate()
+            if cand is None:
+                if attempts >= self.x.last_attempts:
+                    self.ended_by = "no candidates remain"
+                    return
+                attempts += 1
+                target = self._farthest_labelled_cell()
+                if target is None:
+                    self.ended_by = "no candidates remain"
+                    return
+                self.events.append(f"candidate list empty: travelling to the farthest labelled cell {target}")
+                yield from self._travel_through_network(self.grid.centre(target))
+                yield from self._look_around(until_candidate=False)
+                continue
+            attempts = 0
+            yield from self._travel_through_network(cand.stretch.start)
+            ex, ey = cand.stretch.end
+            p = self._view.pose
+            yield from self._orient(math.atan2(ey - p.y, ex - p.x))
+            yield from self._pursue(cand)
+
+    def _look_around(self, until_candidate: bool) -> Plan:
+        """Rotate in place through a full turn (or until a candidate appears)."""
+        self.phase = "look"
+        turned = 0.0
+        size = self.cfg.actions.rotate_rad[self._big_turn]
+        while turned < 2 * math.pi - 1e-6:
+            if until_candidate and self.candidates:
+                return
+            yield Action("left", self._big_turn)
+            turned += size
+
+    def _orient(self, direction: float) -> Plan:
+        self.phase = "orient"
+        for _ in range(16):
+            err = wrap(direction - self._view.pose.theta)
+            if abs(err) <= self.x.aim_tolerance_rad:
+                return
+            yield self._turn(err)
+
+    def _turn(self, err: float) -> Action:
+        rot = np.asarray(self.cfg.actions.rotate_rad)
+        size = int(np.argmin(np.abs(rot - abs(err))))
+        return Action("left" if err > 0 else "right", size)
+
+    def _forward(self, want_m: float, direction: float = 0.0) -> Action | None:
+        room = free_distance(self._view, self.radius, direction) - 0.05
+        limit = min(want_m, room)
+        sizes = self.cfg.actions.forward_m
+        fits = [k for k, d in enumerate(sizes) if d <= limit + 1e-9]
+        return Action("forward", fits[-1]) if fits else None
+
+    def _ahead_m(self) -> float:
+        """III-B: how much room is directly in front of the body (beams within 5 degrees)."""
+        v = self._view
+        front = np.abs(v.angles()) <= math.radians(5.0)
+        return float(v.ranges_array()[front].min()) - self.radius
+
+    def _side_clearances(self) -> tuple[float, float]:
+        v = self._view
+        _, left, right = sector_masks(v.angles(), self.x)
+        r = v.ranges_array()
+        # distance from the body's edge to the nearest obstruction on each side
+        return float(r[left].min()) - self.radius, float(r[right].min()) - self.radius
+
+    # -- pursuing a candidate (III-B) -----------------------------------------------------------
+
+    def _pursue(self, cand: Candidate) -> Plan:
+        self.phase = "pursue"
+        number = len(self.passages) + 1
+        record = PassageRecord(number, cand)
+        self.passages[number] = record
+        self.current_passage = number
+        self._passage_heading = cand.stretch.direction
+        self.explored.append(cand.stretch)
+        self.events.append(f"passage {number}: pursuing a {cand.stretch.length:.1f} m stretch from "
+                           f"({cand.stretch.start[0]:.1f}, {cand.stretch.start[1]:.1f})")
+        orientations: deque[float] = deque(maxlen=self.x.orientation_window)
+        max_widths: list[float] = []
+        end = cand.stretch.end
+        decisions = 0
+        sidestep = avoiding = False
+        orientations.append(cand.stretch.direction)
+        while True:
+            v = self._view
+            p = v.pose
+            record.steps.append(v.step)
+            decisions += 1
+            if decisions > self.x.decisions_per_candidate:
+                self._close_passage("decision limit")
+                return
+            bearing = math.atan2(end[1] - p.y, end[0] - p.x)
+            if avoiding and abs(wrap(bearing - p.theta)) <= self.x.aim_tolerance_rad:
+                avoiding = False  # back on course after going around something
+            if not avoiding:  # a detour around a post is not a turn into another passage
+                orientations.append(p.theta)
+            mean_heading = circular_mean(orientations)
+            self._passage_heading = mean_heading
+            end = self._extend(end, mean_heading)
+            ahead = self._ahead_m()
+            if math.hypot(end[0] - p.x, end[1] - p.y) <= self.x.end_within_m or ahead <= self.x.end_ahead_m:
+                self._close_passage("end")
+                return
+            if (not avoiding and len(orientations) > 1
+                    and abs(wrap(p.theta - mean_heading)) > self.x.hard_turn_rad):
+                self._close_passage("hard turn")
+                return
+            feats = self.points[-1].features
+            max_widths.append(feats[4] + feats[6])  # left max + right max (Table 1)
+            front_max = feats[1]
+            # "average maximum width": the median, so the views at a junction or an open door
+            # (which see far to the side) do not end a hallway that begins there
+            if (len(max_widths) > self.x.widening_after
+                    and record.length_m + front_max < self.x.widening_factor * float(np.median(max_widths))):
+                self._close_passage("widening")
+                return
+            bearing = math.atan2(end[1] - p.y, end[0] - p.x)
+            err = wrap(bearing - p.theta)
+            left, right = self._side_clearances()
+            action = None
+            if not sidestep and min(left, right) < self.x.obstruction_margin_m:
+                # too close on one side: turn slightly away, then step (III-B)
+                action = Action("right" if left < right else "left", 0)
+                sidestep = True
+            elif not sidestep and abs(err) > self.x.aim_tolerance_rad:
+                action = self._turn(err)
+            else:
+                sidestep = False
+                dist = math.hypot(end[0] - p.x, end[1] - p.y)
+                action = self._forward(min(self.x.move_m, dist))
+                if action is None or self.cfg.actions.forward_m[action.size] < 0.5 * min(self.x.move_m, dist):
+                    # something stands in the way (a post): go around it
+                    moved = yield from self._step_to(end, self.x.move_m)
+                    if not moved:
+                        self._close_passage("blocked")
+                        return
+                    avoiding = moved == "detour"
+                    continue
+            yield action
+
+    def _step_to(self, target: tuple[float, float], max_step: float) -> Generator[Action, View, str]:
+        """Turn toward the target and step; when the straight way is blocked, turn to the smallest
+        detour (15, 45 or 90 degrees off, roomier side first) that leaves a clear step, and take it.
+        Returns "straight", "detour", or "" when no step was possible."""
+        p = self._view.pose
+        dist = math.hypot(target[0] - p.x, target[1] - p.y)
+        want = min(max_step, dist)
+        bearing = wrap(math.atan2(target[1] - p.y, target[0] - p.x) - p.theta)
+        rot = self.cfg.actions.rotate_rad
+        left, right = self._side_clearances()
+        first = 1.0 if left >= right else -1.0
+        offsets = [0.0] + [sign * rot[k] for k in (self._small_turn, self._big_turn, len(rot) - 1)
+                           for sign in (first, -first)]
+        need = min(want, 0.8 * self.x.move_m)
+        for off in offsets:
+            heading = wrap(bearing + off)
+            if abs(heading) > abs(self._view.angle_min):
+                continue  # outside the view: nothing known that way
+            if free_distance(self._view, self.radius, heading) - 0.05 < need:
+                continue
+            goal = wrap(p.theta + heading)
+            for _ in range(4):
+                err = wrap(goal - self._view.pose.theta)
+                if abs(err) <= self.x.aim_tolerance_rad / 2:
+                    break
+                yield self._turn(err)
+            step = self._forward(want if off == 0.0 else need)
+            if step is None:
+                return ""
+            yield step
+            return "straight" if off == 0.0 else "detour"
+        return ""
+
+    def _extend(self, end: tuple[float, float], heading: float) -> tuple[float, float]:
+        """A passage may run past its first stretch: follow the stretch in this view that continues
+        it farthest (within continuation_rad of the passage's orientation)."""
+        ux, uy = math.cos(heading), math.sin(heading)
+        best = end
+        best_along = (end[0] - self._view.pose.x) * ux + (end[1] - self._view.pose.y) * uy
+        for s in self._stretches:
+            if abs(wrap(s.direction - heading)) > self.x.continuation_rad:
+                continue
+            ex, ey = s.end
+            along = (ex - self._view.pose.x) * ux + (ey - self._view.pose.y) * uy
+            if along > best_along + 0.5:
+                best, best_along = (ex, ey), along
+        return best
+
+    def _close_passage(self, why: str) -> None:
+        record = self.passages[self.current_passage]
+        record.ended_by = why
+        self.events.append(f"passage {record.number} ends ({why}) after {record.length_m:.1f} m, "
+                           f"{len(record.steps)} decisions")
+        pts = np.array([[d.x, d.y, d.clearance] for d in self.points if d.passage == record.number])
+        self.current_passage = 0
+        self.regions = grow_regions(self.regions, pts, record.number, self.x.region_min_radius_m,
+                                    self.x.region_max_radius_m)
+        self._rebuild_skeleton()
+
+    def _rebuild_skeleton(self) -> None:
+        new = build_skeleton(self.skeleton, list(self.regions), np.asarray(self.path))
+        if new.version != self.skeleton.version:
+            self.skeleton = new
+            self.skeleton_updates.append(new)
+
+    # -- travel (III-C) ---------------------------------------------------------------------------
+
+    def _farthest_labelled_cell(self) -> tuple[int, int] | None:
+        """III-C: the labelled cell farthest from the robot that the network can reach."""
+        if not len(self.network.graph):
+            return None
+        p = self._view.pose
+        start = self._nearest_vertex(self.grid.cell_of(p.x, p.y))
+        reachable = self.network.component(start)
+        return max(reachable, key=lambda c: (math.dist(self.grid.centre(c), (p.x, p.y)), c))
+
+    def _nearest_vertex(self, cell: tuple[int, int]) -> tuple[int, int]:
+        if cell in self.network.graph:
+            return cell
+        return min(self.network.graph.nodes, key=lambda c: ((c[0] - cell[0]) ** 2 + (c[1] - cell[1]) ** 2, c))
+
+    def _travel_through_network(self, goal: tuple[float, float]) -> Plan:
+        """To a candidate's start: BFS in the passage network, each cell replaced by two decision points."""
+        p = self._view.pose
+        if math.hypot(goal[0] - p.x, goal[1] - p.y) > self.x.near_start_m and len(self.network.graph):
+            a = self._nearest_vertex(self.grid.cell_of(p.x, p.y))
+            b = self._nearest_vertex(self.grid.cell_of(*goal))
+            cells = self.network.path(a, b) or []
+            waypoints = self._waypoints(cells)
+            yield from self._goto(waypoints)
+        yield from self._goto([goal], within=self.x.start_within_m)
+
+    def _waypoints(self, cells: list[tuple[int, int]]) -> list[tuple[float, float]]:
+        if not cells:
+            return []
+        pts = np.array([[d.x, d.y] for d in self.points])
+        out: list[tuple[float, float]] = []
+        for k, cell in enumerate(cells):
+            nxt = cells[k + 1] if k + 1 < len(cells) else cell
+            for target in (self.grid.centre(cell), self.grid.centre(nxt)):
+                d = np.hypot(pts[:, 0] - target[0], pts[:, 1] - target[1])
+                q = tuple(pts[int(np.argmin(d))])
+                if not out or out[-1] != q:
+                    out.append(q)
+        return out
+
+    def _goto(self, waypoints: list[tuple[float, float]], within: float | None = None) -> Plan:
+        """Follow waypoints, heading each time for the farthest one the view shows a clear way to."""
+        self.phase = "travel"
+        within = self.x.waypoint_within_m if within is None else within
+        last_within = within if len(waypoints) == 1 else self.x.start_within_m
+        budget = self.x.travel_decisions
+        i, j, stuck, n = 0, 0, 0, len(waypoints)  # i: first unreached, j: the one headed for
+        while budget > 0:
+            p = self._view.pose
+
+            def reached(k: int) -> bool:
+                w = waypoints[k]
+                return math.hypot(w[0] - p.x, w[1] - p.y) <= (last_within if k == n - 1 else within)
+
+            while i < n and reached(i):
+                i += 1
+            if i >= n:
+                return
+            while j > i and reached(j):
+                i = j  # passed a later waypoint: skip everything before it
+            j = max(j, i, self._lookahead(waypoints, i))  # only ever moves on: no dithering
+            target = waypoints[j]
+            err = wrap(math.atan2(target[1] - p.y, target[0] - p.x) - p.theta)
+            budget -= 1
+            if abs(err) > self.x.aim_tolerance_rad:
+                yield self._turn(err)
+                continue
+            moved = yield from self._step_to(target, self.x.travel_move_m)
+            if not moved:
+                stuck += 1
+                if stuck > 2:
+                    i, j, stuck = i + 1, i + 1, 0  # no way to this waypoint from here: try the next
+                    continue
+                yield self._turn(math.pi / 2 if stuck % 2 else -math.pi / 2)  # look the other way
+                continue
+            stuck = 0
+        self.events.append("travel budget spent")
+
+    def _lookahead(self, waypoints: list[tuple[float, float]], i: int, horizon: int = 40) -> int:
+        """Index of the farthest of the next waypoints (in order) with a clear straight way for the body."""
+        p = self._view.pose
+        pts = np.asarray(waypoints[i:i + horizon], dtype=np.float64)
+        rel = pts - [p.x, p.y]
+        dist = np.hypot(rel[:, 0], rel[:, 1])
+        bearings = np.arctan2(rel[:, 1], rel[:, 0]) - p.theta
+        bearings = (bearings + np.pi) % (2 * np.pi) - np.pi
+        in_view = np.abs(bearings) <= abs(self._view.angle_min)
+        clear = in_view & (free_distances(self._view, self.radius, bearings) >= dist)
+        if not clear[0]:
+            return i
+        return i + (len(pts) - 1 if clear.all() else int(np.argmin(clear)) - 1)

@@ -1,0 +1,70 @@
+"""Wiring the explorer to a simulator, in one process or over Zenoh, and the run's JSON.
+
+`explore(sim, explorer)` is the lock-step loop both wirings share: the same cores, the same
+decisions, whether `sim` is a `LocalSim` or a `SimClient` talking to a simulator process.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Callable
+
+import numpy as np
+
+from shared.messages import Pose, View
+from worlds.model import World
+
+from .core import HLCExplorer
+from .evaluate import score
+
+
+def explore(sim, explorer: HLCExplorer, start: Pose | None = None, seed: int = 0,
+            on_view: Callable[[View], None] | None = None, max_actions: int = 100_000) -> View:
+    """Reset the simulator and let HLC drive it until exploration ends. Returns the last view."""
+    view = sim.reset(start=start, seed=seed)
+    for _ in range(max_actions):
+        if on_view is not None:
+            on_view(view)
+        action = explorer.decide(view)
+        if action is None:
+            break
+        view = sim.act(view.step, action)
+    return view
+
+
+def result_json(world: World, explorer: HLCExplorer, last: View, wall_time_s: float, areas=None) -> dict:
+    sk = explorer.skeleton
+    out = {
+        "world": world.name,
+        "decisions": len(explorer.points),
+        "sim_time_s": round(last.sim_time_s, 3),
+        "distance_m": round(explorer.distance_m, 3),
+        "passages": len(explorer.passages),
+        "ended_by": explorer.ended_by,
+        "skeleton": {"vertices": len(sk.regions), "edges": len(sk.edges), "version": sk.version},
+        "wall_time_s": round(wall_time_s, 3),
+        "time_by_phase_s": {k: round(v, 1) for k, v in sorted(explorer.time_by_phase.items())},
+        "decisions_by_phase": dict(sorted(explorer.decisions_by_phase.items())),
+    }
+    out.update({k: (round(v, 4) if isinstance(v, float) else v)
+                for k, v in score(world, explorer.grid, sk, np.asarray(explorer.path),
+                                                     explorer.x.stretch_min_m, areas).items()})
+    g = explorer.grid
+    out["passage_cells"] = [[round(g.x0 + (i + 0.5) * g.cell, 2), round(g.y0 + (j + 0.5) * g.cell, 2), int(k)]
+                            for i, j, k in g.passage_cells()]
+    out["obstructed_cells"] = [[round(g.x0 + (i + 0.5) * g.cell, 2), round(g.y0 + (j + 0.5) * g.cell, 2)]
+                               for i, j in g.obstructed_cells()]
+    out["regions"] = [[round(r.x, 3), round(r.y, 3), round(r.radius, 3)] for r in sk.regions]
+    out["edges"] = [[e.a, e.b, round(e.distance, 3)] for e in sk.edges.values()]
+    out["passage_log"] = [{"passage": p.number, "length_m": round(p.length_m, 2), "decisions": len(p.steps),
+                           "ended_by": p.ended_by} for p in explorer.passages.values()]
+    return out
+
+
+class Timer:
+    def __enter__(self):
+        self.t0 = time.perf_counter()
+        return self
+
+    def __exit__(self, *exc):
+        self.elapsed = time.perf_counter() - self.t0

@@ -1,0 +1,155 @@
+"""The skeleton (III-C): regions, and edges labelled with their shortest transition.
+
+Each passage is re-represented as a chain of *regions*: non-overlapping circles around the
+decision points of its exploration, each as large as that view's nearest obstruction allows.
+An edge joins two regions when the robot moved directly from one to the other without passing
+through a third; its label is the shortest such transition: the distance travelled between the
+two circumferences and the two *endpoints* where the robot crossed them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import networkx as nx
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Region:
+    x: float
+    y: float
+    radius: float
+    passage: int = 0  # the passage whose exploration made it (0: learned during travel)
+
+    def contains(self, x: float, y: float) -> bool:
+        return math.hypot(x - self.x, y - self.y) <= self.radius
+
+
+@dataclass(frozen=True)
+class Edge:
+    a: int
+    b: int
+    distance: float
+    endpoint_a: tuple[float, float]  # where the robot crossed region a's circumference
+    endpoint_b: tuple[float, float]  # ... and region b's
+
+
+@dataclass
+class Skeleton:
+    regions: list[Region] = field(default_factory=list)
+    edges: dict[tuple[int, int], Edge] = field(default_factory=dict)
+    version: int = 0
+
+    def graph(self) -> nx.Graph:
+        g = nx.Graph()
+        for k, r in enumerate(self.regions):
+            g.add_node(k, x=r.x, y=r.y, radius=r.radius)
+        for (a, b), e in self.edges.items():
+            g.add_edge(a, b, distance=e.distance)
+        return g
+
+    def region_at(self, x: float, y: float) -> int | None:
+        for k, r in enumerate(self.regions):
+            if r.contains(x, y):
+                return k
+        return None
+
+    def centres(self) -> np.ndarray:
+        return np.array([[r.x, r.y, r.radius] for r in self.regions]).reshape(-1, 3)
+
+
+def grow_regions(regions: list[Region], points: np.ndarray, passage: int, min_radius: float,
+                 max_radius: float) -> list[Region]:
+    """Add regions from decision points, in order: (N, 3) x, y, clearance (nearest obstruction).
+
+    A point already inside a region adds nothing; otherwise its circle is shrunk so it overlaps
+    no region, and kept if still at least `min_radius`.
+    """
+    out = list(regions)
+    centres = np.array([[r.x, r.y, r.radius] for r in out]).reshape(-1, 3)
+    for x, y, clear in np.asarray(points, dtype=np.float64).reshape(-1, 3):
+        radius = min(float(clear), max_radius)
+        if len(centres):
+            gap = np.hypot(centres[:, 0] - x, centres[:, 1] - y) - centres[:, 2]
+            if gap.min() <= 0:
+                continue  # inside an existing region
+            radius = min(radius, float(gap.min()))
+        if radius >= min_radius:
+            out.append(Region(float(x), float(y), radius, passage))
+            centres = np.vstack([centres, [x, y, radius]])
+    return out
+
+
+def _inside_intervals(path: np.ndarray, regions: list[Region]) -> list[tuple[float, float, int]]:
+    """Time intervals (segment index + fraction) during which the path is inside each region."""
+    if len(regions) == 0 or len(path) < 2:
+        return []
+    c = np.array([[r.x, r.y] for r in regions])
+    rad = np.array([r.radius for r in regions])
+    p0, p1 = path[:-1], path[1:]
+    d = p1 - p0
+    f = p0[:, None, :] - c[None, :, :]  # (S, R, 2)
+    a = np.einsum("sk,sk->s", d, d)[:, None]
+    b = 2 * np.einsum("sk,srk->sr", d, f)
+    cc = np.einsum("srk,srk->sr", f, f) - rad[None, :] ** 2
+    disc = b * b - 4 * a * cc
+    with np.errstate(divide="ignore", invalid="ignore"):
+        sq = np.sqrt(np.maximum(disc, 0))
+        t_in = np.where(a > 0, (-b - sq) / (2 * a), np.where(cc <= 0, 0.0, np.inf))
+        t_out = np.where(a > 0, (-b + sq) / (2 * a), np.where(cc <= 0, 1.0, -np.inf))
+    t_in, t_out = np.clip(t_in, 0, 1), np.clip(t_out, 0, 1)
+    inside = (disc >= 0) & (t_out > t_in) | ((a == 0) & (cc <= 0))
+    seg, reg = np.nonzero(inside)
+    raw = sorted(zip(seg + t_in[seg, reg], seg + t_out[seg, reg], reg))
+    merged: dict[int, list[list[float]]] = {}
+    out: list[list] = []
+    for start, end, r in raw:
+        last = merged.get(r)
+        if last and abs(last[-1][1] - start) < 1e-9:
+            last[-1][1] = end  # the same stay continues across a path vertex
+        else:
+            item = [start, end, int(r)]
+            merged.setdefault(r, []).append(item)
+            out.append(item)
+    out.sort(key=lambda i: i[0])
+    return [(s, e, r) for s, e, r in out]
+
+
+def transitions(path: np.ndarray, regions: list[Region]) -> dict[tuple[int, int], Edge]:
+    """The shortest direct transition between every pair of regions the path moved between."""
+    path = np.asarray(path, dtype=np.float64).reshape(-1, 2)
+    stays = _inside_intervals(path, regions)
+    if len(stays) < 2:
+        return {}
+    seg_len = np.hypot(*(path[1:] - path[:-1]).T)
+    cum = np.concatenate([[0.0], np.cumsum(seg_len)])
+
+    def at(time: float) -> tuple[tuple[float, float], float]:
+        k = min(int(math.floor(time)), len(path) - 2)
+        frac = time - k
+        p = path[k] + frac * (path[k + 1] - path[k])
+        return (float(p[0]), float(p[1])), float(cum[k] + frac * seg_len[k])
+
+    edges: dict[tuple[int, int], Edge] = {}
+    for (s0, e0, ra), (s1, e1, rb) in zip(stays[:-1], stays[1:]):
+        if ra == rb:
+            continue  # left and came back: no transition
+        exit_pt, exit_len = at(e0)
+        entry_pt, entry_len = at(s1)
+        dist = max(0.0, entry_len - exit_len)
+        a, b = (ra, rb) if ra < rb else (rb, ra)
+        ea, eb = (exit_pt, entry_pt) if ra < rb else (entry_pt, exit_pt)
+        if (a, b) not in edges or dist < edges[(a, b)].distance:
+            edges[(a, b)] = Edge(a, b, dist, ea, eb)
+    return edges
+
+
+def build_skeleton(previous: Skeleton | None, regions: list[Region], path: np.ndarray) -> Skeleton:
+    """A skeleton over `regions` with edges from the whole path; the version moves on when it changed."""
+    edges = transitions(path, regions)
+    version = previous.version if previous else 0
+    if previous is None or previous.regions != regions or previous.edges != edges:
+        version += 1
+    return Skeleton(regions=regions, edges=edges, version=version)
