@@ -32,6 +32,12 @@ KEY_TABLE: dict[str, tuple[str, str, str, str]] = {
     "sim_view": ("sim/view", "publisher", "View (every view, after reset and after each act)", "simulator"),
     "sim_stats": ("sim/stats", "queryable", "-> NodeStats", "simulator"),
     "sim_alive": ("sim/alive", "liveliness", "token while the simulator serves", "simulator"),
+    "explorer_skeleton": ("explorer/skeleton", "publisher", "SkeletonUpdate (each new version; the last is final)",
+                          "explorer"),
+    "explorer_snapshot": ("explorer/snapshot", "queryable", "SkeletonRequest -> SkeletonUpdate (newest)",
+                          "explorer"),
+    "explorer_stats": ("explorer/stats", "queryable", "-> NodeStats", "explorer"),
+    "explorer_alive": ("explorer/alive", "liveliness", "token while the explorer runs", "explorer"),
 }
 
 

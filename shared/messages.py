@@ -22,6 +22,7 @@ import msgpack
 import numpy as np
 
 MAX_BEAMS = 100_000  # a sanity cap: no laser we simulate has more; refuses absurd arrays
+MAX_ITEMS = 1_000_000  # the same for lists (regions, edges, cells)
 
 
 class MessageError(ValueError):
@@ -176,7 +177,66 @@ class NodeStats:
     last_error: str = ""
 
 
-MESSAGES: dict[str, type] = {c.KIND: c for c in (Action, View, ResetRequest, ActRequest, SimReply, NodeStats)}
+@dataclass(frozen=True)
+class RegionMsg:
+    """A skeleton region: a circle (metres), the passage that made it (0: learned in travel)."""
+
+    x: float
+    y: float
+    radius: float
+    passage: int = 0
+
+
+@dataclass(frozen=True)
+class EdgeMsg:
+    """A skeleton edge: regions a and b (indices), the shortest transition's length and endpoints."""
+
+    a: int
+    b: int
+    distance: float
+    ax: float
+    ay: float
+    bx: float
+    by: float
+
+
+@dataclass(frozen=True)
+class SkeletonUpdate:
+    """A full, versioned snapshot of the skeleton. Versions only grow; `final` ends exploration."""
+
+    KIND: ClassVar[str] = "skeleton"
+    VERSION: ClassVar[int] = 1
+    run_id: str
+    version: int
+    step: int
+    sim_time_s: float
+    regions: list[RegionMsg]
+    edges: list[EdgeMsg]
+    final: bool = False
+
+    def check(self) -> None:
+        if self.version < 0 or self.step < 0:
+            raise MessageError(self.KIND, "version", "version and step must be >= 0")
+        n = len(self.regions)
+        for k, e in enumerate(self.edges):
+            if not (0 <= e.a < n and 0 <= e.b < n) or e.a == e.b:
+                raise MessageError(self.KIND, f"edges[{k}]", f"joins regions {e.a} and {e.b} of {n}")
+        for k, r in enumerate(self.regions):
+            if r.radius <= 0:
+                raise MessageError(self.KIND, f"regions[{k}].radius", f"must be > 0, got {r.radius}")
+
+
+@dataclass(frozen=True)
+class SkeletonRequest:
+    """Ask for the newest skeleton snapshot (answered with a SkeletonUpdate)."""
+
+    KIND: ClassVar[str] = "skeleton_request"
+    VERSION: ClassVar[int] = 1
+    run_id: str
+
+
+MESSAGES: dict[str, type] = {c.KIND: c for c in (Action, View, ResetRequest, ActRequest, SimReply, NodeStats,
+                                                  SkeletonUpdate, SkeletonRequest)}
 M = TypeVar("M")
 
 
@@ -185,6 +245,8 @@ M = TypeVar("M")
 def _to_plain(value: Any) -> Any:
     if dataclasses.is_dataclass(value):
         return {f.name: _to_plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, (list, tuple)):
+        return [_to_plain(v) for v in value]
     return value
 
 
@@ -233,6 +295,13 @@ def _convert(kind: str, where: str, tp: Any, value: Any) -> Any:
         if not isinstance(value, (bytes, bytearray)):
             raise MessageError(kind, where, f"expected bytes, got {type(value).__name__}")
         return bytes(value)
+    if origin is list:
+        (item,) = typing.get_args(tp)
+        if not isinstance(value, (list, tuple)):
+            raise MessageError(kind, where, f"expected a list, got {type(value).__name__}")
+        if len(value) > MAX_ITEMS:
+            raise MessageError(kind, where, f"{len(value)} items (at most {MAX_ITEMS})")
+        return [_convert(kind, f"{where}[{k}]", item, v) for k, v in enumerate(value)]
     if dataclasses.is_dataclass(tp):
         return _build(tp, value, kind, where + ".")
     raise MessageError(kind, where, f"unsupported field type {tp!r}")  # pragma: no cover

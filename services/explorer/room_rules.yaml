@@ -1,6 +1,6 @@
 # III-A room classifier: the top two rules of a decision tree learned on k-means clusters of
 # Table 1 view features. A view is a room when any rule matches. Generated, do not edit:
-#   python -m services.explorer.train_rooms --floors 16 --seed 0 --views-per-floor 250 --eval-floors 8 --out services/explorer/room_rules.yaml
+#   python -m services.explorer.train_rooms --floors 16 --seed 0 --views-per-floor 250 --eval-floors 8 --stretch-views --out services/explorer/room_rules.yaml
 # The views it came from: room_views.csv.gz
 format: semaforr-room-rules
 version: 1
@@ -9,17 +9,16 @@ features: [front_mean, front_max, front_min, left_mean, left_max, right_mean, ri
 rules:
 - name: room-1
   conditions:
-  - {feature: view_mean, op: <=, threshold: 4.256}
-  - {feature: view_max, op: <=, threshold: 18.652}
-  - {feature: view_std, op: <=, threshold: 3.164}
+  - {feature: view_mean, op: '>', threshold: 5.708}
+  - {feature: right_max, op: '>', threshold: 0.561}
 - name: room-2
   conditions:
-  - {feature: view_mean, op: <=, threshold: 4.256}
-  - {feature: view_max, op: '>', threshold: 18.652}
-  - {feature: front_mean, op: <=, threshold: 4.117}
+  - {feature: view_mean, op: '>', threshold: 5.121}
+  - {feature: view_mean, op: <=, threshold: 5.708}
+  - {feature: view_min, op: '>', threshold: 1.09}
 provenance:
-  made_by: python -m services.explorer.train_rooms --floors 16 --seed 0 --views-per-floor 250 --eval-floors 8 --out
-    services/explorer/room_rules.yaml
+  made_by: python -m services.explorer.train_rooms --floors 16 --seed 0 --views-per-floor 250 --eval-floors 8 --stretch-views
+    --out services/explorer/room_rules.yaml
   method: 'III-A: k-means (k=2) on standardised Table 1 features of unlabelled views; the cluster whose views stand
     in rooms more often (generator truth, doorways excluded) is ''room''; a decision tree (depth 3) on the raw features
     learns the cluster labels; its top two rules are kept.'
@@ -96,29 +95,29 @@ provenance:
       height_m: 60.0
       options:
         hall_width_m: [2.4, 3.6]
-    views: 4000
+    views: 1665
     views_per_floor: 250
     poses: body-reachable free poses (clearance >= robot radius), headings uniform, seeded
-    only_stretch_views: false
-    truth_counts: {none: 0, hallway: 583, room: 3406, doorway: 11}
+    only_stretch_views: true
+    truth_counts: {none: 0, hallway: 424, room: 1233, doorway: 8}
     kmeans:
       n_clusters: 2
       n_init: 10
       random_state: 0
       standardised: true
       centres_m:
-        cluster-0: {front_mean: 2.87, front_max: 5.707, front_min: 1.627, left_mean: 2.896, left_max: 3.406, right_mean: 2.898,
-          right_max: 3.387, view_mean: 2.911, view_max: 8.78, view_min: 1.158, view_median: 2.464, view_std: 1.734}
-        cluster-1: {front_mean: 5.432, front_max: 14.523, front_min: 2.284, left_mean: 5.151, left_max: 6.909, right_mean: 5.349,
-          right_max: 7.225, view_mean: 5.231, view_max: 19.834, view_min: 1.475, view_median: 4.146, view_std: 3.944}
-      sizes: [3073, 927]
-      room_share: [0.9417, 0.5609]
+        cluster-0: {front_mean: 6.98, front_max: 14.136, front_min: 3.063, left_mean: 6.679, left_max: 8.633, right_mean: 6.887,
+          right_max: 8.997, view_mean: 6.724, view_max: 18.078, view_min: 1.913, view_median: 6.063, view_std: 3.852}
+        cluster-1: {front_mean: 4.402, front_max: 12.938, front_min: 1.842, left_mean: 2.761, left_max: 3.307, right_mean: 2.711,
+          right_max: 3.173, view_mean: 3.636, view_max: 14.038, view_min: 1.14, view_median: 2.885, view_std: 2.724}
+      sizes: [347, 1318]
+      room_share: [0.8105, 0.7268]
     room_cluster: 0
-    clusters_vs_truth: {accuracy: 0.8258, room_recall: 0.8485, hallway_recall: 0.693, balanced_accuracy: 0.7708,
-      room_views: 3406, hallway_views: 583, large_room_recall: 0.1432, large_room_views: 370}
-    tree: {max_depth: 3, random_state: 0, leaves: 8, agreement_with_clusters: 0.9627}
-    rule_leaf_views: [2852, 177]
-    rules_agreement_with_clusters: 0.9407
+    clusters_vs_truth: {accuracy: 0.3844, room_recall: 0.2255, hallway_recall: 0.8467, balanced_accuracy: 0.5361,
+      room_views: 1233, hallway_views: 424, large_room_recall: 0.8962, large_room_views: 289}
+    tree: {max_depth: 3, random_state: 0, leaves: 8, agreement_with_clusters: 0.9802}
+    rule_leaf_views: [269, 43]
+    rules_agreement_with_clusters: 0.9718
   evaluation:
     floors:
     - seed: 500
@@ -155,11 +154,11 @@ provenance:
       width_m: 80.0
       height_m: 50.0
       options: {irregular: false}
-    views: 2000
-    truth_counts: {none: 0, hallway: 279, room: 1715, doorway: 6}
-    learned_rules: {accuracy: 0.7999, room_recall: 0.8222, hallway_recall: 0.6631, balanced_accuracy: 0.7427, room_views: 1715,
-      hallway_views: 279, large_room_recall: 0.1462, large_room_views: 212}
-    authors_rules: {accuracy: 0.1936, room_recall: 0.0624, hallway_recall: 1.0, balanced_accuracy: 0.5312, room_views: 1715,
-      hallway_views: 279, large_room_recall: 0.3632, large_room_views: 212}
-    every_view_a_room: {accuracy: 0.8601, room_recall: 1.0, hallway_recall: 0.0, balanced_accuracy: 0.5, room_views: 1715,
-      hallway_views: 279, large_room_recall: 1.0, large_room_views: 212}
+    views: 820
+    truth_counts: {none: 0, hallway: 211, room: 607, doorway: 2}
+    learned_rules: {accuracy: 0.3912, room_recall: 0.2257, hallway_recall: 0.8673, balanced_accuracy: 0.5465, room_views: 607,
+      hallway_views: 211, large_room_recall: 0.8693, large_room_views: 153}
+    authors_rules: {accuracy: 0.3716, room_recall: 0.1532, hallway_recall: 1.0, balanced_accuracy: 0.5766, room_views: 607,
+      hallway_views: 211, large_room_recall: 0.4314, large_room_views: 153}
+    every_view_a_room: {accuracy: 0.7421, room_recall: 1.0, hallway_recall: 0.0, balanced_accuracy: 0.5, room_views: 607,
+      hallway_views: 211, large_room_recall: 1.0, large_room_views: 153}

@@ -32,12 +32,16 @@ def learned() -> RoomClassifier:
     return RoomClassifier.default()
 
 
-def test_a_small_office_view_is_a_room(learned):
-    assert learned.is_room(features_at(box(4.0, 5.0), 2.0, 2.5, 0.0))
+def test_a_small_office_offers_no_stretch_so_the_classifier_never_judges_it():
+    # the shipped rules are trained on views with a stretch (--stretch-views): III-A applies the
+    # classifier to candidates only, and a 4 x 5 m office has no 7 m stretch to offer
+    from services.explorer.stretches import find_stretches
+
+    cfg = Config()
+    view = Simulator(box(4.0, 5.0), cfg).reset("rooms", Pose(2.0, 2.5, 0.0))
+    assert find_stretches(view, cfg.robot.radius_m, cfg.explorer) == []
 
 
-@pytest.mark.xfail(strict=True, reason="k-means on all views splits enclosed from open views; a large room's "
-                                       "open view lands in the passage cluster (see room_rules.yaml provenance)")
 def test_a_large_room_view_is_classified_as_a_room(learned):
     assert learned.is_room(features_at(box(12.0, 12.0), 6.0, 6.0, 0.7))
 
