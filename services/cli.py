@@ -3,6 +3,8 @@
     semaforr up                      the main job (today: simulator node + scripted wanderer)
     semaforr simulator               run the simulator node alone
     semaforr wander                  drive a running simulator with the scripted wall-follower
+    semaforr explore WORLD           HLC exploration: JSON, PNG like the paper's Figures 3-4, .rrd
+    semaforr explorer                run the explorer node alone against a running simulator
     semaforr router                  a Zenoh router (stands in for the eclipse/zenoh image)
     semaforr world list|show|info    the worlds
     semaforr bench sim WORLD         laser speed and exactness
@@ -21,6 +23,7 @@ import signal
 import socket
 import subprocess
 import sys
+import threading
 import time
 import uuid
 from pathlib import Path
@@ -155,6 +158,24 @@ def cmd_wander(args) -> int:
     return 0
 
 
+def start_simulator(args, world: str, run_id: str, *extra: str) -> tuple[subprocess.Popen, str]:
+    """The simulator as its own process on a free loopback port, with this command's config."""
+    endpoint = getattr(args, "listen", "") or f"tcp/127.0.0.1:{free_port()}"
+    argv = ["simulator", "--world", world, "--run", run_id, "--listen", endpoint, *extra]
+    for item in args.set or []:
+        argv += ["--set", item]
+    if args.config:
+        argv += ["--config", args.config]
+    return spawn_service(argv), endpoint
+
+
+def connect_to(cfg: Config, endpoint: str):
+    from shared import bus
+
+    cfg.bus.mode, cfg.bus.listen, cfg.bus.connect = "peer", [], [endpoint]
+    return bus.open_session(cfg.bus)
+
+
 def cmd_up(args) -> int:
     """The main job: the simulator as its own process, driven over Zenoh by the wanderer."""
     from shared import bus
@@ -162,18 +183,10 @@ def cmd_up(args) -> int:
 
     cfg = _config(args)
     run_id = args.run or f"up-{uuid.uuid4().hex[:8]}"
-    endpoint = args.listen or f"tcp/127.0.0.1:{free_port()}"
     rrd = str(Path(args.rrd).resolve())
-    sim_argv = ["simulator", "--world", args.world, "--run", run_id, "--listen", endpoint, "--rrd", rrd]
-    if args.rerun_connect:
-        sim_argv += ["--rerun-connect", args.rerun_connect]
-    for item in args.set or []:
-        sim_argv += ["--set", item]
-    if args.config:
-        sim_argv += ["--config", args.config]
-    sim = spawn_service(sim_argv)
-    cfg.bus.mode, cfg.bus.listen, cfg.bus.connect = "peer", [], [endpoint]
-    session = bus.open_session(cfg.bus)
+    sim, endpoint = start_simulator(args, args.world, run_id, "--rrd", rrd,
+                                    *(["--rerun-connect", args.rerun_connect] if args.rerun_connect else []))
+    session = connect_to(cfg, endpoint)
     try:
         client = SimClient(session, run_id, cfg.bus.request_timeout_s)
         client.wait_ready()
@@ -198,6 +211,102 @@ def _progress(it, unit: str):
     except ImportError:  # pragma: no cover - tqdm is optional
         return it
     return tqdm(it, unit=unit, disable=not sys.stderr.isatty())
+
+
+# -- exploration --------------------------------------------------------------------------------
+
+def cmd_explore(args) -> int:
+    """HLC on a world, in one process or with the simulator as its own process over Zenoh."""
+    from services.explorer.figures import exploration_png
+    from services.explorer.node import SkeletonPublisher
+    from services.explorer.run import result_json, run_exploration
+    from services.simulator.client import LocalSim, SimClient
+    from services.simulator.core import Simulator
+    from shared import bus
+    from shared.logging import Recording
+    from worlds import load_world
+    from worlds.native import load_areas
+
+    cfg = _config(args)
+    if args.minutes is not None:
+        cfg.explorer.minutes = args.minutes
+    world = load_world(args.world, cfg.robot.radius_m)
+    areas = load_areas(args.truth) if args.truth else None
+    run_id = args.run or f"explore-{uuid.uuid4().hex[:8]}"
+    rec = Recording(run_id, rrd_path=args.rrd or "", connect_url=args.rerun_connect or "")
+    rec.walls(world.segments)
+    sim_proc = session = publisher = None
+    try:
+        if args.transport == "local":
+            sim = LocalSim(Simulator(world, cfg), run_id)
+        else:
+            sim_proc, endpoint = start_simulator(args, args.world, run_id)
+            session = connect_to(cfg, endpoint)
+            sim = SimClient(session, run_id, cfg.bus.request_timeout_s)
+            sim.wait_ready()
+            publisher = SkeletonPublisher(session, run_id)
+        core, last, wall = run_exploration(sim, cfg, run_id, seed=args.seed, recording=rec, publisher=publisher)
+    finally:
+        if publisher is not None:
+            publisher.close()
+        if session is not None:
+            session.close()
+        if sim_proc is not None:
+            stop_service(sim_proc)
+        rec.close()
+    result = {"run_id": run_id, "transport": args.transport, "seed": args.seed, "minutes": cfg.explorer.minutes,
+              **result_json(world, core, last, wall, areas)}
+    if args.json:
+        Path(args.json).write_text(json.dumps(result, indent=1))
+    if args.png:
+        exploration_png(world, core.grid, core.skeleton, core.path, args.png)
+    brief = {k: v for k, v in result.items() if k not in ("passage_cells", "obstructed_cells", "regions", "edges",
+                                                         "passage_log")}
+    print(json.dumps(brief, indent=2))
+    return 0
+
+
+def cmd_explorer(args) -> int:
+    """The explorer node alone: drive a running simulator, publish the skeleton, keep serving it."""
+    from services.explorer.node import SkeletonPublisher
+    from services.explorer.run import run_exploration
+    from services.simulator.client import SimClient
+    from shared import bus
+    from shared.logging import Recording
+
+    cfg = _config(args)
+    if args.minutes is not None:
+        cfg.explorer.minutes = args.minutes
+    _bus_from_args(cfg, args, serve=False)
+    if not cfg.bus.connect:
+        cfg.bus.connect = ["tcp/127.0.0.1:7447"]
+    cfg.bus.listen = []
+    rec = Recording(args.run, rrd_path=args.rrd or "", connect_url=args.rerun_connect or "")
+    stop = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    signal.signal(signal.SIGINT, lambda *_: stop.set())
+    session = bus.open_session(cfg.bus)
+    publisher = None
+    try:
+        sim = SimClient(session, args.run, cfg.bus.request_timeout_s)
+        sim.wait_ready(args.wait)
+        publisher = SkeletonPublisher(session, args.run)
+        core, last, wall = run_exploration(sim, cfg, args.run, seed=args.seed, recording=rec, publisher=publisher)
+        summary = {"run_id": args.run, "decisions": len(core.points), "sim_time_s": round(last.sim_time_s, 3),
+                   "distance_m": round(core.distance_m, 3), "passages": len(core.passages),
+                   "skeleton": {"vertices": len(core.skeleton.regions), "edges": len(core.skeleton.edges),
+                                "version": core.skeleton.version}, "wall_time_s": round(wall, 3)}
+        if args.json:
+            Path(args.json).write_text(json.dumps(summary, indent=1))
+        print(json.dumps(summary), flush=True)
+        if not args.exit:
+            stop.wait()  # keep answering snapshot requests (the planner asks later)
+    finally:
+        if publisher is not None:
+            publisher.close()
+        session.close()
+        rec.close()
+    return 0
 
 
 # -- worlds -------------------------------------------------------------------------------------
@@ -306,6 +415,28 @@ def build_parser() -> argparse.ArgumentParser:
     wander.add_argument("--steps", type=int, default=int(os.environ.get("SEMAFORR_STEPS", "600")))
     wander.add_argument("--seed", type=int, default=0)
     wander.add_argument("--wait", type=float, default=60.0, help="seconds to wait for the simulator to appear")
+
+    ex = sub.add_parser("explore", parents=[common], help="HLC exploration of a world: JSON, PNG, .rrd")
+    ex.add_argument("world")
+    ex.add_argument("--minutes", type=float, default=None, help="simulated minutes (default: explorer.minutes, 20)")
+    ex.add_argument("--seed", type=int, default=0)
+    ex.add_argument("--json", default="", help="write the result here")
+    ex.add_argument("--png", default="", help="draw passages, obstructed cells and the skeleton here")
+    ex.add_argument("--rrd", default="", help="write a Rerun recording here")
+    ex.add_argument("--rerun-connect", default="", help="stream to a Rerun viewer at this URL instead")
+    ex.add_argument("--transport", choices=["local", "zenoh"], default="local",
+                    help="local: simulator and explorer cores in this process; zenoh: the simulator as its own "
+                         "process, driven over Zenoh")
+    ex.add_argument("--truth", default="", help="YAML with `areas` (hallway rectangles) to score a real floor by")
+    ex.add_argument("--run", default="", help="run id (default: a fresh one)")
+    ex.set_defaults(func=cmd_explore)
+
+    exn = service("explorer", cmd_explorer, "run the explorer node against a running simulator")
+    exn.add_argument("--minutes", type=float, default=None)
+    exn.add_argument("--seed", type=int, default=0)
+    exn.add_argument("--json", default="", help="write a summary here when exploration ends")
+    exn.add_argument("--wait", type=float, default=60.0, help="seconds to wait for the simulator to appear")
+    exn.add_argument("--exit", action="store_true", help="exit when exploration ends instead of serving the skeleton")
 
     router = sub.add_parser("router", parents=[common], help="a Zenoh router in Python (for compose and tests)")
     router.add_argument("--listen", default="tcp/0.0.0.0:7447")

@@ -31,6 +31,7 @@ KEY_TABLE: dict[str, tuple[str, str, str, str]] = {
     "sim_act": ("sim/act", "queryable", "ActRequest -> SimReply", "simulator"),
     "sim_view": ("sim/view", "publisher", "View (every view, after reset and after each act)", "simulator"),
     "sim_stats": ("sim/stats", "queryable", "-> NodeStats", "simulator"),
+    "sim_info": ("sim/info", "queryable", "-> WorldInfo (name and footprint)", "simulator"),
     "sim_alive": ("sim/alive", "liveliness", "token while the simulator serves", "simulator"),
     "explorer_skeleton": ("explorer/skeleton", "publisher", "SkeletonUpdate (each new version; the last is final)",
                           "explorer"),
@@ -75,7 +76,13 @@ def zenoh_config(bus: BusConfig) -> zenoh.Config:
     """Build the session config: explicit endpoints, multicast scouting off unless asked."""
     cfg = zenoh.Config()
     cfg.insert_json5("mode", json.dumps(bus.mode))
-    cfg.insert_json5("listen/endpoints", json.dumps(list(bus.listen)))
+    listen = list(bus.listen)
+    if bus.mode == "peer" and not listen:
+        # Peers do not relay for each other (Zenoh >= 1.9): every peer listens on a loopback port
+        # of its own, and gossip over the links it has tells the others where, so the peers of a
+        # run form a full mesh without multicast.
+        listen = ["tcp/127.0.0.1:0"]
+    cfg.insert_json5("listen/endpoints", json.dumps(listen))
     cfg.insert_json5("connect/endpoints", json.dumps(list(bus.connect)))
     cfg.insert_json5("scouting/multicast/enabled", "true" if bus.multicast_scouting else "false")
     return cfg

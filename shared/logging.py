@@ -11,7 +11,14 @@ Layout (all in metres, world frame, y up):
 | `world/robot/trail`    | LineStrips2D   | the path so far                       |
 | `world/robot/scan`     | Points2D       | laser hits (beams that hit a wall)    |
 | `sim/events`           | TextLog        | resets, refusals, collisions          |
-| `model/...`, `plan/...`, `arbiter/...` | | later services, same scheme         |
+| `model/passages`       | Boxes2D        | passage grid cells, coloured by passage |
+| `model/obstructed`     | Boxes2D        | obstructed passage-grid cells          |
+| `model/candidate`      | LineStrips2D   | the stretch being pursued              |
+| `model/candidates`     | LineStrips2D   | the candidate list's stretches         |
+| `model/regions`        | Points2D       | skeleton regions (disc radius = region) |
+| `model/edges`          | LineStrips2D   | skeleton edges through their endpoints |
+| `explorer/events`      | TextLog        | passages begun and ended, travel       |
+| `plan/...`, `arbiter/...` |             | later services, same scheme            |
 
 Timelines: `step` (sequence: the view number) and `sim_time` (duration, seconds).
 A recording goes to an `.rrd` file by default; `connect` streams to a viewer instead.
@@ -32,6 +39,13 @@ HEADING = "world/robot/heading"
 TRAIL = "world/robot/trail"
 SCAN = "world/robot/scan"
 SIM_EVENTS = "sim/events"
+PASSAGES = "model/passages"
+OBSTRUCTED = "model/obstructed"
+CANDIDATE = "model/candidate"
+CANDIDATES = "model/candidates"
+REGIONS = "model/regions"
+EDGES = "model/edges"
+EXPLORER_EVENTS = "explorer/events"
 
 WALL_COLOR = (60, 60, 70)
 ROBOT_COLOR = (230, 120, 20)
@@ -102,6 +116,29 @@ class Recording:
         r = ranges[hit]
         pts = np.stack([x + r * np.cos(a), y + r * np.sin(a)], axis=1).astype(np.float32)
         self.rec.log(SCAN, rr.Points2D(pts, radii=[0.05], colors=[SCAN_COLOR]))
+
+    def passage_grid(self, cells: np.ndarray, colours: np.ndarray, obstructed: np.ndarray, cell_m: float) -> None:
+        """Passage cells (N, 2) centres with RGBA colours, obstructed cells (M, 2) centres."""
+        if self.rec is None:
+            return
+        half = [[cell_m / 2, cell_m / 2]]
+        self.rec.log(PASSAGES, rr.Boxes2D(centers=np.asarray(cells, np.float32).reshape(-1, 2), half_sizes=half,
+                                          colors=np.asarray(colours, np.uint8).reshape(-1, 4)))
+        self.rec.log(OBSTRUCTED, rr.Boxes2D(centers=np.asarray(obstructed, np.float32).reshape(-1, 2),
+                                            half_sizes=half, colors=[(255, 150, 190, 150)]))
+
+    def stretches(self, path: str, segments: list[tuple[tuple[float, float], tuple[float, float]]],
+                  colour=(250, 200, 0)) -> None:
+        if self.rec is not None:
+            self.rec.log(path, rr.LineStrips2D([list(s) for s in segments], colors=[colour], radii=[0.08]))
+
+    def skeleton(self, regions: np.ndarray, edges: list[list[tuple[float, float]]]) -> None:
+        """Regions (N, 3) x, y, radius as translucent discs; edges as polylines through their endpoints."""
+        if self.rec is None:
+            return
+        r = np.asarray(regions, np.float32).reshape(-1, 3)
+        self.rec.log(REGIONS, rr.Points2D(r[:, :2], radii=r[:, 2], colors=[(20, 160, 60, 90)]))
+        self.rec.log(EDGES, rr.LineStrips2D(edges, colors=[(230, 120, 0)], radii=[0.06]))
 
     def event(self, text: str, level: str = "INFO", path: str = SIM_EVENTS) -> None:
         if self.rec is not None:

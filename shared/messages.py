@@ -178,6 +178,28 @@ class NodeStats:
 
 
 @dataclass(frozen=True)
+class WorldInfo:
+    """What the simulator tells a controller about its world: the name and the footprint only
+    (the passage grid is laid over the footprint, III-B); never the walls."""
+
+    KIND: ClassVar[str] = "world_info"
+    VERSION: ClassVar[int] = 1
+    name: str
+    xmin: float
+    ymin: float
+    xmax: float
+    ymax: float
+
+    @property
+    def bounds(self) -> tuple[float, float, float, float]:
+        return (self.xmin, self.ymin, self.xmax, self.ymax)
+
+    def check(self) -> None:
+        if not (self.xmax > self.xmin and self.ymax > self.ymin):
+            raise MessageError(self.KIND, "xmax", "empty footprint")
+
+
+@dataclass(frozen=True)
 class RegionMsg:
     """A skeleton region: a circle (metres), the passage that made it (0: learned in travel)."""
 
@@ -236,7 +258,7 @@ class SkeletonRequest:
 
 
 MESSAGES: dict[str, type] = {c.KIND: c for c in (Action, View, ResetRequest, ActRequest, SimReply, NodeStats,
-                                                  SkeletonUpdate, SkeletonRequest)}
+                                                  SkeletonUpdate, SkeletonRequest, WorldInfo)}
 M = TypeVar("M")
 
 

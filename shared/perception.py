@@ -36,8 +36,11 @@ def free_distances(view: View, radius: float, directions: np.ndarray) -> np.ndar
     c, s = np.cos(directions)[:, None], np.sin(directions)[:, None]
     along = pts[:, 0][None, :] * c + pts[:, 1][None, :] * s
     across = -pts[:, 0][None, :] * s + pts[:, 1][None, :] * c
-    blocking = (np.abs(across) < radius) & (along > -radius)
-    stop = np.where(blocking, along - np.sqrt(np.maximum(radius * radius - across * across, 0.0)), np.inf)
+    half_chord = np.sqrt(np.maximum(radius * radius - across * across, 0.0))
+    # a point is met while the centre travels (along - half_chord, along + half_chord); one whose
+    # whole chord lies behind the centre is never touched by moving forward
+    blocking = (np.abs(across) < radius) & (along + half_chord > 0)
+    stop = np.where(blocking, along - half_chord, np.inf)
     return np.minimum(out, np.maximum(stop.min(axis=1), 0.0))
 
 

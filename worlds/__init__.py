@@ -58,13 +58,8 @@ def _load_file(path: Path) -> World:
         from .menge import load_menge
         return load_menge(path)
     if suffix in (".yaml", ".yml"):
-        from .native import _Loader
-        import yaml
-        try:
-            with open(path, encoding="utf-8") as fh:
-                doc = yaml.load(fh, Loader=_Loader)
-        except yaml.YAMLError as exc:
-            raise WorldError(str(path), "<yaml>", f"not valid YAML: {exc}") from None
+        from .native import read_yaml
+        doc = read_yaml(str(path))
         if isinstance(doc, dict) and "image" in doc and "semaforr_world" not in doc:
             from .rosmap import parse_rosmap
             return parse_rosmap(doc, path)

@@ -67,6 +67,45 @@ def _chain(path: str, where: str, value: Any, closed: bool) -> list[list[float]]
     return [[*pts[k], *pts[k + 1]] for k in range(len(pts) - 1)]
 
 
+def parse_areas(items: Any, path: str, where: str = "areas") -> tuple[Area, ...]:
+    """Ground-truth areas: [{kind: hallway|room|doorway, rect: [x0, y0, x1, y1], name: ...}, ...]."""
+    areas = []
+    for k, a in enumerate(_list(path, where, items)):
+        at = f"{where}[{k}]"
+        if not isinstance(a, dict):
+            raise WorldError(path, at, "expected a mapping {kind, rect, name}")
+        kind = a.get("kind")
+        if kind not in AREA_KINDS:
+            raise WorldError(path, f"{at}.kind", f"expected one of {', '.join(AREA_KINDS)}, got {kind!r}")
+        r = _list(path, f"{at}.rect", a.get("rect"))
+        if len(r) != 4:
+            raise WorldError(path, f"{at}.rect", f"expected [x0, y0, x1, y1], got {r!r}")
+        rect = tuple(_number(path, f"{at}.rect[{i}]", v) for i, v in enumerate(r))
+        rect = (min(rect[0], rect[2]), min(rect[1], rect[3]), max(rect[0], rect[2]), max(rect[1], rect[3]))
+        areas.append(Area(kind, rect, str(a.get("name", ""))))
+    return tuple(areas)
+
+
+def read_yaml(path: str) -> Any:
+    """A YAML file's document; a missing or malformed file is a WorldError naming it."""
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return yaml.load(fh, Loader=_Loader)
+    except FileNotFoundError:
+        raise WorldError(path, "<file>", "no such file") from None
+    except yaml.YAMLError as exc:
+        raise WorldError(path, "<yaml>", f"not valid YAML: {exc}") from None
+
+
+def load_areas(path: str | Path) -> tuple[Area, ...]:
+    """A truth file beside a real floor: a YAML mapping with an `areas` list (as in a native world)."""
+    path = str(path)
+    doc = read_yaml(path)
+    if not isinstance(doc, dict) or "areas" not in doc:
+        raise WorldError(path, "areas", "missing: a truth file is a mapping with an `areas` list")
+    return parse_areas(doc["areas"], path)
+
+
 def parse_native(doc: Any, path: str) -> World:
     if not isinstance(doc, dict):
         raise WorldError(path, "<root>", "expected a mapping at the top level")
@@ -132,35 +171,14 @@ def parse_native(doc: Any, path: str) -> World:
         targets[str(tname)] = [_point(path, f"targets.{tname}[{k}]", p)
                                for k, p in enumerate(_list(path, f"targets.{tname}", pts))]
 
-    areas = []
-    for k, a in enumerate(_list(path, "areas", doc.get("areas", []) or [])):
-        where = f"areas[{k}]"
-        if not isinstance(a, dict):
-            raise WorldError(path, where, "expected a mapping {kind, rect, name}")
-        kind = a.get("kind")
-        if kind not in AREA_KINDS:
-            raise WorldError(path, f"{where}.kind", f"expected one of {', '.join(AREA_KINDS)}, got {kind!r}")
-        r = _list(path, f"{where}.rect", a.get("rect"))
-        if len(r) != 4:
-            raise WorldError(path, f"{where}.rect", f"expected [x0, y0, x1, y1], got {r!r}")
-        rect = tuple(_number(path, f"{where}.rect[{i}]", v) for i, v in enumerate(r))
-        rect = (min(rect[0], rect[2]), min(rect[1], rect[3]), max(rect[0], rect[2]), max(rect[1], rect[3]))
-        areas.append(Area(kind, rect, str(a.get("name", ""))))
+    areas = parse_areas(doc.get("areas", []) or [], path)
 
     return World(name=name, segments=segments, start=start, bounds=bounds,  # type: ignore[arg-type]
-                 targets=targets, areas=tuple(areas), source=str(path))
+                 targets=targets, areas=areas, source=str(path))
 
 
 def load_native(path: str | Path) -> World:
-    path = str(path)
-    try:
-        with open(path, encoding="utf-8") as fh:
-            doc = yaml.load(fh, Loader=_Loader)
-    except FileNotFoundError:
-        raise WorldError(path, "<file>", "no such file") from None
-    except yaml.YAMLError as exc:
-        raise WorldError(path, "<yaml>", f"not valid YAML: {exc}") from None
-    return parse_native(doc, path)
+    return parse_native(read_yaml(str(path)), str(path))
 
 
 def to_native(world: World) -> dict:

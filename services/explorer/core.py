@@ -405,12 +405,12 @@ class HLCExplorer:
                            for sign in (first, -first)]
         need = min(want, 0.8 * self.x.move_m)
         for off in offsets:
-            heading = wrap(bearing + off)
+            goal = wrap(p.theta + bearing + off)
+            heading = wrap(goal - self._view.pose.theta)  # from where the robot now faces
             if abs(heading) > abs(self._view.angle_min):
                 continue  # outside the view: nothing known that way
             if free_distance(self._view, self.radius, heading) - 0.05 < need:
                 continue
-            goal = wrap(p.theta + heading)
             for _ in range(4):
                 err = wrap(goal - self._view.pose.theta)
                 if abs(err) <= self.x.aim_tolerance_rad / 2:
@@ -418,7 +418,9 @@ class HLCExplorer:
                 yield self._turn(err)
             step = self._forward(want if off == 0.0 else need)
             if step is None:
-                return ""
+                # turns come in fixed sizes, so the robot may face a few degrees off `goal`, into
+                # what blocks it (a body grazing a jog's corner): try the next detour instead
+                continue
             yield step
             return "straight" if off == 0.0 else "detour"
         return ""

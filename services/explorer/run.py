@@ -11,7 +11,7 @@ from typing import Callable
 
 import numpy as np
 
-from shared.messages import Pose, View
+from shared.messages import Action, Pose, View
 from worlds.model import World
 
 from .core import HLCExplorer
@@ -19,13 +19,17 @@ from .evaluate import score
 
 
 def explore(sim, explorer: HLCExplorer, start: Pose | None = None, seed: int = 0,
-            on_view: Callable[[View], None] | None = None, max_actions: int = 100_000) -> View:
-    """Reset the simulator and let HLC drive it until exploration ends. Returns the last view."""
+            after: Callable[[HLCExplorer, View, Action | None, list], None] | None = None,
+            max_actions: int = 100_000) -> View:
+    """Reset the simulator and let HLC drive it until exploration ends. Returns the last view.
+
+    `after(explorer, view, action, new_skeletons)` runs after each decision (logging, publishing).
+    """
     view = sim.reset(start=start, seed=seed)
     for _ in range(max_actions):
-        if on_view is not None:
-            on_view(view)
         action = explorer.decide(view)
+        if after is not None:
+            after(explorer, view, action, explorer.drain_skeleton_updates())
         if action is None:
             break
         view = sim.act(view.step, action)
@@ -68,3 +72,29 @@ class Timer:
 
     def __exit__(self, *exc):
         self.elapsed = time.perf_counter() - self.t0
+
+
+def run_exploration(sim, cfg, run_id: str, seed: int = 0, recording=None, publisher=None,
+                    start: Pose | None = None):
+    """Explore with either wiring; log to Rerun and publish skeleton versions when given.
+
+    Returns (explorer, last view, wall seconds).
+    """
+    from .node import ExplorerLog, skeleton_message
+
+    info = sim.info()
+    core = HLCExplorer(info.bounds, cfg)
+    elog = ExplorerLog(recording, cfg.robot.radius_m) if recording is not None else None
+
+    def after(explorer, view, action, updates):
+        if elog is not None:
+            elog.after_decision(explorer, view, action, bool(updates))
+        if publisher is not None:
+            for sk in updates:
+                publisher.publish(skeleton_message(run_id, sk, view.step, view.sim_time_s))
+
+    with Timer() as timer:
+        last = explore(sim, core, start=start, seed=seed, after=after)
+    if publisher is not None:
+        publisher.publish(skeleton_message(run_id, core.skeleton, last.step, last.sim_time_s, final=True))
+    return core, last, timer.elapsed

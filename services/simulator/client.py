@@ -10,7 +10,7 @@ from __future__ import annotations
 import zenoh
 
 from shared import bus
-from shared.messages import ActRequest, Action, Pose, ResetRequest, SimReply, View, decode, encode
+from shared.messages import ActRequest, Action, Pose, ResetRequest, SimReply, View, WorldInfo, decode, encode
 
 from .core import ActionRefused, Simulator
 
@@ -38,6 +38,9 @@ class SimClient:
     def reset(self, start: Pose | None = None, seed: int = 0, world: str = "") -> View:
         return self._call(self.keys.sim_reset, ResetRequest(self.keys.run_id, world, start, seed))
 
+    def info(self) -> WorldInfo:
+        return decode(bus.request(self.session, self.keys.sim_info, b"", self.timeout_s), WorldInfo)
+
     def act(self, step: int, action: Action) -> View:
         return self._call(self.keys.sim_act, ActRequest(self.keys.run_id, step, action))
 
@@ -46,6 +49,10 @@ class LocalSim:
     def __init__(self, core: Simulator, run_id: str):
         self.core = core
         self.run_id = run_id
+
+    def info(self) -> WorldInfo:
+        w = self.core.world
+        return WorldInfo(w.name, *map(float, w.bounds))
 
     def reset(self, start: Pose | None = None, seed: int = 0, world: str = "") -> View:
         try:

@@ -17,12 +17,17 @@ import zenoh
 from shared import bus
 from shared.config import Config
 from shared.logging import Recording
-from shared.messages import ActRequest, MessageError, NodeStats, ResetRequest, SimReply, View, decode, encode
+from shared.messages import (ActRequest, MessageError, NodeStats, ResetRequest, SimReply, View, WorldInfo,
+                             decode, encode)
 from worlds import WorldError, load_world
 
 from .core import ActionRefused, Simulator
 
 log = logging.getLogger("semaforr.simulator")
+
+
+def world_info_of(world) -> WorldInfo:
+    return WorldInfo(world.name, *map(float, world.bounds))
 
 
 class SimulatorNode:
@@ -49,6 +54,7 @@ class SimulatorNode:
             s.declare_queryable(k.sim_reset, lambda q: self._serve(q, self._on_reset)),
             s.declare_queryable(k.sim_act, lambda q: self._serve(q, self._on_act)),
             s.declare_queryable(k.sim_stats, self._on_stats),
+            s.declare_queryable(k.sim_info, self._on_info),
         ]
         self._token = s.liveliness().declare_token(k.sim_alive)
         log.info("simulator serving %s on %s (world %s, %d segments)", k.run_id,
@@ -118,6 +124,11 @@ class SimulatorNode:
         if req.run_id != self.keys.run_id:
             raise ActionRefused(f"run id {req.run_id!r} is not this node's {self.keys.run_id!r}")
         return self._publish(self.core.act(req.step, req.action))
+
+    def _on_info(self, query: zenoh.Query) -> None:
+        with self.lock:
+            msg = world_info_of(self.core.world)
+        query.reply(query.key_expr, encode(msg), encoding=bus.MSGPACK)
 
     def _on_stats(self, query: zenoh.Query) -> None:
         with self.lock:

@@ -1,0 +1,268 @@
+"""HLC (III) in the situations the paper names: rooms, jogs, junctions, widening, doorways, travel.
+
+Each test builds the world it needs (a few wall segments) or uses a small built-in world, runs
+the simulator core in-process, and looks at what the explorer listed, pursued or labelled.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from services.explorer.core import HLCExplorer
+from services.explorer.features import view_features
+from services.explorer.grid import OBSTRUCTED, PassageGrid, occupancy_counts, unobstructed
+from services.explorer.rooms import RoomClassifier
+from services.explorer.run import explore
+from services.explorer.stretches import Candidate, find_stretches, similar
+from services.simulator.client import LocalSim
+from services.simulator.core import Simulator
+from shared.config import Config
+from shared.messages import Pose, View
+from worlds import load_world
+from worlds.model import StartPose, World
+
+
+# -- tiny worlds ------------------------------------------------------------------------------------
+
+def outline(*corners: tuple[float, float]) -> list[list[float]]:
+    """Wall segments joining the corners in order (repeat the first corner to close it)."""
+    return [[*corners[k], *corners[k + 1]] for k in range(len(corners) - 1)]
+
+
+def world(name: str, segments: list[list[float]], start: StartPose) -> World:
+    seg = np.array(segments, dtype=float)
+    xs, ys = seg[:, [0, 2]], seg[:, [1, 3]]
+    return World(name, seg, start, (float(xs.min()), float(ys.min()), float(xs.max()), float(ys.max())))
+
+
+def hallway(length: float = 40.0, width: float = 2.4, y0: float = 0.0) -> list[list[float]]:
+    return outline((0, y0), (length, y0), (length, y0 + width), (0, y0 + width), (0, y0))
+
+
+def jogged_hallway(length: float = 40.0, width: float = 2.4, jog: float = 0.5) -> World:
+    """Both walls step sideways (+y) by `jog` halfway along."""
+    h = length / 2
+    walls = outline((0, 0), (h, 0), (h, jog), (length, jog), (length, width + jog), (h, width + jog),
+                    (h, width), (0, width), (0, 0))
+    return world("jogged-hallway", walls, StartPose(1.5, width / 2, 0.0))
+
+
+def hallway_into_room(hall: float = 8.0, width: float = 2.4, room: float = 20.0) -> World:
+    """A hallway along +x that opens into a room x 0..room (a dead end: no other way out)."""
+    y0, y1 = room / 2 - width / 2, room / 2 + width / 2
+    far = hall + room
+    walls = outline((0, y0), (hall, y0), (hall, 0), (far, 0), (far, room), (hall, room), (hall, y1), (0, y1),
+                    (0, y0))
+    return world("hallway-into-room", walls, StartPose(1.0, room / 2, 0.0))
+
+
+def view_at(w: World, x: float, y: float, theta: float, cfg: Config) -> View:
+    return Simulator(w, cfg).reset("situation", Pose(x, y, theta))
+
+
+def config(minutes: float = 3.0, **explorer) -> Config:
+    cfg = Config()
+    cfg.explorer.minutes = minutes
+    for k, v in explorer.items():
+        setattr(cfg.explorer, k, v)
+    return cfg
+
+
+def explored(w: World, cfg: Config, seed: int = 0) -> tuple[HLCExplorer, LocalSim, View]:
+    sim = LocalSim(Simulator(w, cfg), "situation")
+    explorer = HLCExplorer(w.bounds, cfg, RoomClassifier.default())
+    last = explore(sim, explorer, seed=seed)
+    return explorer, sim, last
+
+
+def cells_x(explorer: HLCExplorer, passage: int) -> np.ndarray:
+    """Centre x of every passage grid cell labelled with `passage`."""
+    g = explorer.grid
+    cells = g.passage_cells()
+    return g.x0 + (cells[cells[:, 2] == passage, 0] + 0.5) * g.cell
+
+
+# -- III-A: candidates ------------------------------------------------------------------------------
+
+def test_dead_end_room_is_not_a_candidate():
+    # III-A, fourth condition: a candidate may not be classified as a room. A robot that has
+    # entered a 20 x 20 m dead-end room sees long clear stretches across it, but the shipped
+    # room classifier calls those views rooms, so none is listed.
+    cfg = config()
+    w = hallway_into_room(hall=8.0, room=20.0)
+    rooms = RoomClassifier.default()
+    explorer = HLCExplorer(w.bounds, cfg, rooms)
+    inside = [(18.0, 10.0, 0.0), (18.0, 10.0, 1.5), (15.0, 5.0, 0.8), (22.0, 14.0, -1.5), (25.0, 4.0, 3.0)]
+    for x, y, theta in inside:
+        view = view_at(w, x, y, theta, cfg)
+        assert find_stretches(view, cfg.robot.radius_m, cfg.explorer), "the room offers a stretch"
+        assert rooms.is_room(view_features(view, cfg.explorer))
+        explorer._record(view)
+    assert explorer.candidates == [] and explorer.considered == []
+
+    # the same explorer, standing in a plain hallway, does list the stretch along it
+    explorer._record(view_at(world("hall", hallway(), StartPose(2, 1.2)), 2.0, 1.2, 0.0, cfg))
+    assert len(explorer.candidates) == 1
+
+
+def test_dead_end_room_seen_down_a_short_hallway_is_wider_than_long():
+    # seen from a short hallway, the stretch runs out into the room: across its middle half
+    # nothing is near, so it is wider than it is long and fails III-A's first condition
+    cfg = config()
+    w = hallway_into_room(hall=6.0, room=20.0)
+    explorer = HLCExplorer(w.bounds, cfg, RoomClassifier.default())
+    view = view_at(w, 1.0, 10.0, 0.0, cfg)
+    stretches = find_stretches(view, cfg.robot.radius_m, cfg.explorer)
+    assert stretches and all(s.width >= s.length for s in stretches)
+    assert all(explorer._qualifies(s) == "not longer than wide" for s in stretches)
+    explorer._record(view)
+    assert explorer.candidates == []
+
+
+def test_similar_stretches_are_merged():
+    cfg = config()
+    r = cfg.robot.radius_m
+    # one hallway at y 0..2.4; a parallel one 3 m over (y 3..5.4); a perpendicular one across x = 10
+    here = world("two-halls", hallway() + hallway(y0=3.0), StartPose(5, 1.2))
+    across = world("across", outline((10, -15), (12.4, -15), (12.4, 25), (10, 25), (10, -15)), StartPose(11.2, 0))
+
+    def longest(w, x, y, theta):
+        return find_stretches(view_at(w, x, y, theta, cfg), r, cfg.explorer)[0]
+
+    a = longest(here, 5.0, 1.2, 0.0)
+    b = longest(here, 8.0, 1.2, 0.0)  # the same hallway, 3 m further on
+    parallel = longest(here, 5.0, 4.2, 0.0)
+    perpendicular = longest(across, 11.2, 0.0, math.pi / 2)
+    assert math.dist(a.start, b.start) == pytest.approx(3.0)
+
+    within, overlap = cfg.explorer.similar_within_m, cfg.explorer.similar_overlap
+    assert similar(a, b, within, overlap) and similar(b, a, within, overlap)
+    assert not similar(a, parallel, within, overlap) and not similar(parallel, a, within, overlap)
+    assert not similar(a, perpendicular, within, overlap) and not similar(perpendicular, a, within, overlap)
+
+    explorer = HLCExplorer(here.bounds, cfg, RoomClassifier.default())
+    explorer._offer(Candidate(a, Pose(5.0, 1.2, 0.0), 0))
+    explorer._offer(Candidate(b, Pose(8.0, 1.2, 0.0), 1))
+    assert [c.stretch for c in explorer.candidates] == [a]
+    explorer._offer(Candidate(parallel, Pose(5.0, 4.2, 0.0), 2))
+    assert len(explorer.candidates) == 2  # a different hallway is a new candidate
+
+
+def test_t_junction_yields_a_second_candidate():
+    explorer, _, _ = explored(load_world("t-junction"), config())
+    passages = list(explorer.passages.values())
+    assert len(passages) >= 2
+    first, later = passages[0], passages[1:]
+    assert first.candidate.step == 0  # found while looking around at the start
+    # the later ones were glimpsed at the junction (the stem meets the top hallway at y 15.2..17.6)
+    for p in later:
+        assert p.candidate.step > 0
+        assert 13.8 <= p.candidate.pose.x <= 16.2 and 15.21 <= p.candidate.pose.y <= 17.61
+    # between them the passages reach both arms of the top hallway
+    top = np.concatenate([cells_x(explorer, p.number) for p in later])
+    assert top.min() < 5.0 and top.max() > 25.0
+
+
+# -- III-B: from candidate to passage ------------------------------------------------------------------
+
+@pytest.mark.parametrize("jog", [0.5, 0.8])
+def test_jog_in_hallway_does_not_end_passage(jog):
+    # a 40 x 2.4 m hallway whose walls step sideways halfway: one passage, on both sides of the jog
+    explorer, _, _ = explored(jogged_hallway(jog=jog), config())
+    assert list(explorer.passages) == [1]
+    assert explorer.passages[1].ended_by == "end"
+    xs = cells_x(explorer, 1)
+    assert xs.min() < 5.0 and xs.max() > 35.0
+    before, after = (xs < 20.0).sum(), (xs > 20.0).sum()
+    assert before >= 10 and after >= 10
+
+
+def test_widening_rule_ends_a_passage_at_a_large_room():
+    # III-B, third condition: length + max distance ahead < 1.5 x the average max width. An 8 m
+    # hallway opens into a 20 x 20 m room: the passage ends inside the room, short of its far wall.
+    hall, room = 8.0, 20.0
+    explorer, _, _ = explored(hallway_into_room(hall=hall, room=room), config())
+    record = explorer.passages[1]
+    assert record.ended_by == "widening"
+    last = next(d for d in reversed(explorer.points) if d.passage == 1)
+    assert hall + 1.0 < last.x < hall + room - 2.0
+
+
+# -- III-B: occupancy mapping ----------------------------------------------------------------------------
+
+def test_occupancy_mapping_marks_a_doorway_open_and_a_wall_obstructed():
+    # a hallway (y 0..2.4) whose upper wall has a doorway x 9.8..11.2 into a room (y 2.4..8.4);
+    # the robot stands in the hallway facing the doorway
+    walls = (outline((0, 2.4), (0, 0), (40, 0), (40, 2.4), (11.2, 2.4))
+             + outline((9.8, 2.4), (0, 2.4))
+             + outline((5, 2.4), (5, 8.4), (15, 8.4), (15, 2.4)))
+    w = world("doorway", walls, StartPose(10.5, 1.2, math.pi / 2))
+    cfg = config()
+    view = view_at(w, 10.5, 1.2, math.pi / 2, cfg)
+    grid = PassageGrid(w.bounds, cfg.explorer.cell_m)
+    counts = occupancy_counts(10.5, 1.2, math.pi / 2, view.ranges_array(), view.angles(), view.range_max, grid,
+                              cfg.explorer.obstructed_within_m)
+    doorway, wall = grid.cell_of(10.5, 2.5), grid.cell_of(7.5, 2.5)
+    assert doorway == (10, 2) and wall == (7, 2)
+    assert unobstructed(counts[doorway], cfg.explorer.unobstructed_ratio)
+    assert not unobstructed(counts[wall], cfg.explorer.unobstructed_ratio)
+    assert counts[wall][0] > 0 and counts[doorway][0] == 0
+
+    # the explorer labels the wall cell obstructed (within 4 m) and leaves the doorway open
+    explorer = HLCExplorer(w.bounds, cfg, RoomClassifier.default())
+    explorer._record(view)
+    assert explorer.grid.label(wall) == OBSTRUCTED
+    assert explorer.grid.label(doorway) != OBSTRUCTED
+
+
+# -- III-C: travel through the passage network -----------------------------------------------------
+
+def drive(sim: LocalSim, explorer: HLCExplorer, view: View, plan) -> View:
+    """Run one of the explorer's plans (a generator of actions) against the simulator to its end."""
+    try:
+        action = next(plan)
+        while True:
+            view = sim.act(view.step, action)
+            explorer._record(view)
+            action = plan.send(view)
+    except StopIteration:
+        return view
+
+
+def test_bfs_travel_reaches_a_candidates_start():
+    explorer, sim, last = explored(load_world("small-office"), config())
+    assert len(explorer.passages) >= 3
+    goal = explorer.passages[1].candidate.stretch.start  # the first passage's start, rooms away by now
+    p = last.pose
+    assert math.dist((p.x, p.y), goal) > 10.0
+    a = explorer._nearest_vertex(explorer.grid.cell_of(p.x, p.y))
+    b = explorer._nearest_vertex(explorer.grid.cell_of(*goal))
+    cells = explorer.network.path(a, b)
+    assert cells is not None and len(cells) > 10
+    # consecutive cells on a BFS path are network edges
+    assert all(explorer.network.graph.has_edge(u, v) for u, v in zip(cells[:-1], cells[1:]))
+
+    end = drive(sim, explorer, last, explorer._travel_through_network(goal))
+    assert math.dist((end.pose.x, end.pose.y), goal) <= explorer.x.start_within_m == 0.5
+    assert "travel budget spent" not in explorer.events
+
+
+# -- determinism ------------------------------------------------------------------------------------
+
+def test_same_world_and_seed_give_the_same_skeleton_and_passage_grid():
+    cfg = config(minutes=2.0)
+    cfg.sim.motion_noise = 0.05  # seeded noise, so the seed matters
+    cfg.sim.turn_noise_rad = 0.01
+    cfg.laser.range_noise_m = 0.01
+    w = load_world("t-junction")
+    one, _, _ = explored(w, cfg, seed=7)
+    two, _, _ = explored(w, cfg, seed=7)
+    assert len(one.passages) >= 2
+    assert one.skeleton.regions == two.skeleton.regions and one.skeleton.edges == two.skeleton.edges
+    assert np.array_equal(one.grid.labels, two.grid.labels)
+    assert one.path == two.path
+    other, _, _ = explored(w, cfg, seed=8)
+    assert other.path != one.path  # the noise is on: it is the seed that makes the runs agree
