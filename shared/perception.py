@@ -22,11 +22,12 @@ def scan_points(view: View, hits_only: bool = True) -> np.ndarray:
     return np.stack([r * np.cos(a), r * np.sin(a)], axis=1)
 
 
-def free_distances(view: View, radius: float, directions: np.ndarray) -> np.ndarray:
+def free_distances(view: View, radius: float, directions: np.ndarray, offset: float = 0.0) -> np.ndarray:
     """For each direction (radians, robot frame), how far the disc can move before touching a hit point.
 
     A hit point at (x, y) in the direction's frame stops the disc at x - sqrt(R^2 - y^2) when
-    |y| < R and it lies ahead. Directions with nothing in the way give range_max.
+    |y| < R and it lies ahead. Directions with nothing in the way give range_max. With `offset`,
+    the disc starts that far to the left of the robot across each direction (right if negative).
     """
     pts = scan_points(view)
     directions = np.atleast_1d(np.asarray(directions, dtype=np.float64))
@@ -35,7 +36,7 @@ def free_distances(view: View, radius: float, directions: np.ndarray) -> np.ndar
         return out
     c, s = np.cos(directions)[:, None], np.sin(directions)[:, None]
     along = pts[:, 0][None, :] * c + pts[:, 1][None, :] * s
-    across = -pts[:, 0][None, :] * s + pts[:, 1][None, :] * c
+    across = -pts[:, 0][None, :] * s + pts[:, 1][None, :] * c - offset
     half_chord = np.sqrt(np.maximum(radius * radius - across * across, 0.0))
     # a point is met while the centre travels (along - half_chord, along + half_chord); one whose
     # whole chord lies behind the centre is never touched by moving forward

@@ -14,6 +14,7 @@ and maps occupancy into the passage grid. After each passage, the skeleton is re
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections import deque
 from dataclasses import dataclass, field
@@ -222,7 +223,10 @@ class HLCExplorer:
         if any(lab == OBSTRUCTED for lab in labels):
             return "start, midpoint or end obstructed"
         if sum(lab > 0 for lab in labels) > 1:
-            return "already covered by a passage"
+            # ours: a stretch whose ends lie on passages but whose middle does not joins them
+            # through unexplored space (it closes a loop), which is new and useful information
+            if not (self.x.link_stretches and labels[1] == 0 and labels[0] != labels[2]):
+                return "already covered by a passage"
         return ""
 
     def _offer(self, c: Candidate) -> None:
@@ -230,19 +234,39 @@ class HLCExplorer:
             return
         self.considered.append(c.stretch)
         if c.stretch.average_length > self.x.front_factor * self.x.stretch_min_m:
-            self.candidates.insert(0, c)
+            self.candidates.insert(0, dataclasses.replace(c, front=True))
         else:
             self.candidates.append(c)
 
+    def _still_worth_it(self, c: Candidate) -> bool:
+        """III-C: uncovered in the passage grid and dissimilar from every explored candidate."""
+        return not self._uncovered(c.stretch) and not any(
+            similar(c.stretch, t, self.x.similar_within_m, self.x.similar_overlap) for t in self.explored)
+
     def _next_candidate(self) -> Candidate | None:
-        while self.candidates:
-            c = self.candidates.pop(0)
-            if self._uncovered(c.stretch):
-                continue
-            if any(similar(c.stretch, t, self.x.similar_within_m, self.x.similar_overlap) for t in self.explored):
-                continue
-            return c
-        return None
+        """III-C: from the top of the list, the first candidate still worth exploring.
+
+        With `nearest_front` (ours), among the candidates at the front (average length > 2d) the
+        one nearest through the passage network is taken first: the paper's order, less travel.
+        """
+        self.candidates = [c for c in self.candidates if self._still_worth_it(c)]
+        if not self.candidates:
+            return None
+        front = [k for k, c in enumerate(self.candidates) if c.front]
+        k = 0
+        if self.x.nearest_front and len(front) > 1 and len(self.network.graph):
+            p = self._view.pose
+            here = self._nearest_vertex(self.grid.cell_of(p.x, p.y))
+            hops = self.network.hops_from(here)
+            far = len(self.network.graph) + 1
+
+            def cost(i: int) -> tuple[float, int]:
+                c = self.candidates[i]
+                v = self._nearest_vertex(self.grid.cell_of(*c.stretch.start))
+                return (hops.get(v, far), i)
+
+            k = min(front, key=cost)
+        return self.candidates.pop(k)
 
     # -- the plan -------------------------------------------------------------------------------
 

@@ -159,6 +159,10 @@ class PassageNetwork:
         if a != b:
             self.graph.add_edge(a, b)
 
+    def hops_from(self, a: tuple[int, int]) -> dict[tuple[int, int], int]:
+        """Breadth-first distances (in cells) from a to every cell it connects to."""
+        return dict(nx.single_source_shortest_path_length(self.graph, a)) if a in self.graph else {}
+
     def component(self, a: tuple[int, int]) -> set[tuple[int, int]]:
         return set(nx.node_connected_component(self.graph, a)) if a in self.graph else set()
 

@@ -57,6 +57,7 @@ class Candidate:
     pose: Pose
     step: int  # the decision point (view number) that glimpsed it
     features: tuple[float, ...] = ()
+    front: bool = False  # went to the front of the list (average length > 2d)
 
 
 def probe_headings(view: View, cfg: ExplorerConfig) -> np.ndarray:
@@ -88,27 +89,45 @@ def _mean_range_about(view: View, heading: float, half_width: float = math.radia
 
 
 def find_stretches(view: View, radius: float, cfg: ExplorerConfig) -> list[Stretch]:
-    """Every stretch in the view, longest first."""
+    """Every stretch in the view, longest first.
+
+    Probes run from the robot and from points `stretch_offsets_m` to either side of it across
+    each heading: a narrow side hallway whose axis passes between two decision points 0.8 m
+    apart is still found. The stretch then starts at that point (within the robot's reach).
+    """
     headings = probe_headings(view, cfg)
-    free = free_distances(view, radius + cfg.stretch_probe_margin_m, headings)
-    long_enough = free >= cfg.stretch_min_m
-    if not long_enough.any():
-        return []
+    probe = radius + cfg.stretch_probe_margin_m
     points = scan_points(view)
-    # runs of consecutive headings that all reach d
-    edges = np.diff(np.concatenate([[0], long_enough.astype(np.int8), [0]]))
-    starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
     p = view.pose
-    out = []
-    for a, b in zip(starts, stops):
-        k = a + int(np.argmax(free[a:b]))
-        heading = float(headings[k])
-        length = float(free[k])
-        width = _width_along(points, heading, 0.25 * length, 0.75 * length, cap=view.range_max)
-        out.append(Stretch(start=(p.x, p.y), direction=wrap(p.theta + heading), length=length, width=width,
-                           average_length=_mean_range_about(view, heading)))
-    out.sort(key=lambda s: -s.length)
-    return out
+    found: list[Stretch] = []
+    for offset in (0.0, *cfg.stretch_offsets_m, *(-o for o in cfg.stretch_offsets_m)):
+        free = free_distances(view, probe, headings, offset)
+        long_enough = free >= cfg.stretch_min_m
+        if not long_enough.any():
+            continue
+        # runs of consecutive headings that all reach d
+        edges = np.diff(np.concatenate([[0], long_enough.astype(np.int8), [0]]))
+        starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+        for a, b in zip(starts, stops):
+            k = a + int(np.argmax(free[a:b]))
+            heading = float(headings[k])
+            length = float(free[k])
+            # the probe's origin, offset across the heading, in the robot frame
+            ox, oy = -offset * math.sin(heading), offset * math.cos(heading)
+            if offset and math.hypot(ox, oy) > 0 and free_distances(
+                    view, radius, np.array([math.atan2(oy, ox)]))[0] < abs(offset):
+                continue  # the robot cannot step across to that origin
+            shifted = points - [ox, oy]
+            width = _width_along(shifted, heading, 0.25 * length, 0.75 * length, cap=view.range_max)
+            start = (p.x + ox * math.cos(p.theta) - oy * math.sin(p.theta),
+                     p.y + ox * math.sin(p.theta) + oy * math.cos(p.theta))
+            stretch = Stretch(start=start, direction=wrap(p.theta + heading), length=length, width=width,
+                              average_length=_mean_range_about(view, heading))
+            # keep one stretch per hallway: an offset probe of a stretch already found adds nothing
+            if not any(similar(stretch, f, 1.0, 1.0 / 3.0) for f in found):
+                found.append(stretch)
+    found.sort(key=lambda s: -s.length)
+    return found
 
 
 def wrap(a: float) -> float:
