@@ -359,6 +359,23 @@ def cmd_bench_sim(args) -> int:
     return 0
 
 
+def cmd_bench_explore(args) -> int:
+    from services.explorer.bench import bench_explore
+
+    cfg = _config(args)
+    if args.minutes is not None:
+        cfg.explorer.minutes = args.minutes
+    seeds = list(range(args.seeds))
+    generate = [int(v) for v in args.generate.split(",")] if args.generate else None
+    result = bench_explore(args.world, cfg, seeds, noise=args.noise, truth=args.truth, generate=generate,
+                           progress=lambda line: print(line, file=sys.stderr, flush=True))
+    if args.json:
+        Path(args.json).write_text(json.dumps(result, indent=1))
+    print(json.dumps({"mean": result["mean"], "min": result["min"], "runs": len(result["runs"]),
+                      "noise": result["noise"]}, indent=2))
+    return 0
+
+
 def cmd_config(args) -> int:
     cfg = _config(args)
     for key, value, text in describe(cfg):
@@ -464,6 +481,16 @@ def build_parser() -> argparse.ArgumentParser:
     bs.add_argument("--seed", type=int, default=0)
     bs.add_argument("--json", action="store_true")
     bs.set_defaults(func=cmd_bench_sim)
+
+    be = bsub.add_parser("explore", parents=[common], help="exploration figures over seeds (seed = start heading)")
+    be.add_argument("world", nargs="*", help="worlds (built-in names or paths)")
+    be.add_argument("--seeds", type=int, default=5)
+    be.add_argument("--minutes", type=float, default=None)
+    be.add_argument("--truth", default="", help="hallway labels (YAML `areas`) for the given world(s)")
+    be.add_argument("--generate", default="", help="also explore generated floors with these seeds, e.g. 100,101")
+    be.add_argument("--noise", action="store_true", help="also seeded motion, heading and range noise (harder)")
+    be.add_argument("--json", default="")
+    be.set_defaults(func=cmd_bench_explore)
 
     c = sub.add_parser("config", parents=[common], help="print every parameter with its doc")
     c.set_defaults(func=cmd_config)

@@ -1,0 +1,70 @@
+"""`semaforr bench explore`: exploration figures over seeds, on a world or on freshly generated floors.
+
+The paper gives the start position (GCWorld: the elevators) but no heading, and its simulator
+is exact; so each seed draws the start heading (uniform, seeded) and motion stays exact. With
+`noise`, each seed also drives the simulator's seeded motion, heading and range noise: a harder,
+separate figure. Prints one row per run and the means; `--json` gives them all.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from services.simulator.client import LocalSim
+from services.simulator.core import Simulator
+from shared.config import Config
+from shared.messages import Pose
+from worlds import load_world
+from worlds.native import load_areas
+
+from .run import result_json, run_exploration
+
+NOISE = {"motion_noise": 0.02, "turn_noise_rad": 0.005, "range_noise_m": 0.01}
+FIELDS = ("hallway_coverage", "coverage", "rooms_entered", "decisions", "sim_time_s", "distance_m", "passages",
+          "vertices", "edges", "wall_time_s")
+
+
+def start_heading(seed: int) -> float:
+    """Seed 0 keeps the world's own heading; other seeds draw one uniformly."""
+    return 0.0 if seed == 0 else float(np.random.default_rng(seed).uniform(-np.pi, np.pi))
+
+
+def explore_once(world, cfg: Config, seed: int, areas=None) -> dict:
+    run_id = f"bench-{seed}"
+    t0 = time.perf_counter()
+    s = world.start
+    start = Pose(s.x, s.y, s.theta + start_heading(seed))
+    core, last, wall = run_exploration(LocalSim(Simulator(world, cfg), run_id), cfg, run_id, seed=seed,
+                                       start=start)
+    res = result_json(world, core, last, wall, areas)
+    res["vertices"], res["edges"] = res["skeleton"]["vertices"], res["skeleton"]["edges"]
+    res["total_wall_s"] = round(time.perf_counter() - t0, 3)
+    return {k: res.get(k) for k in (*FIELDS, "ended_by", "hallway_coverage_per_hallway", "world")} | {
+        "seed": seed, "start_heading": round(start.theta, 4)}
+
+
+def bench_explore(worlds: list[str], cfg: Config, seeds: list[int], noise: bool = False, truth: str = "",
+                  generate: list[int] | None = None, progress=print) -> dict:
+    if noise:
+        cfg.sim.motion_noise, cfg.sim.turn_noise_rad = NOISE["motion_noise"], NOISE["turn_noise_rad"]
+        cfg.laser.range_noise_m = NOISE["range_noise_m"]
+    areas = load_areas(truth) if truth else None
+    jobs = [(load_world(w, cfg.robot.radius_m), s) for w in worlds for s in seeds]
+    if generate:
+        from worlds.generator import generate_office
+
+        jobs += [(generate_office(g, name=f"generated-{g}"), s) for g in generate for s in seeds]
+    rows = []
+    for world, seed in jobs:
+        row = explore_once(world, cfg, seed, areas)
+        rows.append(row)
+        progress(" ".join(f"{k}={row[k]}" for k in ("world", "seed", "start_heading", *FIELDS[:3], "sim_time_s",
+                                                   "vertices",
+                                                   "edges", "wall_time_s", "ended_by")))
+    mean = {k: round(float(np.mean([r[k] for r in rows if r[k] is not None])), 4) for k in FIELDS
+            if any(r[k] is not None for r in rows)}
+    worst = {k: round(float(np.min([r[k] for r in rows if r[k] is not None])), 4)
+             for k in ("hallway_coverage",) if any(r[k] is not None for r in rows)}
+    return {"runs": rows, "mean": mean, "min": worst, "noise": NOISE if noise else None}
