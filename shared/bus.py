@@ -89,7 +89,16 @@ def zenoh_config(bus: BusConfig) -> zenoh.Config:
 
 
 def open_session(bus: BusConfig) -> zenoh.Session:
-    return zenoh.open(zenoh_config(bus))
+    """Open a session. A client whose router is not up yet retries until `connect_timeout_s`
+    (compose starts services in any order; a peer retries by itself in the background)."""
+    deadline = time.monotonic() + bus.connect_timeout_s
+    while True:
+        try:
+            return zenoh.open(zenoh_config(bus))
+        except zenoh.ZError as exc:
+            if bus.mode != "client" or time.monotonic() >= deadline:
+                raise ConnectionError(f"cannot open a Zenoh {bus.mode} session to {bus.connect}: {exc}") from None
+            time.sleep(0.2)
 
 
 def wait_for_liveliness(session: zenoh.Session, key: str, timeout_s: float) -> bool:

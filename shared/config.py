@@ -156,6 +156,7 @@ class BusConfig:
                              default_factory=list)
     multicast_scouting: bool = doc("off by default: multicast finds strangers on the LAN", default=False)
     request_timeout_s: float = doc("how long a lock-step request waits for its reply", default=10.0)
+    connect_timeout_s: float = doc("how long a client keeps trying to reach its router", default=30.0)
 
 
 @dataclass
