@@ -131,6 +131,7 @@ class ExplorerConfig:
                                "the path is known, so it need not creep at 0.8 m)", default=1.6)
     travel_decisions: int = doc("III-C: bound on decisions spent travelling to one candidate's start",
                                 default=400)
+    travel_patience: int = doc("III-C: travel gives up after this many steps without getting closer", default=40)
     last_attempts: int = doc("III-C: when the list empties, trips to the farthest labelled cell to look again",
                              default=1)
     # III-C: the skeleton

@@ -415,39 +415,51 @@ class HLCExplorer:
             yield action
 
     def _step_to(self, target: tuple[float, float], max_step: float) -> Generator[Action, View, str]:
-        """Turn toward the target and step; when the straight way is blocked, turn to the smallest
-        detour (15, 45 or 90 degrees off, roomier side first) that leaves a clear step, and take it.
+        """One step toward the target: straight on when the way is clear; otherwise the heading
+        in view (every 5 degrees) whose clear step ends nearest the target, away from where the
+        robot has just been, so going round a post does not turn into pacing beside it.
         Returns "straight", "detour", or "" when no step was possible."""
         p = self._view.pose
         dist = math.hypot(target[0] - p.x, target[1] - p.y)
         want = min(max_step, dist)
         bearing = wrap(math.atan2(target[1] - p.y, target[0] - p.x) - p.theta)
-        rot = self.cfg.actions.rotate_rad
-        left, right = self._side_clearances()
-        first = 1.0 if left >= right else -1.0
-        offsets = [0.0] + [sign * rot[k] for k in (self._small_turn, self._big_turn, len(rot) - 1)
-                           for sign in (first, -first)]
-        need = min(want, 0.8 * self.x.move_m)
-        for off in offsets:
-            goal = wrap(p.theta + bearing + off)
-            heading = wrap(goal - self._view.pose.theta)  # from where the robot now faces
-            if abs(heading) > abs(self._view.angle_min):
-                continue  # outside the view: nothing known that way
-            if free_distance(self._view, self.radius, heading) - 0.05 < need:
-                continue
-            for _ in range(4):
-                err = wrap(goal - self._view.pose.theta)
-                if abs(err) <= self.x.aim_tolerance_rad / 2:
-                    break
-                yield self._turn(err)
-            step = self._forward(want if off == 0.0 else need)
-            if step is None:
-                # turns come in fixed sizes, so the robot may face a few degrees off `goal`, into
-                # what blocks it (a body grazing a jog's corner): try the next detour instead
-                continue
-            yield step
-            return "straight" if off == 0.0 else "detour"
-        return ""
+        smallest = self.cfg.actions.forward_m[0]
+        if abs(bearing) <= abs(self._view.angle_min) and \
+                free_distance(self._view, self.radius, bearing) - 0.05 >= min(want, 0.8 * self.x.move_m):
+            heading, step_len, kind = bearing, want, "straight"
+        else:
+            lim = abs(self._view.angle_min)
+            headings = np.arange(-lim, lim + 1e-9, math.radians(5.0))
+            free = free_distances(self._view, self.radius, headings) - 0.05
+            step = np.minimum(want, free)
+            ok = step >= smallest - 1e-9
+            if not ok.any():
+                return ""
+            qx = p.x + step * np.cos(p.theta + headings)
+            qy = p.y + step * np.sin(p.theta + headings)
+            score = np.hypot(target[0] - qx, target[1] - qy) + 0.2 * np.abs(headings)
+            recent = np.asarray(self.path[-30:])
+            near = (np.hypot(qx[:, None] - recent[None, :, 0], qy[:, None] - recent[None, :, 1]) < 0.4).sum(axis=1)
+            score = np.where(ok, score + 0.5 * near, np.inf)
+            k = int(np.argmin(score))
+            heading, step_len, kind = float(headings[k]), float(step[k]), "detour"
+        goal = wrap(p.theta + heading)
+        for _ in range(4):
+            err = wrap(goal - self._view.pose.theta)
+            if abs(err) <= self.x.aim_tolerance_rad / 2:
+                break
+            yield self._turn(err)
+        action = self._forward(step_len) or self._forward(smallest)
+        if action is None:
+            # turns come in fixed sizes: the robot may face a degree or two off `goal`, into what
+            # blocks it (a body grazing a jog's corner); the smallest turn toward `goal` clears it
+            err = wrap(goal - self._view.pose.theta)
+            yield Action("left" if err >= 0 else "right", 0)
+            action = self._forward(step_len) or self._forward(smallest)
+            if action is None:
+                return ""
+        yield action
+        return kind
 
     def _extend(self, end: tuple[float, float], heading: float) -> tuple[float, float]:
         """A passage may run past its first stretch: follow the stretch in this view that continues
@@ -529,6 +541,7 @@ class HLCExplorer:
         last_within = within if len(waypoints) == 1 else self.x.start_within_m
         budget = self.x.travel_decisions
         i, j, stuck, n = 0, 0, 0, len(waypoints)  # i: first unreached, j: the one headed for
+        best, since = math.inf, 0
         while budget > 0:
             p = self._view.pose
 
@@ -558,6 +571,18 @@ class HLCExplorer:
                 yield self._turn(math.pi / 2 if stuck % 2 else -math.pi / 2)  # look the other way
                 continue
             stuck = 0
+            if moved == "detour":
+                j = i  # something stood in the shortcut: follow the recorded path closely again
+            # give up on a trip that has stopped getting anywhere (a loop around an obstacle)
+            goal = waypoints[-1]
+            left = math.hypot(goal[0] - self._view.pose.x, goal[1] - self._view.pose.y) + (n - 1 - i)
+            if left < best - 0.5:
+                best, since = left, 0
+            else:
+                since += 1
+                if since > self.x.travel_patience:
+                    self.events.append("travel gave up: no progress")
+                    return
         self.events.append("travel budget spent")
 
     def _lookahead(self, waypoints: list[tuple[float, float]], i: int, horizon: int = 40) -> int:
