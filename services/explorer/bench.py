@@ -22,7 +22,7 @@ from worlds.native import load_areas
 from .run import result_json, run_exploration
 
 NOISE = {"motion_noise": 0.02, "turn_noise_rad": 0.005, "range_noise_m": 0.01}
-FIELDS = ("hallway_coverage", "coverage", "rooms_entered", "decisions", "sim_time_s", "distance_m", "passages",
+FIELDS = ("hallway_coverage", "coverage", "coverage_cell_centres", "rooms_entered", "decisions", "sim_time_s", "distance_m", "passages",
           "vertices", "edges", "wall_time_s")
 
 

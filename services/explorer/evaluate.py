@@ -1,7 +1,8 @@
 """Scoring an exploration against the true map (never seen by the robot).
 
-- coverage: the fraction of the world's free 1 m cells covered by the model (a cell whose
-  centre lies inside a region of the skeleton), V's definition;
+- coverage: the fraction of the world's free 1 m cells covered by the model, V's measure: a
+  cell counts when any part of it lies inside a region of the skeleton (`coverage_cell_centres`
+  counts only cells whose centre does; the paper does not say which it used);
 - hallway_coverage: the fraction of the main hallways' length captured by passages. Each
   ground-truth hallway rectangle at least d long (alcoves are not hallways) is cut across its
   axis into 0.5 m slices; a slice is captured when a passage cell overlaps it. Measured along
@@ -41,11 +42,17 @@ def cell_centres(grid: PassageGrid) -> tuple[np.ndarray, np.ndarray]:
     return grid.x0 + (i + 0.5) * grid.cell, grid.y0 + (j + 0.5) * grid.cell
 
 
-def model_cells(skeleton: Skeleton, grid: PassageGrid) -> np.ndarray:
+def model_cells(skeleton: Skeleton, grid: PassageGrid, centres_only: bool = False) -> np.ndarray:
+    """Cells the skeleton covers: any part of the cell inside a region (or, with `centres_only`,
+    the cell's centre). The paper does not say which; both are reported."""
     cx, cy = cell_centres(grid)
+    h = 0.0 if centres_only else grid.cell / 2
     covered = np.zeros((grid.nx, grid.ny), dtype=bool)
     for r in skeleton.regions:
-        covered |= (cx - r.x) ** 2 + (cy - r.y) ** 2 <= r.radius ** 2
+        # nearest point of each cell to the region's centre
+        nx_ = np.clip(r.x, cx - h, cx + h)
+        ny_ = np.clip(r.y, cy - h, cy + h)
+        covered |= (nx_ - r.x) ** 2 + (ny_ - r.y) ** 2 < r.radius ** 2
     return covered
 
 
@@ -99,7 +106,9 @@ def score(world: World, grid: PassageGrid, skeleton: Skeleton, path: np.ndarray,
     areas = world.areas if areas is None else areas
     free = free_cells(world, grid)
     covered = model_cells(skeleton, grid) & free
+    centres = model_cells(skeleton, grid, centres_only=True) & free
     result = {"coverage": float(covered.sum() / max(1, free.sum())),
+              "coverage_cell_centres": float(centres.sum() / max(1, free.sum())),
               "passage_cells_fraction": float(((grid.labels > 0) & free).sum() / max(1, free.sum())),
               "free_cells": int(free.sum())}
     overall, per = hallway_length_coverage(areas, grid, min_hallway_m)
