@@ -89,9 +89,9 @@ class ExplorerConfig:
                                         default=math.radians(2.0))
     stretch_offsets_m: list[float] = doc("III-A: stretches are also sought from points this far to either side of "
                                          "the robot (a narrow side hallway between two decision points)",
-                                         default_factory=lambda: [0.4])
+                                         default_factory=lambda: [0.2, 0.4])
     stretch_probe_margin_m: float = doc("III-A: a stretch must be free for the body plus this margin each side",
-                                        default=0.1)
+                                        default=0.05)
     front_factor: float = doc("III-A: a candidate goes to the front of the list when its average length "
                               "exceeds this many d (2d)", default=2.0)
     nearest_front: bool = doc("III-C (ours): among the candidates at the front of the list, take the one nearest "
@@ -99,6 +99,8 @@ class ExplorerConfig:
     link_stretches: bool = doc("III-A (ours): a stretch whose start and end lie on two different passages but "
                                "whose midpoint is unlabelled still qualifies (the paper allows one labelled point)",
                                default=True)
+    longer_not_similar: bool = doc("III-A (ours): a stretch more than d longer than a similar one still "
+                                   "qualifies (a hallway first glimpsed short is seen whole later)", default=True)
     similar_within_m: float = doc("III-A: two stretches are similar when within 1 m ...", default=1.0)
     similar_overlap: float = doc("III-A: ... with an Allen-relation overlap of at least 1/3 of their mean length",
                                  default=1.0 / 3.0)

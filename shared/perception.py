@@ -45,6 +45,29 @@ def free_distances(view: View, radius: float, directions: np.ndarray, offset: fl
     return np.minimum(out, np.maximum(stop.min(axis=1), 0.0))
 
 
+def free_distances_offsets(view: View, radius: float, directions: np.ndarray, offsets: list[float]) -> np.ndarray:
+    """`free_distances` for several sideways offsets at once: (len(offsets), len(directions)).
+
+    The projections of the hit points on each direction are shared by every offset, which is
+    what makes probing from beside the robot cheap.
+    """
+    pts = scan_points(view)
+    directions = np.atleast_1d(np.asarray(directions, dtype=np.float64))
+    out = np.full((len(offsets), len(directions)), float(view.range_max))
+    if len(pts) == 0:
+        return out
+    c, s = np.cos(directions)[:, None], np.sin(directions)[:, None]
+    along = (pts[:, 0][None, :] * c + pts[:, 1][None, :] * s).astype(np.float32)
+    across0 = (-pts[:, 0][None, :] * s + pts[:, 1][None, :] * c).astype(np.float32)
+    r2 = np.float32(radius * radius)
+    for k, off in enumerate(offsets):
+        across = across0 - np.float32(off)
+        half_chord = np.sqrt(np.maximum(r2 - across * across, 0.0))
+        stop = np.where((np.abs(across) < radius) & (along + half_chord > 0), along - half_chord, np.inf)
+        out[k] = np.minimum(out[k], np.maximum(stop.min(axis=1), 0.0))
+    return out
+
+
 def free_distance(view: View, radius: float, direction: float = 0.0) -> float:
     return float(free_distances(view, radius, np.array([direction]))[0])
 

@@ -214,7 +214,7 @@ class HLCExplorer:
         """'' when the stretch qualifies as a candidate, else the condition it fails."""
         if not s.length > s.width:
             return "not longer than wide"
-        if any(similar(s, t, self.x.similar_within_m, self.x.similar_overlap) for t in self.considered):
+        if any(self._redundant(s, t) for t in self.considered):
             return "similar to a listed or considered candidate"
         return self._uncovered(s)
 
@@ -240,8 +240,14 @@ class HLCExplorer:
 
     def _still_worth_it(self, c: Candidate) -> bool:
         """III-C: uncovered in the passage grid and dissimilar from every explored candidate."""
-        return not self._uncovered(c.stretch) and not any(
-            similar(c.stretch, t, self.x.similar_within_m, self.x.similar_overlap) for t in self.explored)
+        return not self._uncovered(c.stretch) and not any(self._redundant(c.stretch, t) for t in self.explored)
+
+    def _redundant(self, s: Stretch, t: Stretch) -> bool:
+        """III-A's similarity, except (ours, `explorer.longer_not_similar`) that a stretch reaching
+        more than d beyond a similar one is a longer view of that hallway, not a copy of it."""
+        if not similar(s, t, self.x.similar_within_m, self.x.similar_overlap):
+            return False
+        return not (self.x.longer_not_similar and s.length > t.length + self.x.stretch_min_m)
 
     def _next_candidate(self) -> Candidate | None:
         """III-C: from the top of the list, the first candidate still worth exploring.

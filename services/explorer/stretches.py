@@ -21,7 +21,7 @@ import numpy as np
 
 from shared.config import ExplorerConfig
 from shared.messages import Pose, View
-from shared.perception import free_distances, scan_points
+from shared.perception import free_distances, free_distances_offsets, scan_points
 
 
 @dataclass(frozen=True)
@@ -100,8 +100,9 @@ def find_stretches(view: View, radius: float, cfg: ExplorerConfig) -> list[Stret
     points = scan_points(view)
     p = view.pose
     found: list[Stretch] = []
-    for offset in (0.0, *cfg.stretch_offsets_m, *(-o for o in cfg.stretch_offsets_m)):
-        free = free_distances(view, probe, headings, offset)
+    offsets = [0.0, *cfg.stretch_offsets_m, *(-o for o in cfg.stretch_offsets_m)]
+    table = free_distances_offsets(view, probe, headings, offsets)
+    for offset, free in zip(offsets, table):
         long_enough = free >= cfg.stretch_min_m
         if not long_enough.any():
             continue

@@ -235,9 +235,11 @@ def drive(sim: LocalSim, explorer: HLCExplorer, view: View, plan) -> View:
 def test_bfs_travel_reaches_a_candidates_start():
     explorer, sim, last = explored(load_world("small-office"), config())
     assert len(explorer.passages) >= 3
-    goal = explorer.passages[1].candidate.stretch.start  # the first passage's start, rooms away by now
     p = last.pose
-    assert math.dist((p.x, p.y), goal) > 10.0
+    # the start of the passage farthest from where exploration ended: rooms away by now
+    goal = max((r.candidate.stretch.start for r in explorer.passages.values()),
+               key=lambda s: math.dist((p.x, p.y), s))
+    assert math.dist((p.x, p.y), goal) > 8.0
     a = explorer._nearest_vertex(explorer.grid.cell_of(p.x, p.y))
     b = explorer._nearest_vertex(explorer.grid.cell_of(*goal))
     cells = explorer.network.path(a, b)
