@@ -1,6 +1,7 @@
 """The simulator node as a separate OS process, driven over Zenoh from the test."""
 
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -44,6 +45,9 @@ def test_views_over_zenoh_equal_the_in_process_core(world_file, endpoint, start_
     assert remote_views == local_views
     assert [v.step for v in remote_views] == list(range(41))
     assert any(v.collided for v in remote_views) or max(v.pose.x for v in remote_views) > 2
+    deadline = time.monotonic() + 5.0  # a publication may land just after its reply
+    while len(published) < len(remote_views) and time.monotonic() < deadline:
+        time.sleep(0.01)
     sub.undeclare()
     assert published == remote_views  # every view was also published, in order
 
