@@ -367,8 +367,9 @@ def cmd_bench_explore(args) -> int:
         cfg.explorer.minutes = args.minutes
     seeds = list(range(args.seeds))
     generate = [int(v) for v in args.generate.split(",")] if args.generate else None
+    options = json.loads(args.generate_options) if args.generate_options else None
     result = bench_explore(args.world, cfg, seeds, noise=args.noise, truth=args.truth, generate=generate,
-                           progress=lambda line: print(line, file=sys.stderr, flush=True))
+                           progress=lambda line: print(line, file=sys.stderr, flush=True), generate_options=options)
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=1))
     print(json.dumps({"mean": result["mean"], "min": result["min"], "runs": len(result["runs"]),
@@ -488,6 +489,8 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument("--minutes", type=float, default=None)
     be.add_argument("--truth", default="", help="hallway labels (YAML `areas`) for the given world(s)")
     be.add_argument("--generate", default="", help="also explore generated floors with these seeds, e.g. 100,101")
+    be.add_argument("--generate-options", default="", help='generator options as JSON, e.g. '
+                    '\'{"hall_width_m": [2.6, 3.0], "large_rooms": 4}\' (see worlds.generator.OfficeOptions)')
     be.add_argument("--noise", action="store_true", help="also seeded motion, heading and range noise (harder)")
     be.add_argument("--json", default="")
     be.set_defaults(func=cmd_bench_explore)

@@ -46,7 +46,7 @@ def explore_once(world, cfg: Config, seed: int, areas=None) -> dict:
 
 
 def bench_explore(worlds: list[str], cfg: Config, seeds: list[int], noise: bool = False, truth: str = "",
-                  generate: list[int] | None = None, progress=print) -> dict:
+                  generate: list[int] | None = None, progress=print, generate_options: dict | None = None) -> dict:
     if noise:
         cfg.sim.motion_noise, cfg.sim.turn_noise_rad = NOISE["motion_noise"], NOISE["turn_noise_rad"]
         cfg.laser.range_noise_m = NOISE["range_noise_m"]
@@ -55,7 +55,8 @@ def bench_explore(worlds: list[str], cfg: Config, seeds: list[int], noise: bool 
     if generate:
         from worlds.generator import generate_office
 
-        jobs += [(generate_office(g, name=f"generated-{g}"), s) for g in generate for s in seeds]
+        opts = {k: tuple(v) if isinstance(v, list) else v for k, v in (generate_options or {}).items()}
+        jobs += [(generate_office(g, name=f"generated-{g}", **opts), s) for g in generate for s in seeds]
     rows = []
     for world, seed in jobs:
         row = explore_once(world, cfg, seed, areas)
