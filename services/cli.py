@@ -178,7 +178,6 @@ def connect_to(cfg: Config, endpoint: str):
 
 def cmd_up(args) -> int:
     """The main job: the simulator as its own process, driven over Zenoh by the wanderer."""
-    from shared import bus
     from services.simulator.client import SimClient
 
     cfg = _config(args)
@@ -222,7 +221,6 @@ def cmd_explore(args) -> int:
     from services.explorer.run import result_json, run_exploration
     from services.simulator.client import LocalSim, SimClient
     from services.simulator.core import Simulator
-    from shared import bus
     from shared.logging import Recording
     from worlds import load_world
     from worlds.native import load_areas

@@ -40,17 +40,11 @@ import numpy as np
 from scipy import ndimage
 
 from .model import StartPose, World, WorldError
+from .native import _number
 
 MODES = ("trinary", "scale", "raw")
 _REQUIRED = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh")
 
-
-def _number(path: str, where: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise WorldError(path, where, f"expected a number, got {value!r}")
-    if not math.isfinite(value):
-        raise WorldError(path, where, f"expected a finite number, got {value!r}")
-    return float(value)
 
 
 def _triple(path: str, where: str, value: Any, what: str) -> tuple[float, float, float]:

@@ -23,7 +23,7 @@ from typing import Generator
 import numpy as np
 
 from shared.config import Config
-from shared.messages import Action, Pose, View
+from shared.messages import Action, View
 from shared.perception import free_distance, free_distances
 
 from .features import sector_masks, view_features

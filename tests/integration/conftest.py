@@ -1,7 +1,5 @@
 """Integration fixtures: real OS processes talking over Zenoh on loopback, scouting off."""
 
-import subprocess
-import time
 
 import pytest
 

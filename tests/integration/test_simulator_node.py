@@ -1,9 +1,7 @@
 """The simulator node as a separate OS process, driven over Zenoh from the test."""
 
-import threading
 import time
 
-import numpy as np
 import pytest
 
 from services.simulator.client import SimClient, SimRefused
