@@ -201,12 +201,16 @@ class WorldInfo:
 
 @dataclass(frozen=True)
 class RegionMsg:
-    """A skeleton region: a circle (metres), the passage that made it (0: learned in travel)."""
+    """A skeleton region: a circle (metres), the passage that made it (0: learned in travel),
+    and the view recorded at its centre (heading + float32 ranges, laid out as the update's
+    `angle_min`/`angle_increment`), which the planner asks whether it detects a point."""
 
     x: float
     y: float
     radius: float
     passage: int = 0
+    theta: float = 0.0
+    ranges: bytes = b""
 
 
 @dataclass(frozen=True)
@@ -235,6 +239,9 @@ class SkeletonUpdate:
     regions: list[RegionMsg]
     edges: list[EdgeMsg]
     final: bool = False
+    angle_min: float = 0.0
+    angle_increment: float = 0.0
+    range_max: float = 0.0
 
     def check(self) -> None:
         if self.version < 0 or self.step < 0:
@@ -246,6 +253,10 @@ class SkeletonUpdate:
         for k, r in enumerate(self.regions):
             if r.radius <= 0:
                 raise MessageError(self.KIND, f"regions[{k}].radius", f"must be > 0, got {r.radius}")
+            if len(r.ranges) % 4 or len(r.ranges) > 4 * MAX_BEAMS:
+                raise MessageError(self.KIND, f"regions[{k}].ranges", f"{len(r.ranges)} bytes is not a float32 scan")
+            if r.ranges and not np.isfinite(np.frombuffer(r.ranges, dtype="<f4")).all():
+                raise MessageError(self.KIND, f"regions[{k}].ranges", "contains NaN or infinite values")
 
 
 @dataclass(frozen=True)

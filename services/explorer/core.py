@@ -121,6 +121,11 @@ class HLCExplorer:
             return None
         return action
 
+    def view_of(self, step: int) -> DecisionPoint | None:
+        """The decision point recorded at view `step` (the view a region was built around)."""
+        k = step - self.points[0].step if self.points else -1
+        return self.points[k] if 0 <= k < len(self.points) and self.points[k].step == step else None
+
     def drain_skeleton_updates(self) -> list[Skeleton]:
         out, self.skeleton_updates = self.skeleton_updates, []
         return out
@@ -487,10 +492,11 @@ class HLCExplorer:
         record.ended_by = why
         self.events.append(f"passage {record.number} ends ({why}) after {record.length_m:.1f} m, "
                            f"{len(record.steps)} decisions")
-        pts = np.array([[d.x, d.y, d.clearance] for d in self.points if d.passage == record.number])
+        mine = [d for d in self.points if d.passage == record.number]
+        pts = np.array([[d.x, d.y, d.clearance] for d in mine])
         self.current_passage = 0
         self.regions = grow_regions(self.regions, pts, record.number, self.x.region_min_radius_m,
-                                    self.x.region_max_radius_m)
+                                    self.x.region_max_radius_m, steps=[d.step for d in mine])
         self._rebuild_skeleton()
 
     def _rebuild_skeleton(self) -> None:

@@ -91,10 +91,12 @@ def run_exploration(sim, cfg, run_id: str, seed: int = 0, recording=None, publis
             elog.after_decision(explorer, view, action, bool(updates))
         if publisher is not None:
             for sk in updates:
-                publisher.publish(skeleton_message(run_id, sk, view.step, view.sim_time_s))
+                publisher.publish(skeleton_message(run_id, sk, view.step, view.sim_time_s, explorer=explorer,
+                                                   laser=view))
 
     with Timer() as timer:
         last = explore(sim, core, start=start, seed=seed, after=after)
     if publisher is not None:
-        publisher.publish(skeleton_message(run_id, core.skeleton, last.step, last.sim_time_s, final=True))
+        publisher.publish(skeleton_message(run_id, core.skeleton, last.step, last.sim_time_s, final=True,
+                                           explorer=core, laser=last))
     return core, last, timer.elapsed

@@ -22,6 +22,7 @@ class Region:
     y: float
     radius: float
     passage: int = 0  # the passage whose exploration made it (0: learned during travel)
+    step: int = -1  # the decision point (view number) it was built around; its view goes with it
 
     def contains(self, x: float, y: float) -> bool:
         return math.hypot(x - self.x, y - self.y) <= self.radius
@@ -61,15 +62,18 @@ class Skeleton:
 
 
 def grow_regions(regions: list[Region], points: np.ndarray, passage: int, min_radius: float,
-                 max_radius: float) -> list[Region]:
-    """Add regions from decision points, in order: (N, 3) x, y, clearance (nearest obstruction).
+                 max_radius: float, steps: list[int] | None = None) -> list[Region]:
+    """Add regions from decision points, in order: (N, 3) x, y, clearance (nearest obstruction),
+    with each point's view number in `steps` (kept on the region, for visibility queries).
 
     A point already inside a region adds nothing; otherwise its circle is shrunk so it overlaps
     no region, and kept if still at least `min_radius`.
     """
     out = list(regions)
     centres = np.array([[r.x, r.y, r.radius] for r in out]).reshape(-1, 3)
-    for x, y, clear in np.asarray(points, dtype=np.float64).reshape(-1, 3):
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    steps = list(steps) if steps is not None else [-1] * len(pts)
+    for (x, y, clear), step in zip(pts, steps):
         radius = min(float(clear), max_radius)
         if len(centres):
             gap = np.hypot(centres[:, 0] - x, centres[:, 1] - y) - centres[:, 2]
@@ -77,7 +81,7 @@ def grow_regions(regions: list[Region], points: np.ndarray, passage: int, min_ra
                 continue  # inside an existing region
             radius = min(radius, float(gap.min()))
         if radius >= min_radius:
-            out.append(Region(float(x), float(y), radius, passage))
+            out.append(Region(float(x), float(y), radius, passage, int(step)))
             centres = np.vstack([centres, [x, y, radius]])
     return out
 

@@ -47,11 +47,12 @@ def test_exploring_over_zenoh_gives_the_in_process_skeleton(endpoint, start_serv
     cfg = Config()
     cfg.explorer.minutes = float(MINUTES)
     core, last, _ = run_exploration(LocalSim(Simulator(load_world("small-office"), cfg), run), cfg, run)
-    local = skeleton_message(run, core.skeleton, last.step, last.sim_time_s, final=True)
+    local = skeleton_message(run, core.skeleton, last.step, last.sim_time_s, final=True, explorer=core, laser=last)
 
     remote = finals[-1]
     assert len(remote.regions) > 10 and len(remote.edges) > 5
     assert remote.regions == local.regions and remote.edges == local.edges
+    assert all(len(r.ranges) == 4 * 660 for r in remote.regions)  # each region carries its view
     assert remote.version == local.version and remote.step == local.step
     assert snap.regions == local.regions and snap.final
     assert versions == sorted(versions)  # versions only grow
