@@ -375,6 +375,16 @@ def cmd_bench_explore(args) -> int:
     return 0
 
 
+def cmd_bench_plan(args) -> int:
+    from services.planner.bench import bench_plan
+
+    cfg = _config(args)
+    if args.minutes is not None:
+        cfg.explorer.minutes = args.minutes
+    print(json.dumps(bench_plan(args.world, cfg, queries=args.queries, seed=args.seed), indent=2))
+    return 0
+
+
 def cmd_config(args) -> int:
     cfg = _config(args)
     for key, value, text in describe(cfg):
@@ -492,6 +502,13 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument("--noise", action="store_true", help="also seeded motion, heading and range noise (harder)")
     be.add_argument("--json", default="")
     be.set_defaults(func=cmd_bench_explore)
+
+    bp = bsub.add_parser("plan", parents=[common], help="skeleton plans vs the grid baseline, after exploring")
+    bp.add_argument("world")
+    bp.add_argument("--queries", type=int, default=40)
+    bp.add_argument("--minutes", type=float, default=None)
+    bp.add_argument("--seed", type=int, default=0)
+    bp.set_defaults(func=cmd_bench_plan)
 
     c = sub.add_parser("config", parents=[common], help="print every parameter with its doc")
     c.set_defaults(func=cmd_config)

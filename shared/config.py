@@ -144,6 +144,14 @@ class ExplorerConfig:
 
 
 @dataclass
+class PlannerConfig:
+    score_distance_weight: float = doc("IV: with no region containing or seeing a point, the region with the "
+                                       "highest s = -5 x distance + degree is the plan's endpoint", default=5.0)
+    grid_resolution_m: float = doc("IV (baseline): cell size of the metric-map A* on the true occupancy grid",
+                                   default=0.2)
+
+
+@dataclass
 class NavigationConfig:
     actions_per_target: int = doc("V: a target fails if not reached within 750 actions", default=750)
     reached_within_m: float = doc("a target counts as reached within this distance (authors' code: 1 m)",
@@ -177,6 +185,7 @@ class Config:
     actions: ActionConfig = field(default_factory=ActionConfig)
     sim: SimConfig = field(default_factory=SimConfig)
     explorer: ExplorerConfig = field(default_factory=ExplorerConfig)
+    planner: PlannerConfig = field(default_factory=PlannerConfig)
     navigation: NavigationConfig = field(default_factory=NavigationConfig)
     bus: BusConfig = field(default_factory=BusConfig)
     log: LogConfig = field(default_factory=LogConfig)

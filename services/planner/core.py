@@ -1,0 +1,155 @@
+"""The skeleton planner (IV): A* on the skeleton between the robot and the target. Pure.
+
+Each end of a plan is a region chosen as the paper says: the region containing the point; else
+a region with visibility (a view recorded in it detects the point: the point lies within that
+view's measured free space), the nearest such; else the region with the highest
+s = -w x distance + degree. The plan's waypoints interleave the regions' centres with their
+connecting edges' endpoints and the midpoint of the path between regions. The planner always
+plans on the newest skeleton version it was given.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import networkx as nx
+import numpy as np
+
+from shared.config import PlannerConfig
+from shared.messages import SkeletonUpdate
+
+
+@dataclass(frozen=True)
+class Plan:
+    waypoints: list[tuple[float, float]]
+    regions: list[int]
+    start_rule: str  # "contains" | "visible" | "score"
+    target_rule: str
+    cost_m: float  # along the waypoints
+    version: int  # the skeleton version planned on
+
+
+@dataclass
+class SkeletonModel:
+    """The skeleton as the planner sees it: circles, their views, and a weighted graph."""
+
+    version: int
+    centres: np.ndarray  # (N, 3) x, y, radius
+    thetas: np.ndarray  # (N,) heading of each region's view
+    ranges: list[np.ndarray | None]  # each region's view (float32), None when it has none
+    angle_min: float
+    angle_increment: float
+    edges: dict[tuple[int, int], tuple[float, tuple[float, float], tuple[float, float]]]
+    graph: nx.Graph = field(default_factory=nx.Graph)
+
+    @classmethod
+    def from_update(cls, msg: SkeletonUpdate) -> "SkeletonModel":
+        centres = np.array([[r.x, r.y, r.radius] for r in msg.regions], dtype=np.float64).reshape(-1, 3)
+        ranges = [np.frombuffer(r.ranges, dtype="<f4") if r.ranges else None for r in msg.regions]
+        edges = {}
+        g = nx.Graph()
+        g.add_nodes_from(range(len(centres)))
+        for e in msg.edges:
+            edges[(e.a, e.b)] = (e.distance, (e.ax, e.ay), (e.bx, e.by))
+            # through the regions: centre -> endpoint -> transition -> endpoint -> centre
+            cost = centres[e.a, 2] + e.distance + centres[e.b, 2]
+            g.add_edge(e.a, e.b, cost=cost)
+        return cls(msg.version, centres, np.array([r.theta for r in msg.regions]), ranges,
+                   msg.angle_min, msg.angle_increment, edges, g)
+
+    def containing(self, p: tuple[float, float]) -> int | None:
+        if not len(self.centres):
+            return None
+        d = np.hypot(self.centres[:, 0] - p[0], self.centres[:, 1] - p[1])
+        inside = np.flatnonzero(d <= self.centres[:, 2])
+        return int(inside[np.argmin(d[inside])]) if inside.size else None
+
+    def seeing(self, p: tuple[float, float]) -> list[int]:
+        """Regions whose recorded view detects p: p lies inside the view's measured free space
+        (the beam toward p, and its two neighbours, all reach past it)."""
+        views = self.view_table
+        if views is None or self.angle_increment <= 0:
+            return []
+        dx, dy = p[0] - self.centres[:, 0], p[1] - self.centres[:, 1]
+        dist = np.hypot(dx, dy)
+        rel = (np.arctan2(dy, dx) - self.thetas + np.pi) % (2 * np.pi) - np.pi
+        beam = np.rint((rel - self.angle_min) / self.angle_increment).astype(np.int64)
+        n = views.shape[1]
+        ok = self.has_view & (beam >= 0) & (beam < n)
+        rows = np.flatnonzero(ok)
+        if rows.size == 0:
+            return []
+        b = beam[rows]
+        reach = np.minimum.reduce([views[rows, np.clip(b + d, 0, n - 1)] for d in (-1, 0, 1)])
+        return [int(k) for k in rows[dist[rows] < reach]]
+
+    @property
+    def view_table(self) -> np.ndarray | None:
+        """All regions' views as one (N, beams) array (regions without one read zero)."""
+        if not hasattr(self, "_views"):
+            n = max((len(r) for r in self.ranges if r is not None), default=0)
+            table = np.zeros((len(self.ranges), n), dtype=np.float32)
+            for k, r in enumerate(self.ranges):
+                if r is not None and len(r) == n:
+                    table[k] = r
+            self._views = table if n else None
+            self.has_view = np.array([r is not None and len(r) == n and n > 0 for r in self.ranges], dtype=bool)
+        return self._views
+
+    def degree(self) -> np.ndarray:
+        return np.array([self.graph.degree(k) for k in range(len(self.centres))], dtype=np.float64)
+
+
+class SkeletonPlanner:
+    def __init__(self, config: PlannerConfig):
+        self.cfg = config
+        self.model: SkeletonModel | None = None
+
+    def update(self, msg: SkeletonUpdate) -> bool:
+        """Take a skeleton version; older or equal versions than the one held are ignored."""
+        if self.model is not None and msg.version <= self.model.version:
+            return False
+        self.model = SkeletonModel.from_update(msg)
+        return True
+
+    def endpoint(self, p: tuple[float, float]) -> tuple[int, str] | None:
+        m = self.model
+        if m is None or not len(m.centres):
+            return None
+        k = m.containing(p)
+        if k is not None:
+            return k, "contains"
+        seen = m.seeing(p)
+        if seen:
+            d = np.hypot(m.centres[seen, 0] - p[0], m.centres[seen, 1] - p[1])
+            return int(seen[int(np.argmin(d))]), "visible"
+        dist = np.hypot(m.centres[:, 0] - p[0], m.centres[:, 1] - p[1])
+        score = -self.cfg.score_distance_weight * dist + m.degree()
+        return int(np.argmax(score)), "score"  # argmax: ties go to the lowest index, the same every time
+
+    def plan(self, start: tuple[float, float], target: tuple[float, float]) -> Plan | None:
+        m = self.model
+        a, b = self.endpoint(start), self.endpoint(target)
+        if m is None or a is None or b is None:
+            return None
+        (sa, rule_a), (sb, rule_b) = a, b
+        c = m.centres
+
+        def h(u: int, v: int) -> float:  # straight line between centres: never more than the cost
+            return float(math.hypot(c[u, 0] - c[v, 0], c[u, 1] - c[v, 1]))
+
+        try:
+            path = nx.astar_path(m.graph, sa, sb, heuristic=h, weight="cost")
+        except nx.NetworkXNoPath:
+            return None
+        waypoints = [(float(c[path[0], 0]), float(c[path[0], 1]))]
+        for u, v in zip(path[:-1], path[1:]):
+            if (u, v) in m.edges:
+                _, eu, ev = m.edges[(u, v)]
+            else:
+                _, ev, eu = m.edges[(v, u)]
+            mid = ((eu[0] + ev[0]) / 2, (eu[1] + ev[1]) / 2)
+            waypoints += [eu, mid, ev, (float(c[v, 0]), float(c[v, 1]))]
+        cost = float(sum(math.dist(p, q) for p, q in zip(waypoints[:-1], waypoints[1:])))
+        return Plan(waypoints, [int(k) for k in path], rule_a, rule_b, cost, m.version)

@@ -1,0 +1,125 @@
+"""IV: the skeleton planner's endpoint rules, its waypoints, and the grid baseline."""
+
+import math
+
+import networkx as nx
+import numpy as np
+
+from services.planner.core import SkeletonModel, SkeletonPlanner
+from services.planner.grid import GridPlanner
+from services.simulator.core import Simulator
+from shared.config import Config
+from shared.messages import EdgeMsg, Pose, RegionMsg, SkeletonUpdate
+from worlds.model import StartPose, World
+
+from ..simulator.conftest import box_world
+
+
+def chain(n=4, spacing=3.0, radius=1.0, version=1, extra_edges=(), views=None, angle=(0.0, 0.0)):
+    """Regions in a row along y = 1.5, joined one to the next."""
+    regions = [RegionMsg(1.5 + k * spacing, 1.5, radius, 1, *(views[k] if views else (0.0, b""))) for k in range(n)]
+    edges = [EdgeMsg(k, k + 1, spacing - 2 * radius, 1.5 + k * spacing + radius, 1.5,
+                     1.5 + (k + 1) * spacing - radius, 1.5) for k in range(n - 1)]
+    edges += list(extra_edges)
+    return SkeletonUpdate("t", version, 0, 0.0, regions, edges, True, angle[0], angle[1], 25.0)
+
+
+def planner(msg) -> SkeletonPlanner:
+    p = SkeletonPlanner(Config().planner)
+    p.update(msg)
+    return p
+
+
+def test_the_region_containing_the_target_is_the_plans_end():
+    p = planner(chain())
+    plan = p.plan((1.6, 1.4), (7.9, 1.7))
+    assert plan.regions == [0, 1, 2] and plan.start_rule == "contains" and plan.target_rule == "contains"
+
+
+def test_waypoints_interleave_centres_endpoints_and_midpoints():
+    plan = planner(chain()).plan((1.5, 1.5), (7.5, 1.5))
+    assert plan.waypoints == [(1.5, 1.5), (2.5, 1.5), (3.0, 1.5), (3.5, 1.5), (4.5, 1.5),
+                              (5.5, 1.5), (6.0, 1.5), (6.5, 1.5), (7.5, 1.5)]
+    assert math.isclose(plan.cost_m, 6.0)
+
+
+def test_a_target_seen_from_a_region_picks_that_region():
+    # a 30 m hallway: the view recorded at region 3 (x = 10.5) looks down it toward +x
+    cfg = Config()
+    sim = Simulator(box_world(30.0, 3.0), cfg)
+    views = []
+    for k in range(4):
+        v = sim.reset("t", Pose(1.5 + 3.0 * k, 1.5, 0.0))
+        views.append((0.0, v.ranges))
+    angle = (cfg.laser.angle_min_rad, cfg.laser.angle_increment_rad)
+    p = planner(chain(views=views, angle=angle))
+    k, rule = p.endpoint((20.0, 1.5))
+    assert rule == "visible" and k == 3  # the nearest of the regions that see it
+
+
+def test_a_target_behind_a_wall_is_not_visible():
+    # the same hallway with a wall across it at x = 15: views stop there
+    cfg = Config()
+    world = box_world(30.0, 3.0, extra=[[15.0, 0.0, 15.0, 3.0]])
+    sim = Simulator(world, cfg)
+    views = [(0.0, sim.reset("t", Pose(1.5 + 3.0 * k, 1.5, 0.0)).ranges) for k in range(4)]
+    p = planner(chain(views=views, angle=(cfg.laser.angle_min_rad, cfg.laser.angle_increment_rad)))
+    assert p.model.seeing((20.0, 1.5)) == []
+    k, rule = p.endpoint((20.0, 1.5))
+    assert rule == "score"
+
+
+def test_without_containment_or_visibility_the_best_score_wins():
+    # region 1 has degree 3 (an extra spur); a point equally near regions 0 and 1 goes to 1
+    spur = RegionMsg(4.5, 4.5, 1.0, 2)
+    msg = chain()
+    msg = SkeletonUpdate("t", 1, 0, 0.0, [*msg.regions, spur],
+                         [*msg.edges, EdgeMsg(1, 4, 1.0, 4.5, 2.5, 4.5, 3.5)], True)
+    p = planner(msg)
+    k, rule = p.endpoint((3.0, -3.0))
+    assert rule == "score" and k == 1
+    # s = -5 x distance + degree: a far, well-connected region loses to a near one
+    k, _ = p.endpoint((1.0, -1.0))
+    assert k == 0
+
+
+def test_the_planner_keeps_the_newest_skeleton_version():
+    p = SkeletonPlanner(Config().planner)
+    assert p.update(chain(n=3, version=2))
+    assert not p.update(chain(n=5, version=1))  # an older version arriving late is ignored
+    assert len(p.model.centres) == 3
+    assert p.update(chain(n=5, version=3)) and len(p.model.centres) == 5
+
+
+def test_a_star_finds_the_cheapest_route_through_a_loop():
+    # a square loop 0-1-2-3 plus a long way round; A* agrees with Dijkstra on every pair
+    regions = [RegionMsg(x, y, 0.5) for x, y in [(0, 0), (4, 0), (4, 4), (0, 4), (8, 2)]]
+    edges = [EdgeMsg(0, 1, 3.0, 0.5, 0, 3.5, 0), EdgeMsg(1, 2, 3.0, 4, 0.5, 4, 3.5),
+             EdgeMsg(2, 3, 3.0, 3.5, 4, 0.5, 4), EdgeMsg(3, 0, 3.0, 0, 3.5, 0, 0.5),
+             EdgeMsg(1, 4, 9.0, 4.5, 0, 7.5, 2), EdgeMsg(4, 2, 9.0, 7.5, 2, 4.5, 4)]
+    p = planner(SkeletonUpdate("t", 1, 0, 0.0, regions, edges, True))
+    g = p.model.graph
+    for a in range(5):
+        for b in range(5):
+            plan = p.plan((regions[a].x, regions[a].y), (regions[b].x, regions[b].y))
+            expected = nx.dijkstra_path_length(g, a, b, weight="cost")
+            got = sum(g[u][v]["cost"] for u, v in zip(plan.regions[:-1], plan.regions[1:]))
+            assert math.isclose(got, expected)
+
+
+def test_an_empty_or_disconnected_skeleton_gives_no_plan():
+    assert SkeletonPlanner(Config().planner).plan((0, 0), (1, 1)) is None
+    two = SkeletonUpdate("t", 1, 0, 0.0, [RegionMsg(0, 0, 1.0), RegionMsg(10, 0, 1.0)], [], True)
+    assert planner(two).plan((0, 0), (10, 0)) is None
+
+
+def test_grid_baseline_goes_round_a_wall_and_counts_its_graph():
+    # a 20 x 10 m room split by a wall with a 2 m gap at the top
+    segs = [[0, 0, 20, 0], [20, 0, 20, 10], [20, 10, 0, 10], [0, 10, 0, 0], [10, 0, 10, 8]]
+    world = World("split", np.array(segs, float), StartPose(2, 2, 0), (0, 0, 20, 10))
+    grid = GridPlanner(world, 0.4, 0.2)
+    path = grid.plan((2.0, 2.0), (18.0, 2.0))
+    assert path is not None and max(y for _, y in path) > 8.0  # through the gap
+    length = sum(math.dist(p, q) for p, q in zip(path[:-1], path[1:]))
+    assert length > 2 * math.hypot(8.0, 7.0) - 1.0
+    assert grid.vertices > 3000 and grid.edges > 3 * grid.vertices
