@@ -5,6 +5,7 @@
     semaforr wander                  drive a running simulator with the scripted wall-follower
     semaforr explore WORLD           HLC exploration: JSON, PNG like the paper's Figures 3-4, .rrd
     semaforr explorer                run the explorer node alone against a running simulator
+    semaforr planner                 run the skeleton planner node
     semaforr router                  a Zenoh router (stands in for the eclipse/zenoh image)
     semaforr world list|show|info    the worlds
     semaforr bench sim WORLD         laser speed and exactness
@@ -69,6 +70,26 @@ def cmd_simulator(args) -> int:
     signal.signal(signal.SIGINT, lambda *_: node.stop())
     node.start()
     print(f"simulator ready: run {args.run}, world {node.core.world.name}", flush=True)
+    try:
+        node.run()
+    finally:
+        node.close()
+    return 0
+
+
+def cmd_planner(args) -> int:
+    from services.planner.node import PlannerNode
+
+    cfg = _config(args)
+    _bus_from_args(cfg, args, serve=False)
+    if not cfg.bus.connect:
+        cfg.bus.connect = ["tcp/127.0.0.1:7447"]
+    cfg.bus.listen = []
+    node = PlannerNode(cfg, args.run)
+    signal.signal(signal.SIGTERM, lambda *_: node.stop())
+    signal.signal(signal.SIGINT, lambda *_: node.stop())
+    node.start()
+    print(f"planner ready: run {args.run}", flush=True)
     try:
         node.run()
     finally:
@@ -463,6 +484,8 @@ def build_parser() -> argparse.ArgumentParser:
     exn.add_argument("--json", default="", help="write a summary here when exploration ends")
     exn.add_argument("--wait", type=float, default=60.0, help="seconds to wait for the simulator to appear")
     exn.add_argument("--exit", action="store_true", help="exit when exploration ends instead of serving the skeleton")
+
+    service("planner", cmd_planner, "run the skeleton planner node (plans on the newest skeleton)")
 
     router = sub.add_parser("router", parents=[common], help="a Zenoh router in Python (for compose and tests)")
     router.add_argument("--listen", default="tcp/0.0.0.0:7447")

@@ -39,6 +39,9 @@ KEY_TABLE: dict[str, tuple[str, str, str, str]] = {
                           "explorer"),
     "explorer_stats": ("explorer/stats", "queryable", "-> NodeStats", "explorer"),
     "explorer_alive": ("explorer/alive", "liveliness", "token while the explorer runs", "explorer"),
+    "planner_plan": ("planner/plan", "queryable", "PlanRequest -> PlanReply (on the newest skeleton)", "planner"),
+    "planner_stats": ("planner/stats", "queryable", "-> NodeStats", "planner"),
+    "planner_alive": ("planner/alive", "liveliness", "token while the planner serves", "planner"),
 }
 
 

@@ -268,8 +268,42 @@ class SkeletonRequest:
     run_id: str
 
 
+@dataclass(frozen=True)
+class Point:
+    x: float
+    y: float
+
+
+@dataclass(frozen=True)
+class PlanRequest:
+    """Ask the planner for a plan from `start` to `target` on its newest skeleton."""
+
+    KIND: ClassVar[str] = "plan_request"
+    VERSION: ClassVar[int] = 1
+    run_id: str
+    start: Point
+    target: Point
+
+
+@dataclass(frozen=True)
+class PlanReply:
+    """A plan (waypoints, regions, which endpoint rule chose each end), or why there is none."""
+
+    KIND: ClassVar[str] = "plan_reply"
+    VERSION: ClassVar[int] = 1
+    ok: bool
+    error: str = ""
+    skeleton_version: int = 0
+    waypoints: list[Point] = dataclasses.field(default_factory=list)
+    regions: list[int] = dataclasses.field(default_factory=list)
+    start_rule: str = ""
+    target_rule: str = ""
+    cost_m: float = 0.0
+
+
 MESSAGES: dict[str, type] = {c.KIND: c for c in (Action, View, ResetRequest, ActRequest, SimReply, NodeStats,
-                                                  SkeletonUpdate, SkeletonRequest, WorldInfo)}
+                                                  SkeletonUpdate, SkeletonRequest, WorldInfo, PlanRequest,
+                                                  PlanReply)}
 M = TypeVar("M")
 
 

@@ -1,0 +1,107 @@
+"""The planner node: subscribes to skeleton versions, answers `planner/plan` on the newest one.
+
+On start it asks the explorer for its newest snapshot (it may have joined late), then follows
+`explorer/skeleton`. Malformed requests and updates are logged, counted and dropped.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+
+import zenoh
+
+from shared import bus
+from shared.config import Config
+from shared.messages import (MessageError, NodeStats, PlanReply, PlanRequest, Point, SkeletonRequest, SkeletonUpdate,
+                             decode, encode)
+
+from .core import SkeletonPlanner
+
+log = logging.getLogger("semaforr.planner")
+
+
+def reply_for(plan) -> PlanReply:
+    if plan is None:
+        return PlanReply(ok=False, error="no plan: the skeleton is empty or does not connect the two ends")
+    return PlanReply(ok=True, skeleton_version=plan.version, waypoints=[Point(x, y) for x, y in plan.waypoints],
+                     regions=plan.regions, start_rule=plan.start_rule, target_rule=plan.target_rule,
+                     cost_m=plan.cost_m)
+
+
+class PlannerNode:
+    def __init__(self, config: Config, run_id: str):
+        self.cfg = config
+        self.keys = bus.Keys(run_id)
+        self.core = SkeletonPlanner(config.planner)
+        self.lock = threading.Lock()
+        self.stats = {"received": 0, "served": 0, "dropped": 0, "refused": 0}
+        self.last_error = ""
+        self.stopped = threading.Event()
+        self.session: zenoh.Session | None = None
+
+    def start(self) -> "PlannerNode":
+        self.session = s = bus.open_session(self.cfg.bus)
+        k = self.keys
+        self._sub = s.declare_subscriber(k.explorer_skeleton, self._on_skeleton)
+        self._queryables = [s.declare_queryable(k.planner_plan, self._on_plan),
+                            s.declare_queryable(k.planner_stats, self._on_stats)]
+        self._token = s.liveliness().declare_token(k.planner_alive)
+        self._fetch_snapshot()
+        return self
+
+    def _fetch_snapshot(self) -> None:
+        try:
+            payload = bus.request(self.session, self.keys.explorer_snapshot,
+                                  encode(SkeletonRequest(self.keys.run_id)), 2.0)
+            self._take(payload)
+        except (bus.RequestTimeout, RuntimeError) as exc:
+            log.info("no skeleton snapshot yet (%s); waiting for updates", exc)
+
+    def _take(self, payload: bytes) -> None:
+        with self.lock:
+            try:
+                msg = decode(payload, SkeletonUpdate)
+                if self.core.update(msg):
+                    log.info("planning on skeleton version %d (%d regions)", msg.version, len(msg.regions))
+            except MessageError as exc:
+                self.stats["dropped"] += 1
+                self.last_error = str(exc)
+                log.warning("dropped a malformed skeleton update: %s", exc)
+
+    def _on_skeleton(self, sample: zenoh.Sample) -> None:
+        self._take(sample.payload.to_bytes())
+
+    def _on_plan(self, query: zenoh.Query) -> None:
+        with self.lock:
+            self.stats["received"] += 1
+            try:
+                req = decode(query.payload.to_bytes() if query.payload is not None else b"", PlanRequest)
+                reply = reply_for(self.core.plan((req.start.x, req.start.y), (req.target.x, req.target.y)))
+                self.stats["served"] += 1
+            except MessageError as exc:
+                self.stats["dropped"] += 1
+                self.last_error = str(exc)
+                log.warning("dropped a malformed plan request: %s", exc)
+                reply = PlanReply(ok=False, error=f"malformed request: {exc}")
+        query.reply(query.key_expr, encode(reply), encoding=bus.MSGPACK)
+
+    def _on_stats(self, query: zenoh.Query) -> None:
+        with self.lock:
+            msg = NodeStats(node="planner", last_error=self.last_error, **self.stats)
+        query.reply(query.key_expr, encode(msg), encoding=bus.MSGPACK)
+
+    def run(self) -> None:
+        self.stopped.wait()
+
+    def stop(self) -> None:
+        self.stopped.set()
+
+    def close(self) -> None:
+        if self.session is not None:
+            self._token.undeclare()
+            for q in self._queryables:
+                q.undeclare()
+            self._sub.undeclare()
+            self.session.close()
+            self.session = None
