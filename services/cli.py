@@ -6,6 +6,7 @@
     semaforr explore WORLD           HLC exploration: JSON, PNG like the paper's Figures 3-4, .rrd
     semaforr explorer                run the explorer node alone against a running simulator
     semaforr planner                 run the skeleton planner node
+    semaforr run WORLD --targets T   explore, then reach a task's targets (advisors + arbiter)
     semaforr router                  a Zenoh router (stands in for the eclipse/zenoh image)
     semaforr world list|show|info    the worlds
     semaforr bench sim WORLD         laser speed and exactness
@@ -328,6 +329,37 @@ def cmd_explorer(args) -> int:
     return 0
 
 
+# -- navigation -----------------------------------------------------------------------------------
+
+def read_targets(world, spec: str) -> list[tuple[float, float]]:
+    """A world's named target list, or a SemaFORR target file (one `x y` per line)."""
+    from worlds import WorldError
+    from worlds.menge import read_targets as read_conf
+
+    if spec in world.targets:
+        return list(world.targets[spec])
+    if not Path(spec).exists():
+        names = ", ".join(world.targets) or "none"
+        raise WorldError(spec, "<targets>", f"no such file, and not a target list of {world.name} ({names})")
+    return read_conf(Path(spec))
+
+
+def cmd_run(args) -> int:
+    from services.arbiter.run import run_task
+    from worlds import load_world
+
+    cfg = _config(args)
+    if args.explore_minutes is not None:
+        cfg.explorer.minutes = args.explore_minutes
+    world = load_world(args.world, cfg.robot.radius_m)
+    targets = read_targets(world, args.targets)
+    result = run_task(world, cfg, targets, seed=args.seed, ablation=args.ablation)
+    if args.json:
+        Path(args.json).write_text(json.dumps(result, indent=1))
+    print(json.dumps({k: v for k, v in result.items() if k != "per_target"}, indent=2))
+    return 0
+
+
 # -- worlds -------------------------------------------------------------------------------------
 
 def cmd_world_list(args) -> int:
@@ -477,6 +509,17 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("--truth", default="", help="YAML with `areas` (hallway rectangles) to score a real floor by")
     ex.add_argument("--run", default="", help="run id (default: a fresh one)")
     ex.set_defaults(func=cmd_explore)
+
+    rn = sub.add_parser("run", parents=[common], help="explore, then a task of targets (in one process for now)")
+    rn.add_argument("world")
+    rn.add_argument("--targets", required=True, help="a target list of the world (e.g. task-1) or a target file")
+    rn.add_argument("--explore-minutes", type=float, default=None)
+    rn.add_argument("--ablation", action="store_true", help="SemaFORR-A: no exploration, the model from travel only")
+    rn.add_argument("--seed", type=int, default=0)
+    rn.add_argument("--transport", choices=["local"], default="local",
+                    help="local: every core in this process (the Zenoh wiring of the advisors and arbiter is next)")
+    rn.add_argument("--json", default="")
+    rn.set_defaults(func=cmd_run)
 
     exn = service("explorer", cmd_explorer, "run the explorer node against a running simulator")
     exn.add_argument("--minutes", type=float, default=None)

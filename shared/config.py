@@ -152,6 +152,23 @@ class PlannerConfig:
 
 
 @dataclass
+class AdvisorsConfig:
+    tier1: list[str] = doc("IV / FORR tier 1, consulted in this order (the first surviving mandate decides)",
+                           default_factory=lambda: ["Victory", "AvoidObstacles", "NotOpposite", "Enforcer",
+                                                    "GetOut"])
+    tier3: list[str] = doc("IV / FORR tier 3 voters (commonsense and model-based)",
+                           default_factory=lambda: ["Greedy", "ElbowRoom", "BigStep", "Explorer", "GoAround",
+                                                    "RegionLeaver", "Enter"])
+    weights: list[float] = doc("weight of each tier-3 voter, in the order of tier3 (authors' code: all 1)",
+                               default_factory=lambda: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0])
+    victory_within_m: float = doc("Victory: the target is 'in sight and reachable' within this distance",
+                                  default=25.0)
+    waypoint_visited_m: float = doc("Enforcer: a waypoint counts as visited within this distance", default=0.75)
+    confined_decisions: int = doc("GetOut: confined when the last this-many positions stay within 1 m",
+                                  default=10)
+
+
+@dataclass
 class NavigationConfig:
     actions_per_target: int = doc("V: a target fails if not reached within 750 actions", default=750)
     reached_within_m: float = doc("a target counts as reached within this distance (authors' code: 1 m)",
@@ -186,6 +203,7 @@ class Config:
     sim: SimConfig = field(default_factory=SimConfig)
     explorer: ExplorerConfig = field(default_factory=ExplorerConfig)
     planner: PlannerConfig = field(default_factory=PlannerConfig)
+    advisors: AdvisorsConfig = field(default_factory=AdvisorsConfig)
     navigation: NavigationConfig = field(default_factory=NavigationConfig)
     bus: BusConfig = field(default_factory=BusConfig)
     log: LogConfig = field(default_factory=LogConfig)
@@ -258,6 +276,7 @@ def validate(cfg: Config) -> Config:
         (cfg.bus.mode in ("peer", "client", "router"), "bus.mode must be peer, client or router"),
         (cfg.bus.request_timeout_s > 0, "bus.request_timeout_s must be > 0"),
         (cfg.log.scan_every >= 1, "log.scan_every must be >= 1"),
+        (len(cfg.advisors.weights) == len(cfg.advisors.tier3), "advisors.weights needs one weight per tier3 advisor"),
     ]
     for ok, message in checks:
         if not ok:

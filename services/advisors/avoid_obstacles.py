@@ -1,0 +1,31 @@
+"""AvoidObstacles (tier 1): veto moves into obstructions the view shows.
+
+A forward move is vetoed when the body could not complete it in this view (its predicted
+outcome is blocked); a turn when the body would have less than 0.1 m ahead afterwards. A turn
+toward what the laser cannot see (behind) is not vetoed on that account, and neither is any turn
+while the body already has less than 0.1 m ahead: turning in place cannot collide, and a robot
+wedged into a corner has no other way out.
+"""
+
+from __future__ import annotations
+
+from .base import Advisor, Ruling, Situation, register
+from ._steer import free_toward, in_field, turn_angle
+
+LOOK_AHEAD_M = 0.1
+
+
+@register("AvoidObstacles")
+class AvoidObstacles(Advisor):
+    tier = 1
+
+    def rule(self, s: Situation) -> Ruling:
+        vetoes = {a for a, o in zip(s.actions, s.outcomes) if a.kind == "forward" and o.blocked}
+        turns = [a for a in s.actions if a.kind in ("left", "right") and in_field(s, turn_angle(s, a))]
+        if turns:
+            room = free_toward(s, [0.0] + [turn_angle(s, a) for a in turns])
+            if room[0] < LOOK_AHEAD_M:
+                turns, room = [], room[:1]
+            room = room[1:]
+            vetoes |= {a for a, r in zip(turns, room) if r < LOOK_AHEAD_M}
+        return Ruling(vetoes=frozenset(vetoes), reason=f"{len(vetoes)} moves into obstructions" if vetoes else "")

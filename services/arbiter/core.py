@@ -1,0 +1,67 @@
+"""The voting arbiter (FORR, IV). Pure: a situation and the advisors in, one decision out.
+
+Tier 1 decides if it can: advisors are consulted in order, their vetoes accumulate, and the
+first mandate not vetoed is the decision. Otherwise every tier-3 advisor comments on every
+surviving action; each advisor's comments are normalised to [0, 10] (its lowest to 0, its
+highest to 10, all-equal to 0), weighted, summed, and the highest total wins; ties are broken
+by a seeded generator, so the same seed makes the same choices. With no surviving action the
+robot pauses, and escapes (turns about) if it is still stuck on the next decision.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from services.advisors.base import Advisor, Situation
+from shared.messages import Action
+
+
+@dataclass(frozen=True)
+class Decision:
+    action: Action
+    tier: int  # 1: a tier-1 mandate; 3: the vote; 0: no action survived (pause / escape)
+    advisor: str  # who decided (tier 1), or "vote", or "fallback"
+    reason: str
+    vetoed: tuple[Action, ...] = ()
+    totals: tuple[float, ...] = ()  # tier 3: the summed votes of the surviving actions, in order
+
+
+def normalise(comments: np.ndarray) -> np.ndarray:
+    c = np.asarray(comments, dtype=np.float64)
+    lo, hi = float(c.min()), float(c.max())
+    if not np.isfinite(lo) or not np.isfinite(hi) or hi - lo <= 1e-12:
+        return np.zeros_like(c)
+    return 10.0 * (c - lo) / (hi - lo)
+
+
+class Arbiter:
+    def __init__(self, seed: int = 0):
+        self.rng = np.random.default_rng(seed)
+        self.stuck = 0  # consecutive decisions with no surviving action
+
+    def decide(self, s: Situation, tier1: list[Advisor], tier3: list[tuple[Advisor, float]]) -> Decision:
+        vetoed: set[Action] = set()
+        for adv in tier1:
+            ruling = adv.rule(s)
+            vetoed |= set(ruling.vetoes)
+            if ruling.mandate is not None and ruling.mandate not in vetoed:
+                self.stuck = 0
+                return Decision(ruling.mandate, 1, adv.name, ruling.reason, tuple(sorted(vetoed, key=str)))
+        survivors = [a for a in s.actions if a not in vetoed]
+        if not survivors:
+            self.stuck += 1
+            if self.stuck == 1:
+                return Decision(Action("pause", 0), 0, "fallback", "no action survived tier 1: pause")
+            big = len(s.config.actions.rotate_rad) - 1
+            return Decision(Action("left", big), 0, "fallback", "still no action: escape by turning about")
+        self.stuck = 0
+        totals = np.zeros(len(survivors))
+        for adv, weight in tier3:
+            totals += weight * normalise(adv.comment(s, survivors))
+        best = np.flatnonzero(totals >= totals.max() - 1e-9)
+        k = int(best[0]) if len(best) == 1 else int(self.rng.choice(best))
+        return Decision(survivors[k], 3, "vote", f"{len(best)} tied at {totals.max():.2f}" if len(best) > 1
+                        else f"won with {totals.max():.2f}", tuple(sorted(vetoed, key=str)),
+                        tuple(float(v) for v in totals))

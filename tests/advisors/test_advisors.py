@@ -1,0 +1,207 @@
+"""Each advisor in a situation it was made for, with real views from the simulator."""
+
+import math
+
+import numpy as np
+import pytest
+
+from services.advisors import REGISTRY, load_advisors
+from services.advisors.base import Situation, action_set, predict
+from services.simulator.core import Simulator
+from shared.config import Config
+from shared.messages import Action, Pose
+
+from ..simulator.conftest import box_world
+
+CFG = Config()
+HALLWAY = box_world(30.0, 3.0)  # 30 m long, 3 m wide, walls all round
+ROOM = box_world(20.0, 20.0)
+BLOCKED_HALLWAY = box_world(30.0, 3.0, extra=[[5.0, 0.0, 5.0, 3.0]])  # a wall across at x = 5
+_SIMS: dict[int, Simulator] = {}
+
+
+def situation(world, x, y, theta, target=(25.0, 1.5), **kw) -> Situation:
+    sim = _SIMS.setdefault(id(world), Simulator(world, CFG))
+    view = sim.reset("t", Pose(x, y, theta))
+    actions = action_set(CFG)
+    return Situation(view=view, target=target, config=CFG, actions=actions,
+                     outcomes=predict(view, actions, CFG), **kw)
+
+
+def advisor(name):
+    return REGISTRY[name](CFG)
+
+
+def comments(name, s):
+    return dict(zip(s.actions, advisor(name).comment(s, s.actions)))
+
+
+F = [Action("forward", k) for k in range(6)]  # 0.1, 0.2, 0.4, 0.8, 1.6, 3.2 m
+L = [Action("left", k) for k in range(4)]  # 5, 15, 45, 90 degrees
+R = [Action("right", k) for k in range(4)]
+PAUSE = Action("pause", 0)
+
+
+# -- tier 1 -----------------------------------------------------------------------------------
+
+def test_victory_takes_a_visible_target():
+    s = situation(HALLWAY, 2.0, 1.5, 0.0, target=(7.0, 1.5))
+    assert advisor("Victory").rule(s).mandate == F[5]  # 3.2 m, the longest that does not overshoot 5 m
+    near = situation(HALLWAY, 2.0, 1.5, 0.0, target=(2.5, 1.5))
+    assert advisor("Victory").rule(near).mandate == F[2]  # 0.4 m of 0.5 m
+
+
+def test_victory_first_turns_to_face_a_visible_target_off_its_heading():
+    s = situation(ROOM, 5.0, 5.0, 0.0, target=(10.0, 10.0))
+    assert advisor("Victory").rule(s).mandate == L[2]  # 45 degrees to the left
+
+
+def test_a_target_behind_a_wall_is_not_visible():
+    s = situation(BLOCKED_HALLWAY, 2.0, 1.5, 0.0, target=(22.0, 1.5))
+    assert advisor("Victory").rule(s).mandate is None
+
+
+def test_a_target_behind_the_robot_is_not_in_sight():
+    s = situation(HALLWAY, 10.0, 1.5, 0.0, target=(4.0, 1.5))
+    assert advisor("Victory").rule(s).mandate is None
+
+
+def test_avoid_obstacles_vetoes_a_forward_move_into_a_wall_half_a_metre_ahead():
+    s = situation(HALLWAY, 29.1, 1.5, 0.0)  # centre 0.9 m from the end wall: 0.5 m between body and wall
+    vetoes = advisor("AvoidObstacles").rule(s).vetoes
+    assert {F[3], F[4], F[5]} <= vetoes
+    assert not vetoes & {F[0], F[1], F[2], PAUSE, L[3], R[3]}
+
+
+def test_avoid_obstacles_vetoes_a_turn_that_faces_a_wall_at_its_elbow():
+    s = situation(HALLWAY, 10.0, 0.45, 0.0)  # 5 cm between the body and the right-hand wall
+    vetoes = advisor("AvoidObstacles").rule(s).vetoes
+    assert R[3] in vetoes and L[3] not in vetoes and F[5] not in vetoes
+
+
+def test_not_opposite_vetoes_undoing_the_last_turn():
+    s = situation(HALLWAY, 10.0, 1.5, 0.0, previous=L[1])
+    assert advisor("NotOpposite").rule(s).vetoes == frozenset(R)
+    s = situation(HALLWAY, 10.0, 1.5, 0.0, previous=R[3])
+    assert advisor("NotOpposite").rule(s).vetoes == frozenset(L)
+    s = situation(HALLWAY, 10.0, 1.5, 0.0, previous=F[2])
+    assert advisor("NotOpposite").rule(s).vetoes == frozenset()
+
+
+def test_enforcer_heads_for_the_next_waypoint():
+    plan = dict(waypoints=[(5.2, 5.0), (10.0, 10.0), (15.0, 5.0)], next_waypoint=0)
+    s = situation(ROOM, 5.0, 5.0, 0.0, **plan)  # the first waypoint is underfoot (visited)
+    assert advisor("Enforcer").rule(s).mandate == L[2]
+    s = situation(ROOM, 5.0, 5.0, math.pi / 4, **plan)
+    assert advisor("Enforcer").rule(s).mandate == F[5]
+    s = situation(ROOM, 5.0, 5.0, math.pi / 4, waypoints=plan["waypoints"], next_waypoint=3)
+    assert advisor("Enforcer").rule(s).mandate is None  # the plan is done
+
+
+def test_enforcer_ignores_a_waypoint_behind_a_wall():
+    s = situation(BLOCKED_HALLWAY, 2.0, 1.5, 0.0, waypoints=[(9.0, 1.5)])
+    assert advisor("Enforcer").rule(s).mandate is None
+
+
+def test_get_out_frees_a_confined_robot():
+    jitter = [(29.0 + 0.2 * math.cos(k), 1.5 + 0.2 * math.sin(k)) for k in range(12)]
+    facing_the_end = situation(HALLWAY, 29.1, 1.5, 0.0, recent=jitter)
+    mandate = advisor("GetOut").rule(facing_the_end).mandate
+    assert mandate in (L[3], R[3])  # nothing open ahead: turn 90 degrees toward the side walls' room
+    facing_down = situation(HALLWAY, 29.1, 1.5, math.pi, recent=jitter)
+    assert advisor("GetOut").rule(facing_down).mandate == F[5]  # the hallway is open ahead: leave
+    wandering = [(29.0 - 2.0 * k, 1.5) for k in range(12)]
+    assert advisor("GetOut").rule(situation(HALLWAY, 29.1, 1.5, 0.0, recent=wandering)).mandate is None
+    assert advisor("GetOut").rule(situation(HALLWAY, 29.1, 1.5, 0.0, recent=jitter[:5])).mandate is None
+
+
+# -- tier 3 -----------------------------------------------------------------------------------
+
+def test_greedy_moves_toward_the_target_and_turns_to_face_it():
+    c = comments("Greedy", situation(HALLWAY, 2.0, 1.5, 0.0, target=(20.0, 1.5)))
+    assert max(c, key=c.get) == F[5]
+    c = comments("Greedy", situation(ROOM, 10.0, 10.0, 0.0, target=(10.0, 18.0)))
+    assert c[L[3]] > c[L[2]] > c[PAUSE] > c[R[3]]
+
+
+def test_elbow_room_keeps_away_from_a_wall_ahead():
+    s = situation(HALLWAY, 29.1, 1.5, 0.0)
+    c = comments("ElbowRoom", s)
+    assert c[PAUSE] > c[F[0]] > c[F[1]] > c[F[2]]
+    assert c[L[3]] == pytest.approx(c[PAUSE])
+
+
+def test_big_step_prefers_the_longest_move():
+    c = comments("BigStep", situation(HALLWAY, 2.0, 1.5, 0.0))
+    assert max(c, key=c.get) == F[5] and c[L[0]] == 0.0 and c[F[4]] > c[F[3]]
+    assert c[PAUSE] < c[R[3]]  # waiting is no step at all
+
+
+def test_a_wedged_robot_may_still_turn():
+    s = situation(HALLWAY, 29.55, 0.42, -math.pi / 4)  # in the corner, facing it
+    vetoes = advisor("AvoidObstacles").rule(s).vetoes
+    assert set(F) <= vetoes and not vetoes & set(L + R)
+
+
+def test_explorer_leaves_where_it_has_been():
+    behind = [(x, 1.5) for x in np.linspace(0.5, 10.0, 12)]
+    c = comments("Explorer", situation(HALLWAY, 10.0, 1.5, 0.0, recent=behind))
+    assert c[F[5]] > c[F[3]] > c[PAUSE] == pytest.approx(c[L[2]])
+    assert not advisor("Explorer").comment(situation(HALLWAY, 10.0, 1.5, 0.0), F).any()
+
+
+def test_go_around_turns_toward_the_roomier_side_when_blocked():
+    blocked = situation(HALLWAY, 29.3, 1.0, 0.0)  # 0.3 m ahead; 1.6 m of room on the left, 0.6 m on the right
+    c = comments("GoAround", blocked)
+    assert c[L[3]] > c[R[3]] and c[L[3]] > c[F[0]]
+    open_ahead = situation(HALLWAY, 10.0, 1.0, 0.0)
+    assert not advisor("GoAround").comment(open_ahead, open_ahead.actions).any()
+
+
+def test_region_leaver_leaves_a_dead_end_without_the_target():
+    dead_end = np.array([[1.0, 1.5, 2.5]])
+    c = comments("RegionLeaver", situation(HALLWAY, 2.0, 1.5, 0.0, target=(25.0, 1.5), regions=dead_end))
+    assert max(c, key=c.get) == F[5] and c[F[2]] > c[PAUSE]
+    c = comments("RegionLeaver", situation(HALLWAY, 2.0, 1.5, math.pi / 2, target=(25.0, 1.5), regions=dead_end))
+    assert c[R[3]] > c[L[3]]  # turn to face out of the region
+    s = situation(HALLWAY, 2.0, 1.5, 0.0, target=(1.5, 1.5), regions=dead_end)
+    assert not advisor("RegionLeaver").comment(s, s.actions).any()  # the target is here: stay
+
+
+def test_enter_heads_into_the_region_holding_the_target():
+    room = np.array([[12.0, 1.5, 1.5]])
+    c = comments("Enter", situation(HALLWAY, 2.0, 1.5, 0.0, target=(12.5, 1.0), regions=room))
+    assert max(c, key=c.get) == F[5] and c[F[3]] > c[PAUSE]
+    c = comments("Enter", situation(HALLWAY, 2.0, 1.5, math.pi / 2, target=(12.5, 1.0), regions=room))
+    assert c[R[3]] > c[L[3]]
+    s = situation(HALLWAY, 12.0, 1.5, 0.0, target=(12.5, 1.0), regions=room)
+    assert not advisor("Enter").comment(s, s.actions).any()  # already inside
+
+
+def test_tier_three_advisors_comment_on_the_surviving_actions_only():
+    s = situation(HALLWAY, 10.0, 1.5, 0.0, recent=[(9.0, 1.5)], regions=np.array([[10.0, 1.5, 2.0]]))
+    survivors = [F[5], L[3], PAUSE]
+    for name in CFG.advisors.tier3:
+        out = advisor(name).comment(s, survivors)
+        assert out.shape == (3,) and np.isfinite(out).all(), name
+
+
+# -- loading ----------------------------------------------------------------------------------
+
+def test_the_default_config_loads_every_named_advisor():
+    tier1, tier3 = load_advisors(Config())
+    assert [a.name for a in tier1] == ["Victory", "AvoidObstacles", "NotOpposite", "Enforcer", "GetOut"]
+    assert [(a.name, w) for a, w in tier3] == [(n, 1.0) for n in Config().advisors.tier3]
+    assert all(a.tier == 1 for a in tier1) and all(a.tier == 3 for a, _ in tier3)
+
+
+def test_load_advisors_refuses_an_unknown_name():
+    cfg = Config()
+    cfg.advisors.tier3 = ["Greedy", "Wanderlust"]
+    cfg.advisors.weights = [1.0, 1.0]
+    with pytest.raises(ValueError, match="Wanderlust"):
+        load_advisors(cfg)
+    cfg = Config()
+    cfg.advisors.tier1 = ["Greedy"]
+    with pytest.raises(ValueError, match="tier-3"):
+        load_advisors(cfg)
