@@ -11,7 +11,6 @@ from __future__ import annotations
 import heapq
 import math
 
-import numpy as np
 from scipy import ndimage
 
 from worlds.model import World
