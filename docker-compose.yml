@@ -1,6 +1,8 @@
-# The system so far: a Zenoh router and the simulator as its client, driven by the scripted
-# wanderer until the explorer, planner, advisors and arbiter exist. Choose the world and run id
-# with SEMAFORR_WORLD / SEMAFORR_RUN; the recording lands in the `data` volume.
+# The system so far: a Zenoh router, and the simulator, the HLC explorer and the skeleton planner
+# as its clients. The explorer drives the simulator through an exploration and exits; the planner
+# keeps answering plans on the skeleton. The advisors and arbiter join in the Navigation issue.
+# Choose the world, run id and exploration time with SEMAFORR_WORLD / SEMAFORR_RUN /
+# SEMAFORR_MINUTES; the explorer's recording lands in the `data` volume.
 #
 #   docker compose up        (validate without an engine: docker-compose config -q)
 
@@ -24,18 +26,25 @@ services:
     depends_on: [zenoh]
     environment:
       <<: *semaforr-env
-      SEMAFORR_RRD: /data/simulator.rrd
     command: ["simulator"]
-    volumes:
-      - data:/data
 
-  wanderer:
+  planner:
     image: semaforr:latest
-    depends_on: [simulator]
+    depends_on: [zenoh]
     environment:
       <<: *semaforr-env
-      SEMAFORR_STEPS: "600"
-    command: ["wander"]
+    command: ["planner"]
+
+  explorer:
+    image: semaforr:latest
+    depends_on: [simulator, planner]
+    environment:
+      <<: *semaforr-env
+      SEMAFORR_MINUTES: ${SEMAFORR_MINUTES:-20}
+      SEMAFORR_RRD: /data/explorer.rrd
+    command: ["explorer", "--exit", "--json", "/data/explorer.json"]
+    volumes:
+      - data:/data
 
 volumes:
   data:

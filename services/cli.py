@@ -1,6 +1,6 @@
 """The `semaforr` command line.
 
-    semaforr up                      the main job (today: simulator node + scripted wanderer)
+    semaforr up                      the main job: simulator, explorer, planner as processes
     semaforr simulator               run the simulator node alone
     semaforr wander                  drive a running simulator with the scripted wall-follower
     semaforr explore WORLD           HLC exploration: JSON, PNG like the paper's Figures 3-4, .rrd
@@ -138,7 +138,9 @@ def stop_service(proc: subprocess.Popen, timeout_s: float = 10.0) -> str:
         except subprocess.TimeoutExpired:
             proc.kill()
             proc.wait()
-    return proc.stdout.read() if proc.stdout else ""
+    if proc.stdout is None or proc.stdout.closed:
+        return ""
+    return proc.stdout.read()
 
 
 def drive(client, cfg: Config, steps: int, seed: int) -> dict:
@@ -199,25 +201,80 @@ def connect_to(cfg: Config, endpoint: str):
 
 
 def cmd_up(args) -> int:
-    """The main job: the simulator as its own process, driven over Zenoh by the wanderer."""
-    from services.simulator.client import SimClient
+    """The main job: the services so far as separate processes over Zenoh on loopback.
+
+    The simulator, the HLC explorer and the skeleton planner each run as their own process;
+    the explorer drives the simulator through 20 simulated minutes of exploration (or
+    `--minutes`), the planner follows the skeleton, and this process then asks it for a plan
+    from the start to the world's first target. The explorer's recording (robot, scans,
+    passage grid, skeleton) and this process's (walls, targets, the plan) are merged into one
+    `.rrd` with `rerun rrd merge`.
+    """
+    import tempfile
+
+    from services.planner.node import PlannerNode  # noqa: F401  (fail early if the planner cannot load)
+    from shared import bus
+    from shared.logging import Recording
+    from shared.messages import PlanReply, PlanRequest, Point, decode, encode
+    from worlds import load_world
 
     cfg = _config(args)
+    world = load_world(args.world, cfg.robot.radius_m)
     run_id = args.run or f"up-{uuid.uuid4().hex[:8]}"
     rrd = str(Path(args.rrd).resolve())
-    sim, endpoint = start_simulator(args, args.world, run_id, "--rrd", rrd,
-                                    *(["--rerun-connect", args.rerun_connect] if args.rerun_connect else []))
+    parts = Path(tempfile.mkdtemp(prefix="semaforr-up-"))
+    extra = []
+    for item in args.set or []:
+        extra += ["--set", item]
+    if args.config:
+        extra += ["--config", args.config]
+    sim, endpoint = start_simulator(args, args.world, run_id)
+    planner = spawn_service(["planner", "--run", run_id, "--connect", endpoint, *extra])
     session = connect_to(cfg, endpoint)
+    procs = [sim, planner]
+    summary: dict = {"run_id": run_id, "world": world.name}
+    rec = Recording(run_id, rrd_path=str(parts / "up.rrd"))
+    rec.walls(world.segments)
+    rec.targets(world.targets)
     try:
-        client = SimClient(session, run_id, cfg.bus.request_timeout_s)
-        client.wait_ready()
-        summary = {"run_id": run_id, "world": args.world, **drive(client, cfg, args.steps, args.seed)}
+        keys = bus.Keys(run_id)
+        if not bus.wait_for_liveliness(session, keys.sim_alive, 60) or \
+                not bus.wait_for_liveliness(session, keys.planner_alive, 60):
+            raise RuntimeError("the simulator or the planner did not come up")
+        explorer = spawn_service(["explorer", "--run", run_id, "--connect", endpoint, "--exit", "--seed",
+                                  str(args.seed), "--json", str(parts / "explorer.json"),
+                                  "--rrd", str(parts / "explorer.rrd"),
+                                  *(["--minutes", str(args.minutes)] if args.minutes is not None else []), *extra])
+        procs.append(explorer)
+        try:
+            explorer.wait(timeout=args.timeout)
+        except subprocess.TimeoutExpired:
+            raise RuntimeError(f"exploration did not finish within {args.timeout:g} s") from None
+        if explorer.returncode != 0:
+            raise RuntimeError(f"the explorer exited with {explorer.returncode}:\n{stop_service(explorer)}")
+        summary["exploration"] = json.loads((parts / "explorer.json").read_text())
+        if world.targets:
+            target = next(iter(world.targets.values()))[-1]
+            request = PlanRequest(run_id, Point(world.start.x, world.start.y), Point(*target))
+            reply = decode(bus.request(session, keys.planner_plan, encode(request), 10.0), PlanReply)
+            summary["plan"] = {"target": list(target), "ok": reply.ok, "waypoints": len(reply.waypoints),
+                               "regions": len(reply.regions), "rules": [reply.start_rule, reply.target_rule],
+                               "cost_m": round(reply.cost_m, 2), "error": reply.error}
+            if reply.ok:
+                rec.event(f"plan to {target}: {len(reply.waypoints)} waypoints", path="plan/events")
+                import rerun as rr
+                rec.rec.log("plan/waypoints", rr.LineStrips2D([[(w.x, w.y) for w in reply.waypoints]],
+                                                               colors=[(200, 0, 200)], radii=[0.12]), static=True)
     finally:
         session.close()
-        out = stop_service(sim)
-    if sim.returncode != 0:
-        print(out, file=sys.stderr)
-        print(f"simulator exited with {sim.returncode}", file=sys.stderr)
+        rec.close()
+        for proc in reversed(procs):
+            stop_service(proc)
+    pieces = [str(p) for p in (parts / "up.rrd", parts / "explorer.rrd") if p.exists()]
+    merged = subprocess.run([sys.executable, "-m", "rerun", "rrd", "merge", *pieces, "-o", rrd],
+                            capture_output=True, text=True)
+    if merged.returncode != 0:
+        print(merged.stderr, file=sys.stderr)
         return 1
     summary["rrd"] = rrd
     print(json.dumps(summary, indent=2))
@@ -459,15 +516,14 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="semaforr", description=__doc__.split("\n")[0], parents=[common])
     sub = p.add_subparsers(dest="command", required=True)
 
-    up = sub.add_parser("up", parents=[common], help="run the main job on a world and write an .rrd")
+    up = sub.add_parser("up", parents=[common], help="the main job: simulator, explorer and planner as processes")
     up.add_argument("--world", default=DEFAULT_WORLD)
-    up.add_argument("--steps", type=int, default=600)
+    up.add_argument("--minutes", type=float, default=None, help="simulated minutes of exploration (default 20)")
     up.add_argument("--seed", type=int, default=0)
     up.add_argument("--rrd", default="semaforr-up.rrd")
     up.add_argument("--run", default="", help="run id (default: a fresh one)")
     up.add_argument("--listen", default="", help="endpoint for the simulator (default: a free loopback port)")
-    up.add_argument("--rerun-connect", default="", help="stream to a running Rerun viewer at this URL instead of "
-                    "writing --rrd, e.g. rerun+http://127.0.0.1:9876/proxy")
+    up.add_argument("--timeout", type=float, default=600.0, help="seconds to wait for exploration to finish")
     up.set_defaults(func=cmd_up)
 
     def service(name: str, func, help_text: str):
@@ -522,7 +578,9 @@ def build_parser() -> argparse.ArgumentParser:
     rn.set_defaults(func=cmd_run)
 
     exn = service("explorer", cmd_explorer, "run the explorer node against a running simulator")
-    exn.add_argument("--minutes", type=float, default=None)
+    exn.add_argument("--minutes", type=float,
+                     default=float(os.environ["SEMAFORR_MINUTES"]) if os.environ.get("SEMAFORR_MINUTES") else None,
+                     help="simulated minutes of exploration (env SEMAFORR_MINUTES; default explorer.minutes)")
     exn.add_argument("--seed", type=int, default=0)
     exn.add_argument("--json", default="", help="write a summary here when exploration ends")
     exn.add_argument("--wait", type=float, default=60.0, help="seconds to wait for the simulator to appear")

@@ -51,19 +51,25 @@ def test_compose_services_run_as_local_processes_against_a_python_router(tmp_pat
     endpoint = f"tcp/127.0.0.1:{free_port()}"
     router = spawn_service(["router", "--listen", endpoint])
     started = [router]
+
+    def start(name: str, **overrides) -> subprocess.Popen:
+        env = _service_env(services[name], endpoint, tmp_path)
+        env.update(overrides)
+        command = [c.replace("/data", str(tmp_path)) for c in services[name]["command"]]
+        proc = subprocess.Popen([sys.executable, "-m", "services.cli", *command], env=env,
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        started.append(proc)
+        return proc
+
     try:
-        sim_env = _service_env(services["simulator"], endpoint, tmp_path)
-        sim_env["SEMAFORR_WORLD"] = "corridor"  # the default floor works too; a small one keeps this quick
-        sim = subprocess.Popen([sys.executable, "-m", "services.cli", *services["simulator"]["command"]],
-                               env=sim_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        started.append(sim)
-        wander_env = _service_env(services["wanderer"], endpoint, tmp_path)
-        wander_env["SEMAFORR_STEPS"] = "25"
-        done = subprocess.run([sys.executable, "-m", "services.cli", *services["wanderer"]["command"]],
-                              env=wander_env, capture_output=True, text=True, timeout=120)
-        assert done.returncode == 0, done.stdout + done.stderr
-        assert json.loads(done.stdout)["steps"] == 25
+        start("simulator", SEMAFORR_WORLD="small-office")  # the default floor works too; a small one is quick
+        start("planner")
+        explorer = start("explorer", SEMAFORR_MINUTES="1")
+        out, _ = explorer.communicate(timeout=120)
+        assert explorer.returncode == 0, out
+        summary = json.loads((tmp_path / "explorer.json").read_text())
+        assert summary["decisions"] > 20 and summary["skeleton"]["vertices"] > 0
     finally:
         outputs = [stop_service(p) for p in reversed(started)]
-    assert sim.returncode == 0, outputs
-    assert (tmp_path / "simulator.rrd").stat().st_size > 0
+    assert all(p.returncode == 0 for p in started), outputs
+    assert (tmp_path / "explorer.rrd").stat().st_size > 0
