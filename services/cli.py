@@ -59,6 +59,27 @@ def _bus_from_args(cfg: Config, args, serve: bool) -> None:
         cfg.bus.mode = args.mode or "peer"
 
 
+def serve(node, ready: str) -> int:
+    """Run a node until SIGTERM or SIGINT, then close it (recordings get their footer)."""
+    signal.signal(signal.SIGTERM, lambda *_: node.stop())
+    signal.signal(signal.SIGINT, lambda *_: node.stop())
+    node.start()
+    print(ready, flush=True)
+    try:
+        node.run()
+    finally:
+        node.close()
+    return 0
+
+
+def _client_bus(cfg: Config, args) -> None:
+    """A service that joins a running system: connect to --connect (default the local simulator)."""
+    _bus_from_args(cfg, args, serve=False)
+    if not cfg.bus.connect:
+        cfg.bus.connect = ["tcp/127.0.0.1:7447"]
+    cfg.bus.listen = []
+
+
 def cmd_simulator(args) -> int:
     from shared.logging import Recording
     from services.simulator.node import SimulatorNode
@@ -67,35 +88,15 @@ def cmd_simulator(args) -> int:
     _bus_from_args(cfg, args, serve=True)
     rec = Recording(args.run, rrd_path=args.rrd or cfg.log.rrd, connect_url=args.rerun_connect or cfg.log.connect)
     node = SimulatorNode(cfg, args.world, args.run, rec)
-    signal.signal(signal.SIGTERM, lambda *_: node.stop())
-    signal.signal(signal.SIGINT, lambda *_: node.stop())
-    node.start()
-    print(f"simulator ready: run {args.run}, world {node.core.world.name}", flush=True)
-    try:
-        node.run()
-    finally:
-        node.close()
-    return 0
+    return serve(node, f"simulator ready: run {args.run}, world {node.core.world.name}")
 
 
 def cmd_planner(args) -> int:
     from services.planner.node import PlannerNode
 
     cfg = _config(args)
-    _bus_from_args(cfg, args, serve=False)
-    if not cfg.bus.connect:
-        cfg.bus.connect = ["tcp/127.0.0.1:7447"]
-    cfg.bus.listen = []
-    node = PlannerNode(cfg, args.run)
-    signal.signal(signal.SIGTERM, lambda *_: node.stop())
-    signal.signal(signal.SIGINT, lambda *_: node.stop())
-    node.start()
-    print(f"planner ready: run {args.run}", flush=True)
-    try:
-        node.run()
-    finally:
-        node.close()
-    return 0
+    _client_bus(cfg, args)
+    return serve(PlannerNode(cfg, args.run), f"planner ready: run {args.run}")
 
 
 def cmd_router(args) -> int:
@@ -167,10 +168,7 @@ def cmd_wander(args) -> int:
     from services.simulator.client import SimClient
 
     cfg = _config(args)
-    _bus_from_args(cfg, args, serve=False)
-    if not cfg.bus.connect:
-        cfg.bus.connect = ["tcp/127.0.0.1:7447"]
-    cfg.bus.listen = []
+    _client_bus(cfg, args)
     session = bus.open_session(cfg.bus)
     try:
         client = SimClient(session, args.run, cfg.bus.request_timeout_s)
@@ -354,10 +352,7 @@ def cmd_explorer(args) -> int:
     cfg = _config(args)
     if args.minutes is not None:
         cfg.explorer.minutes = args.minutes
-    _bus_from_args(cfg, args, serve=False)
-    if not cfg.bus.connect:
-        cfg.bus.connect = ["tcp/127.0.0.1:7447"]
-    cfg.bus.listen = []
+    _client_bus(cfg, args)
     rec = Recording(args.run, rrd_path=args.rrd or "", connect_url=args.rerun_connect or "")
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
