@@ -447,6 +447,25 @@ def cmd_world_info(args) -> int:
     return 0
 
 
+def cmd_world_reach(args) -> int:
+    from worlds import load_world
+    from worlds.reach import body_space, reachable
+
+    cfg = _config(args)
+    world = load_world(args.world, cfg.robot.radius_m)
+    space = body_space(world, cfg.robot.radius_m, args.resolution)
+    within = cfg.navigation.reached_within_m if args.within is None else args.within
+    lists = {name: reachable(space, pts, within) for name, pts in world.targets.items()}
+    out = {"world": world.name, "body_width_m": cfg.robot.body_width_m, "resolution_m": args.resolution,
+           "within_m": within, "entries": sum(len(v) for v in lists.values()),
+           "reachable": sum(sum(v) for v in lists.values()),
+           "per_list": {k: {"entries": len(v), "reachable": sum(v),
+                            "unreachable": [list(world.targets[k][i]) for i, ok in enumerate(v) if not ok]}
+                        for k, v in lists.items()}}
+    print(json.dumps(out, indent=2))
+    return 0
+
+
 # -- benchmarks ---------------------------------------------------------------------------------
 
 def cmd_bench_sim(args) -> int:
@@ -599,6 +618,12 @@ def build_parser() -> argparse.ArgumentParser:
     wi.add_argument("world")
     wi.add_argument("--json", action="store_true")
     wi.set_defaults(func=cmd_world_info)
+
+    wr = wsub.add_parser("reach", parents=[common], help="which targets the body can reach at all (true map)")
+    wr.add_argument("world")
+    wr.add_argument("--within", type=float, default=None, help="reach rule, metres (default navigation.reached_within_m)")
+    wr.add_argument("--resolution", type=float, default=0.02)
+    wr.set_defaults(func=cmd_world_reach)
 
     bench = sub.add_parser("bench", parents=[common], help="benchmarks that print figures")
     bsub = bench.add_subparsers(dest="bench_command", required=True)
