@@ -18,7 +18,8 @@ Layout (all in metres, world frame, y up):
 | `model/regions`        | Points2D       | skeleton regions (disc radius = region) |
 | `model/edges`          | LineStrips2D   | skeleton edges through their endpoints |
 | `explorer/events`      | TextLog        | passages begun and ended, travel       |
-| `plan/...`, `arbiter/...` |             | later services, same scheme            |
+| `plan/waypoints`       | LineStrips2D   | a plan's waypoints (the main job)      |
+| `arbiter/...`          |                | later services, same scheme            |
 
 Timelines: `step` (sequence: the view number) and `sim_time` (duration, seconds).
 A recording goes to an `.rrd` file by default; `connect` streams to a viewer instead.
