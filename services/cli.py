@@ -405,7 +405,19 @@ def cmd_run(args) -> int:
         cfg.explorer.minutes = args.explore_minutes
     world = load_world(args.world, cfg.robot.radius_m)
     targets = read_targets(world, args.targets)
-    result = run_task(world, cfg, targets, seed=args.seed, ablation=args.ablation)
+    bar = None
+    if sys.stderr.isatty():
+        from tqdm import tqdm
+        bar = tqdm(total=len(targets), unit="target", desc="task")
+
+    def progress(done: int, reached: int) -> None:
+        if bar is not None:
+            bar.update(1)
+            bar.set_postfix(reached=reached)
+
+    result = run_task(world, cfg, targets, seed=args.seed, ablation=args.ablation, progress=progress)
+    if bar is not None:
+        bar.close()
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=1))
     print(json.dumps({k: v for k, v in result.items() if k != "per_target"}, indent=2))

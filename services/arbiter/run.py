@@ -27,7 +27,8 @@ def coverage_of(world: World, skeleton, cell_m: float = 1.0) -> float:
 
 
 def run_task(world: World, cfg: Config, targets: list[tuple[float, float]], seed: int = 0,
-             ablation: bool = False, run_id: str = "run") -> dict:
+             ablation: bool = False, run_id: str = "run", progress=None) -> dict:
+    """`progress(targets_done, reached_so_far)` is called after each target (a progress bar)."""
     t_wall = time.perf_counter()
     sim = LocalSim(Simulator(world, cfg), run_id)
     view = sim.reset(seed=seed)
@@ -50,6 +51,8 @@ def run_task(world: World, cfg: Config, targets: list[tuple[float, float]], seed
         plan_times.append(time.perf_counter() - t0)
         while (action := nav.decide(view)) is not None:
             view = sim.act(view.step, action)
+        if progress is not None:
+            progress(len(nav.records), sum(r.reached for r in nav.records))
     records = nav.records
     reached = sum(r.reached for r in records)
     decisions = sum(nav.decisions_by_tier.values())
