@@ -40,9 +40,7 @@ class GetOut(Advisor):
         ahead, turned = float(room[0]), room[1:]
         best = int(np.argmax(turned)) if len(seen) else -1
         forwards = [a for a in s.actions if a.kind == "forward" and outcome_of(s, a).moved_m > 0.0]
-        just_turned = s.previous is not None and s.previous.kind in ("left", "right")
-        if ahead >= OPEN_M and (best < 0 or ahead >= turned[best] or just_turned) and forwards:
-            # after a turn, take the way out it opened rather than turn again toward a bit more room
+        if ahead >= OPEN_M and (best < 0 or ahead >= turned[best]) and forwards:
             action = max(forwards, key=lambda a: outcome_of(s, a).moved_m)
             return Ruling(mandate=action, reason=f"confined: open ahead ({ahead:.1f} m)")
         if best >= 0 and turned[best] >= OPEN_M:
