@@ -210,7 +210,6 @@ def cmd_up(args) -> int:
     """
     import tempfile
 
-    from services.planner.node import PlannerNode  # noqa: F401  (fail early if the planner cannot load)
     from shared import bus
     from shared.logging import Recording
     from shared.messages import PlanReply, PlanRequest, Point, decode, encode

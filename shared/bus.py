@@ -123,6 +123,43 @@ def wait_for_liveliness(session: zenoh.Session, key: str, timeout_s: float) -> b
         sub.undeclare()
 
 
+@dataclass
+class Counters:
+    """What a node counts of its inputs: received, served, dropped (did not decode), refused
+    (decoded but not acceptable), and the last error; served on its `stats` key."""
+
+    received: int = 0
+    served: int = 0
+    dropped: int = 0
+    refused: int = 0
+    last_error: str = ""
+
+    def count(self, kind: str, error: str = "") -> None:
+        setattr(self, kind, getattr(self, kind) + 1)
+        if error:
+            self.last_error = error
+
+    def stats(self, node: str):
+        from .messages import NodeStats
+
+        return NodeStats(node=node, received=self.received, served=self.served, dropped=self.dropped,
+                         refused=self.refused, last_error=self.last_error)
+
+
+def reply(query: zenoh.Query, msg) -> None:
+    """Answer a query with one message (msgpack)."""
+    from .messages import encode
+
+    query.reply(query.key_expr, encode(msg), encoding=MSGPACK)
+
+
+def undeclare_all(*entities) -> None:
+    """Undeclare tokens, queryables, subscribers and publishers (lists are flattened)."""
+    for e in entities:
+        for item in (e if isinstance(e, (list, tuple)) else [e]):
+            item.undeclare()
+
+
 class RequestTimeout(TimeoutError):
     pass
 

@@ -12,17 +12,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from shared.errors import FileFieldError
+
 AREA_KINDS = ("hallway", "room", "doorway")
 
 
-class WorldError(ValueError):
+class WorldError(FileFieldError):
     """A world file that cannot be used: names the file, the field and the problem."""
-
-    def __init__(self, path: str, field_name: str, problem: str):
-        self.path = str(path)
-        self.field = field_name
-        self.problem = problem
-        super().__init__(f"{self.path}: {field_name}: {problem}")
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ import zenoh
 
 from shared import bus
 from shared.logging import CANDIDATE, CANDIDATES, EXPLORER_EVENTS, Recording
-from shared.messages import (Action, EdgeMsg, MessageError, NodeStats, RegionMsg, SkeletonRequest,
+from shared.messages import (Action, EdgeMsg, MessageError, RegionMsg, SkeletonRequest,
                              SkeletonUpdate, View, decode, encode)
 
 from .core import HLCExplorer
@@ -92,8 +92,7 @@ class SkeletonPublisher:
         self.session = session
         self.lock = threading.Lock()
         self.latest: SkeletonUpdate = SkeletonUpdate(run_id, 0, 0, 0.0, [], [])
-        self.stats = {"received": 0, "served": 0, "dropped": 0, "refused": 0}
-        self.last_error = ""
+        self.counters = bus.Counters()
         self.pub = session.declare_publisher(self.keys.explorer_skeleton, encoding=bus.MSGPACK)
         self.queryables = [session.declare_queryable(self.keys.explorer_snapshot, self._on_snapshot),
                            session.declare_queryable(self.keys.explorer_stats, self._on_stats)]
@@ -106,16 +105,15 @@ class SkeletonPublisher:
 
     def _on_snapshot(self, query: zenoh.Query) -> None:
         with self.lock:
-            self.stats["received"] += 1
+            self.counters.count("received")
             try:
                 req = decode(query.payload.to_bytes() if query.payload is not None else b"", SkeletonRequest)
                 if req.run_id != self.keys.run_id:
                     raise MessageError("skeleton_request", "run_id", f"{req.run_id!r} is not this run")
                 payload = encode(self.latest)
-                self.stats["served"] += 1
+                self.counters.count("served")
             except MessageError as exc:
-                self.stats["dropped"] += 1
-                self.last_error = str(exc)
+                self.counters.count("dropped", str(exc))
                 log.warning("dropped a malformed snapshot request: %s", exc)
                 query.reply_err(str(exc).encode())
                 return
@@ -123,11 +121,8 @@ class SkeletonPublisher:
 
     def _on_stats(self, query: zenoh.Query) -> None:
         with self.lock:
-            msg = NodeStats(node="explorer", last_error=self.last_error, **self.stats)
-        query.reply(query.key_expr, encode(msg), encoding=bus.MSGPACK)
+            msg = self.counters.stats("explorer")
+        bus.reply(query, msg)
 
     def close(self) -> None:
-        self.token.undeclare()
-        for q in self.queryables:
-            q.undeclare()
-        self.pub.undeclare()
+        bus.undeclare_all(self.token, self.queryables, self.pub)

@@ -27,6 +27,7 @@ import numpy as np
 import yaml
 
 from shared.config import ExplorerConfig
+from shared.errors import FileFieldError
 
 from .features import FEATURE_NAMES
 
@@ -36,14 +37,8 @@ OPS = ("<=", ">")
 SHIPPED = Path(__file__).with_name("room_rules.yaml")
 
 
-class RoomRulesError(ValueError):
+class RoomRulesError(FileFieldError):
     """A rules file that cannot be used: names the file, the field and the problem."""
-
-    def __init__(self, path: str, field_name: str, problem: str):
-        self.path = str(path)
-        self.field = field_name
-        self.problem = problem
-        super().__init__(f"{self.path}: {field_name}: {problem}")
 
 
 @dataclass(frozen=True)

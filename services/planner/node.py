@@ -13,7 +13,7 @@ import zenoh
 
 from shared import bus
 from shared.config import Config
-from shared.messages import (MessageError, NodeStats, PlanReply, PlanRequest, Point, SkeletonRequest, SkeletonUpdate,
+from shared.messages import (MessageError, PlanReply, PlanRequest, Point, SkeletonRequest, SkeletonUpdate,
                              decode, encode)
 
 from .core import SkeletonPlanner
@@ -35,8 +35,7 @@ class PlannerNode:
         self.keys = bus.Keys(run_id)
         self.core = SkeletonPlanner(config.planner)
         self.lock = threading.Lock()
-        self.stats = {"received": 0, "served": 0, "dropped": 0, "refused": 0}
-        self.last_error = ""
+        self.counters = bus.Counters()
         self.stopped = threading.Event()
         self.session: zenoh.Session | None = None
 
@@ -65,8 +64,7 @@ class PlannerNode:
                 if self.core.update(msg):
                     log.info("planning on skeleton version %d (%d regions)", msg.version, len(msg.regions))
             except MessageError as exc:
-                self.stats["dropped"] += 1
-                self.last_error = str(exc)
+                self.counters.count("dropped", str(exc))
                 log.warning("dropped a malformed skeleton update: %s", exc)
 
     def _on_skeleton(self, sample: zenoh.Sample) -> None:
@@ -74,22 +72,21 @@ class PlannerNode:
 
     def _on_plan(self, query: zenoh.Query) -> None:
         with self.lock:
-            self.stats["received"] += 1
+            self.counters.count("received")
             try:
                 req = decode(query.payload.to_bytes() if query.payload is not None else b"", PlanRequest)
                 reply = reply_for(self.core.plan((req.start.x, req.start.y), (req.target.x, req.target.y)))
-                self.stats["served"] += 1
+                self.counters.count("served")
             except MessageError as exc:
-                self.stats["dropped"] += 1
-                self.last_error = str(exc)
+                self.counters.count("dropped", str(exc))
                 log.warning("dropped a malformed plan request: %s", exc)
                 reply = PlanReply(ok=False, error=f"malformed request: {exc}")
-        query.reply(query.key_expr, encode(reply), encoding=bus.MSGPACK)
+        bus.reply(query, reply)
 
     def _on_stats(self, query: zenoh.Query) -> None:
         with self.lock:
-            msg = NodeStats(node="planner", last_error=self.last_error, **self.stats)
-        query.reply(query.key_expr, encode(msg), encoding=bus.MSGPACK)
+            msg = self.counters.stats("planner")
+        bus.reply(query, msg)
 
     def run(self) -> None:
         self.stopped.wait()
@@ -99,9 +96,6 @@ class PlannerNode:
 
     def close(self) -> None:
         if self.session is not None:
-            self._token.undeclare()
-            for q in self._queryables:
-                q.undeclare()
-            self._sub.undeclare()
+            bus.undeclare_all(self._token, self._queryables, self._sub)
             self.session.close()
             self.session = None

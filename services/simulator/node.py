@@ -17,7 +17,7 @@ import zenoh
 from shared import bus
 from shared.config import Config
 from shared.logging import Recording
-from shared.messages import (ActRequest, MessageError, NodeStats, ResetRequest, SimReply, View, WorldInfo,
+from shared.messages import (ActRequest, MessageError, ResetRequest, SimReply, View, WorldInfo,
                              decode, encode)
 from worlds import WorldError, load_world
 
@@ -38,8 +38,7 @@ class SimulatorNode:
         self.core = Simulator(load_world(world, config.robot.radius_m), config)
         self.recording = recording or Recording(run_id)
         self.lock = threading.Lock()
-        self.stats = {"received": 0, "served": 0, "dropped": 0, "refused": 0}
-        self.last_error = ""
+        self.counters = bus.Counters()
         self.stopped = threading.Event()
         self.session: zenoh.Session | None = None
         self._log_world()
@@ -71,9 +70,7 @@ class SimulatorNode:
 
     def close(self) -> None:
         if self.session is not None:
-            self._token.undeclare()
-            for q in self._queryables:
-                q.undeclare()
+            bus.undeclare_all(self._token, self._queryables)
             self.session.close()
             self.session = None
         self.recording.close()
@@ -82,29 +79,26 @@ class SimulatorNode:
 
     def _serve(self, query: zenoh.Query, handler) -> None:
         with self.lock:
-            self.stats["received"] += 1
+            self.counters.count("received")
             try:
                 if query.payload is None:
                     raise MessageError("request", "", "empty payload")
                 reply = handler(query.payload.to_bytes())
-                self.stats["served"] += 1
+                self.counters.count("served")
             except MessageError as exc:
-                self.stats["dropped"] += 1
-                self.last_error = str(exc)
+                self.counters.count("dropped", str(exc))
                 log.warning("dropped a malformed request on %s: %s", query.key_expr, exc)
                 reply = SimReply(ok=False, error=f"malformed request: {exc}")
             except (ActionRefused, WorldError) as exc:
-                self.stats["refused"] += 1
-                self.last_error = str(exc)
+                self.counters.count("refused", str(exc))
                 log.warning("refused a request on %s: %s", query.key_expr, exc)
                 self.recording.event(f"refused: {exc}", level="WARN")
                 reply = SimReply(ok=False, error=str(exc))
             except Exception as exc:  # a bug must not take the node down mid-run; it is counted
-                self.stats["refused"] += 1
-                self.last_error = f"internal error: {exc!r}"
+                self.counters.count("refused", f"internal error: {exc!r}")
                 log.exception("internal error serving %s", query.key_expr)
-                reply = SimReply(ok=False, error=self.last_error)
-            query.reply(query.key_expr, encode(reply), encoding=bus.MSGPACK)
+                reply = SimReply(ok=False, error=self.counters.last_error)
+            bus.reply(query, reply)
 
     def _on_reset(self, payload: bytes) -> SimReply:
         req = decode(payload, ResetRequest)
@@ -128,12 +122,12 @@ class SimulatorNode:
     def _on_info(self, query: zenoh.Query) -> None:
         with self.lock:
             msg = world_info_of(self.core.world)
-        query.reply(query.key_expr, encode(msg), encoding=bus.MSGPACK)
+        bus.reply(query, msg)
 
     def _on_stats(self, query: zenoh.Query) -> None:
         with self.lock:
-            msg = NodeStats(node="simulator", last_error=self.last_error, **self.stats)
-        query.reply(query.key_expr, encode(msg), encoding=bus.MSGPACK)
+            msg = self.counters.stats("simulator")
+        bus.reply(query, msg)
 
     # -- output -------------------------------------------------------------------------------
 
