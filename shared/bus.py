@@ -42,6 +42,16 @@ KEY_TABLE: dict[str, tuple[str, str, str, str]] = {
     "planner_plan": ("planner/plan", "queryable", "PlanRequest -> PlanReply (on the newest skeleton)", "planner"),
     "planner_stats": ("planner/stats", "queryable", "-> NodeStats", "planner"),
     "planner_alive": ("planner/alive", "liveliness", "token while the planner serves", "planner"),
+    "planner_learned": ("planner/learned", "publisher", "SkeletonUpdate (the model learned during travel)",
+                        "arbiter"),
+    "advisors_advise": ("advisors/advise", "queryable", "AdviseRequest -> AdviseReply (for the view of that step)",
+                        "advisors"),
+    "advisors_stats": ("advisors/stats", "queryable", "-> NodeStats", "advisors"),
+    "advisors_alive": ("advisors/alive", "liveliness", "token while the advisors serve", "advisors"),
+    "arbiter_decision": ("arbiter/decision", "publisher", "DecisionRecord (every decision: tier, advisor, why)",
+                         "arbiter"),
+    "arbiter_result": ("arbiter/result", "publisher", "the run's JSON result (UTF-8), once at the end", "arbiter"),
+    "arbiter_alive": ("arbiter/alive", "liveliness", "token while the arbiter runs a task", "arbiter"),
 }
 
 

@@ -155,7 +155,7 @@ class PlannerConfig:
 class AdvisorsConfig:
     tier1: list[str] = doc("IV / FORR tier 1, consulted in this order (the first surviving mandate decides)",
                            default_factory=lambda: ["Victory", "AvoidObstacles", "NotOpposite", "Enforcer",
-                                                    "GetOut"])
+                                                    "FindAWay", "GetOut"])
     tier3: list[str] = doc("IV / FORR tier 3 voters (commonsense and model-based)",
                            default_factory=lambda: ["Greedy", "ElbowRoom", "BigStep", "Explorer", "GoAround",
                                                     "RegionLeaver", "Enter"])
@@ -166,6 +166,11 @@ class AdvisorsConfig:
     waypoint_visited_m: float = doc("Enforcer: a waypoint counts as visited within this distance", default=0.75)
     confined_decisions: int = doc("GetOut: confined when the last this-many positions stay within 1 m",
                                   default=10)
+    replan_decisions: int = doc("FindAWay: recompute the route through the sensed map at least this often "
+                                "(decisions)", default=40)
+    sensed_cell_m: float = doc("FindAWay: cell size of the robot's own occupancy grid", default=0.1)
+    sensed_clearance_m: float = doc("FindAWay: routes keep the body's centre this far from every hit cell",
+                                    default=0.3)
 
 
 @dataclass

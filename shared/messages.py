@@ -211,6 +211,7 @@ class RegionMsg:
     passage: int = 0
     theta: float = 0.0
     ranges: bytes = b""
+    step: int = -1  # the view number the region was built around (-1: unknown)
 
 
 @dataclass(frozen=True)
@@ -301,9 +302,87 @@ class PlanReply:
     cost_m: float = 0.0
 
 
+@dataclass(frozen=True)
+class AdviseRequest:
+    """The arbiter asks the advisors about one decision: what it knows beyond the view of `step`
+    (which the advisors receive on `sim/view`). `regions` are float64 (x, y, radius) triples."""
+
+    KIND: ClassVar[str] = "advise_request"
+    VERSION: ClassVar[int] = 1
+    run_id: str
+    step: int
+    target: Point
+    waypoints: list[Point] = dataclasses.field(default_factory=list)
+    next_waypoint: int = 0
+    step_in_task: int = 0
+    recent: list[Point] = dataclasses.field(default_factory=list)
+    regions: bytes = b""
+
+    def check(self) -> None:
+        if self.step < 0 or self.next_waypoint < 0 or self.step_in_task < 0:
+            raise MessageError(self.KIND, "step", "step, next_waypoint and step_in_task must be >= 0")
+        if len(self.regions) % 24:
+            raise MessageError(self.KIND, "regions", f"{len(self.regions)} bytes is not (x, y, radius) float64 triples")
+        if self.regions and not np.isfinite(np.frombuffer(self.regions, dtype="<f8")).all():
+            raise MessageError(self.KIND, "regions", "contains NaN or infinite values")
+
+
+@dataclass(frozen=True)
+class RulingMsg:
+    """One tier-1 advisor's ruling: an optional mandate, its vetoes, and why."""
+
+    advisor: str
+    mandate: Action | None = None
+    vetoes: list[Action] = dataclasses.field(default_factory=list)
+    reason: str = ""
+
+
+@dataclass(frozen=True)
+class CommentMsg:
+    """One tier-3 advisor's comments: one float64 strength per action of the action set, in order."""
+
+    advisor: str
+    values: bytes = b""
+
+
+@dataclass(frozen=True)
+class AdviseReply:
+    """The advisors' answer for one decision: every tier-1 ruling in order, every tier-3 comment."""
+
+    KIND: ClassVar[str] = "advise_reply"
+    VERSION: ClassVar[int] = 1
+    ok: bool
+    step: int = 0
+    error: str = ""
+    rulings: list[RulingMsg] = dataclasses.field(default_factory=list)
+    comments: list[CommentMsg] = dataclasses.field(default_factory=list)
+
+    def check(self) -> None:
+        for k, c in enumerate(self.comments):
+            if len(c.values) % 8:
+                raise MessageError(self.KIND, f"comments[{k}].values", f"{len(c.values)} bytes is not float64s")
+            if c.values and not np.isfinite(np.frombuffer(c.values, dtype="<f8")).all():
+                raise MessageError(self.KIND, f"comments[{k}].values", "contains NaN or infinite values")
+
+
+@dataclass(frozen=True)
+class DecisionRecord:
+    """What the arbiter decided at one step, and why (published for recording and figures)."""
+
+    KIND: ClassVar[str] = "decision"
+    VERSION: ClassVar[int] = 1
+    run_id: str
+    step: int
+    target_index: int
+    action: Action
+    tier: int
+    advisor: str
+    reason: str
+
+
 MESSAGES: dict[str, type] = {c.KIND: c for c in (Action, View, ResetRequest, ActRequest, SimReply, NodeStats,
                                                   SkeletonUpdate, SkeletonRequest, WorldInfo, PlanRequest,
-                                                  PlanReply)}
+                                                  PlanReply, AdviseRequest, AdviseReply, DecisionRecord)}
 M = TypeVar("M")
 
 

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 from shared.config import Config
 
-from . import (avoid_obstacles, big_step, elbow_room, enforcer, enter, explorer, get_out, go_around,  # noqa: F401
-               greedy, not_opposite, region_leaver, victory)
+from . import (avoid_obstacles, big_step, elbow_room, enforcer, enter, explorer, find_a_way,  # noqa: F401
+               get_out, go_around, greedy, not_opposite, region_leaver, victory)
 from .base import REGISTRY, Advisor
 
 

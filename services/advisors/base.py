@@ -51,6 +51,7 @@ class Situation:
     recent: list[tuple[float, float]] = field(default_factory=list)  # recent positions, oldest first
     regions: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # skeleton (x, y, radius)
     step_in_task: int = 0
+    sensed: object | None = None  # the robot's own occupancy (`SensedMap`), when the navigator keeps one
 
     @property
     def pose(self):

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from services.advisors.base import Advisor, Situation
+from services.advisors.base import Advisor, Ruling, Situation
 from shared.messages import Action
 
 
@@ -42,24 +42,34 @@ class Arbiter:
         self.stuck = 0  # consecutive decisions with no surviving action
 
     def decide(self, s: Situation, tier1: list[Advisor], tier3: list[tuple[Advisor, float]]) -> Decision:
+        """Consult every advisor on this situation, then resolve. Every tier-1 advisor rules and
+        every tier-3 advisor comments on every action, each decision, so advisors that keep state
+        see the same decisions however they are wired (in this process or as a service)."""
+        rulings = [(adv.name, adv.rule(s)) for adv in tier1]
+        comments = [(weight, np.asarray(adv.comment(s, s.actions), dtype=np.float64)) for adv, weight in tier3]
+        return self.resolve(s.actions, rulings, comments, len(s.config.actions.rotate_rad) - 1)
+
+    def resolve(self, actions: list[Action], rulings: list[tuple[str, Ruling]],
+                comments: list[tuple[float, np.ndarray]], big_turn: int) -> Decision:
+        """Tier 1 in order (vetoes accumulate, the first mandate not vetoed decides), else the
+        weighted vote over the surviving actions; `comments` hold one strength per action."""
         vetoed: set[Action] = set()
-        for adv in tier1:
-            ruling = adv.rule(s)
+        for name, ruling in rulings:
             vetoed |= set(ruling.vetoes)
             if ruling.mandate is not None and ruling.mandate not in vetoed:
                 self.stuck = 0
-                return Decision(ruling.mandate, 1, adv.name, ruling.reason, tuple(sorted(vetoed, key=str)))
-        survivors = [a for a in s.actions if a not in vetoed]
-        if not survivors:
+                return Decision(ruling.mandate, 1, name, ruling.reason, tuple(sorted(vetoed, key=str)))
+        keep = [k for k, a in enumerate(actions) if a not in vetoed]
+        if not keep:
             self.stuck += 1
             if self.stuck == 1:
                 return Decision(Action("pause", 0), 0, "fallback", "no action survived tier 1: pause")
-            big = len(s.config.actions.rotate_rad) - 1
-            return Decision(Action("left", big), 0, "fallback", "still no action: escape by turning about")
+            return Decision(Action("left", big_turn), 0, "fallback", "still no action: escape by turning about")
         self.stuck = 0
-        totals = np.zeros(len(survivors))
-        for adv, weight in tier3:
-            totals += weight * normalise(adv.comment(s, survivors))
+        survivors = [actions[k] for k in keep]
+        totals = np.zeros(len(keep))
+        for weight, c in comments:
+            totals += weight * normalise(c[keep])
         best = np.flatnonzero(totals >= totals.max() - 1e-9)
         k = int(best[0]) if len(best) == 1 else int(self.rng.choice(best))
         return Decision(survivors[k], 3, "vote", f"{len(best)} tied at {totals.max():.2f}" if len(best) > 1

@@ -1,17 +1,20 @@
 """A whole run in one process: explore (unless ablated), then a task of targets. The JSON of a run.
 
 This wires the same cores the services run (simulator, explorer, planner, advisors, arbiter)
-in one process; the five-process wiring over Zenoh is the next step of the Navigation issue.
+in one process, through the same messages the five-process wiring sends over Zenoh
+(`services.arbiter.node`): a run gives the same result either way for the same seed.
 """
 
 from __future__ import annotations
 
 import time
 
-from services.advisors import load_advisors
+from services.advisors.panel import Panel
 from services.explorer.core import HLCExplorer
 from services.explorer.evaluate import free_cells, model_cells
 from services.explorer.grid import PassageGrid
+from services.explorer.node import skeleton_message
+from services.planner.core import SkeletonPlanner
 from services.simulator.client import LocalSim
 from services.simulator.core import Simulator
 from shared.config import Config
@@ -32,27 +35,47 @@ def run_task(world: World, cfg: Config, targets: list[tuple[float, float]], seed
     t_wall = time.perf_counter()
     sim = LocalSim(Simulator(world, cfg), run_id)
     view = sim.reset(seed=seed)
-    skeleton = path = views = None
-    explore_time = explore_dist = 0.0
+    panel = Panel(cfg, world.bounds)
+    path: list[tuple[float, float]] = []
+
+    def seen(v) -> None:  # what the advisors and the arbiter nodes take from `sim/view`
+        panel.observe(v)
+        path.append((v.pose.x, v.pose.y))
+
+    seen(view)
+    final = None
     if not ablation:
         core = HLCExplorer(world.bounds, cfg)
         while (action := core.decide(view)) is not None:
             view = sim.act(view.step, action)
-        skeleton, path = core.skeleton, core.path
-        views = {d.step: (d.theta, d.ranges) for d in core.points}
-        explore_time, explore_dist = view.sim_time_s, core.distance_m
-    tier1, tier3 = load_advisors(cfg)
-    nav = Navigator(cfg, tier1, tier3, seed=seed, skeleton=skeleton, path=path, views=views)
+            seen(view)
+        final = skeleton_message(run_id, core.skeleton, view.step, view.sim_time_s, True, core, view)
+    nav = Navigator(cfg, panel.advise, SkeletonPlanner(cfg.planner), seed=seed, skeleton=final, path=path,
+                    sensed=panel.sensed, run_id=run_id)
+    explore = (view.sim_time_s, core.distance_m) if not ablation else (0.0, 0.0)
+    return travel(world, cfg, nav, view, targets, lambda v, a: sim.act(v.step, a), explore, t_wall, seed,
+                  ablation, progress)
+
+
+def travel(world: World, cfg: Config, nav: Navigator, view, targets, act, explore: tuple[float, float],
+           t_wall: float, seed: int, ablation: bool, progress=None, on_decision=None) -> dict:
+    """Reach the targets in order from `view` (`act(view, action) -> next view`); the run's JSON."""
     coverage_initial = coverage_of(world, nav.skeleton)
     plan_times = []
-    for target in targets:
+    for index, target in enumerate(targets):
         t0 = time.perf_counter()
         nav.begin(target, view)
         plan_times.append(time.perf_counter() - t0)
         while (action := nav.decide(view)) is not None:
-            view = sim.act(view.step, action)
+            if on_decision is not None:
+                on_decision(index, view, nav.last_decision)
+            view = act(view, action)
         if progress is not None:
             progress(len(nav.records), sum(r.reached for r in nav.records))
+    return result_of(world, nav, plan_times, explore, coverage_initial, t_wall, seed, ablation)
+
+
+def result_of(world: World, nav: Navigator, plan_times, explore, coverage_initial, t_wall, seed, ablation) -> dict:
     records = nav.records
     reached = sum(r.reached for r in records)
     decisions = sum(nav.decisions_by_tier.values())
@@ -62,10 +85,11 @@ def run_task(world: World, cfg: Config, targets: list[tuple[float, float]], seed
         "success_rate": round(reached / max(1, len(records)), 4),
         "travel_time_s": round(sum(r.time_s for r in records), 3),
         "distance_m": round(sum(r.distance_m for r in records), 3),
-        "exploration_time_s": round(explore_time, 3), "exploration_distance_m": round(explore_dist, 3),
+        "exploration_time_s": round(explore[0], 3), "exploration_distance_m": round(explore[1], 3),
         "coverage_initial": round(coverage_initial, 4), "coverage_final": round(coverage_of(world, nav.skeleton), 4),
         "heuristic_fraction": round(nav.decisions_by_tier.get(3, 0) / max(1, decisions), 4),
         "decisions_by_tier": {str(k): v for k, v in sorted(nav.decisions_by_tier.items())},
+        "decisions_without_advice": nav.missing_advice,
         "planning_time_s": round(sum(plan_times) / max(1, len(plan_times)), 6),
         "skeleton": {"vertices": len(nav.skeleton.regions), "edges": len(nav.skeleton.edges)},
         "collisions": sum(r.collisions for r in records),

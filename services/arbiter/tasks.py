@@ -2,11 +2,16 @@
 starting from the final pose, with the skeleton learned during travel. Pure: views in, actions out.
 
 `Navigator` decides one target at a time: at the target's start it asks the skeleton planner
-for a plan; at every decision it builds the `Situation` (view, target, plan, recent poses,
-skeleton) and lets the arbiter decide between the advisors. After each target, the decision
-points of its travel become regions (passage 0) and the skeleton's edges are rebuilt from the
-whole trajectory: later targets plan in a richer model. SemaFORR-A is the same with an empty
-skeleton at the start (no exploration).
+for a plan; at every decision it asks the advisors (an `AdviseRequest`: target, plan, recent
+positions, skeleton) and lets the arbiter resolve their rulings and comments. The advisors and
+the planner are injected: in one process they are the cores themselves, in the five-process
+system they are Zenoh queries, and both go through the same messages. With no advice for a
+decision (the advisors are gone) the robot pauses; each pause still costs an action, so a
+target without advisors fails in bounded actions instead of stalling the run.
+
+After each target, the decision points of its travel become regions (passage 0) and the
+skeleton's edges are rebuilt from the whole trajectory: later targets plan in a richer model.
+SemaFORR-A is the same with an empty skeleton at the start (no exploration).
 """
 
 from __future__ import annotations
@@ -16,12 +21,20 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from services.advisors.base import Situation, action_set, predict
+from typing import Callable
+
+from services.advisors.base import action_set
+from services.advisors.panel import comments_of, rulings_of
+from services.advisors.sensed import SensedMap
 from services.arbiter.core import Arbiter, Decision
-from services.explorer.skeleton import Region, Skeleton, build_skeleton, grow_regions
+from services.explorer.skeleton import Edge, Region, Skeleton, build_skeleton, grow_regions
 from services.planner.core import Plan, SkeletonPlanner
 from shared.config import Config
-from shared.messages import Action, EdgeMsg, RegionMsg, SkeletonUpdate, View
+from shared.messages import Action, AdviseReply, AdviseRequest, EdgeMsg, Point, RegionMsg, SkeletonUpdate, View
+
+
+ENCLOSED_EVERY = 50  # how often (actions) a target is checked for being walled off in the sensed map
+WAYPOINTS_AHEAD = 10  # how far along the plan a reached waypoint passes the ones before it
 
 
 @dataclass
@@ -38,19 +51,37 @@ class TargetRecord:
     collisions: int = 0
 
 
+def skeleton_from_update(msg: SkeletonUpdate) -> tuple[Skeleton, dict[int, tuple[float, np.ndarray]]]:
+    """The skeleton a message carries, and the view of each region (by the step it was built around)."""
+    regions = [Region(r.x, r.y, r.radius, r.passage, r.step) for r in msg.regions]
+    edges = {(e.a, e.b): Edge(e.a, e.b, e.distance, (e.ax, e.ay), (e.bx, e.by)) for e in msg.edges}
+    views = {r.step: (r.theta, np.frombuffer(r.ranges, dtype="<f4").copy()) for r in msg.regions if r.ranges}
+    return Skeleton(regions=regions, edges=edges, version=msg.version), views
+
+
+Advise = Callable[[AdviseRequest, View], "AdviseReply | None"]
+
+
 class Navigator:
-    def __init__(self, config: Config, tier1, tier3, seed: int = 0, skeleton: Skeleton | None = None,
-                 path: list[tuple[float, float]] | None = None, views: dict[int, tuple[float, np.ndarray]] | None = None):
+    def __init__(self, config: Config, advise: Advise, planner=None, seed: int = 0,
+                 skeleton: SkeletonUpdate | None = None, path: list[tuple[float, float]] | None = None,
+                 sensed: SensedMap | None = None, run_id: str = "run"):
+        """`advise(request, view)`: the advisors' reply (None when there is none); `planner`: an
+        object with `update(SkeletonUpdate)` and `plan(start, target) -> Plan | None` (default:
+        the skeleton planner core); `skeleton`: the explorer's final skeleton (None: SemaFORR-A);
+        `path`: every position the robot has had so far."""
         self.cfg = config
-        self.tier1, self.tier3 = tier1, tier3
+        self.advise = advise
+        self.run_id = run_id
         self.arbiter = Arbiter(seed)
-        self.planner = SkeletonPlanner(config.planner)
+        self.planner = planner if planner is not None else SkeletonPlanner(config.planner)
         self.actions = action_set(config)
-        self.regions: list[Region] = list(skeleton.regions) if skeleton else []
-        self.skeleton = skeleton or Skeleton()
+        self.skeleton, self.views = skeleton_from_update(skeleton) if skeleton is not None else (Skeleton(), {})
+        self.regions: list[Region] = list(self.skeleton.regions)
         self.path: list[tuple[float, float]] = list(path or [])
-        self.views: dict[int, tuple[float, np.ndarray]] = dict(views or {})  # step -> (theta, ranges)
+        self.missing_advice = 0
         self.laser = None
+        self.sensed = sensed  # the robot's own occupancy (FindAWay routes through it)
         self.records: list[TargetRecord] = []
         self.plan: Plan | None = None
         self.next_waypoint = 0
@@ -69,9 +100,9 @@ class Navigator:
         for r in sk.regions:
             theta, ranges = self.views.get(r.step, (0.0, None))
             regions.append(RegionMsg(r.x, r.y, r.radius, r.passage, theta,
-                                     ranges.astype("<f4").tobytes() if ranges is not None else b""))
+                                     ranges.astype("<f4").tobytes() if ranges is not None else b"", r.step))
         laser = self.laser
-        return SkeletonUpdate(run_id, sk.version, 0, 0.0, regions,
+        return SkeletonUpdate(run_id or self.run_id, sk.version, 0, 0.0, regions,
                               [EdgeMsg(e.a, e.b, e.distance, *e.endpoint_a, *e.endpoint_b) for e in sk.edges.values()],
                               False, laser.angle_min if laser else 0.0, laser.angle_increment if laser else 0.0,
                               laser.range_max if laser else 0.0)
@@ -86,6 +117,8 @@ class Navigator:
             self._travel = []
         if len(self.path) >= 2:
             self.skeleton = build_skeleton(self.skeleton, list(self.regions), np.asarray(self.path))
+        keep = {r.step for r in self.regions}
+        self.views = {k: v for k, v in self.views.items() if k in keep}  # only the regions' views are needed
 
     # -- one target at a time ------------------------------------------------------------------------
 
@@ -113,8 +146,17 @@ class Navigator:
             return self._end(view, True, "")
         if rec.actions >= nav.actions_per_target:
             return self._end(view, False, f"not reached within {nav.actions_per_target} actions")
-        s = self._situation(view)
-        decision = self.arbiter.decide(s, self.tier1, self.tier3)
+        if (self.sensed is not None and rec.actions % ENCLOSED_EVERY == ENCLOSED_EVERY - 1
+                and self.sensed.enclosed((p.x, p.y), rec.target, 0.8 * nav.reached_within_m)):
+            return self._end(view, False, "no way to the target: the walls the robot has seen enclose it")
+        reply = self.advise(self._request(view), view)
+        if reply is None or not reply.ok:
+            self.missing_advice += 1
+            why = reply.error if reply is not None else "no reply"
+            decision = Decision(Action("pause", 0), 0, "fallback", f"no advice for this decision ({why}): pause")
+        else:
+            decision = self.arbiter.resolve(self.actions, rulings_of(reply), comments_of(reply, self.cfg),
+                                            len(self.cfg.actions.rotate_rad) - 1)
         self.last_decision = decision
         rec.actions += 1
         rec.tiers[decision.tier] = rec.tiers.get(decision.tier, 0) + 1
@@ -132,21 +174,27 @@ class Navigator:
             r = view.ranges_array()
             self.views[view.step] = (p.theta, np.array(r))
             self._travel.append((p.x, p.y, float(r.min()), view.step))
+            if self.sensed is not None:
+                self.sensed.observe(view)
         self._last = view
         # waypoints passed stay passed (Enforcer heads for the next unvisited one)
         if self.plan is not None:
             wps, within = self.plan.waypoints, self.cfg.advisors.waypoint_visited_m
+            # a waypoint a little further on that the robot already stands at passes the ones before it
+            ahead = range(self.next_waypoint, min(len(wps), self.next_waypoint + WAYPOINTS_AHEAD))
+            at = [k for k in ahead if math.dist(wps[k], (p.x, p.y)) <= within]
+            if at:
+                self.next_waypoint = at[-1] + 1
             while self.next_waypoint < len(wps) and math.dist(wps[self.next_waypoint], (p.x, p.y)) <= within:
                 self.next_waypoint += 1
 
-    def _situation(self, view: View) -> Situation:
+    def _request(self, view: View) -> AdviseRequest:
         recent = self.path[-max(30, self.cfg.advisors.confined_decisions):]
-        return Situation(view=view, target=self._record.target, config=self.cfg, actions=self.actions,
-                         outcomes=predict(view, self.actions, self.cfg),
-                         waypoints=list(self.plan.waypoints) if self.plan else [], next_waypoint=self.next_waypoint,
-                         previous=view.action, recent=list(recent),
-                         regions=np.array([[r.x, r.y, r.radius] for r in self.regions]).reshape(-1, 3),
-                         step_in_task=self._record.actions)
+        regions = np.array([[r.x, r.y, r.radius] for r in self.regions], dtype="<f8").reshape(-1, 3)
+        return AdviseRequest(self.run_id, view.step, Point(*self._record.target),
+                             [Point(x, y) for x, y in (self.plan.waypoints if self.plan else [])],
+                             self.next_waypoint, self._record.actions, [Point(x, y) for x, y in recent],
+                             regions.tobytes())
 
     def _end(self, view: View, reached: bool, reason: str) -> None:
         rec = self._record

@@ -32,8 +32,8 @@ def skeleton_message(run_id: str, sk: Skeleton, step: int, sim_time_s: float, fi
     def region(r):
         d = explorer.view_of(r.step) if explorer is not None else None
         if d is None:
-            return RegionMsg(r.x, r.y, r.radius, r.passage)
-        return RegionMsg(r.x, r.y, r.radius, r.passage, d.theta, d.ranges.astype("<f4").tobytes())
+            return RegionMsg(r.x, r.y, r.radius, r.passage, step=r.step)
+        return RegionMsg(r.x, r.y, r.radius, r.passage, d.theta, d.ranges.astype("<f4").tobytes(), r.step)
 
     return SkeletonUpdate(
         run_id=run_id, version=sk.version, step=step, sim_time_s=sim_time_s, final=final,

@@ -89,11 +89,22 @@ def test_not_opposite_vetoes_undoing_the_last_turn():
 
 
 def test_enforcer_heads_for_the_next_waypoint():
-    plan = dict(waypoints=[(5.2, 5.0), (10.0, 10.0), (15.0, 5.0)], next_waypoint=0)
+    plan = dict(waypoints=[(5.2, 5.0), (10.0, 10.0)], next_waypoint=0)
     s = situation(ROOM, 5.0, 5.0, 0.0, **plan)  # the first waypoint is underfoot (visited)
     assert advisor("Enforcer").rule(s).mandate == L[2]
     s = situation(ROOM, 5.0, 5.0, math.pi / 4, **plan)
     assert advisor("Enforcer").rule(s).mandate == F[5]
+
+
+def test_enforcer_skips_to_the_farthest_of_the_next_waypoints_in_sight():
+    plan = dict(waypoints=[(5.2, 5.0), (6.0, 6.0), (10.0, 5.0)], next_waypoint=0)
+    s = situation(ROOM, 5.0, 5.0, 0.0, **plan)
+    ruling = advisor("Enforcer").rule(s)
+    assert ruling.mandate == F[5] and "waypoint 2" in ruling.reason
+    behind_wall = dict(waypoints=[(4.0, 1.5), (7.0, 1.5)], next_waypoint=0)
+    s = situation(BLOCKED_HALLWAY, 3.0, 1.5, 0.0, **behind_wall)  # the second lies beyond the wall at x = 5
+    ruling = advisor("Enforcer").rule(s)
+    assert "waypoint 0" in ruling.reason
     s = situation(ROOM, 5.0, 5.0, math.pi / 4, waypoints=plan["waypoints"], next_waypoint=3)
     assert advisor("Enforcer").rule(s).mandate is None  # the plan is done
 
@@ -190,7 +201,7 @@ def test_tier_three_advisors_comment_on_the_surviving_actions_only():
 
 def test_the_default_config_loads_every_named_advisor():
     tier1, tier3 = load_advisors(Config())
-    assert [a.name for a in tier1] == ["Victory", "AvoidObstacles", "NotOpposite", "Enforcer", "GetOut"]
+    assert [a.name for a in tier1] == ["Victory", "AvoidObstacles", "NotOpposite", "Enforcer", "FindAWay", "GetOut"]
     assert [(a.name, w) for a, w in tier3] == [(n, 1.0) for n in Config().advisors.tier3]
     assert all(a.tier == 1 for a in tier1) and all(a.tier == 3 for a, _ in tier3)
 

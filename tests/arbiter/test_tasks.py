@@ -21,8 +21,9 @@ def test_an_unreachable_target_fails_in_bounded_actions_and_the_next_one_starts(
     reachable = world.targets[next(iter(world.targets))][0]
     result = run_task(world, cfg, [(-50.0, -50.0), reachable], seed=0)
     first, second = result["per_target"]
-    assert not first["reached"] and first["actions"] == 60 and "60 actions" in first["reason"]
-    assert second["actions"] >= 0  # the task went on from where the first target was given up
+    # off the map: the sensed map shows no way there, so it is given up before the budget runs out
+    assert not first["reached"] and first["actions"] <= 60 and "no way to the target" in first["reason"]
+    assert second["reached"]  # the task went on from where the first target was given up
     assert result["targets_total"] == 2
 
 

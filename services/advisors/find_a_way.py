@@ -1,0 +1,181 @@
+"""FindAWay (tier 1): when neither the target nor the plan's next waypoint is in sight, find a
+way to it through what the robot has seen, and take the action that gets furthest along it.
+
+The authors' code has a FindAWay rescue for local exploration; this one works on the robot's
+own sensed occupancy (`SensedMap`: cells its laser crossed or hit, never the true map). Unseen
+cells are allowed at a cost, so a way may lead into what the robot has not looked at yet; it
+never leads through a known wall. The goal is the first unvisited waypoint of the plan, or the
+target once the plan is done (or when there is none).
+
+From the cost to go toward the goal (a `CostField`), every action is judged by where it would
+leave the robot: a forward move where the body stops in this view, a turn where the body would
+stop after it and one forward move in the new heading (the authors' "turn, then look ahead").
+The action whose end costs least wins, if it gains anything. When none gains, the way is too
+tight for the body just ahead (a doorway narrower than the body, which the routes' clearance
+could not know): the spot is marked in the sensed map and every later way goes around it.
+
+The field is recomputed when the goal changes, when the robot nears the window's edge, when new
+walls appear in the window, or after `replan_decisions` decisions; the schedule depends only on
+what the robot saw and did, so runs repeat exactly.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .base import Advisor, Ruling, Situation, register
+from ._steer import bearing, free_toward, in_field, turn_angle
+
+GAIN_M = 0.05  # an action must bring the robot at least this much closer (cost to go)
+TURN_COST = 0.05  # per radian, so that of two equally good ends the straighter wins
+PROBE_M = 0.6  # how far down the way the spot that is too tight is marked
+BLOCK_RADIUS_M = 0.2
+CYCLE_DECISIONS = 20  # a pose seen three times within this many decisions is a cycle
+FRESH_HITS_DECISIONS = 4  # new walls in the window recompute the field at most this often
+
+
+def goal_of(s: Situation) -> tuple[tuple[float, float], str]:
+    """The first unvisited waypoint (as Enforcer counts them), else the target."""
+    p, within = s.pose, s.config.advisors.waypoint_visited_m
+    k = max(0, s.next_waypoint)
+    while k < len(s.waypoints) and math.hypot(s.waypoints[k][0] - p.x, s.waypoints[k][1] - p.y) <= within:
+        k += 1
+    if k < len(s.waypoints):
+        return tuple(s.waypoints[k]), f"waypoint {k}"
+    return tuple(s.target), "the target"
+
+
+@register("FindAWay")
+class FindAWay(Advisor):
+    tier = 1
+
+    def __init__(self, config):
+        super().__init__(config)
+        self.field = None
+        self.goal: tuple[float, float] | None = None
+        self.planned_step = -(10 ** 9)
+        self.stale = True
+        self.none_known = -1
+        self.intent: tuple[int, float] | None = None  # (step, heading) a turn was mandated for
+        self.poses: dict[tuple[int, int, int], int] = {}  # how often each pose recurred (cycles)
+        self.history: list[tuple[int, int, int]] = []
+
+    def _refresh(self, s: Situation, goal) -> None:
+        p, step, sensed = s.pose, s.view.step, s.sensed
+        age = step - self.planned_step
+        stale = self.stale or goal != self.goal or age < 0 or age >= self.config.advisors.replan_decisions
+        if not stale and self.field is not None:
+            fresh = self._known(sensed, self.field)
+            stale = (not self.field.covers(p.x, p.y, 2.0)
+                     or (fresh != self.field.hits and age >= FRESH_HITS_DECISIONS))
+        elif not stale:  # no way was found last time: look again once something new is known
+            stale = self._known(sensed, None) != self.none_known and age >= FRESH_HITS_DECISIONS
+        if stale:
+            within = 0.8 * self.config.navigation.reached_within_m if goal == tuple(s.target) else 0.5
+            self.field = sensed.cost_to_go((p.x, p.y), goal, within)
+            if self.field is None:  # the way may leave the window around the two ends: try the whole map
+                self.field = sensed.cost_to_go((p.x, p.y), goal, within, whole=True)
+            if self.field is None and sensed.blocked.any():
+                # the tight spots marked so far close every way: one of them may have been a
+                # doorway taken at a bad angle, so forget them and look again
+                sensed.blocked[:] = False
+                self.field = sensed.cost_to_go((p.x, p.y), goal, within, whole=True)
+            if self.field is None:
+                self.none_known = self._known(sensed, None)
+            self.goal, self.planned_step, self.stale = goal, step, False
+
+    @staticmethod
+    def _known(sensed, field) -> int:
+        """How many walls and tight spots are known in the field's window (the whole map without one)."""
+        if field is None:
+            return int(sensed.hit.sum() + sensed.blocked.sum())
+        (r0, c0), (h, w) = field.corner, field.dist.shape
+        return int(sensed.hit[r0:r0 + h, c0:c0 + w].sum() + sensed.blocked[r0:r0 + h, c0:c0 + w].sum())
+
+    def _cycling(self, s: Situation) -> bool:
+        """Whether this pose already recurred twice in the last CYCLE_DECISIONS decisions."""
+        p = s.pose
+        key = (round(p.x * 100), round(p.y * 100), round(p.theta * 100))
+        self.history.append(key)
+        self.poses[key] = self.poses.get(key, 0) + 1
+        if len(self.history) > CYCLE_DECISIONS:
+            old = self.history.pop(0)
+            self.poses[old] -= 1
+            if not self.poses[old]:
+                del self.poses[old]
+        return self.poses[key] >= 3
+
+    def _block_ahead(self, s: Situation, field) -> None:
+        p = s.pose
+        way = field.downhill((p.x, p.y), limit=int(PROBE_M / s.sensed.cell) + 2)
+        s.sensed.block(way[-1][0], way[-1][1], BLOCK_RADIUS_M)
+        self.stale = True
+        self.history.clear()
+        self.poses.clear()
+
+    def rule(self, s: Situation) -> Ruling:
+        if s.sensed is None:
+            return Ruling()
+        goal, what = goal_of(s)
+        self._refresh(s, goal)
+        field = self.field
+        if field is None:
+            return Ruling(reason=f"no way to {what} through what the robot has seen")
+        p = s.pose
+        here = float(field.at(p.x, p.y)[0])
+        if self._cycling(s):
+            self._block_ahead(s, field)
+            return Ruling(reason=f"going round in circles on the way to {what}: marked the spot, routing around")
+        lengths = np.asarray(s.config.actions.forward_m, dtype=np.float64)
+        best, best_value, best_end = None, here - GAIN_M, None
+        turns = [a for a in s.actions if a.kind in ("left", "right")]
+        headings = [0.0] + [turn_angle(s, a) for a in turns]
+        seen = [h for h in headings if in_field(s, h)]
+        room = dict(zip(seen, free_toward(s, seen))) if seen else {}
+        for a in s.actions:
+            if a.kind == "forward":
+                rel, along = 0.0, [min(lengths[a.size], max(0.0, room.get(0.0, 0.0) - 0.05))]
+            elif a.kind in ("left", "right") and turn_angle(s, a) in room:
+                rel = turn_angle(s, a)
+                along = np.minimum(lengths, max(0.0, room[rel] - 0.05))
+            else:
+                continue
+            along = np.asarray(along, dtype=np.float64)
+            if not (along > 1e-3).any():
+                continue
+            th = p.theta + rel
+            xs, ys = p.x + along * math.cos(th), p.y + along * math.sin(th)
+            values = field.at(xs, ys) + TURN_COST * abs(rel)
+            k = int(np.argmin(values))
+            if values[k] < best_value - 1e-9:
+                best, best_value, best_end = a, float(values[k]), (float(xs[k]), float(ys[k]))
+        committed = self.intent is not None and self.intent[0] == s.view.step - 1 \
+            and abs(bearing(0.0, 0.0, p.theta, (math.cos(self.intent[1]), math.sin(self.intent[1])))) < 1e-6
+        self.intent = None
+        if committed and (best is None or best.kind != "forward"):
+            # the last decision turned to go this way: go, if the view lets the body gain at all
+            fwd = [a for a in s.actions if a.kind == "forward"]
+            ends = [(a, min(lengths[a.size], max(0.0, room.get(0.0, 0.0) - 0.05))) for a in fwd]
+            gains = [(float(field.at(p.x + d * math.cos(p.theta), p.y + d * math.sin(p.theta))[0]), a)
+                     for a, d in ends if d > 1e-3]
+            if gains and min(gains, key=lambda g: g[0])[0] < here - 1e-9:
+                value, a = min(gains, key=lambda g: (g[0], g[1].size))
+                return Ruling(mandate=a, reason=f"way to {what}: on along the turn, {here:.1f} -> {value:.1f} to go")
+        if best is not None:
+            if best.kind in ("left", "right"):
+                self.intent = (s.view.step, p.theta + turn_angle(s, best))
+            return Ruling(mandate=best, reason=f"way to {what}: {here:.1f} -> {best_value:.1f} to go, "
+                                                f"via ({best_end[0]:.1f}, {best_end[1]:.1f})")
+        # nothing gains: the way is too tight for the body just ahead, or lies behind the robot
+        way = field.downhill((p.x, p.y), limit=int(PROBE_M / s.sensed.cell) + 2)
+        b = bearing(p.x, p.y, p.theta, way[-1])
+        if len(way) > 2 and in_field(s, b):
+            self._block_ahead(s, field)
+            return Ruling(reason=f"the way to {what} is too tight for the body here: marked, routing around")
+        if abs(b) > min(s.config.actions.rotate_rad):
+            turn = min(turns, key=lambda a: (abs(bearing(0.0, 0.0, turn_angle(s, a), (math.cos(b), math.sin(b)))),
+                                             a.kind, a.size))
+            return Ruling(mandate=turn, reason=f"turn to the way to {what} ({math.degrees(b):+.0f} deg)")
+        return Ruling(reason=f"the way to {what} gains nothing from here")

@@ -1,0 +1,264 @@
+"""What the robot's own laser has shown it: a fine occupancy grid, and routes through it.
+
+Not an advisor, and not the true map: every cell comes from a view the robot received. A cell
+is *hit* once a beam ended in it (the worlds are static), *seen* once a beam crossed it. A route
+is the cheapest 8-connected path over the cells the body's centre may occupy (farther than
+`clearance_m` from every hit), with unknown cells allowed at a higher cost, so a route may run
+through what the robot has not looked at yet; it never runs through a known wall.
+
+`observe` is a small vectorised kernel; `observe_reference` is the slow per-beam walk it is
+checked against. Routes are Dijkstra on a window around the two ends (scipy's csgraph), so a
+route costs milliseconds and the advisors ask for one only every few decisions.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import ndimage
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from shared.messages import View
+
+_NEIGHBOURS = [(0, 1), (1, 0), (1, 1), (1, -1), (0, -1), (-1, 0), (-1, -1), (-1, 1)]
+
+
+class SensedMap:
+    def __init__(self, bounds: tuple[float, float, float, float], cell_m: float = 0.1, free_range_m: float = 10.0,
+                 clearance_m: float = 0.3, wall_margin_m: float = 0.7, wall_cost: float = 3.0,
+                 unknown_cost: float = 2.0, window_margin_m: float = 6.0, beam_stride: int = 2):
+        x0, y0, x1, y1 = (float(v) for v in bounds)
+        self.origin = (x0, y0)
+        self.cell = float(cell_m)
+        self.shape = (max(1, int(math.ceil((y1 - y0) / cell_m))), max(1, int(math.ceil((x1 - x0) / cell_m))))
+        self.hit = np.zeros(self.shape, dtype=bool)
+        self.seen = np.zeros(self.shape, dtype=bool)
+        self.blocked = np.zeros(self.shape, dtype=bool)  # where the body found a route too tight
+        self.free_range = float(free_range_m)
+        self.clearance, self.wall_margin, self.wall_cost = float(clearance_m), float(wall_margin_m), float(wall_cost)
+        self.unknown_cost, self.margin = float(unknown_cost), float(window_margin_m)
+        self.stride = max(1, int(beam_stride))  # every stride-th beam marks the cells it crossed
+        self.views = 0
+        self.last_step = -1
+
+    # -- cells ---------------------------------------------------------------------------------------
+
+    def cell_of(self, x, y):
+        """(row, col) arrays for world points (may lie outside the grid)."""
+        col = np.floor((np.asarray(x, dtype=np.float64) - self.origin[0]) / self.cell).astype(np.int64)
+        row = np.floor((np.asarray(y, dtype=np.float64) - self.origin[1]) / self.cell).astype(np.int64)
+        return row, col
+
+    def centre(self, row: int, col: int) -> tuple[float, float]:
+        return self.origin[0] + (col + 0.5) * self.cell, self.origin[1] + (row + 0.5) * self.cell
+
+    def inside(self, row, col):
+        return (row >= 0) & (row < self.shape[0]) & (col >= 0) & (col < self.shape[1])
+
+    # -- observing -----------------------------------------------------------------------------------
+
+    def _beams(self, view: View):
+        p = view.pose
+        r = view.ranges_array().astype(np.float64)
+        ang = p.theta + view.angles()
+        ok = np.isfinite(r) & (r >= view.range_min)
+        return p, r, ang, ok, ok & (r < view.range_max * 0.999)
+
+    def observe(self, view: View) -> None:
+        """Mark the cells this view's beams crossed (up to `free_range_m`) and ended in. A view
+        already observed (the same step as the last one) changes nothing."""
+        if view.step == self.last_step:
+            return
+        self.last_step = view.step
+        p, r, ang, ok, hits = self._beams(view)
+        hr, hc = self.cell_of(p.x + r[hits] * np.cos(ang[hits]), p.y + r[hits] * np.sin(ang[hits]))
+        keep = self.inside(hr, hc)
+        self.hit[hr[keep], hc[keep]] = True
+        reach = np.minimum(np.where(ok, r, 0.0), self.free_range)[::self.stride]
+        ang = ang[::self.stride]
+        step = self.cell * 0.5
+        n = int(math.ceil(float(reach.max(initial=0.0)) / step))
+        if n:
+            t = (np.arange(n) + 0.5) * step
+            inside_beam = t[None, :] < reach[:, None] - step  # stop short of the end cell
+            xs = p.x + t[None, :] * np.cos(ang)[:, None]
+            ys = p.y + t[None, :] * np.sin(ang)[:, None]
+            fr, fc = self.cell_of(xs[inside_beam], ys[inside_beam])
+            keep = self.inside(fr, fc)
+            self.seen[fr[keep], fc[keep]] = True
+        self.views += 1
+
+    def observe_reference(self, view: View) -> None:
+        """The slow definition `observe` must equal: one beam and one sample at a time."""
+        p, r, ang, ok, hits = self._beams(view)
+        step = self.cell * 0.5
+        for k in range(len(r)):
+            if hits[k]:
+                row, col = self.cell_of(p.x + r[k] * math.cos(ang[k]), p.y + r[k] * math.sin(ang[k]))
+                if self.inside(row, col):
+                    self.hit[row, col] = True
+            if not ok[k] or k % self.stride:
+                continue
+            reach = min(float(r[k]), self.free_range)
+            i = 0
+            while (i + 0.5) * step < reach - step:
+                t = (i + 0.5) * step
+                row, col = self.cell_of(p.x + t * math.cos(ang[k]), p.y + t * math.sin(ang[k]))
+                if self.inside(row, col):
+                    self.seen[row, col] = True
+                i += 1
+        self.views += 1
+
+    def block(self, x: float, y: float, radius_m: float) -> None:
+        """Learn that the body cannot pass around (x, y): routes avoid it from now on."""
+        rr, cc = self.cell_of(x, y)
+        k = int(math.ceil(radius_m / self.cell))
+        for dr in range(-k, k + 1):
+            for dc in range(-k, k + 1):
+                if math.hypot(dr, dc) * self.cell <= radius_m + 1e-9 and self.inside(rr + dr, cc + dc):
+                    self.blocked[rr + dr, cc + dc] = True
+
+    def clear_along(self, points: list[tuple[float, float]]) -> bool:
+        """Whether every point still keeps the route's clearance from what is known now."""
+        if not points:
+            return True
+        k = int(math.ceil(self.clearance / self.cell))
+        d = np.arange(-k, k + 1)
+        dr, dc = [v.ravel() for v in np.meshgrid(d, d, indexing="ij")]
+        disk = np.hypot(dr, dc) * self.cell <= self.clearance
+        dr, dc = dr[disk], dc[disk]
+        pts = np.asarray(points, dtype=np.float64)
+        rr, cc = self.cell_of(pts[:, 0], pts[:, 1])
+        rr, cc = (rr[:, None] + dr[None, :]).ravel(), (cc[:, None] + dc[None, :]).ravel()
+        keep = self.inside(rr, cc)
+        rr, cc = rr[keep], cc[keep]
+        return not bool((self.hit[rr, cc] | self.blocked[rr, cc]).any())
+
+    def enclosed(self, start: tuple[float, float], goal: tuple[float, float], within_m: float) -> bool:
+        """Whether the walls the robot has seen (not the tight spots it marked) close every way
+        from `start` to within `within_m` of `goal`, unseen cells counting as open; a goal off
+        the map is enclosed. Connected components of the cells the body's centre may occupy."""
+        (sr, sc) = (int(v) for v in self.cell_of(*start))
+        if not self.inside(sr, sc):
+            return False
+        k = int(math.ceil(self.clearance / self.cell))
+        d = np.arange(-k, k + 1)
+        disk = np.hypot(*np.meshgrid(d, d, indexing="ij")) * self.cell <= self.clearance
+        passable = ~ndimage.binary_dilation(self.hit, structure=disk)
+        passable[max(0, sr - 1):sr + 2, max(0, sc - 1):sc + 2] = True
+        labels, _ = ndimage.label(passable, structure=np.ones((3, 3), dtype=bool))
+        m = int(math.ceil(within_m / self.cell))
+        gr, gc = (int(v) for v in self.cell_of(*goal))
+        r0, r1, c0, c1 = max(0, gr - m), min(self.shape[0], gr + m + 1), max(0, gc - m), min(self.shape[1], gc + m + 1)
+        if r0 >= r1 or c0 >= c1:
+            return True
+        gy, gx = np.mgrid[r0:r1, c0:c1]
+        cx, cy = self.origin[0] + (gx + 0.5) * self.cell, self.origin[1] + (gy + 0.5) * self.cell
+        near = np.hypot(cx - goal[0], cy - goal[1]) <= within_m
+        return not bool((labels[r0:r1, c0:c1][near] == labels[sr, sc]).any())
+
+    # -- routes --------------------------------------------------------------------------------------
+
+    def _window(self, a: tuple[int, int], b: tuple[int, int], margin_m: float):
+        pad = int(math.ceil(margin_m / self.cell))
+        r0, r1 = max(0, min(a[0], b[0]) - pad), min(self.shape[0], max(a[0], b[0]) + pad + 1)
+        c0, c1 = max(0, min(a[1], b[1]) - pad), min(self.shape[1], max(a[1], b[1]) + pad + 1)
+        return r0, r1, c0, c1
+
+    def cost_to_go(self, start: tuple[float, float], goal: tuple[float, float], within_m: float = 0.5,
+                   whole: bool = False):
+        """The cheapest cost from every cell of a window around `start` and `goal` (the whole
+        map with `whole`) to within `within_m` of `goal` (a `CostField`), or None when known
+        walls close every way."""
+        (sr, sc), (gr, gc) = [tuple(int(v) for v in self.cell_of(*pt)) for pt in (start, goal)]
+        if not self.inside(sr, sc):
+            return None
+        r0, r1, c0, c1 = ((0, self.shape[0], 0, self.shape[1]) if whole
+                          else self._window((sr, sc), (gr, gc), self.margin + within_m))
+        hit = self.hit[r0:r1, c0:c1] | self.blocked[r0:r1, c0:c1]
+        h, w = hit.shape
+        clear = ndimage.distance_transform_edt(~hit) * self.cell if hit.any() else np.full(hit.shape, np.inf)
+        passable = clear > self.clearance
+        lr, lc = sr - r0, sc - c0
+        passable[max(0, lr - 1):lr + 2, max(0, lc - 1):lc + 2] = True  # the robot stands where it stands
+        # unseen cells cost more; so do cells near walls, more the nearer (routes keep to the middle)
+        cost = np.where(self.seen[r0:r1, c0:c1], 1.0, self.unknown_cost)
+        cost = cost + self.wall_cost * np.clip((self.wall_margin - clear) / self.wall_margin, 0.0, 1.0)
+        idx = np.arange(h * w).reshape(h, w)
+        rows, cols, weights = [], [], []
+        for dr, dc in _NEIGHBOURS:
+            a = (slice(max(0, -dr), h - max(0, dr)), slice(max(0, -dc), w - max(0, dc)))
+            b = (slice(max(0, dr), h - max(0, -dr)), slice(max(0, dc), w - max(0, -dc)))
+            both = passable[a] & passable[b]
+            rows.append(idx[a][both])
+            cols.append(idx[b][both])
+            weights.append((0.5 * math.hypot(dr, dc) * self.cell) * (cost[a][both] + cost[b][both]))
+        graph = csr_matrix((np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))),
+                           shape=(h * w, h * w))
+        gy, gx = np.mgrid[r0:r1, c0:c1]
+        cx, cy = self.origin[0] + (gx + 0.5) * self.cell, self.origin[1] + (gy + 0.5) * self.cell
+        goals = np.flatnonzero(((np.hypot(cx - goal[0], cy - goal[1]) <= within_m) & passable).ravel())
+        if len(goals) == 0:
+            return None
+        dist = dijkstra(graph, directed=True, indices=goals, min_only=True).reshape(h, w)
+        if not np.isfinite(dist[lr, lc]):
+            return None
+        return CostField(self, (r0, c0), dist, int(hit.sum()))
+
+    def route(self, start: tuple[float, float], goal: tuple[float, float],
+              within_m: float = 0.5) -> list[tuple[float, float]] | None:
+        """The cheapest way from `start` to within `within_m` of `goal` (cell centres, start
+        first), following the cost field downhill; None when known walls close every way."""
+        field = self.cost_to_go(start, goal, within_m)
+        return None if field is None else field.downhill(start)
+
+
+class CostField:
+    """Cost to go (metres, weighted) from each cell of a window of a `SensedMap` to a goal."""
+
+    def __init__(self, sensed: SensedMap, corner: tuple[int, int], dist: np.ndarray, hits: int):
+        self.sensed, self.corner, self.dist, self.hits = sensed, corner, dist, hits
+        padded = np.pad(dist, 1, constant_values=np.inf)
+        h, w = dist.shape
+        # the best of each cell's 3x3 neighbourhood: a point 0.4 m from a wall may sit in a cell
+        # the routes' clearance rules out, and still be one step from a routable cell
+        self.near = np.min([padded[1 + dr:1 + dr + h, 1 + dc:1 + dc + w] + 0.5 * math.hypot(dr, dc) * sensed.cell
+                            for dr in (-1, 0, 1) for dc in (-1, 0, 1)], axis=0)
+
+    def at(self, x, y) -> np.ndarray:
+        """Cost to go at world points (inf off the window or where no way leads)."""
+        r, c = self.sensed.cell_of(x, y)
+        r, c = np.atleast_1d(r) - self.corner[0], np.atleast_1d(c) - self.corner[1]
+        h, w = self.dist.shape
+        ok = (r >= 0) & (r < h) & (c >= 0) & (c < w)
+        out = np.full(r.shape, np.inf)
+        out[ok] = self.near[r[ok], c[ok]]
+        return out
+
+    def covers(self, x: float, y: float, margin_m: float) -> bool:
+        r, c = self.sensed.cell_of(x, y)
+        m = int(margin_m / self.sensed.cell)
+        h, w = self.dist.shape
+        return bool(m <= r - self.corner[0] < h - m and m <= c - self.corner[1] < w - m)
+
+    def downhill(self, start: tuple[float, float], limit: int = 100000) -> list[tuple[float, float]]:
+        """Cell centres from `start` down the field to the goal (first = the start's cell)."""
+        r, c = (int(v) - o for v, o in zip(self.sensed.cell_of(*start), self.corner))
+        h, w = self.dist.shape
+        out = []
+        for _ in range(limit):
+            out.append(self.sensed.centre(r + self.corner[0], c + self.corner[1]))
+            here = self.dist[r, c]
+            if here <= 0.0:
+                break
+            best, nxt = here, None
+            for dr, dc in _NEIGHBOURS:
+                rr, cc = r + dr, c + dc
+                if 0 <= rr < h and 0 <= cc < w and self.dist[rr, cc] < best:
+                    best, nxt = self.dist[rr, cc], (rr, cc)
+            if nxt is None:
+                break
+            r, c = nxt
+        return out
