@@ -99,6 +99,41 @@ def cmd_planner(args) -> int:
     return serve(PlannerNode(cfg, args.run), f"planner ready: run {args.run}")
 
 
+def cmd_advisors(args) -> int:
+    from services.advisors.node import AdvisorsNode
+
+    cfg = _config(args)
+    _client_bus(cfg, args)
+    return serve(AdvisorsNode(cfg, args.run), f"advisors ready: run {args.run}")
+
+
+def cmd_arbiter(args) -> int:
+    """The arbiter node alone: wait for the explorer's final skeleton (or reset, with --ablation),
+    then run the task against the running services; write the run's JSON."""
+    from services.arbiter.node import ArbiterNode
+    from shared.logging import Recording
+    from worlds import load_world
+
+    cfg = _config(args)
+    _client_bus(cfg, args)
+    world = load_world(args.world, cfg.robot.radius_m)
+    targets = read_targets(world, args.targets)
+    rec = Recording(args.run, rrd_path=args.rrd or "", connect_url=args.rerun_connect or "")
+    rec.walls(world.segments)
+    rec.targets(world.targets)
+    bar = _target_bar(len(targets))
+    try:
+        result = ArbiterNode(cfg, args.run, world, targets, seed=args.seed, ablation=args.ablation, recording=rec,
+                             progress=bar).run(wait_s=args.wait)
+    finally:
+        rec.close()
+        bar.close()
+    if args.json:
+        Path(args.json).write_text(json.dumps(result, indent=1))
+    print(json.dumps({k: v for k, v in result.items() if k != "per_target"}), flush=True)
+    return 0
+
+
 def cmd_router(args) -> int:
     from shared import bus
 
@@ -395,7 +430,80 @@ def read_targets(world, spec: str) -> list[tuple[float, float]]:
     return read_conf(Path(spec))
 
 
+class _target_bar:
+    """A progress bar over targets on a terminal (tqdm); silent elsewhere."""
+
+    def __init__(self, total: int):
+        self.bar = None
+        if sys.stderr.isatty():
+            from tqdm import tqdm
+            self.bar = tqdm(total=total, unit="target", desc="task")
+
+    def __call__(self, done: int, reached: int) -> None:
+        if self.bar is not None:
+            self.bar.update(1)
+            self.bar.set_postfix(reached=reached)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def run_system(cfg: Config, args, world_spec: str, targets_spec: str, run_id: str, parts: Path,
+               ablation: bool = False, seed: int = 0, minutes: float | None = None, rrd: bool = False,
+               timeout_s: float = 3600.0) -> dict:
+    """All five services as separate processes over Zenoh on loopback; the arbiter's JSON.
+
+    Start order matters only once: the advisors and the arbiter must follow `sim/view` before
+    the explorer's first action, so the explorer starts after their liveliness tokens are up.
+    """
+    from shared import bus
+
+    extra = []
+    for item in args.set or []:
+        extra += ["--set", item]
+    if args.config:
+        extra += ["--config", args.config]
+    rrd_of = (lambda name: ["--rrd", str(parts / f"{name}.rrd")]) if rrd else (lambda name: [])
+    sim, endpoint = start_simulator(args, world_spec, run_id, *rrd_of("simulator"))
+    procs = [sim]
+    session = connect_to(cfg, endpoint)
+    keys = bus.Keys(run_id)
+    common = ["--run", run_id, "--connect", endpoint, *extra]
+    try:
+        if not bus.wait_for_liveliness(session, keys.sim_alive, 60):
+            raise RuntimeError(f"the simulator did not come up:\n{stop_service(sim)}")
+        procs.append(spawn_service(["planner", *common]))
+        procs.append(spawn_service(["advisors", *common]))
+        for name in ("planner_alive", "advisors_alive"):
+            if not bus.wait_for_liveliness(session, keys.key(name), 60):
+                raise RuntimeError(f"no {name.split('_')[0]} came up")
+        arbiter = spawn_service(["arbiter", world_spec, "--targets", targets_spec, "--seed", str(seed),
+                                 "--json", str(parts / "result.json"), *rrd_of("arbiter"),
+                                 *(["--ablation"] if ablation else []), *common])
+        procs.append(arbiter)
+        if not bus.wait_for_liveliness(session, keys.arbiter_alive, 60):
+            raise RuntimeError(f"the arbiter did not come up:\n{stop_service(arbiter)}")
+        if not ablation:
+            time.sleep(0.5)  # let the simulator learn of the new subscribers before the first view
+            procs.append(spawn_service(["explorer", "--exit", "--seed", str(seed), *rrd_of("explorer"),
+                                        *(["--minutes", str(minutes)] if minutes is not None else []), *common]))
+        try:
+            arbiter.wait(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            raise RuntimeError(f"the task did not finish within {timeout_s:g} s") from None
+        if arbiter.returncode != 0:
+            raise RuntimeError(f"the arbiter exited with {arbiter.returncode}:\n{stop_service(arbiter)}")
+        return json.loads((parts / "result.json").read_text())
+    finally:
+        session.close()
+        for proc in reversed(procs):
+            stop_service(proc)
+
+
 def cmd_run(args) -> int:
+    import tempfile
+
     from services.arbiter.run import run_task
     from worlds import load_world
 
@@ -404,23 +512,31 @@ def cmd_run(args) -> int:
         cfg.explorer.minutes = args.explore_minutes
     world = load_world(args.world, cfg.robot.radius_m)
     targets = read_targets(world, args.targets)
-    bar = None
-    if sys.stderr.isatty():
-        from tqdm import tqdm
-        bar = tqdm(total=len(targets), unit="target", desc="task")
-
-    def progress(done: int, reached: int) -> None:
-        if bar is not None:
-            bar.update(1)
-            bar.set_postfix(reached=reached)
-
-    result = run_task(world, cfg, targets, seed=args.seed, ablation=args.ablation, progress=progress)
-    if bar is not None:
+    if args.transport == "zenoh":
+        if args.explore_minutes is not None:
+            args.set = [*(args.set or []), f"explorer.minutes={args.explore_minutes}"]
+        run_id = args.run or f"run-{uuid.uuid4().hex[:8]}"
+        parts = Path(tempfile.mkdtemp(prefix="semaforr-run-"))
+        result = run_system(cfg, args, args.world, args.targets, run_id, parts, args.ablation, args.seed,
+                            rrd=bool(args.rrd))
+        if args.rrd:
+            _merge_rrd(parts, str(Path(args.rrd).resolve()))
+    else:
+        bar = _target_bar(len(targets))
+        result = run_task(world, cfg, targets, seed=args.seed, ablation=args.ablation, progress=bar)
         bar.close()
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=1))
     print(json.dumps({k: v for k, v in result.items() if k != "per_target"}, indent=2))
     return 0
+
+
+def _merge_rrd(parts: Path, out: str) -> None:
+    pieces = sorted(str(p) for p in parts.glob("*.rrd"))
+    merged = subprocess.run([sys.executable, "-m", "rerun", "rrd", "merge", *pieces, "-o", out],
+                            capture_output=True, text=True)
+    if merged.returncode != 0:
+        raise RuntimeError(f"rerun rrd merge failed: {merged.stderr}")
 
 
 # -- worlds -------------------------------------------------------------------------------------
@@ -591,15 +707,18 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("--run", default="", help="run id (default: a fresh one)")
     ex.set_defaults(func=cmd_explore)
 
-    rn = sub.add_parser("run", parents=[common], help="explore, then a task of targets (in one process for now)")
+    rn = sub.add_parser("run", parents=[common], help="explore, then a task of targets (in one process or five)")
     rn.add_argument("world")
     rn.add_argument("--targets", required=True, help="a target list of the world (e.g. task-1) or a target file")
     rn.add_argument("--explore-minutes", type=float, default=None)
     rn.add_argument("--ablation", action="store_true", help="SemaFORR-A: no exploration, the model from travel only")
     rn.add_argument("--seed", type=int, default=0)
-    rn.add_argument("--transport", choices=["local"], default="local",
-                    help="local: every core in this process (the Zenoh wiring of the advisors and arbiter is next)")
+    rn.add_argument("--transport", choices=["local", "zenoh"], default="local",
+                    help="local: every core in this process; zenoh: the five services as processes over Zenoh")
     rn.add_argument("--json", default="")
+    rn.add_argument("--rrd", default="", help="write a Rerun recording here (zenoh: merged from every service)")
+    rn.add_argument("--run", default="", help="run id (default: a fresh one)")
+    rn.add_argument("--listen", default="", help="endpoint for the simulator (default: a free loopback port)")
     rn.set_defaults(func=cmd_run)
 
     exn = service("explorer", cmd_explorer, "run the explorer node against a running simulator")
@@ -612,6 +731,14 @@ def build_parser() -> argparse.ArgumentParser:
     exn.add_argument("--exit", action="store_true", help="exit when exploration ends instead of serving the skeleton")
 
     service("planner", cmd_planner, "run the skeleton planner node (plans on the newest skeleton)")
+    service("advisors", cmd_advisors, "run the advisors node (follows sim/view, answers advisors/advise)")
+    arb = service("arbiter", cmd_arbiter, "run the arbiter node: a task of targets against the running services")
+    arb.add_argument("world", help="the world (its target lists, and scoring coverage; never used to decide)")
+    arb.add_argument("--targets", required=True, help="a target list of the world (e.g. task-1) or a target file")
+    arb.add_argument("--ablation", action="store_true", help="SemaFORR-A: no explorer; reset the simulator itself")
+    arb.add_argument("--seed", type=int, default=0)
+    arb.add_argument("--json", default="", help="write the run's JSON here")
+    arb.add_argument("--wait", type=float, default=60.0, help="seconds to wait for the other services")
 
     router = sub.add_parser("router", parents=[common], help="a Zenoh router in Python (for compose and tests)")
     router.add_argument("--listen", default="tcp/0.0.0.0:7447")

@@ -42,8 +42,8 @@ KEY_TABLE: dict[str, tuple[str, str, str, str]] = {
     "planner_plan": ("planner/plan", "queryable", "PlanRequest -> PlanReply (on the newest skeleton)", "planner"),
     "planner_stats": ("planner/stats", "queryable", "-> NodeStats", "planner"),
     "planner_alive": ("planner/alive", "liveliness", "token while the planner serves", "planner"),
-    "planner_learned": ("planner/learned", "publisher", "SkeletonUpdate (the model learned during travel)",
-                        "arbiter"),
+    "planner_learned": ("planner/learned", "queryable", "SkeletonUpdate (learned in travel) -> PlanReply "
+                        "(ok, the version now held)", "planner"),
     "advisors_advise": ("advisors/advise", "queryable", "AdviseRequest -> AdviseReply (for the view of that step)",
                         "advisors"),
     "advisors_stats": ("advisors/stats", "queryable", "-> NodeStats", "advisors"),

@@ -18,8 +18,10 @@ Layout (all in metres, world frame, y up):
 | `model/regions`        | Points2D       | skeleton regions (disc radius = region) |
 | `model/edges`          | LineStrips2D   | skeleton edges through their endpoints |
 | `explorer/events`      | TextLog        | passages begun and ended, travel       |
-| `plan/waypoints`       | LineStrips2D   | a plan's waypoints (the main job)      |
-| `arbiter/...`          |                | later services, same scheme            |
+| `plan/waypoints`       | LineStrips2D   | the current target's plan (waypoints)  |
+| `plan/target`          | Points2D       | the current target                     |
+| `arbiter/votes`        | BarChart       | tier 3: each surviving action's total  |
+| `arbiter/events`       | TextLog        | each decision: tier, advisor, reason   |
 
 Timelines: `step` (sequence: the view number) and `sim_time` (duration, seconds).
 A recording goes to an `.rrd` file by default; `connect` streams to a viewer instead.
@@ -47,6 +49,10 @@ CANDIDATES = "model/candidates"
 REGIONS = "model/regions"
 EDGES = "model/edges"
 EXPLORER_EVENTS = "explorer/events"
+PLAN = "plan/waypoints"
+TARGET = "plan/target"
+VOTES = "arbiter/votes"
+ARBITER_EVENTS = "arbiter/events"
 
 WALL_COLOR = (60, 60, 70)
 ROBOT_COLOR = (230, 120, 20)
@@ -140,6 +146,20 @@ class Recording:
         r = np.asarray(regions, np.float32).reshape(-1, 3)
         self.rec.log(REGIONS, rr.Points2D(r[:, :2], radii=r[:, 2], colors=[(20, 160, 60, 90)]))
         self.rec.log(EDGES, rr.LineStrips2D(edges, colors=[(230, 120, 0)], radii=[0.06]))
+
+    def plan(self, target: tuple[float, float], waypoints: list[tuple[float, float]]) -> None:
+        if self.rec is None:
+            return
+        self.rec.log(TARGET, rr.Points2D([target], radii=[0.4], colors=[(200, 0, 200)]))
+        self.rec.log(PLAN, rr.LineStrips2D([np.asarray(waypoints, np.float32).reshape(-1, 2)] if waypoints else [],
+                                           colors=[(200, 0, 200)], radii=[0.1]))
+
+    def decision(self, tier: int, advisor: str, action: str, reason: str, totals=()) -> None:
+        if self.rec is None:
+            return
+        self.rec.log(ARBITER_EVENTS, rr.TextLog(f"tier {tier} {advisor}: {action} ({reason})"))
+        if totals:
+            self.rec.log(VOTES, rr.BarChart(np.asarray(totals, dtype=np.float32)))
 
     def event(self, text: str, level: str = "INFO", path: str = SIM_EVENTS) -> None:
         if self.rec is not None:

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
+
 from services.advisors.panel import Panel
 from services.explorer.core import HLCExplorer
 from services.explorer.evaluate import free_cells, model_cells
@@ -27,6 +29,18 @@ def coverage_of(world: World, skeleton, cell_m: float = 1.0) -> float:
     grid = PassageGrid(world.bounds, cell_m)
     free = free_cells(world, grid)
     return float((model_cells(skeleton, grid) & free).sum() / max(1, free.sum()))
+
+
+def path_length(path: list[tuple[float, float]]) -> float:
+    p = np.asarray(path, dtype=np.float64).reshape(-1, 2)
+    return float(np.hypot(*np.diff(p, axis=0).T).sum()) if len(p) > 1 else 0.0
+
+
+def trajectory_digest(path: list[tuple[float, float]]) -> str:
+    """A fingerprint of every position of the run (exact floats): equal runs, equal digests."""
+    import hashlib
+
+    return hashlib.sha256(np.asarray(path, dtype="<f8").tobytes()).hexdigest()
 
 
 def run_task(world: World, cfg: Config, targets: list[tuple[float, float]], seed: int = 0,
@@ -52,9 +66,11 @@ def run_task(world: World, cfg: Config, targets: list[tuple[float, float]], seed
         final = skeleton_message(run_id, core.skeleton, view.step, view.sim_time_s, True, core, view)
     nav = Navigator(cfg, panel.advise, SkeletonPlanner(cfg.planner), seed=seed, skeleton=final, path=path,
                     sensed=panel.sensed, run_id=run_id)
-    explore = (view.sim_time_s, core.distance_m) if not ablation else (0.0, 0.0)
-    return travel(world, cfg, nav, view, targets, lambda v, a: sim.act(v.step, a), explore, t_wall, seed,
-                  ablation, progress)
+    explore = (view.sim_time_s, path_length(path)) if not ablation else (0.0, 0.0)
+    result = travel(world, cfg, nav, view, targets, lambda v, a: sim.act(v.step, a), explore, t_wall, seed,
+                    ablation, progress)
+    result["run_id"], result["transport"] = run_id, "local"
+    return result
 
 
 def travel(world: World, cfg: Config, nav: Navigator, view, targets, act, explore: tuple[float, float],
@@ -94,6 +110,7 @@ def result_of(world: World, nav: Navigator, plan_times, explore, coverage_initia
         "skeleton": {"vertices": len(nav.skeleton.regions), "edges": len(nav.skeleton.edges)},
         "collisions": sum(r.collisions for r in records),
         "wall_time_s": round(time.perf_counter() - t_wall, 3),
+        "trajectory_sha256": trajectory_digest(nav.path), "final_pose": list(nav.final_pose),
         "per_target": [{"target": list(r.target), "reached": r.reached, "actions": r.actions,
                         "time_s": round(r.time_s, 3), "distance_m": round(r.distance_m, 3),
                         **({"reason": r.reason} if not r.reached else {}),

@@ -80,6 +80,7 @@ class Navigator:
         self.regions: list[Region] = list(self.skeleton.regions)
         self.path: list[tuple[float, float]] = list(path or [])
         self.missing_advice = 0
+        self.final_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
         self.laser = None
         self.sensed = sensed  # the robot's own occupancy (FindAWay routes through it)
         self.records: list[TargetRecord] = []
@@ -177,6 +178,7 @@ class Navigator:
             if self.sensed is not None:
                 self.sensed.observe(view)
         self._last = view
+        self.final_pose = (round(p.x, 6), round(p.y, 6), round(p.theta, 6))
         # waypoints passed stay passed (Enforcer heads for the next unvisited one)
         if self.plan is not None:
             wps, within = self.plan.waypoints, self.cfg.advisors.waypoint_visited_m

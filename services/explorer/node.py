@@ -93,7 +93,8 @@ class SkeletonPublisher:
         self.lock = threading.Lock()
         self.latest: SkeletonUpdate = SkeletonUpdate(run_id, 0, 0, 0.0, [], [])
         self.counters = bus.Counters()
-        self.pub = session.declare_publisher(self.keys.explorer_skeleton, encoding=bus.MSGPACK)
+        self.pub = session.declare_publisher(self.keys.explorer_skeleton, encoding=bus.MSGPACK,
+                                              congestion_control=zenoh.CongestionControl.BLOCK)
         self.queryables = [session.declare_queryable(self.keys.explorer_snapshot, self._on_snapshot),
                            session.declare_queryable(self.keys.explorer_stats, self._on_stats)]
         self.token = session.liveliness().declare_token(self.keys.explorer_alive)

@@ -1,5 +1,8 @@
 """The planner node: subscribes to skeleton versions, answers `planner/plan` on the newest one.
 
+During travel the arbiter sends the skeleton it learned on `planner/learned` (a query, so the
+planner holds that version before the arbiter's next plan request: no timing involved).
+
 On start it asks the explorer for its newest snapshot (it may have joined late), then follows
 `explorer/skeleton`. Malformed requests and updates are logged, counted and dropped.
 """
@@ -44,7 +47,8 @@ class PlannerNode:
         k = self.keys
         self._sub = s.declare_subscriber(k.explorer_skeleton, self._on_skeleton)
         self._queryables = [s.declare_queryable(k.planner_plan, self._on_plan),
-                            s.declare_queryable(k.planner_stats, self._on_stats)]
+                            s.declare_queryable(k.planner_stats, self._on_stats),
+                            s.declare_queryable(k.planner_learned, self._on_learned)]
         self._token = s.liveliness().declare_token(k.planner_alive)
         self._fetch_snapshot()
         return self
@@ -81,6 +85,21 @@ class PlannerNode:
                 self.counters.count("dropped", str(exc))
                 log.warning("dropped a malformed plan request: %s", exc)
                 reply = PlanReply(ok=False, error=f"malformed request: {exc}")
+        bus.reply(query, reply)
+
+    def _on_learned(self, query: zenoh.Query) -> None:
+        """The arbiter's skeleton learned during travel: take it, say which version is held."""
+        with self.lock:
+            self.counters.count("received")
+            try:
+                msg = decode(query.payload.to_bytes() if query.payload is not None else b"", SkeletonUpdate)
+                self.core.update(msg)
+                self.counters.count("served")
+                reply = PlanReply(ok=True, skeleton_version=self.core.model.version if self.core.model else 0)
+            except MessageError as exc:
+                self.counters.count("dropped", str(exc))
+                log.warning("dropped a malformed learned skeleton: %s", exc)
+                reply = PlanReply(ok=False, error=f"malformed skeleton: {exc}")
         bus.reply(query, reply)
 
     def _on_stats(self, query: zenoh.Query) -> None:

@@ -48,7 +48,8 @@ class SimulatorNode:
     def start(self) -> "SimulatorNode":
         self.session = bus.open_session(self.config.bus)
         s, k = self.session, self.keys
-        self._pub = s.declare_publisher(k.sim_view, encoding=bus.MSGPACK, express=True)
+        self._pub = s.declare_publisher(k.sim_view, encoding=bus.MSGPACK, express=True,
+                                         congestion_control=zenoh.CongestionControl.BLOCK)  # lose no view
         self._queryables = [
             s.declare_queryable(k.sim_reset, lambda q: self._serve(q, self._on_reset)),
             s.declare_queryable(k.sim_act, lambda q: self._serve(q, self._on_act)),

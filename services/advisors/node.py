@@ -1,0 +1,148 @@
+"""The advisors node: follows `sim/view`, answers `advisors/advise` for the view of each step.
+
+A thin Zenoh adapter around `Panel`. Every view is observed in step order (the sensed map is
+built from all of them, exploration included, so the node should be up before the robot
+moves). A request for step N is answered once the view of step N has arrived; if it does not
+come within `bus.request_timeout_s` the reply says so (`ok = False`) and the arbiter decides
+without advice. One worker thread does all the work, in arrival order, so the answers do not
+depend on timing. Malformed views and requests are logged, counted and dropped.
+"""
+
+from __future__ import annotations
+
+import logging
+import queue
+import threading
+import time
+
+import zenoh
+
+from shared import bus
+from shared.config import Config
+from shared.messages import AdviseReply, AdviseRequest, MessageError, View, decode
+
+from .panel import Panel
+
+log = logging.getLogger("semaforr.advisors")
+
+KEEP_VIEWS = 256  # views kept for requests that come late
+
+
+class AdvisorsNode:
+    def __init__(self, config: Config, run_id: str, bounds: tuple[float, float, float, float] | None = None):
+        self.cfg = config
+        self.keys = bus.Keys(run_id)
+        self.bounds = bounds
+        self.panel: Panel | None = None
+        self.counters = bus.Counters()
+        self.inbox: queue.Queue = queue.Queue()
+        self.views: dict[int, View] = {}
+        self.last_step = -1
+        self.stopped = threading.Event()
+        self.session: zenoh.Session | None = None
+        self.lock = threading.Lock()
+
+    def start(self, wait_s: float = 30.0) -> "AdvisorsNode":
+        self.session = s = bus.open_session(self.cfg.bus)
+        k = self.keys
+        if self.bounds is None:  # the footprint comes from the simulator (never the walls)
+            from services.simulator.client import SimClient
+
+            sim = SimClient(s, k.run_id, self.cfg.bus.request_timeout_s)
+            sim.wait_ready(wait_s)
+            self.bounds = sim.info().bounds
+        self.panel = Panel(self.cfg, self.bounds)
+        self._sub = s.declare_subscriber(k.sim_view, lambda sample: self.inbox.put(("view", sample.payload.to_bytes())))
+        self._queryables = [s.declare_queryable(k.advisors_advise, lambda q: self.inbox.put(("query", q))),
+                            s.declare_queryable(k.advisors_stats, self._on_stats)]
+        self._token = s.liveliness().declare_token(k.advisors_alive)
+        self._worker = threading.Thread(target=self._work, name="advisors", daemon=True)
+        self._worker.start()
+        return self
+
+    # -- the worker: views and requests in arrival order -----------------------------------------
+
+    def _take_view(self, payload: bytes) -> None:
+        try:
+            view = decode(payload, View)
+        except MessageError as exc:
+            with self.lock:
+                self.counters.count("dropped", str(exc))
+            log.warning("dropped a malformed view: %s", exc)
+            return
+        if view.step <= self.last_step and view.step in self.views:
+            return  # a repeat
+        self.panel.observe(view)
+        self.views[view.step] = view
+        self.last_step = max(self.last_step, view.step)
+        for old in [s for s in self.views if s < self.last_step - KEEP_VIEWS]:
+            del self.views[old]
+
+    def _answer(self, query: zenoh.Query) -> None:
+        with self.lock:
+            self.counters.count("received")
+        try:
+            req = decode(query.payload.to_bytes() if query.payload is not None else b"", AdviseRequest)
+        except MessageError as exc:
+            with self.lock:
+                self.counters.count("dropped", str(exc))
+            log.warning("dropped a malformed advise request: %s", exc)
+            with query:
+                bus.reply(query, AdviseReply(ok=False, error=f"malformed request: {exc}"))
+            return
+        deadline = time.monotonic() + self.cfg.bus.request_timeout_s
+        while req.step not in self.views and time.monotonic() < deadline:
+            try:
+                kind, item = self.inbox.get(timeout=max(0.0, deadline - time.monotonic()))
+            except queue.Empty:
+                break
+            if kind == "view":
+                self._take_view(item)
+            else:
+                self.inbox.put((kind, item))  # another request: after this one
+                time.sleep(0.001)
+        view = self.views.get(req.step)
+        with query:
+            if view is None:
+                with self.lock:
+                    self.counters.count("refused", f"no view of step {req.step}")
+                bus.reply(query, AdviseReply(ok=False, step=req.step, error=f"no view of step {req.step} arrived"))
+                return
+            reply = self.panel.advise(req, view)
+            with self.lock:
+                self.counters.count("served")
+            bus.reply(query, reply)
+
+    def _work(self) -> None:
+        while not self.stopped.is_set():
+            try:
+                kind, item = self.inbox.get(timeout=0.2)
+            except queue.Empty:
+                continue
+            try:
+                if kind == "view":
+                    self._take_view(item)
+                else:
+                    self._answer(item)
+            except Exception:  # never let one bad input kill the service
+                log.exception("advisors: failed on a %s", kind)
+                with self.lock:
+                    self.counters.count("dropped", f"internal error on a {kind}")
+
+    def _on_stats(self, query: zenoh.Query) -> None:
+        with self.lock:
+            msg = self.counters.stats("advisors")
+        bus.reply(query, msg)
+
+    def run(self) -> None:
+        self.stopped.wait()
+
+    def stop(self) -> None:
+        self.stopped.set()
+
+    def close(self) -> None:
+        self.stopped.set()
+        if self.session is not None:
+            bus.undeclare_all(self._token, self._queryables, self._sub)
+            self.session.close()
+            self.session = None

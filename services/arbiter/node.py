@@ -1,0 +1,197 @@
+"""The arbiter node: the controller of a task over Zenoh.
+
+It follows `sim/view` from the first view on (the exploration path and the sensed map come
+from there) and `explorer/skeleton` until the final version, then runs the `Navigator` over
+the targets: plans from `planner/plan` (the skeleton learned during travel goes to
+`planner/learned` first), advice from `advisors/advise` for each step, actions to `sim/act`.
+Every decision is published on `arbiter/decision` and the run's JSON on `arbiter/result`.
+
+A missing advisors service does not stall the robot: an advise request that gets no answer
+within `bus.request_timeout_s` makes the decision a pause (logged and counted in the JSON as
+`decisions_without_advice`), and each pause costs one of the target's actions. A missing
+planner means no plan; the advisors still steer toward the target. SemaFORR-A (`ablation`)
+resets the simulator itself, since no explorer runs.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import queue
+import threading
+import time
+
+import zenoh
+
+from services.advisors.panel import sensed_map
+from services.planner.core import Plan
+from services.simulator.client import SimClient
+from shared import bus
+from shared.config import Config
+from shared.logging import Recording
+from shared.messages import (AdviseReply, AdviseRequest, DecisionRecord, MessageError, PlanReply, PlanRequest,
+                             Point, SkeletonUpdate, View, decode, encode)
+
+from .run import path_length, travel
+from .tasks import Navigator
+
+log = logging.getLogger("semaforr.arbiter")
+
+
+class RemotePlanner:
+    """The planner service behind the interface the Navigator expects of a planner."""
+
+    def __init__(self, session: zenoh.Session, keys: bus.Keys, timeout_s: float):
+        self.session, self.keys, self.timeout_s = session, keys, timeout_s
+        self.sent_version = -1
+
+    def update(self, msg: SkeletonUpdate) -> None:
+        if msg.version <= self.sent_version:
+            return
+        try:
+            reply = decode(bus.request(self.session, self.keys.planner_learned, encode(msg), self.timeout_s), PlanReply)
+            if reply.ok:
+                self.sent_version = msg.version
+        except (bus.RequestTimeout, RuntimeError, MessageError) as exc:
+            log.warning("the planner did not take skeleton version %d: %s", msg.version, exc)
+
+    def plan(self, start: tuple[float, float], target: tuple[float, float]) -> Plan | None:
+        req = PlanRequest(self.keys.run_id, Point(*start), Point(*target))
+        try:
+            reply = decode(bus.request(self.session, self.keys.planner_plan, encode(req), self.timeout_s), PlanReply)
+        except (bus.RequestTimeout, RuntimeError, MessageError) as exc:
+            log.warning("no plan (%s): the advisors steer without one", exc)
+            return None
+        if not reply.ok:
+            return None
+        return Plan([(w.x, w.y) for w in reply.waypoints], list(reply.regions), reply.start_rule, reply.target_rule,
+                    reply.cost_m, reply.skeleton_version)
+
+
+class ArbiterNode:
+    def __init__(self, config: Config, run_id: str, world, targets: list[tuple[float, float]], seed: int = 0,
+                 ablation: bool = False, recording: Recording | None = None, progress=None):
+        """`world` is used only to score the run (coverage against the true free space), never to decide."""
+        self.cfg, self.world, self.targets = config, world, targets
+        self.seed, self.ablation = seed, ablation
+        self.keys = bus.Keys(run_id)
+        self.rec = recording or Recording(run_id)
+        self.progress = progress
+        self.views: queue.Queue = queue.Queue()
+        self.final: SkeletonUpdate | None = None
+        self.got_final = threading.Event()
+        self.advisors_alive = threading.Event()
+        self.counters = bus.Counters()
+        self.session: zenoh.Session | None = None
+
+    def _on_skeleton(self, sample: zenoh.Sample) -> None:
+        try:
+            msg = decode(sample.payload.to_bytes(), SkeletonUpdate)
+        except MessageError as exc:
+            self.counters.count("dropped", str(exc))
+            log.warning("dropped a malformed skeleton update: %s", exc)
+            return
+        if msg.final:
+            self.final = msg
+            self.got_final.set()
+
+    def _on_advisors(self, sample: zenoh.Sample) -> None:
+        alive = sample.kind == zenoh.SampleKind.PUT
+        if alive != self.advisors_alive.is_set():
+            log.warning("the advisors are %s", "back" if alive else "gone (liveliness lost): pausing until they return")
+        (self.advisors_alive.set if alive else self.advisors_alive.clear)()
+
+    def _advise(self, req: AdviseRequest, view: View) -> AdviseReply | None:
+        if not self.advisors_alive.is_set():
+            return AdviseReply(ok=False, step=req.step, error="the advisors are gone (liveliness lost)")
+        try:
+            return decode(bus.request(self.session, self.keys.advisors_advise, encode(req),
+                                      self.cfg.bus.request_timeout_s), AdviseReply)
+        except (bus.RequestTimeout, RuntimeError, MessageError) as exc:
+            log.warning("step %d: no advice (%s); deciding without it", req.step, exc)
+            return None
+
+    def _next_view(self, timeout_s: float) -> View | None:
+        try:
+            payload = self.views.get(timeout=timeout_s)
+        except queue.Empty:
+            return None
+        try:
+            return decode(payload, View)
+        except MessageError as exc:
+            self.counters.count("dropped", str(exc))
+            log.warning("dropped a malformed view: %s", exc)
+            return None
+
+    def run(self, wait_s: float = 60.0, explore_timeout_s: float = 3600.0) -> dict:
+        t_wall = time.perf_counter()
+        cfg, k = self.cfg, self.keys
+        self.session = s = bus.open_session(cfg.bus)
+        sub_views = s.declare_subscriber(k.sim_view, lambda sample: self.views.put(sample.payload.to_bytes()))
+        sub_skeleton = s.declare_subscriber(k.explorer_skeleton, self._on_skeleton)
+        token = s.liveliness().declare_token(k.arbiter_alive)
+        watch = s.liveliness().declare_subscriber(k.advisors_alive, self._on_advisors, history=True)
+        decisions = s.declare_publisher(k.arbiter_decision, encoding=bus.MSGPACK,
+                                        congestion_control=zenoh.CongestionControl.BLOCK)
+        following = [sub_views]  # undeclared once the exploration's views are all in
+        try:
+            sim = SimClient(s, k.run_id, cfg.bus.request_timeout_s)
+            sim.wait_ready(wait_s)
+            for name in ("planner_alive", "advisors_alive"):
+                if not bus.wait_for_liveliness(s, k.key(name), wait_s):
+                    raise RuntimeError(f"no {name.split('_')[0]} alive on {k.key(name)} after {wait_s:g} s")
+            bounds = sim.info().bounds
+            sensed = sensed_map(cfg, bounds)
+            path: list[tuple[float, float]] = []
+            last: View | None = None
+            if self.ablation:
+                bus.undeclare_all(following.pop())
+                last = sim.reset(seed=self.seed)
+                path.append((last.pose.x, last.pose.y))
+                sensed.observe(last)
+                explore = (0.0, 0.0)
+            else:
+                # exploration: every view the explorer's actions produce, up to the final skeleton's step
+                deadline = time.monotonic() + explore_timeout_s
+                while True:
+                    if self.got_final.is_set() and last is not None and last.step >= self.final.step:
+                        break
+                    if time.monotonic() > deadline:
+                        raise RuntimeError(f"no final skeleton within {explore_timeout_s:g} s")
+                    view = self._next_view(0.5)
+                    if view is None:
+                        continue
+                    if last is not None and view.step <= last.step and view.step != 0:
+                        continue  # a repeat
+                    path.append((view.pose.x, view.pose.y))
+                    sensed.observe(view)
+                    last = view
+                explore = (last.sim_time_s, path_length(path))
+                bus.undeclare_all(following.pop())  # from here on the views come back from sim/act
+            planner = RemotePlanner(s, k, cfg.bus.request_timeout_s)
+            nav = Navigator(cfg, self._advise, planner, seed=self.seed, skeleton=self.final if not self.ablation else None,
+                            path=path, sensed=sensed, run_id=k.run_id)
+            rec = self.rec
+
+            def on_decision(index: int, view: View, d) -> None:
+                decisions.put(encode(DecisionRecord(k.run_id, view.step, index, d.action, d.tier, d.advisor,
+                                                    d.reason)), encoding=bus.MSGPACK)
+                if rec.enabled:
+                    rec.set_time(view.step, view.sim_time_s)
+                    p = view.pose
+                    rec.robot(p.x, p.y, p.theta, cfg.robot.radius_m)
+                    if view.step % 5 == 0:
+                        rec.scan(p.x, p.y, p.theta, view.ranges_array(), view.angles(), view.range_max)
+                    if nav.records is not None and nav._record is not None and nav._record.actions == 1:
+                        rec.plan(nav._record.target, nav.plan.waypoints if nav.plan else [])
+                    rec.decision(d.tier, d.advisor, str(d.action), d.reason, d.totals)
+
+            result = travel(self.world, cfg, nav, last, self.targets, lambda v, a: sim.act(v.step, a), explore,
+                            t_wall, self.seed, self.ablation, self.progress, on_decision)
+            result["run_id"], result["transport"] = k.run_id, "zenoh"
+            s.put(k.arbiter_result, json.dumps(result).encode())
+            return result
+        finally:
+            bus.undeclare_all(token, watch, decisions, sub_skeleton, following)
+            s.close()
+            self.session = None
