@@ -234,80 +234,38 @@ def connect_to(cfg: Config, endpoint: str):
 
 
 def cmd_up(args) -> int:
-    """The main job: the services so far as separate processes over Zenoh on loopback.
+    """The main job: the five services as separate processes over Zenoh on loopback.
 
-    The simulator, the HLC explorer and the skeleton planner each run as their own process;
-    the explorer drives the simulator through 20 simulated minutes of exploration (or
-    `--minutes`), the planner follows the skeleton, and this process then asks it for a plan
-    from the start to the world's first target. The explorer's recording (robot, scans,
-    passage grid, skeleton) and this process's (walls, targets, the plan) are merged into one
-    `.rrd` with `rerun rrd merge`.
+    The simulator, the HLC explorer, the skeleton planner, the advisors and the arbiter each
+    run as their own process. The explorer drives the simulator through 20 simulated minutes
+    of exploration (or `--minutes`); the arbiter then takes the final skeleton and runs a task
+    of targets (`--targets`, default the world's first list), asking the planner for plans and
+    the advisors for their rulings and comments at every step. The services' recordings
+    (world, robot, scans, passage grid, skeleton, plans, the arbiter's votes) are merged into
+    one `.rrd` with `rerun rrd merge`.
     """
     import tempfile
 
-    from shared import bus
-    from shared.logging import Recording
-    from shared.messages import PlanReply, PlanRequest, Point, decode, encode
     from worlds import load_world
 
     cfg = _config(args)
     world = load_world(args.world, cfg.robot.radius_m)
+    targets = args.targets or next(iter(world.targets), "")
+    if not targets:
+        print(f"semaforr: error: {world.name} has no target lists; pass --targets FILE", file=sys.stderr)
+        return 2
+    if args.minutes is not None:
+        args.set = [*(args.set or []), f"explorer.minutes={args.minutes}"]
     run_id = args.run or f"up-{uuid.uuid4().hex[:8]}"
     rrd = str(Path(args.rrd).resolve())
     parts = Path(tempfile.mkdtemp(prefix="semaforr-up-"))
-    extra = []
-    for item in args.set or []:
-        extra += ["--set", item]
-    if args.config:
-        extra += ["--config", args.config]
-    sim, endpoint = start_simulator(args, args.world, run_id)
-    planner = spawn_service(["planner", "--run", run_id, "--connect", endpoint, *extra])
-    session = connect_to(cfg, endpoint)
-    procs = [sim, planner]
-    summary: dict = {"run_id": run_id, "world": world.name}
-    rec = Recording(run_id, rrd_path=str(parts / "up.rrd"))
-    rec.walls(world.segments)
-    rec.targets(world.targets)
-    try:
-        keys = bus.Keys(run_id)
-        if not bus.wait_for_liveliness(session, keys.sim_alive, 60) or \
-                not bus.wait_for_liveliness(session, keys.planner_alive, 60):
-            raise RuntimeError("the simulator or the planner did not come up")
-        explorer = spawn_service(["explorer", "--run", run_id, "--connect", endpoint, "--exit", "--seed",
-                                  str(args.seed), "--json", str(parts / "explorer.json"),
-                                  "--rrd", str(parts / "explorer.rrd"),
-                                  *(["--minutes", str(args.minutes)] if args.minutes is not None else []), *extra])
-        procs.append(explorer)
-        try:
-            explorer.wait(timeout=args.timeout)
-        except subprocess.TimeoutExpired:
-            raise RuntimeError(f"exploration did not finish within {args.timeout:g} s") from None
-        if explorer.returncode != 0:
-            raise RuntimeError(f"the explorer exited with {explorer.returncode}:\n{stop_service(explorer)}")
-        summary["exploration"] = json.loads((parts / "explorer.json").read_text())
-        if world.targets:
-            target = next(iter(world.targets.values()))[-1]
-            request = PlanRequest(run_id, Point(world.start.x, world.start.y), Point(*target))
-            reply = decode(bus.request(session, keys.planner_plan, encode(request), 10.0), PlanReply)
-            summary["plan"] = {"target": list(target), "ok": reply.ok, "waypoints": len(reply.waypoints),
-                               "regions": len(reply.regions), "rules": [reply.start_rule, reply.target_rule],
-                               "cost_m": round(reply.cost_m, 2), "error": reply.error}
-            if reply.ok:
-                rec.event(f"plan to {target}: {len(reply.waypoints)} waypoints", path="plan/events")
-                import rerun as rr
-                rec.rec.log("plan/waypoints", rr.LineStrips2D([[(w.x, w.y) for w in reply.waypoints]],
-                                                               colors=[(200, 0, 200)], radii=[0.12]), static=True)
-    finally:
-        session.close()
-        rec.close()
-        for proc in reversed(procs):
-            stop_service(proc)
-    pieces = [str(p) for p in (parts / "up.rrd", parts / "explorer.rrd") if p.exists()]
-    merged = subprocess.run([sys.executable, "-m", "rerun", "rrd", "merge", *pieces, "-o", rrd],
-                            capture_output=True, text=True)
-    if merged.returncode != 0:
-        print(merged.stderr, file=sys.stderr)
-        return 1
+    result = run_system(cfg, args, args.world, targets, run_id, parts, seed=args.seed, rrd=True,
+                        timeout_s=args.timeout)
+    _merge_rrd(parts, rrd)
+    if args.json:
+        Path(args.json).write_text(json.dumps(result, indent=1))
+    summary = {k: v for k, v in result.items() if k != "per_target"}
+    summary["targets"] = targets
     summary["rrd"] = rrd
     print(json.dumps(summary, indent=2))
     print(f"open the recording with: rerun {rrd}")
@@ -657,14 +615,16 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="semaforr", description=__doc__.split("\n")[0], parents=[common])
     sub = p.add_subparsers(dest="command", required=True)
 
-    up = sub.add_parser("up", parents=[common], help="the main job: simulator, explorer and planner as processes")
+    up = sub.add_parser("up", parents=[common], help="the main job: all five services as processes, explore then a task")
     up.add_argument("--world", default=DEFAULT_WORLD)
     up.add_argument("--minutes", type=float, default=None, help="simulated minutes of exploration (default 20)")
     up.add_argument("--seed", type=int, default=0)
     up.add_argument("--rrd", default="semaforr-up.rrd")
     up.add_argument("--run", default="", help="run id (default: a fresh one)")
     up.add_argument("--listen", default="", help="endpoint for the simulator (default: a free loopback port)")
-    up.add_argument("--timeout", type=float, default=600.0, help="seconds to wait for exploration to finish")
+    up.add_argument("--targets", default="", help="a target list of the world or a target file (default: its first)")
+    up.add_argument("--json", default="", help="write the run's JSON here")
+    up.add_argument("--timeout", type=float, default=1800.0, help="seconds to wait for the task to finish")
     up.set_defaults(func=cmd_up)
 
     def service(name: str, func, help_text: str):

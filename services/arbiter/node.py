@@ -173,18 +173,21 @@ class ArbiterNode:
                             path=path, sensed=sensed, run_id=k.run_id)
             rec = self.rec
 
+            shown = {"version": -1}
+
             def on_decision(index: int, view: View, d) -> None:
                 decisions.put(encode(DecisionRecord(k.run_id, view.step, index, d.action, d.tier, d.advisor,
-                                                    d.reason)), encoding=bus.MSGPACK)
-                if rec.enabled:
-                    rec.set_time(view.step, view.sim_time_s)
-                    p = view.pose
-                    rec.robot(p.x, p.y, p.theta, cfg.robot.radius_m)
-                    if view.step % 5 == 0:
-                        rec.scan(p.x, p.y, p.theta, view.ranges_array(), view.angles(), view.range_max)
-                    if nav.records is not None and nav._record is not None and nav._record.actions == 1:
-                        rec.plan(nav._record.target, nav.plan.waypoints if nav.plan else [])
-                    rec.decision(d.tier, d.advisor, str(d.action), d.reason, d.totals)
+                                                    d.reason)))
+                if not rec.enabled:  # the simulator's recording shows the robot and its scans
+                    return
+                rec.set_time(view.step, view.sim_time_s)
+                if nav._record is not None and nav._record.actions == 1:
+                    rec.plan(nav._record.target, nav.plan.waypoints if nav.plan else [])
+                    if nav.skeleton.version != shown["version"]:
+                        shown["version"] = nav.skeleton.version
+                        sk = nav.skeleton
+                        rec.skeleton(sk.centres(), [[e.endpoint_a, e.endpoint_b] for e in sk.edges.values()])
+                rec.decision(d.tier, d.advisor, str(d.action), d.reason, d.totals)
 
             result = travel(self.world, cfg, nav, last, self.targets, lambda v, a: sim.act(v.step, a), explore,
                             t_wall, self.seed, self.ablation, self.progress, on_decision)
