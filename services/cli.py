@@ -117,7 +117,7 @@ def cmd_arbiter(args) -> int:
     cfg = _config(args)
     _client_bus(cfg, args)
     world = load_world(args.world, cfg.robot.radius_m)
-    targets = read_targets(world, args.targets)
+    targets = read_targets(world, args.targets or next(iter(world.targets), ""))
     rec = Recording(args.run, rrd_path=args.rrd or "", connect_url=args.rerun_connect or "")
     rec.walls(world.segments)
     rec.targets(world.targets)
@@ -354,6 +354,11 @@ def cmd_explorer(args) -> int:
     try:
         sim = SimClient(session, args.run, cfg.bus.request_timeout_s)
         sim.wait_ready(args.wait)
+        for name in filter(None, (args.wait_for or "").split(",")):
+            key = f"{bus.PREFIX}/{args.run}/{name.strip()}/alive"
+            if not bus.wait_for_liveliness(session, key, args.wait):
+                raise RuntimeError(f"explorer: nothing alive on {key} after {args.wait:g} s")
+            time.sleep(0.5)  # let the simulator learn of that service's subscriptions before the first view
         publisher = SkeletonPublisher(session, args.run)
         core, last, wall = run_exploration(sim, cfg, args.run, seed=args.seed, recording=rec, publisher=publisher)
         summary = {"run_id": args.run, "decisions": len(core.points), "sim_time_s": round(last.sim_time_s, 3),
@@ -443,8 +448,8 @@ def run_system(cfg: Config, args, world_spec: str, targets_spec: str, run_id: st
         if not bus.wait_for_liveliness(session, keys.arbiter_alive, 60):
             raise RuntimeError(f"the arbiter did not come up:\n{stop_service(arbiter)}")
         if not ablation:
-            time.sleep(0.5)  # let the simulator learn of the new subscribers before the first view
-            procs.append(spawn_service(["explorer", "--exit", "--seed", str(seed), *rrd_of("explorer"),
+            procs.append(spawn_service(["explorer", "--exit", "--wait-for", "advisors,arbiter", "--seed", str(seed),
+                                        *rrd_of("explorer"),
                                         *(["--minutes", str(minutes)] if minutes is not None else []), *common]))
         try:
             arbiter.wait(timeout=timeout_s)
@@ -689,12 +694,17 @@ def build_parser() -> argparse.ArgumentParser:
     exn.add_argument("--json", default="", help="write a summary here when exploration ends")
     exn.add_argument("--wait", type=float, default=60.0, help="seconds to wait for the simulator to appear")
     exn.add_argument("--exit", action="store_true", help="exit when exploration ends instead of serving the skeleton")
+    exn.add_argument("--wait-for", default=os.environ.get("SEMAFORR_WAIT_FOR", ""),
+                     help="comma-separated services (e.g. advisors,arbiter) whose liveliness to wait for before "
+                          "the first action: they learn from every view (env SEMAFORR_WAIT_FOR)")
 
     service("planner", cmd_planner, "run the skeleton planner node (plans on the newest skeleton)")
     service("advisors", cmd_advisors, "run the advisors node (follows sim/view, answers advisors/advise)")
     arb = service("arbiter", cmd_arbiter, "run the arbiter node: a task of targets against the running services")
-    arb.add_argument("world", help="the world (its target lists, and scoring coverage; never used to decide)")
-    arb.add_argument("--targets", required=True, help="a target list of the world (e.g. task-1) or a target file")
+    arb.add_argument("world", nargs="?", default=os.environ.get("SEMAFORR_WORLD", DEFAULT_WORLD),
+                     help="the world (its target lists, and scoring coverage; never used to decide; env SEMAFORR_WORLD)")
+    arb.add_argument("--targets", default=os.environ.get("SEMAFORR_TARGETS", ""),
+                     help="a target list of the world or a target file (default: its first list; env SEMAFORR_TARGETS)")
     arb.add_argument("--ablation", action="store_true", help="SemaFORR-A: no explorer; reset the simulator itself")
     arb.add_argument("--seed", type=int, default=0)
     arb.add_argument("--json", default="", help="write the run's JSON here")

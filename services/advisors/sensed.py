@@ -92,6 +92,9 @@ class SensedMap:
 
     def observe_reference(self, view: View) -> None:
         """The slow definition `observe` must equal: one beam and one sample at a time."""
+        if view.step == self.last_step:
+            return
+        self.last_step = view.step
         p, r, ang, ok, hits = self._beams(view)
         step = self.cell * 0.5
         for k in range(len(r)):

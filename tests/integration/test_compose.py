@@ -61,15 +61,25 @@ def test_compose_services_run_as_local_processes_against_a_python_router(tmp_pat
         started.append(proc)
         return proc
 
+    targets = tmp_path / "two.conf"
+    targets.write_text("6.21 3.1\n16.426 6.002\n")
     try:
         start("simulator", SEMAFORR_WORLD="small-office")  # the default floor works too; a small one is quick
         start("planner")
-        explorer = start("explorer", SEMAFORR_MINUTES="1")
+        start("advisors", SEMAFORR_WORLD="small-office")
+        arbiter = start("arbiter", SEMAFORR_WORLD="small-office", SEMAFORR_TARGETS=str(targets))
+        explorer = start("explorer", SEMAFORR_MINUTES="2")
         out, _ = explorer.communicate(timeout=120)
         assert explorer.returncode == 0, out
         summary = json.loads((tmp_path / "explorer.json").read_text())
         assert summary["decisions"] > 20 and summary["skeleton"]["vertices"] > 0
+        out, _ = arbiter.communicate(timeout=180)
+        assert arbiter.returncode == 0, out
+        result = json.loads((tmp_path / "result.json").read_text())
+        assert result["targets_total"] == 2 and result["decisions_without_advice"] == 0
+        assert result["targets_reached"] >= 1
     finally:
         outputs = [stop_service(p) for p in reversed(started)]
     assert all(p.returncode == 0 for p in started), outputs
-    assert (tmp_path / "explorer.rrd").stat().st_size > 0
+    for name in ("explorer", "simulator", "arbiter"):
+        assert (tmp_path / f"{name}.rrd").stat().st_size > 0, name

@@ -1,0 +1,73 @@
+"""The robot's own occupancy: the kernel against its slow definition, ways through doorways and
+around walls, and targets walled off."""
+
+import dataclasses
+import math
+
+import numpy as np
+
+from services.advisors.base import Situation, action_set, predict
+from services.advisors.find_a_way import FindAWay
+from services.advisors.sensed import SensedMap
+from services.simulator.core import Simulator
+from shared.config import Config
+from shared.messages import Pose
+
+from ..simulator.conftest import box_world, cluttered_world
+
+CFG = Config()
+# two rooms 10 x 6 m joined by a 1.2 m doorway in the wall at x = 10 (y from 2.4 to 3.6)
+TWO_ROOMS = box_world(20.0, 6.0, extra=[[10.0, 0.0, 10.0, 2.4], [10.0, 3.6, 10.0, 6.0]])
+# the same, the doorway closed
+CLOSED = box_world(20.0, 6.0, extra=[[10.0, 0.0, 10.0, 6.0]])
+
+
+def views(world, poses):
+    """One view from each pose, numbered as consecutive steps (a map ignores a repeated step)."""
+    sim = Simulator(world, CFG)
+    return [dataclasses.replace(sim.reset("t", Pose(*p)), step=k) for k, p in enumerate(poses)]
+
+
+def test_the_observe_kernel_marks_exactly_the_cells_of_the_per_beam_reference():
+    for world, poses in ((TWO_ROOMS, [(3.0, 3.0, 0.0), (8.0, 2.0, 2.5)]),
+                         (cluttered_world(), [(1.5, 1.5, 0.3), (20.0, 15.0, -1.0)])):
+        fast, slow = SensedMap(world.bounds), SensedMap(world.bounds)
+        for v in views(world, poses):
+            fast.observe(v)
+            slow.observe_reference(v)
+        assert fast.hit.any() and fast.seen.any()
+        assert np.array_equal(fast.hit, slow.hit) and np.array_equal(fast.seen, slow.seen)
+
+
+def test_a_way_to_the_next_room_goes_through_the_doorway():
+    m = SensedMap(TWO_ROOMS.bounds)
+    for v in views(TWO_ROOMS, [(3.0, 3.0, 0.0), (8.0, 3.0, 0.0)]):
+        m.observe(v)
+    route = m.route((3.0, 3.0), (15.0, 1.0), 0.8)
+    assert route is not None and math.dist(route[-1], (15.0, 1.0)) <= 0.8
+    crossing = [p for a, p in zip(route, route[1:]) if (a[0] - 10.0) * (p[0] - 10.0) <= 0]
+    assert crossing and all(2.4 + 0.3 < p[1] < 3.6 - 0.3 for p in crossing)  # through the door, clear of its jambs
+
+
+def test_a_target_behind_a_wall_seen_whole_is_enclosed_and_one_behind_unseen_space_is_not():
+    closed = SensedMap(CLOSED.bounds)
+    for v in views(CLOSED, [(3.0, 3.0, 0.0), (8.0, 1.0, 0.0), (8.0, 5.0, 0.0)]):
+        closed.observe(v)
+    assert closed.enclosed((3.0, 3.0), (15.0, 3.0), 0.8)
+    assert closed.enclosed((3.0, 3.0), (-40.0, 3.0), 0.8)  # off the map
+    glimpse = SensedMap(TWO_ROOMS.bounds)
+    glimpse.observe(views(TWO_ROOMS, [(3.0, 3.0, math.pi)])[0])  # has not looked at the far wall yet
+    assert not glimpse.enclosed((3.0, 3.0), (15.0, 3.0), 0.8)
+
+
+def test_find_a_way_turns_toward_the_doorway_for_a_target_in_the_next_room():
+    m = SensedMap(TWO_ROOMS.bounds)
+    sim = Simulator(TWO_ROOMS, CFG)
+    view = sim.reset("t", Pose(7.0, 1.0, 0.0))  # facing the wall beside the door
+    m.observe(view)
+    actions = action_set(CFG)
+    s = Situation(view=view, target=(15.0, 1.0), config=CFG, actions=actions, outcomes=predict(view, actions, CFG),
+                  sensed=m)
+    ruling = FindAWay(CFG).rule(s)
+    assert ruling.mandate is not None and ruling.mandate.kind in ("left", "forward")  # the door is up and left
+    assert "the target" in ruling.reason
