@@ -1,15 +1,18 @@
 """The `semaforr` command line.
 
-    semaforr up                      the main job: simulator, explorer, planner as processes
+    semaforr up                      the main job: all five services as processes, explore then a task
     semaforr simulator               run the simulator node alone
     semaforr wander                  drive a running simulator with the scripted wall-follower
     semaforr explore WORLD           HLC exploration: JSON, PNG like the paper's Figures 3-4, .rrd
     semaforr explorer                run the explorer node alone against a running simulator
     semaforr planner                 run the skeleton planner node
-    semaforr run WORLD --targets T   explore, then reach a task's targets (advisors + arbiter)
+    semaforr advisors                run the advisors node (rulings and comments for each step)
+    semaforr arbiter [WORLD]         run the arbiter node: a task against the running services
+    semaforr run WORLD --targets T   explore, then reach a task's targets (--transport local|zenoh)
     semaforr router                  a Zenoh router (stands in for the eclipse/zenoh image)
     semaforr world list|show|info    the worlds
     semaforr bench sim WORLD         laser speed and exactness
+    semaforr bench decide WORLD      decision time, a whole run's wall time, Zenoh overhead
     semaforr config                  every parameter, its value and its paper section
 
 Every command takes `--config FILE.yaml` and `--set section.field=value` (repeatable).
@@ -488,10 +491,28 @@ def cmd_run(args) -> int:
         bar = _target_bar(len(targets))
         result = run_task(world, cfg, targets, seed=args.seed, ablation=args.ablation, progress=bar)
         bar.close()
+    if args.reach:
+        add_reachability(result, world, cfg)
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=1))
     print(json.dumps({k: v for k, v in result.items() if k != "per_target"}, indent=2))
     return 0
+
+
+def add_reachability(result: dict, world, cfg: Config, resolution_m: float = 0.02) -> None:
+    """Score a run against the physical ceiling: which targets the round body can reach at all on
+    the true map (evaluation only; the robot never sees it), and success over those."""
+    from worlds.reach import body_space, reachable
+
+    space = body_space(world, cfg.robot.radius_m, resolution_m)
+    flags = reachable(space, [tuple(t["target"]) for t in result["per_target"]], cfg.navigation.reached_within_m)
+    for t, ok in zip(result["per_target"], flags):
+        t["reachable"] = bool(ok)
+    n = sum(flags)
+    result["targets_reachable"] = n
+    result["reached_of_reachable"] = sum(t["reached"] and t["reachable"] for t in result["per_target"])
+    result["success_rate_reachable"] = round(result["reached_of_reachable"] / max(1, n), 4)
+    result["reach_resolution_m"] = resolution_m
 
 
 def _merge_rrd(parts: Path, out: str) -> None:
@@ -589,6 +610,37 @@ def cmd_bench_explore(args) -> int:
     return 0
 
 
+def cmd_bench_decide(args) -> int:
+    """Decisions (advisors + arbiter) and a whole run, in one process and (with --zenoh) over Zenoh."""
+    import tempfile
+
+    from services.arbiter.run import run_task
+    from worlds import load_world
+
+    cfg = _config(args)
+    if args.minutes is not None:
+        cfg.explorer.minutes = args.minutes
+        args.set = [*(args.set or []), f"explorer.minutes={args.minutes}"]
+    world = load_world(args.world, cfg.robot.radius_m)
+    targets = read_targets(world, args.targets or next(iter(world.targets), ""))
+    local = run_task(world, cfg, targets, seed=args.seed)
+    keep = ("targets_total", "targets_reached", "wall_time_s", "decision_ms", "planning_time_s")
+    out = {"world": world.name, "targets": args.targets or next(iter(world.targets), ""),
+           "local": {k: local[k] for k in keep}}
+    if args.zenoh:
+        args.listen, args.run = "", ""
+        remote = run_system(cfg, args, args.world, args.targets or next(iter(world.targets)),
+                            f"bench-{uuid.uuid4().hex[:8]}", Path(tempfile.mkdtemp(prefix="semaforr-bench-")),
+                            seed=args.seed)
+        out["zenoh"] = {k: remote[k] for k in keep}
+        out["same_trajectory"] = remote["trajectory_sha256"] == local["trajectory_sha256"]
+        out["zenoh_overhead_ms_per_decision"] = {
+            "median": round(remote["decision_ms"]["median"] - local["decision_ms"]["median"], 3),
+            "p95": round(remote["decision_ms"]["p95"] - local["decision_ms"]["p95"], 3)}
+    print(json.dumps(out, indent=2))
+    return 0
+
+
 def cmd_bench_plan(args) -> int:
     from services.planner.bench import bench_plan
 
@@ -682,6 +734,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="local: every core in this process; zenoh: the five services as processes over Zenoh")
     rn.add_argument("--json", default="")
     rn.add_argument("--rrd", default="", help="write a Rerun recording here (zenoh: merged from every service)")
+    rn.add_argument("--reach", action="store_true",
+                    help="also mark each target reachable or not for the body on the true map (2 cm; ~15 s on "
+                         "GCWorld) and give success over the reachable ones")
     rn.add_argument("--run", default="", help="run id (default: a fresh one)")
     rn.add_argument("--listen", default="", help="endpoint for the simulator (default: a free loopback port)")
     rn.set_defaults(func=cmd_run)
@@ -761,6 +816,15 @@ def build_parser() -> argparse.ArgumentParser:
     bp.add_argument("--minutes", type=float, default=None)
     bp.add_argument("--seed", type=int, default=0)
     bp.set_defaults(func=cmd_bench_plan)
+
+    bd = bsub.add_parser("decide", parents=[common],
+                         help="decision time (advisors + arbiter) and a whole run's wall time; --zenoh: both wirings")
+    bd.add_argument("world")
+    bd.add_argument("--targets", default="", help="a target list or file (default: the world's first list)")
+    bd.add_argument("--minutes", type=float, default=None, help="simulated minutes of exploration (default 20)")
+    bd.add_argument("--seed", type=int, default=0)
+    bd.add_argument("--zenoh", action="store_true", help="also run the five services over Zenoh and compare")
+    bd.set_defaults(func=cmd_bench_decide)
 
     c = sub.add_parser("config", parents=[common], help="print every parameter with its doc")
     c.set_defaults(func=cmd_config)

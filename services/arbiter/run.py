@@ -36,6 +36,15 @@ def path_length(path: list[tuple[float, float]]) -> float:
     return float(np.hypot(*np.diff(p, axis=0).T).sum()) if len(p) > 1 else 0.0
 
 
+def timing_ms(seconds: list[float]) -> dict:
+    """Median, p95 and max of wall times, in milliseconds (measured, machine-dependent)."""
+    if not seconds:
+        return {"median": 0.0, "p95": 0.0, "max": 0.0, "n": 0}
+    ms = np.asarray(seconds) * 1e3
+    return {"median": round(float(np.median(ms)), 3), "p95": round(float(np.percentile(ms, 95)), 3),
+            "max": round(float(ms.max()), 3), "n": len(ms)}
+
+
 def trajectory_digest(path: list[tuple[float, float]]) -> str:
     """A fingerprint of every position of the run (exact floats): equal runs, equal digests."""
     import hashlib
@@ -107,6 +116,7 @@ def result_of(world: World, nav: Navigator, plan_times, explore, coverage_initia
         "decisions_by_tier": {str(k): v for k, v in sorted(nav.decisions_by_tier.items())},
         "decisions_without_advice": nav.missing_advice,
         "planning_time_s": round(sum(plan_times) / max(1, len(plan_times)), 6),
+        "decision_ms": timing_ms(nav.decision_s),
         "skeleton": {"vertices": len(nav.skeleton.regions), "edges": len(nav.skeleton.edges)},
         "collisions": sum(r.collisions for r in records),
         "wall_time_s": round(time.perf_counter() - t_wall, 3),

@@ -17,6 +17,7 @@ SemaFORR-A is the same with an empty skeleton at the start (no exploration).
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -80,6 +81,7 @@ class Navigator:
         self.regions: list[Region] = list(self.skeleton.regions)
         self.path: list[tuple[float, float]] = list(path or [])
         self.missing_advice = 0
+        self.decision_s: list[float] = []  # wall time of each decision (advice + arbitration), for benchmarks
         self.final_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
         self.laser = None
         self.sensed = sensed  # the robot's own occupancy (FindAWay routes through it)
@@ -150,6 +152,7 @@ class Navigator:
         if (self.sensed is not None and rec.actions % ENCLOSED_EVERY == ENCLOSED_EVERY - 1
                 and self.sensed.enclosed((p.x, p.y), rec.target, 0.8 * nav.reached_within_m)):
             return self._end(view, False, "no way to the target: the walls the robot has seen enclose it")
+        t0 = time.perf_counter()
         reply = self.advise(self._request(view), view)
         if reply is None or not reply.ok:
             self.missing_advice += 1
@@ -158,6 +161,7 @@ class Navigator:
         else:
             decision = self.arbiter.resolve(self.actions, rulings_of(reply), comments_of(reply, self.cfg),
                                             len(self.cfg.actions.rotate_rad) - 1)
+        self.decision_s.append(time.perf_counter() - t0)
         self.last_decision = decision
         rec.actions += 1
         rec.tiers[decision.tier] = rec.tiers.get(decision.tier, 0) + 1
