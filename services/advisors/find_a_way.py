@@ -14,8 +14,9 @@ The action whose end costs least wins, if it gains anything. When none gains, th
 tight for the body just ahead (a doorway narrower than the body, which the routes' clearance
 could not know): the spot is marked in the sensed map and every later way goes around it.
 
-The field is recomputed when the goal changes, when the robot nears the window's edge, when new
-walls appear in the window, or after `replan_decisions` decisions; the schedule depends only on
+The field is recomputed when the goal changes, when the robot nears the window's edge, when walls
+seen since cross the way just ahead, or after `replan_decisions` decisions (also how long a goal
+with no way to it waits before it is looked for again); the schedule depends only on
 what the robot saw and did, so runs repeat exactly.
 """
 
@@ -33,7 +34,11 @@ TURN_COST = 0.05  # per radian, so that of two equally good ends the straighter 
 PROBE_M = 0.6  # how far down the way the spot that is too tight is marked
 BLOCK_RADIUS_M = 0.2
 CYCLE_DECISIONS = 20  # a pose seen three times within this many decisions is a cycle
-FRESH_HITS_DECISIONS = 4  # new walls in the window recompute the field at most this often
+FRESH_HITS_DECISIONS = 4  # walls newly seen across the way ahead recompute the field at most this often
+WIDE_MARGIN_M = 20.0  # the second window's margin, before the whole map
+WHOLE_EVERY = 100  # decisions between whole-map searches for one goal
+BIG_FIELD_CELLS = 150_000  # a field this large is checked for walls ahead four times less often
+AHEAD_CHECK_M = 3.0  # how far down the way newly seen walls are looked for
 
 
 def goal_of(s: Situation) -> tuple[tuple[float, float], str]:
@@ -57,7 +62,7 @@ class FindAWay(Advisor):
         self.goal: tuple[float, float] | None = None
         self.planned_step = -(10 ** 9)
         self.stale = True
-        self.none_known = -1
+        self.whole_at: dict[tuple[float, float], int] = {}  # when each goal was last looked for everywhere
         self.intent: tuple[int, float] | None = None  # (step, heading) a turn was mandated for
         self.poses: dict[tuple[int, int, int], int] = {}  # how often each pose recurred (cycles)
         self.history: list[tuple[int, int, int]] = []
@@ -66,33 +71,38 @@ class FindAWay(Advisor):
         p, step, sensed = s.pose, s.view.step, s.sensed
         age = step - self.planned_step
         stale = self.stale or goal != self.goal or age < 0 or age >= self.config.advisors.replan_decisions
-        if not stale and self.field is not None:
-            fresh = self._known(sensed, self.field)
-            stale = (not self.field.covers(p.x, p.y, 2.0)
-                     or (fresh != self.field.hits and age >= FRESH_HITS_DECISIONS))
-        elif not stale:  # no way was found last time: look again once something new is known
-            stale = self._known(sensed, None) != self.none_known and age >= FRESH_HITS_DECISIONS
+        if not stale and self.field is not None and not self.field.covers(p.x, p.y, 2.0):
+            stale = True
+        big = self.field is not None and self.field.dist.size > BIG_FIELD_CELLS
+        if not stale and self.field is not None and age >= FRESH_HITS_DECISIONS * (4 if big else 1):
+            # walls seen since may close the way just ahead (a way through unseen space often is)
+            way = self.field.downhill((p.x, p.y), limit=int(AHEAD_CHECK_M / sensed.cell))
+            stale = not sensed.clear_along(way[3:])
         if stale:
-            within = 0.8 * self.config.navigation.reached_within_m if goal == tuple(s.target) else 0.5
-            self.field = sensed.cost_to_go((p.x, p.y), goal, within)
-            if self.field is None:  # the way may leave the window around the two ends: try the whole map
-                self.field = sensed.cost_to_go((p.x, p.y), goal, within, whole=True)
-            if self.field is None and sensed.blocked.any():
-                # the tight spots marked so far close every way: one of them may have been a
-                # doorway taken at a bad angle, so forget them and look again
-                sensed.blocked[:] = False
-                self.field = sensed.cost_to_go((p.x, p.y), goal, within, whole=True)
-            if self.field is None:
-                self.none_known = self._known(sensed, None)
+            self.field = self._search(s, goal, self.field if goal == self.goal else None)
             self.goal, self.planned_step, self.stale = goal, step, False
 
-    @staticmethod
-    def _known(sensed, field) -> int:
-        """How many walls and tight spots are known in the field's window (the whole map without one)."""
+    def _search(self, s: Situation, goal, old):
+        """The cost field toward `goal`: in the window around both ends, then a wider one, then
+        (at most once every WHOLE_EVERY decisions for a goal, it is the costly one) the whole map.
+        Between whole-map searches an earlier field for the same goal is kept."""
+        p, step, sensed = s.pose, s.view.step, s.sensed
+        within = 0.8 * self.config.navigation.reached_within_m if goal == tuple(s.target) else 0.5
+        field = sensed.cost_to_go((p.x, p.y), goal, within)
         if field is None:
-            return int(sensed.hit.sum() + sensed.blocked.sum())
-        (r0, c0), (h, w) = field.corner, field.dist.shape
-        return int(sensed.hit[r0:r0 + h, c0:c0 + w].sum() + sensed.blocked[r0:r0 + h, c0:c0 + w].sum())
+            field = sensed.cost_to_go((p.x, p.y), goal, within, margin_m=WIDE_MARGIN_M)
+        if field is not None:
+            return field
+        if step - self.whole_at.get(goal, -(10 ** 9)) < WHOLE_EVERY:
+            return old
+        self.whole_at[goal] = step
+        field = sensed.cost_to_go((p.x, p.y), goal, within, whole=True)
+        if field is None and sensed.blocked.any():
+            # the tight spots marked so far close every way: one of them may have been a
+            # doorway taken at a bad angle, so forget them and look again
+            sensed.blocked[:] = False
+            field = sensed.cost_to_go((p.x, p.y), goal, within, whole=True)
+        return field
 
     def _cycling(self, s: Situation) -> bool:
         """Whether this pose already recurred twice in the last CYCLE_DECISIONS decisions."""
@@ -120,6 +130,9 @@ class FindAWay(Advisor):
             return Ruling()
         goal, what = goal_of(s)
         self._refresh(s, goal)
+        if self.field is None and goal != tuple(s.target):  # no way to the waypoint: head for the target
+            goal, what = tuple(s.target), "the target"
+            self._refresh(s, goal)
         field = self.field
         if field is None:
             return Ruling(reason=f"no way to {what} through what the robot has seen")

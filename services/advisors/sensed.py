@@ -25,6 +25,39 @@ from shared.messages import View
 _NEIGHBOURS = [(0, 1), (1, 0), (1, 1), (1, -1), (0, -1), (-1, 0), (-1, -1), (-1, 1)]
 
 
+def grid_graph(passable: np.ndarray, cost: np.ndarray, cell_m: float) -> csr_matrix:
+    """The 8-connected graph of a grid's passable cells: an edge costs its length times the mean
+    of its two cells' costs. Built straight in CSR form (eight slots a cell, missing edges as
+    explicit zeros removed), which skips the sort a COO matrix would need."""
+    h, w = passable.shape
+    n = h * w
+    idx = np.arange(n).reshape(h, w)
+    cols = np.zeros((h, w, 8), dtype=np.int64)
+    data = np.zeros((h, w, 8))
+    for k, (dr, dc) in enumerate(sorted(_NEIGHBOURS)):
+        a = (slice(max(0, -dr), h - max(0, dr)), slice(max(0, -dc), w - max(0, dc)))
+        b = (slice(max(0, dr), h - max(0, -dr)), slice(max(0, dc), w - max(0, -dc)))
+        both = passable[a] & passable[b]
+        cols[a + (k,)] = idx[b]
+        data[a + (k,)] = np.where(both, (0.5 * math.hypot(dr, dc) * cell_m) * (cost[a] + cost[b]), 0.0)
+    graph = csr_matrix((data.ravel(), cols.ravel(), np.arange(0, 8 * n + 1, 8)), shape=(n, n))
+    graph.eliminate_zeros()
+    return graph
+
+
+def grid_graph_reference(passable: np.ndarray, cost: np.ndarray, cell_m: float) -> dict:
+    """`grid_graph`'s definition, one edge at a time: {(from, to): weight}."""
+    h, w = passable.shape
+    out = {}
+    for r in range(h):
+        for c in range(w):
+            for dr, dc in _NEIGHBOURS:
+                rr, cc = r + dr, c + dc
+                if 0 <= rr < h and 0 <= cc < w and passable[r, c] and passable[rr, cc]:
+                    out[(r * w + c, rr * w + cc)] = 0.5 * math.hypot(dr, dc) * cell_m * (cost[r, c] + cost[rr, cc])
+    return out
+
+
 class SensedMap:
     def __init__(self, bounds: tuple[float, float, float, float], cell_m: float = 0.1, free_range_m: float = 10.0,
                  clearance_m: float = 0.3, wall_margin_m: float = 0.7, wall_cost: float = 3.0,
@@ -171,15 +204,16 @@ class SensedMap:
         return r0, r1, c0, c1
 
     def cost_to_go(self, start: tuple[float, float], goal: tuple[float, float], within_m: float = 0.5,
-                   whole: bool = False):
-        """The cheapest cost from every cell of a window around `start` and `goal` (the whole
-        map with `whole`) to within `within_m` of `goal` (a `CostField`), or None when known
+                   whole: bool = False, margin_m: float | None = None):
+        """The cheapest cost from every cell of a window around `start` and `goal` (`margin_m`
+        beyond both, default `window_margin_m`; the whole map with `whole`) to within `within_m` of `goal` (a `CostField`), or None when known
         walls close every way."""
         (sr, sc), (gr, gc) = [tuple(int(v) for v in self.cell_of(*pt)) for pt in (start, goal)]
         if not self.inside(sr, sc):
             return None
         r0, r1, c0, c1 = ((0, self.shape[0], 0, self.shape[1]) if whole
-                          else self._window((sr, sc), (gr, gc), self.margin + within_m))
+                          else self._window((sr, sc), (gr, gc), (self.margin if margin_m is None else margin_m)
+                                            + within_m))
         hit = self.hit[r0:r1, c0:c1] | self.blocked[r0:r1, c0:c1]
         h, w = hit.shape
         clear = ndimage.distance_transform_edt(~hit) * self.cell if hit.any() else np.full(hit.shape, np.inf)
@@ -189,17 +223,7 @@ class SensedMap:
         # unseen cells cost more; so do cells near walls, more the nearer (routes keep to the middle)
         cost = np.where(self.seen[r0:r1, c0:c1], 1.0, self.unknown_cost)
         cost = cost + self.wall_cost * np.clip((self.wall_margin - clear) / self.wall_margin, 0.0, 1.0)
-        idx = np.arange(h * w).reshape(h, w)
-        rows, cols, weights = [], [], []
-        for dr, dc in _NEIGHBOURS:
-            a = (slice(max(0, -dr), h - max(0, dr)), slice(max(0, -dc), w - max(0, dc)))
-            b = (slice(max(0, dr), h - max(0, -dr)), slice(max(0, dc), w - max(0, -dc)))
-            both = passable[a] & passable[b]
-            rows.append(idx[a][both])
-            cols.append(idx[b][both])
-            weights.append((0.5 * math.hypot(dr, dc) * self.cell) * (cost[a][both] + cost[b][both]))
-        graph = csr_matrix((np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))),
-                           shape=(h * w, h * w))
+        graph = grid_graph(passable, cost, self.cell)
         gy, gx = np.mgrid[r0:r1, c0:c1]
         cx, cy = self.origin[0] + (gx + 0.5) * self.cell, self.origin[1] + (gy + 0.5) * self.cell
         goals = np.flatnonzero(((np.hypot(cx - goal[0], cy - goal[1]) <= within_m) & passable).ravel())

@@ -71,3 +71,15 @@ def test_find_a_way_turns_toward_the_doorway_for_a_target_in_the_next_room():
     ruling = FindAWay(CFG).rule(s)
     assert ruling.mandate is not None and ruling.mandate.kind in ("left", "forward")  # the door is up and left
     assert "the target" in ruling.reason
+
+
+def test_the_grid_graph_kernel_has_exactly_the_reference_edges_and_weights():
+    from services.advisors.sensed import grid_graph, grid_graph_reference
+
+    rng = np.random.default_rng(5)
+    passable = rng.random((9, 13)) > 0.3
+    cost = 1.0 + rng.random((9, 13))
+    fast = grid_graph(passable, cost, 0.1).tocoo()
+    got = {(int(i), int(j)): float(v) for i, j, v in zip(fast.row, fast.col, fast.data)}
+    want = grid_graph_reference(passable, cost, 0.1)
+    assert got.keys() == want.keys() and all(math.isclose(got[k], want[k]) for k in want)
