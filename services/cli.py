@@ -488,9 +488,20 @@ def cmd_run(args) -> int:
         if args.rrd:
             _merge_rrd(parts, str(Path(args.rrd).resolve()))
     else:
+        from shared.logging import Recording
+
         bar = _target_bar(len(targets))
-        result = run_task(world, cfg, targets, seed=args.seed, ablation=args.ablation, progress=bar)
-        bar.close()
+        rec = Recording(args.run or "run", rrd_path=args.rrd) if args.rrd else None
+        if rec is not None:
+            rec.walls(world.segments)
+            rec.targets(world.targets)
+        try:
+            result = run_task(world, cfg, targets, seed=args.seed, ablation=args.ablation, progress=bar,
+                              recording=rec)
+        finally:
+            bar.close()
+            if rec is not None:
+                rec.close()
     if args.reach:
         add_reachability(result, world, cfg)
     if args.json:
@@ -733,7 +744,8 @@ def build_parser() -> argparse.ArgumentParser:
     rn.add_argument("--transport", choices=["local", "zenoh"], default="local",
                     help="local: every core in this process; zenoh: the five services as processes over Zenoh")
     rn.add_argument("--json", default="")
-    rn.add_argument("--rrd", default="", help="write a Rerun recording here (zenoh: merged from every service)")
+    rn.add_argument("--rrd", default="", help="write a Rerun recording of the travel here (zenoh: merged from "
+                                              "every service, exploration included)")
     rn.add_argument("--reach", action="store_true",
                     help="also mark each target reachable or not for the body on the true map (2 cm; ~15 s on "
                          "GCWorld) and give success over the reachable ones")

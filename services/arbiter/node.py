@@ -32,7 +32,7 @@ from shared.logging import Recording
 from shared.messages import (AdviseReply, AdviseRequest, DecisionRecord, MessageError, PlanReply, PlanRequest,
                              Point, SkeletonUpdate, View, decode, encode)
 
-from .run import path_length, travel
+from .run import path_length, travel, travel_log
 from .tasks import Navigator
 
 log = logging.getLogger("semaforr.arbiter")
@@ -173,21 +173,12 @@ class ArbiterNode:
                             path=path, sensed=sensed, run_id=k.run_id)
             rec = self.rec
 
-            shown = {"version": -1}
+            show = travel_log(rec, nav, cfg, robot=False)  # the simulator's recording shows the robot
 
             def on_decision(index: int, view: View, d) -> None:
                 decisions.put(encode(DecisionRecord(k.run_id, view.step, index, d.action, d.tier, d.advisor,
                                                     d.reason)))
-                if not rec.enabled:  # the simulator's recording shows the robot and its scans
-                    return
-                rec.set_time(view.step, view.sim_time_s)
-                if nav._record is not None and nav._record.actions == 1:
-                    rec.plan(nav._record.target, nav.plan.waypoints if nav.plan else [])
-                    if nav.skeleton.version != shown["version"]:
-                        shown["version"] = nav.skeleton.version
-                        sk = nav.skeleton
-                        rec.skeleton(sk.centres(), [[e.endpoint_a, e.endpoint_b] for e in sk.edges.values()])
-                rec.decision(d.tier, d.advisor, str(d.action), d.reason, d.totals)
+                show(index, view, d)
 
             result = travel(self.world, cfg, nav, last, self.targets, lambda v, a: sim.act(v.step, a), explore,
                             t_wall, self.seed, self.ablation, self.progress, on_decision)

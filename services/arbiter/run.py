@@ -52,9 +52,36 @@ def trajectory_digest(path: list[tuple[float, float]]) -> str:
     return hashlib.sha256(np.asarray(path, dtype="<f8").tobytes()).hexdigest()
 
 
+def travel_log(rec, nav: Navigator, cfg: Config, robot: bool = True):
+    """A per-decision callback that shows travel in Rerun: each target's plan, the skeleton when
+    it grew, every decision (tier, advisor, reason) and the tier-3 votes; with `robot`, the robot
+    and (every fifth view) its scan too."""
+    shown = {"version": -1}
+
+    def on_decision(index: int, view, d) -> None:
+        if not rec.enabled:
+            return
+        rec.set_time(view.step, view.sim_time_s)
+        if robot:
+            p = view.pose
+            rec.robot(p.x, p.y, p.theta, cfg.robot.radius_m)
+            if view.step % 5 == 0:
+                rec.scan(p.x, p.y, p.theta, view.ranges_array(), view.angles(), view.range_max)
+        if nav._record is not None and nav._record.actions == 1:
+            rec.plan(nav._record.target, nav.plan.waypoints if nav.plan else [])
+            if nav.skeleton.version != shown["version"]:
+                shown["version"] = nav.skeleton.version
+                sk = nav.skeleton
+                rec.skeleton(sk.centres(), [[e.endpoint_a, e.endpoint_b] for e in sk.edges.values()])
+        rec.decision(d.tier, d.advisor, str(d.action), d.reason, d.totals)
+
+    return on_decision
+
+
 def run_task(world: World, cfg: Config, targets: list[tuple[float, float]], seed: int = 0,
-             ablation: bool = False, run_id: str = "run", progress=None) -> dict:
-    """`progress(targets_done, reached_so_far)` is called after each target (a progress bar)."""
+             ablation: bool = False, run_id: str = "run", progress=None, recording=None) -> dict:
+    """`progress(targets_done, reached_so_far)` is called after each target (a progress bar);
+    `recording` (a `shared.logging.Recording`) shows the travel in Rerun."""
     t_wall = time.perf_counter()
     sim = LocalSim(Simulator(world, cfg), run_id)
     view = sim.reset(seed=seed)
@@ -76,8 +103,9 @@ def run_task(world: World, cfg: Config, targets: list[tuple[float, float]], seed
     nav = Navigator(cfg, panel.advise, SkeletonPlanner(cfg.planner), seed=seed, skeleton=final, path=path,
                     sensed=panel.sensed, run_id=run_id)
     explore = (view.sim_time_s, path_length(path)) if not ablation else (0.0, 0.0)
+    show = travel_log(recording, nav, cfg) if recording is not None else None
     result = travel(world, cfg, nav, view, targets, lambda v, a: sim.act(v.step, a), explore, t_wall, seed,
-                    ablation, progress)
+                    ablation, progress, show)
     result["run_id"], result["transport"] = run_id, "local"
     return result
 
@@ -86,21 +114,18 @@ def travel(world: World, cfg: Config, nav: Navigator, view, targets, act, explor
            t_wall: float, seed: int, ablation: bool, progress=None, on_decision=None) -> dict:
     """Reach the targets in order from `view` (`act(view, action) -> next view`); the run's JSON."""
     coverage_initial = coverage_of(world, nav.skeleton)
-    plan_times = []
     for index, target in enumerate(targets):
-        t0 = time.perf_counter()
         nav.begin(target, view)
-        plan_times.append(time.perf_counter() - t0)
         while (action := nav.decide(view)) is not None:
             if on_decision is not None:
                 on_decision(index, view, nav.last_decision)
             view = act(view, action)
         if progress is not None:
             progress(len(nav.records), sum(r.reached for r in nav.records))
-    return result_of(world, nav, plan_times, explore, coverage_initial, t_wall, seed, ablation)
+    return result_of(world, nav, explore, coverage_initial, t_wall, seed, ablation)
 
 
-def result_of(world: World, nav: Navigator, plan_times, explore, coverage_initial, t_wall, seed, ablation) -> dict:
+def result_of(world: World, nav: Navigator, explore, coverage_initial, t_wall, seed, ablation) -> dict:
     records = nav.records
     reached = sum(r.reached for r in records)
     decisions = sum(nav.decisions_by_tier.values())
@@ -115,7 +140,8 @@ def result_of(world: World, nav: Navigator, plan_times, explore, coverage_initia
         "heuristic_fraction": round(nav.decisions_by_tier.get(3, 0) / max(1, decisions), 4),
         "decisions_by_tier": {str(k): v for k, v in sorted(nav.decisions_by_tier.items())},
         "decisions_without_advice": nav.missing_advice,
-        "planning_time_s": round(sum(plan_times) / max(1, len(plan_times)), 6),
+        "planning_time_s": round(sum(nav.plan_s) / max(1, len(nav.plan_s)), 6),
+        "plan_ms": timing_ms(nav.plan_s), "skeleton_update_ms": timing_ms(nav.update_s),
         "decision_ms": timing_ms(nav.decision_s),
         "skeleton": {"vertices": len(nav.skeleton.regions), "edges": len(nav.skeleton.edges)},
         "collisions": sum(r.collisions for r in records),

@@ -81,6 +81,8 @@ class Navigator:
         self.regions: list[Region] = list(self.skeleton.regions)
         self.path: list[tuple[float, float]] = list(path or [])
         self.missing_advice = 0
+        self.plan_s: list[float] = []  # wall time of each plan (the query alone), for benchmarks
+        self.update_s: list[float] = []  # ... and of handing the newest skeleton to the planner first
         self.decision_s: list[float] = []  # wall time of each decision (advice + arbitration), for benchmarks
         self.final_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
         self.laser = None
@@ -130,9 +132,13 @@ class Navigator:
         self.laser = view
         self._record = TargetRecord(tuple(map(float, target)))
         self._start_view = self._last = view
+        t0 = time.perf_counter()
         self.planner.update(self.skeleton_update())
         p = view.pose
+        t1 = time.perf_counter()
         self.plan = self.planner.plan((p.x, p.y), target)
+        self.update_s.append(t1 - t0)
+        self.plan_s.append(time.perf_counter() - t1)
         self.next_waypoint = 0
         if self.plan is not None:
             self._record.plan_regions = len(self.plan.regions)
