@@ -5,6 +5,10 @@ outcome is blocked); a turn when the body would have less than 0.1 m ahead after
 toward what the laser cannot see (behind) is not vetoed on that account, and neither is any turn
 while the body already has less than 0.1 m ahead: turning in place cannot collide, and a robot
 wedged into a corner has no other way out.
+
+A forward move that just collided without getting anywhere is vetoed too, with every longer one:
+the laser sees hit points, not surfaces, so a body grazing a wall edge-on can be stopped where
+the view showed room (the simulator stops a move 1 mm short of contact).
 """
 
 from __future__ import annotations
@@ -13,14 +17,26 @@ from .base import Advisor, Ruling, Situation, register
 from ._steer import free_toward, in_field, turn_angle
 
 LOOK_AHEAD_M = 0.1
+STUCK_M = 0.05  # a collided move shorter than this got nowhere
 
 
 @register("AvoidObstacles")
 class AvoidObstacles(Advisor):
     tier = 1
 
+    @staticmethod
+    def _stuck(s: Situation) -> bool:
+        """Whether the last move left the robot (about) where it was."""
+        if len(s.recent) < 2:
+            return True
+        (x0, y0), (x1, y1) = s.recent[-2], s.recent[-1]
+        return (x1 - x0) ** 2 + (y1 - y0) ** 2 < STUCK_M ** 2
+
     def rule(self, s: Situation) -> Ruling:
         vetoes = {a for a, o in zip(s.actions, s.outcomes) if a.kind == "forward" and o.blocked}
+        prev = s.previous
+        if s.view.collided and prev is not None and prev.kind == "forward" and self._stuck(s):
+            vetoes |= {a for a in s.actions if a.kind == "forward" and a.size >= prev.size}
         turns = [a for a in s.actions if a.kind in ("left", "right") and in_field(s, turn_angle(s, a))]
         if turns:
             room = free_toward(s, [0.0] + [turn_angle(s, a) for a in turns])
