@@ -1,5 +1,6 @@
 """Each advisor in a situation it was made for, with real views from the simulator."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -77,6 +78,16 @@ def test_avoid_obstacles_vetoes_a_turn_that_faces_a_wall_at_its_elbow():
     s = situation(HALLWAY, 10.0, 0.45, 0.0)  # 5 cm between the body and the right-hand wall
     vetoes = advisor("AvoidObstacles").rule(s).vetoes
     assert R[3] in vetoes and L[3] not in vetoes and F[5] not in vetoes
+
+
+def test_avoid_obstacles_vetoes_repeating_a_forward_move_that_just_collided_in_place():
+    s = situation(HALLWAY, 10.0, 1.5, 0.0, previous=F[4], recent=[(10.0, 1.5), (10.0, 1.5)])
+    assert F[4] not in advisor("AvoidObstacles").rule(s).vetoes  # no collision: the hallway is open
+    s.view = dataclasses.replace(s.view, collided=True)
+    vetoes = advisor("AvoidObstacles").rule(s).vetoes
+    assert {F[4], F[5]} <= vetoes and not vetoes & {F[0], F[1], F[2], F[3]}
+    s.recent = [(9.0, 1.5), (10.0, 1.5)]  # it collided after a metre of progress: nothing to learn
+    assert F[4] not in advisor("AvoidObstacles").rule(s).vetoes
 
 
 def test_not_opposite_vetoes_undoing_the_last_turn():
