@@ -4,8 +4,9 @@ Tier 1 decides if it can: advisors are consulted in order, their vetoes accumula
 first mandate not vetoed is the decision. Otherwise every tier-3 advisor comments on every
 surviving action; each advisor's comments are normalised to [0, 10] (its lowest to 0, its
 highest to 10, all-equal to 0), weighted, summed, and the highest total wins; ties are broken
-by a seeded generator, so the same seed makes the same choices. With no surviving action the
-robot pauses, and escapes (turns about) if it is still stuck on the next decision.
+by a seeded generator, so the same seed makes the same choices. With no surviving move (nothing,
+or only the pause, survived) the robot pauses, and escapes if it is still stuck on the next
+decision: it turns 90 degrees, which cannot collide (a turn is in place), whatever was vetoed.
 """
 
 from __future__ import annotations
@@ -60,10 +61,10 @@ class Arbiter:
                 self.stuck = 0
                 return Decision(ruling.mandate, 1, name, ruling.reason, tuple(sorted(vetoed, key=str)))
         keep = [k for k, a in enumerate(actions) if a not in vetoed]
-        if not keep:
+        if all(actions[k].kind == "pause" for k in keep):  # standing still is no way out either
             self.stuck += 1
             if self.stuck == 1:
-                return Decision(Action("pause", 0), 0, "fallback", "no action survived tier 1: pause")
+                return Decision(Action("pause", 0), 0, "fallback", "no move survived tier 1: pause")
             return Decision(Action("left", big_turn), 0, "fallback", "still no action: escape by turning about")
         self.stuck = 0
         survivors = [actions[k] for k in keep]

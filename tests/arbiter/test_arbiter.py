@@ -74,3 +74,12 @@ def test_no_surviving_action_pauses_then_escapes():
     second = arb.decide(s, [everything], [])
     assert first.tier == 0 and first.action == Action("pause", 0)
     assert second.tier == 0 and second.action.kind == "left"
+
+
+def test_a_robot_left_only_the_pause_escapes_instead_of_pausing_forever():
+    s, cfg = situation(), Config()
+    all_moves = Mandate(cfg, None, vetoes=[a for a in s.actions if a.kind != "pause"])
+    arb = Arbiter()
+    decisions = [arb.decide(s, [all_moves], []) for _ in range(3)]
+    assert decisions[0].action == Action("pause", 0)
+    assert all(d.tier == 0 and d.action.kind == "left" for d in decisions[1:])
