@@ -39,7 +39,7 @@ def grid_graph(passable: np.ndarray, cost: np.ndarray, cell_m: float) -> csr_mat
         b = (slice(max(0, dr), h - max(0, -dr)), slice(max(0, dc), w - max(0, -dc)))
         both = passable[a] & passable[b]
         cols[a + (k,)] = idx[b]
-        data[a + (k,)] = np.where(both, (0.5 * math.hypot(dr, dc) * cell_m) * (cost[a] + cost[b]), 0.0)
+        data[a + (k,)] = (0.5 * math.hypot(dr, dc) * cell_m) * (cost[a] + cost[b]) * both
     graph = csr_matrix((data.ravel(), cols.ravel(), np.arange(0, 8 * n + 1, 8)), shape=(n, n))
     graph.eliminate_zeros()
     return graph
@@ -224,9 +224,16 @@ class SensedMap:
         cost = np.where(self.seen[r0:r1, c0:c1], 1.0, self.unknown_cost)
         cost = cost + self.wall_cost * np.clip((self.wall_margin - clear) / self.wall_margin, 0.0, 1.0)
         graph = grid_graph(passable, cost, self.cell)
-        gy, gx = np.mgrid[r0:r1, c0:c1]
+        # the goal cells: passable cells within `within_m` of the goal (looked for in a box around it)
+        m = int(math.ceil(within_m / self.cell)) + 1
+        b0, b1 = max(r0, gr - m), min(r1, gr + m + 1)
+        d0, d1 = max(c0, gc - m), min(c1, gc + m + 1)
+        if b0 >= b1 or d0 >= d1:
+            return None
+        gy, gx = np.mgrid[b0:b1, d0:d1]
         cx, cy = self.origin[0] + (gx + 0.5) * self.cell, self.origin[1] + (gy + 0.5) * self.cell
-        goals = np.flatnonzero(((np.hypot(cx - goal[0], cy - goal[1]) <= within_m) & passable).ravel())
+        near = (np.hypot(cx - goal[0], cy - goal[1]) <= within_m) & passable[b0 - r0:b1 - r0, d0 - c0:d1 - c0]
+        goals = ((gy - r0) * w + (gx - c0))[near]
         if len(goals) == 0:
             return None
         dist = dijkstra(graph, directed=True, indices=goals, min_only=True).reshape(h, w)
