@@ -10,6 +10,8 @@
     semaforr arbiter [WORLD]         run the arbiter node: a task against the running services
     semaforr run WORLD --targets T   explore, then reach a task's targets (--transport local|zenoh)
     semaforr router                  a Zenoh router (stands in for the eclipse/zenoh image)
+    semaforr experiment WORLD ...    SemaFORR vs SemaFORR-A over tasks and repetitions (resumable)
+    semaforr report DIR              an experiment's tables, from its run files
     semaforr world list|show|info    the worlds
     semaforr bench sim WORLD         laser speed and exactness
     semaforr bench decide WORLD      decision time, a whole run's wall time, Zenoh overhead
@@ -526,6 +528,46 @@ def add_reachability(result: dict, world, cfg: Config, resolution_m: float = 0.0
     result["reach_resolution_m"] = resolution_m
 
 
+def cmd_experiment(args) -> int:
+    """SemaFORR and SemaFORR-A on every task and repetition, `--jobs` runs at a time; resumable."""
+    from services.experiment.report import write_report
+    from services.experiment.runner import run_experiment
+
+    extra = []
+    for item in args.set or []:
+        extra += ["--set", item]
+    if args.config:
+        extra += ["--config", str(Path(args.config).resolve())]
+    out = Path(args.out)
+    bar = None
+    if sys.stderr.isatty():
+        from tqdm import tqdm
+        bar = tqdm(unit="run", desc="experiment")
+
+    def progress(done: int, total: int, reached: int) -> None:
+        if bar is not None:
+            bar.total = total
+            bar.n = done
+            bar.set_postfix(reached=reached)
+            bar.refresh()
+
+    tasks = [t if not Path(t).exists() else str(Path(t).resolve()) for t in args.tasks]
+    status = run_experiment(args.world, tasks, out, repeats=args.repeats, jobs=args.jobs, seed=args.seed,
+                            explore_minutes=args.explore_minutes, extra=extra, env=child_env(), progress=progress)
+    if bar is not None:
+        bar.close()
+    report = write_report(out)
+    print(json.dumps({**status, **report}, indent=2))
+    return 1 if status["failed"] else 0
+
+
+def cmd_report(args) -> int:
+    from services.experiment.report import write_report
+
+    print(json.dumps(write_report(Path(args.out)), indent=2))
+    return 0
+
+
 def _merge_rrd(parts: Path, out: str) -> None:
     pieces = sorted(str(p) for p in parts.glob("*.rrd"))
     merged = subprocess.run([sys.executable, "-m", "rerun", "rrd", "merge", *pieces, "-o", out],
@@ -752,6 +794,21 @@ def build_parser() -> argparse.ArgumentParser:
     rn.add_argument("--run", default="", help="run id (default: a fresh one)")
     rn.add_argument("--listen", default="", help="endpoint for the simulator (default: a free loopback port)")
     rn.set_defaults(func=cmd_run)
+
+    xp = sub.add_parser("experiment", parents=[common],
+                        help="SemaFORR and SemaFORR-A on every task and repetition, in parallel; resumable")
+    xp.add_argument("world")
+    xp.add_argument("--tasks", nargs="+", required=True, help="target lists of the world or target files")
+    xp.add_argument("--repeats", type=int, default=5)
+    xp.add_argument("--explore-minutes", type=float, default=None)
+    xp.add_argument("--jobs", type=int, default=2, help="runs at a time (each its own process)")
+    xp.add_argument("--seed", type=int, default=0, help="repetition r runs with seed + r")
+    xp.add_argument("--out", required=True, help="folder for runs/*.json, tables.md and CSV")
+    xp.set_defaults(func=cmd_experiment)
+
+    rp = sub.add_parser("report", parents=[common], help="rebuild an experiment's tables from its run files")
+    rp.add_argument("out")
+    rp.set_defaults(func=cmd_report)
 
     exn = service("explorer", cmd_explorer, "run the explorer node against a running simulator")
     exn.add_argument("--minutes", type=float,

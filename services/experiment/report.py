@@ -1,0 +1,151 @@
+"""`semaforr report DIR`: the paper's Tables 2 and 3 (and more) from an experiment's run files.
+
+Everything here is recomputed from `DIR/runs/*.json`, so the same run files give the same
+tables. Means with the sample standard deviation over runs. Significance between SemaFORR and
+SemaFORR-A: the Wilcoxon signed-rank test on runs paired by task and repetition (the two
+navigators meet the same targets with the same seed; the test assumes no normal distribution,
+which 25 runs cannot show); p < 0.05 is bold, as in the paper.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+from scipy import stats
+
+from .paper import PAPER_GCWORLD, SOURCE
+
+ALPHA = 0.05
+NAMES = {"semaforr": "SemaFORR", "semaforr-a": "SemaFORR-A"}
+
+
+def load_runs(out_dir: Path) -> list[dict]:
+    runs = []
+    for f in sorted((Path(out_dir) / "runs").glob("*.json")):
+        runs.append(json.loads(f.read_text()))
+    return runs
+
+
+def figure(run: dict, key: str) -> float:
+    if key == "success_pct":
+        return 100.0 * run["success_rate"]
+    if key == "success_reachable_pct":
+        return 100.0 * run["success_rate_reachable"] if "success_rate_reachable" in run else math.nan
+    if key in ("coverage_initial_pct", "coverage_final_pct"):
+        return 100.0 * run[key[:-4]]
+    if key == "total_time_s":
+        return run["travel_time_s"] + run["exploration_time_s"]
+    if key == "total_distance_m":
+        return run["distance_m"] + run["exploration_distance_m"]
+    if key == "heuristic_pct":
+        return 100.0 * run["heuristic_fraction"]
+    if key == "planning_ms":
+        return 1000.0 * run["planning_time_s"]
+    if key in ("vertices", "edges"):
+        return float(run["skeleton"][key])
+    return float(run[key])
+
+
+def paired_p(runs: list[dict], key: str) -> float:
+    """Wilcoxon signed-rank p between the navigators over runs paired by (task, repeat)."""
+    by = {(r["navigator"], r["task"], r["repeat"]): figure(r, key) for r in runs}
+    pairs = [(by[("semaforr", t, k)], by[("semaforr-a", t, k)]) for (n, t, k) in by
+             if n == "semaforr" and ("semaforr-a", t, k) in by]
+    pairs = [(a, b) for a, b in pairs if not (math.isnan(a) or math.isnan(b))]
+    if len(pairs) < 2:
+        return math.nan
+    a, b = np.array(pairs).T
+    if np.allclose(a, b):
+        return 1.0
+    return float(stats.wilcoxon(a, b, zero_method="zsplit").pvalue)
+
+
+def summary(runs: list[dict], navigator: str, key: str) -> tuple[float, float, int]:
+    vals = [figure(r, key) for r in runs if r["navigator"] == navigator]
+    vals = [v for v in vals if not math.isnan(v)]
+    if not vals:
+        return math.nan, math.nan, 0
+    return float(np.mean(vals)), float(np.std(vals, ddof=1)) if len(vals) > 1 else 0.0, len(vals)
+
+
+ROWS2 = [("success_pct", "Success rate (%)"), ("success_reachable_pct", "Success over reachable (%)"),
+         ("coverage_initial_pct", "Initial coverage (%)"), ("coverage_final_pct", "Final coverage (%)")]
+ROWS3 = [("travel_time_s", "Travel time (s), tasks only"), ("distance_m", "Distance (m), tasks only"),
+         ("total_time_s", "Travel time (s), tasks and exploration"),
+         ("total_distance_m", "Distance (m), tasks and exploration")]
+ROWS_MORE = [("heuristic_pct", "Decisions by the tier-3 vote (%)"), ("planning_ms", "Planning per plan (ms)"),
+             ("vertices", "Skeleton vertices"), ("edges", "Skeleton edges"), ("collisions", "Collisions")]
+PAPER_KEYS = {"success_pct": "success_rate", "coverage_initial_pct": "coverage_initial",
+              "coverage_final_pct": "coverage_final", "travel_time_s": "travel_time_s", "distance_m": "distance_m",
+              "total_time_s": "total_time_s", "total_distance_m": "total_distance_m"}
+
+
+def table(runs: list[dict], rows) -> list[dict]:
+    out = []
+    for key, label in rows:
+        row = {"figure": label, "key": key, "p": paired_p(runs, key)}
+        for nav in ("semaforr-a", "semaforr"):
+            m, s, n = summary(runs, nav, key)
+            row[nav] = (m, s, n)
+            pk = PAPER_KEYS.get(key)
+            row[f"paper {nav}"] = PAPER_GCWORLD[nav].get(pk, math.nan) if pk else math.nan
+        out.append(row)
+    return out
+
+
+def _cell(m: float, s: float, bold: bool) -> str:
+    if math.isnan(m):
+        return "-"
+    text = f"{m:,.2f} ± {s:,.2f}"
+    return f"**{text}**" if bold else text
+
+
+def markdown(world: str, runs: list[dict], tables: dict[str, list[dict]]) -> str:
+    n = {nav: sum(r["navigator"] == nav for r in runs) for nav in NAMES}
+    lines = [f"# {world}: SemaFORR and SemaFORR-A", "",
+             f"Runs: {n['semaforr']} SemaFORR, {n['semaforr-a']} SemaFORR-A. Mean ± standard deviation over runs. "
+             f"Bold: the better navigator where the Wilcoxon signed-rank test on runs paired by task and "
+             f"repetition gives p < {ALPHA}. The paper's columns are its GCWorld figures ({SOURCE}).", ""]
+    for title, rows in tables.items():
+        lines += [f"## {title}", "", "| figure | SemaFORR-A | SemaFORR | p | paper SemaFORR-A | paper SemaFORR |",
+                  "|---|---|---|---|---|---|"]
+        for row in rows:
+            (ma, sa, _), (mb, sb, _) = row["semaforr-a"], row["semaforr"]
+            p = row["p"]
+            sig = not math.isnan(p) and p < ALPHA
+            lower_better = row["key"] in ("travel_time_s", "distance_m", "total_time_s", "total_distance_m",
+                                          "collisions", "planning_ms")
+            b_better = (mb < ma) if lower_better else (mb > ma)
+            pa, pb = row["paper semaforr-a"], row["paper semaforr"]
+            lines.append(f"| {row['figure']} | {_cell(ma, sa, sig and not b_better)} | {_cell(mb, sb, sig and b_better)} "
+                         f"| {'-' if math.isnan(p) else f'{p:.3g}'} | {'-' if math.isnan(pa) else f'{pa:,.2f}'} "
+                         f"| {'-' if math.isnan(pb) else f'{pb:,.2f}'} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def write_report(out_dir: Path) -> dict:
+    out_dir = Path(out_dir)
+    runs = load_runs(out_dir)
+    if not runs:
+        raise FileNotFoundError(f"{out_dir / 'runs'}: no run files")
+    meta = json.loads((out_dir / "experiment.json").read_text()) if (out_dir / "experiment.json").exists() else {}
+    world = meta.get("world", runs[0].get("world", "?"))
+    tables = {"Table 2: success and coverage": table(runs, ROWS2),
+              "Table 3: travel time and distance": table(runs, ROWS3),
+              "More: decisions, planning, model, collisions": table(runs, ROWS_MORE)}
+    (out_dir / "tables.md").write_text(markdown(world, runs, tables))
+    for name, rows in zip(("table2.csv", "table3.csv", "more.csv"), tables.values()):
+        with open(out_dir / name, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(["figure", "semaforr_a_mean", "semaforr_a_sd", "semaforr_mean", "semaforr_sd", "runs", "p",
+                        "paper_semaforr_a", "paper_semaforr"])
+            for row in rows:
+                (ma, sa, na), (mb, sb, nb) = row["semaforr-a"], row["semaforr"]
+                w.writerow([row["figure"], f"{ma:.4f}", f"{sa:.4f}", f"{mb:.4f}", f"{sb:.4f}", min(na, nb),
+                            f"{row['p']:.6g}", row["paper semaforr-a"], row["paper semaforr"]])
+    return {"world": world, "runs": len(runs), "tables": [str(out_dir / "tables.md")]}
