@@ -13,7 +13,7 @@ import time
 import numpy as np
 
 from services.simulator.client import LocalSim
-from services.simulator.core import Simulator
+from services.simulator.core import Simulator, start_heading
 from shared.config import Config
 from shared.messages import Pose
 from worlds import load_world
@@ -24,11 +24,6 @@ from .run import result_json, run_exploration
 NOISE = {"motion_noise": 0.02, "turn_noise_rad": 0.005, "range_noise_m": 0.01}
 FIELDS = ("hallway_coverage", "coverage", "coverage_cell_centres", "rooms_entered", "decisions", "sim_time_s", "distance_m", "passages",
           "vertices", "edges", "wall_time_s")
-
-
-def start_heading(seed: int) -> float:
-    """Seed 0 keeps the world's own heading; other seeds draw one uniformly."""
-    return 0.0 if seed == 0 else float(np.random.default_rng(seed).uniform(-np.pi, np.pi))
 
 
 def explore_once(world, cfg: Config, seed: int, areas=None) -> dict:

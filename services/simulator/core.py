@@ -45,6 +45,12 @@ class Outcome:
     duration_s: float
 
 
+def start_heading(seed: int) -> float:
+    """The turn from the world's start heading that a run with this seed starts with: 0 for
+    seed 0, else drawn uniformly (seeded)."""
+    return 0.0 if seed == 0 else float(np.random.default_rng(seed).uniform(-np.pi, np.pi))
+
+
 class Simulator:
     def __init__(self, world: World, config: Config):
         self.world = world
@@ -67,7 +73,11 @@ class Simulator:
     # -- lock-step interface ------------------------------------------------------------------
 
     def reset(self, run_id: str, start: Pose | None = None, seed: int = 0) -> View:
-        s = start or Pose(self.world.start.x, self.world.start.y, self.world.start.theta)
+        """Start a run at `start`, or at the world's start facing `start_heading(seed)` from its
+        heading: the paper gives a start position but no heading, so repetitions of an
+        experiment differ by seed (seed 0 keeps the world's heading)."""
+        w = self.world.start
+        s = start or Pose(w.x, w.y, w.theta + start_heading(seed))
         room = self.clearance(s.x, s.y)
         if room < self.radius:
             raise ActionRefused(f"no free space at ({s.x:g}, {s.y:g}): nearest wall {room:.3f} m, "
