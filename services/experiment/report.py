@@ -148,4 +148,9 @@ def write_report(out_dir: Path) -> dict:
                 (ma, sa, na), (mb, sb, nb) = row["semaforr-a"], row["semaforr"]
                 w.writerow([row["figure"], f"{ma:.4f}", f"{sa:.4f}", f"{mb:.4f}", f"{sb:.4f}", min(na, nb),
                             f"{row['p']:.6g}", row["paper semaforr-a"], row["paper semaforr"]])
-    return {"world": world, "runs": len(runs), "tables": [str(out_dir / "tables.md")]}
+    from .figures import line_chart, success_by_target
+
+    png = out_dir / "success_by_target.png"
+    line_chart(success_by_target(runs), png, f"{world}: share of runs reaching each entry of the task",
+               "entry of the task (0 = first)", "reached")
+    return {"world": world, "runs": len(runs), "tables": [str(out_dir / "tables.md")], "figures": [str(png)]}
