@@ -12,6 +12,7 @@
     semaforr router                  a Zenoh router (stands in for the eclipse/zenoh image)
     semaforr experiment WORLD ...    SemaFORR vs SemaFORR-A over tasks and repetitions (resumable)
     semaforr report DIR              an experiment's tables, from its run files
+    semaforr explain WORLD --from X,Y --to X,Y   a plan said as directions
     semaforr world list|show|info    the worlds
     semaforr bench sim WORLD         laser speed and exactness
     semaforr bench decide WORLD      decision time, a whole run's wall time, Zenoh overhead
@@ -561,6 +562,47 @@ def cmd_experiment(args) -> int:
     return 1 if status["failed"] else 0
 
 
+def cmd_explain(args) -> int:
+    """Explore, plan from --from to --to on the skeleton, and say the plan as directions."""
+    from services.explorer.node import skeleton_message
+    from services.explorer.run import run_exploration
+    from services.planner.core import SkeletonPlanner
+    from services.planner.explain import directions
+    from services.simulator.client import LocalSim
+    from services.simulator.core import Simulator
+    from worlds import load_world
+
+    cfg = _config(args)
+    if args.minutes is not None:
+        cfg.explorer.minutes = args.minutes
+    world = load_world(args.world, cfg.robot.radius_m)
+    try:
+        start, goal = (tuple(float(v) for v in s.split(",")) for s in (args.from_, args.to))
+        if len(start) != 2 or len(goal) != 2:
+            raise ValueError
+    except ValueError:
+        print("semaforr: error: --from and --to take X,Y in metres, e.g. --from 25,35", file=sys.stderr)
+        return 2
+    core, last, _ = run_exploration(LocalSim(Simulator(world, cfg), "explain"), cfg, "explain", seed=args.seed)
+    planner = SkeletonPlanner(cfg.planner)
+    planner.update(skeleton_message("explain", core.skeleton, last.step, last.sim_time_s, True, core, last))
+    plan = planner.plan(start, goal)
+    if plan is None:
+        print("No plan: the skeleton does not connect these two points.")
+        return 1
+    regions = core.skeleton.regions
+
+    def passage_of(x: float, y: float):
+        for r in regions:
+            if r.passage > 0 and r.contains(x, y):
+                return r.passage
+        return None
+
+    for line in directions([start, *plan.waypoints, goal], None, passage_of):
+        print(line)
+    return 0
+
+
 def cmd_report(args) -> int:
     from services.experiment.report import write_report
 
@@ -805,6 +847,14 @@ def build_parser() -> argparse.ArgumentParser:
     xp.add_argument("--seed", type=int, default=0, help="repetition r runs with seed + r")
     xp.add_argument("--out", required=True, help="folder for runs/*.json, tables.md and CSV")
     xp.set_defaults(func=cmd_experiment)
+
+    xe = sub.add_parser("explain", parents=[common], help="after exploring, a plan said as directions")
+    xe.add_argument("world")
+    xe.add_argument("--from", dest="from_", required=True, help="X,Y in metres")
+    xe.add_argument("--to", required=True, help="X,Y in metres")
+    xe.add_argument("--minutes", type=float, default=None, help="simulated minutes of exploration (default 20)")
+    xe.add_argument("--seed", type=int, default=0)
+    xe.set_defaults(func=cmd_explain)
 
     rp = sub.add_parser("report", parents=[common], help="rebuild an experiment's tables from its run files")
     rp.add_argument("out")
