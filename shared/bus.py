@@ -170,6 +170,41 @@ def undeclare_all(*entities) -> None:
             item.undeclare()
 
 
+class ServingNode:
+    """What every serving node shares: counters behind a lock, a `stats` answer, and serving
+    until `stop()`; `close()` undeclares what `entities()` lists and closes the session."""
+
+    node_name = "node"
+
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.counters = Counters()
+        self.stopped = threading.Event()
+        self.session: zenoh.Session | None = None
+
+    def entities(self) -> list:
+        return []
+
+    def _on_stats(self, query: zenoh.Query) -> None:
+        with self.lock:
+            msg = self.counters.stats(self.node_name)
+        reply(query, msg)
+
+    def run(self) -> None:
+        """Serve until `stop()` (a signal handler calls it)."""
+        self.stopped.wait()
+
+    def stop(self) -> None:
+        self.stopped.set()
+
+    def close(self) -> None:
+        self.stopped.set()
+        if self.session is not None:
+            undeclare_all(*self.entities())
+            self.session.close()
+            self.session = None
+
+
 class RequestTimeout(TimeoutError):
     pass
 

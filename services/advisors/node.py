@@ -28,19 +28,18 @@ log = logging.getLogger("semaforr.advisors")
 KEEP_VIEWS = 256  # views kept for requests that come late
 
 
-class AdvisorsNode:
+class AdvisorsNode(bus.ServingNode):
+    node_name = "advisors"
+
     def __init__(self, config: Config, run_id: str, bounds: tuple[float, float, float, float] | None = None):
+        super().__init__()
         self.cfg = config
         self.keys = bus.Keys(run_id)
         self.bounds = bounds
         self.panel: Panel | None = None
-        self.counters = bus.Counters()
         self.inbox: queue.Queue = queue.Queue()
         self.views: dict[int, View] = {}
         self.last_step = -1
-        self.stopped = threading.Event()
-        self.session: zenoh.Session | None = None
-        self.lock = threading.Lock()
 
     def start(self, wait_s: float = 30.0) -> "AdvisorsNode":
         self.session = s = bus.open_session(self.cfg.bus)
@@ -129,20 +128,5 @@ class AdvisorsNode:
                 with self.lock:
                     self.counters.count("dropped", f"internal error on a {kind}")
 
-    def _on_stats(self, query: zenoh.Query) -> None:
-        with self.lock:
-            msg = self.counters.stats("advisors")
-        bus.reply(query, msg)
-
-    def run(self) -> None:
-        self.stopped.wait()
-
-    def stop(self) -> None:
-        self.stopped.set()
-
-    def close(self) -> None:
-        self.stopped.set()
-        if self.session is not None:
-            bus.undeclare_all(self._token, self._queryables, self._sub)
-            self.session.close()
-            self.session = None
+    def entities(self) -> list:
+        return [self._token, self._queryables, self._sub]

@@ -10,7 +10,6 @@ On start it asks the explorer for its newest snapshot (it may have joined late),
 from __future__ import annotations
 
 import logging
-import threading
 
 import zenoh
 
@@ -32,15 +31,14 @@ def reply_for(plan) -> PlanReply:
                      cost_m=plan.cost_m)
 
 
-class PlannerNode:
+class PlannerNode(bus.ServingNode):
+    node_name = "planner"
+
     def __init__(self, config: Config, run_id: str):
+        super().__init__()
         self.cfg = config
         self.keys = bus.Keys(run_id)
         self.core = SkeletonPlanner(config.planner)
-        self.lock = threading.Lock()
-        self.counters = bus.Counters()
-        self.stopped = threading.Event()
-        self.session: zenoh.Session | None = None
 
     def start(self) -> "PlannerNode":
         self.session = s = bus.open_session(self.cfg.bus)
@@ -102,19 +100,5 @@ class PlannerNode:
                 reply = PlanReply(ok=False, error=f"malformed skeleton: {exc}")
         bus.reply(query, reply)
 
-    def _on_stats(self, query: zenoh.Query) -> None:
-        with self.lock:
-            msg = self.counters.stats("planner")
-        bus.reply(query, msg)
-
-    def run(self) -> None:
-        self.stopped.wait()
-
-    def stop(self) -> None:
-        self.stopped.set()
-
-    def close(self) -> None:
-        if self.session is not None:
-            bus.undeclare_all(self._token, self._queryables, self._sub)
-            self.session.close()
-            self.session = None
+    def entities(self) -> list:
+        return [self._token, self._queryables, self._sub]
