@@ -1,7 +1,6 @@
 """Tasks: targets reached or failed in bounded actions, the next starting from the final pose, and
 the skeleton growing during travel."""
 
-import pytest
 
 from services.arbiter.run import run_task
 from shared.config import Config

@@ -5,7 +5,7 @@ import math
 import networkx as nx
 import numpy as np
 
-from services.planner.core import SkeletonModel, SkeletonPlanner
+from services.planner.core import SkeletonPlanner
 from services.planner.grid import GridPlanner
 from services.simulator.core import Simulator
 from shared.config import Config
