@@ -154,8 +154,8 @@ class PlannerConfig:
 @dataclass
 class AdvisorsConfig:
     tier1: list[str] = doc("IV / FORR tier 1, consulted in this order (the first surviving mandate decides)",
-                           default_factory=lambda: ["Victory", "AvoidObstacles", "NotOpposite", "Enforcer",
-                                                    "FindAWay", "GetOut"])
+                           default_factory=lambda: ["Victory", "Unwedge", "AvoidObstacles", "NotOpposite",
+                                                    "Enforcer", "FindAWay", "GetOut"])
     tier3: list[str] = doc("IV / FORR tier 3 voters (commonsense and model-based)",
                            default_factory=lambda: ["Greedy", "ElbowRoom", "BigStep", "Explorer", "GoAround",
                                                     "RegionLeaver", "Enter"])

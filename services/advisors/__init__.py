@@ -9,7 +9,7 @@ from __future__ import annotations
 from shared.config import Config
 
 from . import (avoid_obstacles, big_step, elbow_room, enforcer, enter, explorer, find_a_way,  # noqa: F401
-               get_out, go_around, greedy, not_opposite, region_leaver, victory)
+               get_out, go_around, greedy, not_opposite, region_leaver, unwedge, victory)
 from .base import REGISTRY, Advisor
 
 

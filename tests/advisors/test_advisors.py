@@ -137,6 +137,25 @@ def test_get_out_frees_a_confined_robot():
     assert advisor("GetOut").rule(situation(HALLWAY, 29.1, 1.5, 0.0, recent=jitter[:5])).mandate is None
 
 
+
+POCKET = box_world(30.0, 3.0, extra=[[20.0, 1.075, 30.0, 1.075], [20.0, 1.925, 30.0, 1.925]])  # 0.85 m wide
+
+
+def test_unwedge_backs_a_robot_out_of_a_pocket_the_way_it_came():
+    came_from = [(28.0, 1.5)] + [(29.55, 1.5)] * 10  # drove in, then stood still for ten decisions
+    facing_the_end = situation(POCKET, 29.55, 1.5, 0.0, recent=came_from, step_in_task=20)
+    assert set(F) <= advisor("AvoidObstacles").rule(facing_the_end).vetoes  # no forward move left
+    assert advisor("Unwedge").rule(facing_the_end).mandate in (L[3], R[3])  # turn toward where it was
+    facing_out = situation(POCKET, 29.55, 1.5, math.pi, recent=came_from, step_in_task=20)
+    assert advisor("Unwedge").rule(facing_out).mandate == F[3]  # 0.8 m: the longest not past 1.55 m
+
+
+def test_unwedge_leaves_a_moving_robot_alone():
+    driving = [(20.0 + 0.8 * k, 1.5) for k in range(11)]
+    assert advisor("Unwedge").rule(situation(POCKET, 28.0, 1.5, 0.0, recent=driving, step_in_task=20)).mandate is None
+    still = [(29.55, 1.5)] * 11
+    assert advisor("Unwedge").rule(situation(POCKET, 29.55, 1.5, 0.0, recent=still, step_in_task=5)).mandate is None
+
 # -- tier 3 -----------------------------------------------------------------------------------
 
 def test_greedy_moves_toward_the_target_and_turns_to_face_it():
@@ -212,7 +231,7 @@ def test_tier_three_advisors_comment_on_the_surviving_actions_only():
 
 def test_the_default_config_loads_every_named_advisor():
     tier1, tier3 = load_advisors(Config())
-    assert [a.name for a in tier1] == ["Victory", "AvoidObstacles", "NotOpposite", "Enforcer", "FindAWay", "GetOut"]
+    assert [a.name for a in tier1] == ["Victory", "Unwedge", "AvoidObstacles", "NotOpposite", "Enforcer", "FindAWay", "GetOut"]
     assert [(a.name, w) for a, w in tier3] == [(n, 1.0) for n in Config().advisors.tier3]
     assert all(a.tier == 1 for a in tier1) and all(a.tier == 3 for a, _ in tier3)
 

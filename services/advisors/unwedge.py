@@ -1,0 +1,85 @@
+"""Unwedge (tier 1): a robot that has not moved for its last decisions backs out the way it came.
+
+Wedged: the last `WEDGED_DECISIONS` positions of this target all lie within `STILL_M` of the
+current one. That happens when the body stands pressed against a wall in a pocket about as
+wide as itself: every forward move is short of the 5 cm margin the outcome prediction keeps,
+every turn but the smallest leaves less than AvoidObstacles' 0.1 m ahead, and the robot turns
+back and forth by 5 degrees for the rest of its target (GCWorld list 3, seed 1, SemaFORR-A).
+
+The way out is where the body just was: the newest recent position at least `OUT_M` away (the
+body fitted there). Unwedge turns toward it (the rotation that best reduces the bearing error;
+a turn in place cannot collide) and, facing it, moves forward by the longest move that fits
+the free room by 1 cm and does not overshoot it. With no such position in memory it turns 90
+degrees to look elsewhere, and moves when the way ahead has room. It stands before
+AvoidObstacles in tier 1: its moves are checked here with a 1 cm margin instead of 5 cm, and it
+only speaks when every other rule has already left the robot standing still.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .base import Advisor, Ruling, Situation, register
+from ._steer import bearing, free_toward, in_field, turn_angle, wrap
+
+WEDGED_DECISIONS = 10
+STILL_M = 0.02
+OUT_M = 0.3
+FIT_M = 0.01
+
+
+@register("Unwedge")
+class Unwedge(Advisor):
+    tier = 1
+
+    @staticmethod
+    def wedged(s: Situation) -> bool:
+        if s.step_in_task < WEDGED_DECISIONS or len(s.recent) < WEDGED_DECISIONS:
+            return False
+        p = s.pose
+        pts = np.asarray(s.recent[-WEDGED_DECISIONS:], dtype=np.float64)
+        return bool((np.hypot(pts[:, 0] - p.x, pts[:, 1] - p.y) <= STILL_M).all())
+
+    @staticmethod
+    def way_out(s: Situation) -> tuple[float, float] | None:
+        p = s.pose
+        for x, y in reversed(s.recent):
+            if math.hypot(x - p.x, y - p.y) >= OUT_M:
+                return x, y
+        return None
+
+    def _forward(self, s: Situation, limit: float) -> Ruling | None:
+        """The longest forward move that fits the room ahead by FIT_M and stays within `limit`."""
+        room = float(free_toward(s, [0.0])[0])
+        sizes = [(s.config.actions.forward_m[a.size], a) for a in s.actions if a.kind == "forward"]
+        fits = [(m, a) for m, a in sizes if m + FIT_M <= room and m <= limit + 1e-9]
+        if not fits:
+            return None
+        length, action = max(fits, key=lambda ma: ma[0])
+        return Ruling(mandate=action, reason=f"wedged: back out {length:g} m ({room:.2f} m of room)")
+
+    def rule(self, s: Situation) -> Ruling:
+        if not self.wedged(s):
+            return Ruling()
+        turns = [a for a in s.actions if a.kind in ("left", "right")]
+        out = self.way_out(s)
+        if out is not None and turns:
+            p = s.pose
+            b = bearing(p.x, p.y, p.theta, out)
+            half = min(s.config.actions.rotate_rad) / 2.0
+            if abs(b) <= half and in_field(s, b):
+                move = self._forward(s, math.hypot(out[0] - p.x, out[1] - p.y))
+                if move is not None:
+                    return move
+            else:
+                turn = min(turns, key=lambda a: abs(wrap(b - turn_angle(s, a))))
+                return Ruling(mandate=turn, reason=f"wedged: turn {math.degrees(b):+.0f} deg toward where it came from")
+        move = self._forward(s, math.inf)
+        if move is not None:
+            return move
+        if not turns:
+            return Ruling()
+        quarter = max((a for a in turns if a.kind == "left"), key=lambda a: turn_angle(s, a), default=turns[0])
+        return Ruling(mandate=quarter, reason="wedged, no way out in view: turn to look elsewhere")
