@@ -12,8 +12,24 @@ import numpy as np
 from .messages import View
 
 
+_LAST: dict[bool, tuple] = {}  # hits_only -> (ranges, angle_min, angle_increment, points): the view asked last
+
+
 def scan_points(view: View, hits_only: bool = True) -> np.ndarray:
-    """(N, 2) end points of the beams in the robot frame (x forward, y left), metres."""
+    """(N, 2) end points of the beams in the robot frame (x forward, y left), metres (read-only).
+
+    Every advisor asks for the points of the same view, so the last view's are kept (a view's
+    ranges are immutable bytes: the same object means the same scan)."""
+    last = _LAST.get(hits_only)
+    if last is not None and last[0] is view.ranges and last[1] == view.angle_min and last[2] == view.angle_increment:
+        return last[3]
+    pts = _scan_points(view, hits_only)
+    pts.flags.writeable = False
+    _LAST[hits_only] = (view.ranges, view.angle_min, view.angle_increment, pts)
+    return pts
+
+
+def _scan_points(view: View, hits_only: bool) -> np.ndarray:
     r = view.ranges_array().astype(np.float64)
     a = view.angles()
     if hits_only:

@@ -223,7 +223,6 @@ class SensedMap:
         # unseen cells cost more; so do cells near walls, more the nearer (routes keep to the middle)
         cost = np.where(self.seen[r0:r1, c0:c1], 1.0, self.unknown_cost)
         cost = cost + self.wall_cost * np.clip((self.wall_margin - clear) / self.wall_margin, 0.0, 1.0)
-        graph = grid_graph(passable, cost, self.cell)
         # the goal cells: passable cells within `within_m` of the goal (looked for in a box around it)
         m = int(math.ceil(within_m / self.cell)) + 1
         b0, b1 = max(r0, gr - m), min(r1, gr + m + 1)
@@ -236,6 +235,15 @@ class SensedMap:
         goals = ((gy - r0) * w + (gx - c0))[near]
         if len(goals) == 0:
             return None
+        # a way exists only within the start's 8-connected component of passable cells: a goal
+        # outside it is answered without a search, and the search skips the other components
+        # (their cost to go is infinite either way, so the field is the same)
+        labels, _ = ndimage.label(passable, structure=np.ones((3, 3), dtype=bool))
+        mine = labels.ravel()[lr * w + lc]
+        goals = goals[labels.ravel()[goals] == mine]
+        if len(goals) == 0:
+            return None
+        graph = grid_graph(labels == mine, cost, self.cell)
         dist = dijkstra(graph, directed=True, indices=goals, min_only=True).reshape(h, w)
         if not np.isfinite(dist[lr, lc]):
             return None
@@ -258,8 +266,12 @@ class CostField:
         h, w = dist.shape
         # the best of each cell's 3x3 neighbourhood: a point 0.4 m from a wall may sit in a cell
         # the routes' clearance rules out, and still be one step from a routable cell
-        self.near = np.min([padded[1 + dr:1 + dr + h, 1 + dc:1 + dc + w] + 0.5 * math.hypot(dr, dc) * sensed.cell
-                            for dr in (-1, 0, 1) for dc in (-1, 0, 1)], axis=0)
+        self.near = dist.copy()
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                if dr or dc:
+                    np.minimum(self.near, padded[1 + dr:1 + dr + h, 1 + dc:1 + dc + w]
+                               + 0.5 * math.hypot(dr, dc) * sensed.cell, out=self.near)
 
     def at(self, x, y) -> np.ndarray:
         """Cost to go at world points (inf off the window or where no way leads)."""

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import networkx as nx
 import numpy as np
+from scipy.spatial import cKDTree
 
 
 @dataclass(frozen=True)
@@ -86,18 +87,24 @@ def grow_regions(regions: list[Region], points: np.ndarray, passage: int, min_ra
     return out
 
 
-def _inside_intervals(path: np.ndarray, regions: list[Region]) -> list[tuple[float, float, int]]:
-    """Time intervals (segment index + fraction) during which the path is inside each region."""
-    if len(regions) == 0 or len(path) < 2:
-        return []
-    c = np.array([[r.x, r.y] for r in regions])
-    rad = np.array([r.radius for r in regions])
+def _crossings(path: np.ndarray, c: np.ndarray, rad: np.ndarray, pairs: tuple | None = None):
+    """(segment, region, t_in, t_out) of every path segment that enters a region's disc, with the
+    fractions of the segment at which it enters and leaves. Only pairs whose segment comes
+    near the disc are solved (a KD-tree on the centres finds them); `pairs=(seg, reg)` solves
+    the given pairs, which is how the all-pairs reference checks the pruning."""
     p0, p1 = path[:-1], path[1:]
-    d = p1 - p0
-    f = p0[:, None, :] - c[None, :, :]  # (S, R, 2)
-    a = np.einsum("sk,sk->s", d, d)[:, None]
-    b = 2 * np.einsum("sk,srk->sr", d, f)
-    cc = np.einsum("srk,srk->sr", f, f) - rad[None, :] ** 2
+    if pairs is None:
+        mid, half = 0.5 * (p0 + p1), 0.5 * np.hypot(*(p1 - p0).T)
+        near = cKDTree(c).query_ball_point(mid, half + float(rad.max()) + 1e-6)
+        seg = np.repeat(np.arange(len(near)), [len(n) for n in near])
+        reg = np.fromiter((k for n in near for k in sorted(n)), dtype=np.int64, count=len(seg))
+    else:
+        seg, reg = pairs
+    d = (p1 - p0)[seg]
+    f = p0[seg] - c[reg]
+    a = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]
+    b = 2 * (d[:, 0] * f[:, 0] + d[:, 1] * f[:, 1])
+    cc = f[:, 0] * f[:, 0] + f[:, 1] * f[:, 1] - rad[reg] ** 2
     disc = b * b - 4 * a * cc
     with np.errstate(divide="ignore", invalid="ignore"):
         sq = np.sqrt(np.maximum(disc, 0))
@@ -105,8 +112,22 @@ def _inside_intervals(path: np.ndarray, regions: list[Region]) -> list[tuple[flo
         t_out = np.where(a > 0, (-b + sq) / (2 * a), np.where(cc <= 0, 1.0, -np.inf))
     t_in, t_out = np.clip(t_in, 0, 1), np.clip(t_out, 0, 1)
     inside = (disc >= 0) & (t_out > t_in) | ((a == 0) & (cc <= 0))
-    seg, reg = np.nonzero(inside)
-    raw = sorted(zip(seg + t_in[seg, reg], seg + t_out[seg, reg], reg))
+    return seg[inside], reg[inside], t_in[inside], t_out[inside]
+
+
+def crossings_reference(path: np.ndarray, c: np.ndarray, rad: np.ndarray):
+    """`_crossings` over every (segment, region) pair, without pruning."""
+    s, r = np.meshgrid(np.arange(len(path) - 1), np.arange(len(c)), indexing="ij")
+    return _crossings(path, c, rad, (s.ravel(), r.ravel()))
+
+
+def _inside_intervals(path: np.ndarray, regions: list[Region]) -> list[tuple[float, float, int]]:
+    """Time intervals (segment index + fraction) during which the path is inside each region."""
+    if len(regions) == 0 or len(path) < 2:
+        return []
+    seg, reg, t_in, t_out = _crossings(path, np.array([[r.x, r.y] for r in regions]),
+                                       np.array([r.radius for r in regions]))
+    raw = sorted(zip(seg + t_in, seg + t_out, reg))
     merged: dict[int, list[list[float]]] = {}
     out: list[list] = []
     for start, end, r in raw:

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from services.explorer.grid import PassageGrid, occupancy_counts, occupancy_counts_reference
-from services.explorer.skeleton import Region, grow_regions, transitions
+from services.explorer.skeleton import Region, _crossings, crossings_reference, grow_regions, transitions
 from services.explorer.stretches import ALLEN_RELATIONS, allen_relation
 from services.simulator.laser import Laser
 from shared.config import Config
@@ -139,6 +139,21 @@ def line(*corners, step: float = 0.3) -> np.ndarray:
         out += [(p[0] + (q[0] - p[0]) * k / n, p[1] + (q[1] - p[1]) * k / n) for k in range(n)]
     out.append(corners[-1])
     return np.array(out, dtype=float)
+
+
+def test_region_crossings_found_through_the_kd_tree_equal_every_pair_solved():
+    rng = np.random.default_rng(7)
+    path = np.cumsum(rng.normal(0.0, 0.6, (2000, 2)), axis=0)  # a random walk: short and long steps
+    path[::97] += rng.normal(0.0, 4.0, (len(path[::97]), 2))  # with some long jumps
+    path = np.vstack([path, path[-1:], path[-1:]])  # and a zero-length segment at the end
+    lo, hi = path.min(axis=0), path.max(axis=0)
+    centres = rng.uniform(lo, hi, (300, 2))
+    radii = rng.uniform(0.2, 3.0, 300)
+    fast, slow = _crossings(path, centres, radii), crossings_reference(path, centres, radii)
+    assert len(slow[0]) > 500
+    order_f, order_s = np.lexsort(fast[:2][::-1]), np.lexsort(slow[:2][::-1])
+    for f, s in zip(fast, slow):
+        np.testing.assert_array_equal(f[order_f], s[order_s])
 
 
 def test_transitions_through_three_circles_in_a_row():
