@@ -515,18 +515,11 @@ def cmd_run(args) -> int:
 
 def add_reachability(result: dict, world, cfg: Config, resolution_m: float = 0.02) -> None:
     """Score a run against the physical ceiling: which targets the round body can reach at all on
-    the true map (evaluation only; the robot never sees it), and success over those."""
-    from worlds.reach import body_space, reachable
+    the true map (evaluation only; the robot never sees it), success over those, and SPL against
+    the shortest collision-free way."""
+    from services.experiment.spl import Geodesics, score_run
 
-    space = body_space(world, cfg.robot.radius_m, resolution_m)
-    flags = reachable(space, [tuple(t["target"]) for t in result["per_target"]], cfg.navigation.reached_within_m)
-    for t, ok in zip(result["per_target"], flags):
-        t["reachable"] = bool(ok)
-    n = sum(flags)
-    result["targets_reachable"] = n
-    result["reached_of_reachable"] = sum(t["reached"] and t["reachable"] for t in result["per_target"])
-    result["success_rate_reachable"] = round(result["reached_of_reachable"] / max(1, n), 4)
-    result["reach_resolution_m"] = resolution_m
+    score_run(result, Geodesics(world, cfg.robot.radius_m, cfg.navigation.reached_within_m, resolution_m))
 
 
 def cmd_experiment(args) -> int:
@@ -553,8 +546,21 @@ def cmd_experiment(args) -> int:
             bar.refresh()
 
     tasks = [t if not Path(t).exists() else str(Path(t).resolve()) for t in args.tasks]
+    geo = {}
+
+    def score(result: dict) -> None:  # the true map's ceiling, loaded once, when the first run is in
+        from services.experiment.spl import Geodesics, score_run
+        from worlds import load_world
+
+        if not geo:
+            cfg = _config(args)
+            geo["g"] = Geodesics(load_world(args.world, cfg.robot.radius_m), cfg.robot.radius_m,
+                                 cfg.navigation.reached_within_m)
+        score_run(result, geo["g"])
+
     status = run_experiment(args.world, tasks, out, repeats=args.repeats, jobs=args.jobs, seed=args.seed,
-                            explore_minutes=args.explore_minutes, extra=extra, env=child_env(), progress=progress)
+                            explore_minutes=args.explore_minutes, extra=extra, env=child_env(), progress=progress,
+                            transport=args.transport, rrd=args.rrd, score=score)
     if bar is not None:
         bar.close()
     report = write_report(out)
@@ -846,6 +852,9 @@ def build_parser() -> argparse.ArgumentParser:
     xp.add_argument("--jobs", type=int, default=2, help="runs at a time (each its own process)")
     xp.add_argument("--seed", type=int, default=0, help="repetition r runs with seed + r")
     xp.add_argument("--out", required=True, help="folder for runs/*.json, tables.md and CSV")
+    xp.add_argument("--transport", choices=["local", "zenoh"], default="local",
+                    help="local: the cores in worker processes (default); zenoh: each run the five services")
+    xp.add_argument("--rrd", action="store_true", help="also keep each run's Rerun recording (runs/NAME.rrd; large)")
     xp.set_defaults(func=cmd_experiment)
 
     xe = sub.add_parser("explain", parents=[common], help="after exploring, a plan said as directions")

@@ -24,6 +24,21 @@ from .raster import wall_cells
 class BodySpace:
     centres: np.ndarray  # (N, 2) x, y of every cell the body's centre can reach from the start
     tree: cKDTree
+    mask: np.ndarray | None = None  # those cells as a grid (row = y), at `resolution` from `origin`
+    origin: tuple[float, float] = (0.0, 0.0)
+    resolution: float = 0.02
+
+    def pooled(self, factor: int) -> np.ndarray:
+        """The mask on cells `factor` times larger: a coarse cell is open when any fine cell in it
+        is. The body's centre space on either side of a wall lies at least a body's width apart,
+        so pooling keeps every doorway open and opens no wall."""
+        if self.mask is None:
+            return np.zeros((0, 0), dtype=bool)
+        h, w = self.mask.shape
+        H, W = -(-h // factor), -(-w // factor)
+        padded = np.zeros((H * factor, W * factor), dtype=bool)
+        padded[:h, :w] = self.mask
+        return padded.reshape(H, factor, W, factor).any(axis=(1, 3))
 
 
 def _wall_samples(world: World, step: float) -> np.ndarray:
@@ -48,11 +63,12 @@ def body_space(world: World, radius: float, resolution: float = 0.02) -> BodySpa
     labels, _ = ndimage.label(ok, structure=np.ones((3, 3), dtype=bool))
     r, c = int((world.start.y - oy) / resolution), int((world.start.x - ox) / resolution)
     if not (0 <= r < ok.shape[0] and 0 <= c < ok.shape[1]) or labels[r, c] == 0:
-        centres = np.zeros((0, 2))
+        centres, mask = np.zeros((0, 2)), np.zeros_like(ok)
     else:
-        ys, xs = np.nonzero(labels == labels[r, c])
+        mask = labels == labels[r, c]
+        ys, xs = np.nonzero(mask)
         centres = np.stack([ox + (xs + 0.5) * resolution, oy + (ys + 0.5) * resolution], 1)
-    return BodySpace(centres, cKDTree(centres) if len(centres) else None)
+    return BodySpace(centres, cKDTree(centres) if len(centres) else None, mask, (float(ox), float(oy)), resolution)
 
 
 def reachable(space: BodySpace, targets: list[tuple[float, float]], within_m: float = 1.0) -> list[bool]:

@@ -7,7 +7,9 @@ in one process, through the same messages the five-process wiring sends over Zen
 
 from __future__ import annotations
 
+import copy
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -78,11 +80,23 @@ def travel_log(rec, nav: Navigator, cfg: Config, robot: bool = True):
     return on_decision
 
 
-def run_task(world: World, cfg: Config, targets: list[tuple[float, float]], seed: int = 0,
-             ablation: bool = False, run_id: str = "run", progress=None, recording=None) -> dict:
-    """`progress(targets_done, reached_so_far)` is called after each target (a progress bar);
-    `recording` (a `shared.logging.Recording`) shows the travel in Rerun."""
-    t_wall = time.perf_counter()
+@dataclass
+class Explored:
+    """Where exploration left a run: the simulator's state, the last view, every position so
+    far, the robot's sensed map and the explorer's final skeleton. Exploration depends only on
+    the world, the config and the seed, so runs that share them may start from one `Explored`
+    (`run_task(..., explored=...)`) and get exactly the run they would have had."""
+
+    sim_state: tuple
+    view: object
+    path: list
+    sensed: object
+    final: object
+    explore: tuple[float, float]
+
+
+def explore(world: World, cfg: Config, seed: int = 0, ablation: bool = False, run_id: str = "run") -> Explored:
+    """Reset the simulator (seeded start heading) and explore, unless ablated (SemaFORR-A)."""
     sim = LocalSim(Simulator(world, cfg), run_id)
     view = sim.reset(seed=seed)
     panel = Panel(cfg, world.bounds)
@@ -100,12 +114,32 @@ def run_task(world: World, cfg: Config, targets: list[tuple[float, float]], seed
             view = sim.act(view.step, action)
             seen(view)
         final = skeleton_message(run_id, core.skeleton, view.step, view.sim_time_s, True, core, view)
-    nav = Navigator(cfg, panel.advise, SkeletonPlanner(cfg.planner), seed=seed, skeleton=final, path=path,
+    done = (view.sim_time_s, path_length(path)) if not ablation else (0.0, 0.0)
+    return Explored(sim.core.state(), view, path, panel.sensed, final, done)
+
+
+def run_task(world: World, cfg: Config, targets: list[tuple[float, float]], seed: int = 0,
+             ablation: bool = False, run_id: str = "run", progress=None, recording=None,
+             explored: Explored | None = None) -> dict:
+    """`progress(targets_done, reached_so_far)` is called after each target (a progress bar);
+    `recording` (a `shared.logging.Recording`) shows the travel in Rerun; `explored` (from
+    `explore` with the same world, config, seed and ablation) skips exploring again: it is
+    copied, never changed."""
+    t_wall = time.perf_counter()
+    if explored is None:
+        explored = explore(world, cfg, seed, ablation, run_id)
+        mine = explored
+    else:
+        mine = copy.deepcopy(explored)
+    core = Simulator(world, cfg)
+    core.set_state(mine.sim_state)
+    sim = LocalSim(core, run_id)
+    panel = Panel(cfg, world.bounds, sensed=mine.sensed)
+    nav = Navigator(cfg, panel.advise, SkeletonPlanner(cfg.planner), seed=seed, skeleton=mine.final, path=mine.path,
                     sensed=panel.sensed, run_id=run_id)
-    explore = (view.sim_time_s, path_length(path)) if not ablation else (0.0, 0.0)
     show = travel_log(recording, nav, cfg) if recording is not None else None
-    result = travel(world, cfg, nav, view, targets, lambda v, a: sim.act(v.step, a), explore, t_wall, seed,
-                    ablation, progress, show)
+    result = travel(world, cfg, nav, mine.view, targets, lambda v, a: sim.act(v.step, a), mine.explore, t_wall,
+                    seed, ablation, progress, show)
     result["run_id"], result["transport"] = run_id, "local"
     return result
 
@@ -147,7 +181,7 @@ def result_of(world: World, nav: Navigator, explore, coverage_initial, t_wall, s
         "collisions": sum(r.collisions for r in records),
         "wall_time_s": round(time.perf_counter() - t_wall, 3),
         "trajectory_sha256": trajectory_digest(nav.path), "final_pose": list(nav.final_pose),
-        "per_target": [{"target": list(r.target), "reached": r.reached, "actions": r.actions,
+        "per_target": [{"target": list(r.target), "start": [round(v, 6) for v in r.start], "reached": r.reached, "actions": r.actions,
                         "time_s": round(r.time_s, 3), "distance_m": round(r.distance_m, 3),
                         **({"reason": r.reason} if not r.reached else {}),
                         "plan_regions": r.plan_regions, "plan_rules": list(r.plan_rules)} for r in records],

@@ -41,6 +41,7 @@ WAYPOINTS_AHEAD = 10  # how far along the plan a reached waypoint passes the one
 @dataclass
 class TargetRecord:
     target: tuple[float, float]
+    start: tuple[float, float] = (0.0, 0.0)  # where the robot stood when the target began
     reached: bool = False
     actions: int = 0
     time_s: float = 0.0
@@ -130,7 +131,7 @@ class Navigator:
     def begin(self, target: tuple[float, float], view: View) -> Plan | None:
         """Start a target: plan on the newest skeleton (None when there is no plan)."""
         self.laser = view
-        self._record = TargetRecord(tuple(map(float, target)))
+        self._record = TargetRecord(tuple(map(float, target)), (float(view.pose.x), float(view.pose.y)))
         self._start_view = self._last = view
         t0 = time.perf_counter()
         self.planner.update(self.skeleton_update())

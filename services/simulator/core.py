@@ -90,6 +90,16 @@ class Simulator:
         self.last_outcome = None
         return self._view(None, False)
 
+    def state(self) -> tuple:
+        """Everything a run has changed in the simulator (the world itself never changes): with
+        `set_state` a run can go on from here in another simulator of the same world."""
+        return (self.run_id, self.pose, self.step, self.sim_time_s, self.rng.bit_generator.state, self.last_outcome)
+
+    def set_state(self, state: tuple) -> None:
+        self.run_id, self.pose, self.step, self.sim_time_s, rng, self.last_outcome = state
+        self.rng = np.random.default_rng()
+        self.rng.bit_generator.state = rng
+
     def act(self, step: int, action: Action) -> View:
         if self.pose is None:
             raise ActionRefused("no run: reset first")

@@ -53,3 +53,19 @@ def test_the_same_seed_gives_the_same_run():
     for timing in ("wall_time_s", "planning_time_s", "decision_ms", "plan_ms", "skeleton_update_ms"):  # measured
         a.pop(timing), b.pop(timing)
     assert a == b
+
+
+def test_a_run_started_from_a_kept_exploration_is_the_run_it_would_have_been():
+    from services.arbiter.run import explore
+
+    world = load_world("small-office")
+    cfg = quick(minutes=2.0, per_target=200)
+    targets = world.targets[next(iter(world.targets))][:3]
+    fresh = run_task(world, cfg, targets, seed=3)
+    kept = explore(world, cfg, seed=3)
+    first = run_task(world, cfg, targets, seed=3, explored=kept)
+    second = run_task(world, cfg, targets, seed=3, explored=kept)  # the kept one was not changed by the first
+    for run in (first, second):
+        assert run["trajectory_sha256"] == fresh["trajectory_sha256"]
+        assert run["per_target"] == fresh["per_target"] and run["final_pose"] == fresh["final_pose"]
+        assert run["exploration_time_s"] == fresh["exploration_time_s"] > 0

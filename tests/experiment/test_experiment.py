@@ -23,6 +23,8 @@ def test_a_tiny_experiment_runs_end_to_end_resumes_without_redoing_runs_and_repo
     assert status["runs"] == 2 and status["done"] == 2 and status["failed"] == []
     runs = sorted(p.name for p in (out / "runs").glob("*.json"))
     assert runs == ["semaforr--task-1--r0.json", "semaforr-a--task-1--r0.json"]
+    run = json.loads((out / "runs" / "semaforr--task-1--r0.json").read_text())
+    assert all(isinstance(t["reachable"], bool) for t in run["per_target"]) and 0.0 <= run["spl"] <= 1.0
     tables = (out / "tables.md").read_text()
     again = subprocess.run(argv, capture_output=True, text=True, timeout=300, env=child_env())
     assert json.loads(again.stdout)["skipped"] == 2 and json.loads(again.stdout)["done"] == 0
@@ -56,3 +58,28 @@ def test_the_signed_rank_test_agrees_with_the_hand_computed_case():
 def test_a_report_of_an_empty_folder_says_so(tmp_path):
     with pytest.raises(FileNotFoundError, match="no run files"):
         write_report(tmp_path)
+
+
+def test_the_shortest_way_goes_round_a_wall_and_scores_spl():
+    import numpy as np
+
+    from services.experiment.spl import Geodesics, score_run, spl_term
+    from worlds.model import StartPose, World
+
+    # a 10 x 4 m room, a wall from the floor to 2.6 m high at x = 5: the body (0.8 m) passes above it
+    segs = np.array([[0, 0, 10, 0], [10, 0, 10, 4], [10, 4, 0, 4], [0, 4, 0, 0], [5, 0, 5, 2.6]], dtype=float)
+    world = World("wall", segs, StartPose(1.0, 1.0, 0.0), (0, 0, 10, 4))
+    geo = Geodesics(world, 0.4, 1.0)
+    # round the wall's end: (1, 1) -> (5, 3.3) -> within 1 m of (9, 1); straight line 8 m
+    by_hand = math.dist((1, 1), (5, 3.3)) + math.dist((5, 3.3), (9, 1)) - 1.0
+    l = geo.shortest((1.0, 1.0), (9.0, 1.0))
+    assert by_hand - 0.3 <= l <= by_hand * 1.09  # 8-connected cells: a little longer, never much shorter
+    assert geo.shortest((1.0, 1.0), (1.5, 1.0)) == 0.0  # already within the success radius
+    assert spl_term(True, 7.0, 14.0) == 0.5 and spl_term(False, 7.0, 7.0) == 0.0 and spl_term(True, 7.0, 3.0) == 1.0
+    run = {"per_target": [{"target": [9.0, 1.0], "start": [1.0, 1.0], "reached": True, "distance_m": 2 * l},
+                          {"target": [5.0, 1.0], "start": [9.0, 1.0], "reached": False, "distance_m": 3.0},
+                          {"target": [50.0, 50.0], "start": [9.0, 1.0], "reached": False, "distance_m": 3.0}]}
+    score_run(run, geo)
+    assert [t["reachable"] for t in run["per_target"]] == [True, True, False]  # a wall's side is within 1 m
+    assert run["targets_reachable"] == 2 and run["success_rate_reachable"] == 0.5
+    assert run["spl"] == 0.25  # (0.5 + 0) / 2 over the reachable targets; the one off the map has no l
