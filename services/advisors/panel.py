@@ -45,13 +45,20 @@ class Panel:
         self.sensed.observe(view)
 
     def advise(self, req: AdviseRequest, view: View) -> AdviseReply:
-        """Every tier-1 ruling (in the configured order) and every tier-3 comment on every action."""
+        """The tier-1 rulings in the configured order up to the first mandate that the vetoes so
+        far leave standing (it decides: later rulings could not change that), else every tier-1
+        ruling and every tier-3 comment on every action. FORR consults advisors this way, and it
+        spares the costly ones (FindAWay's searches) on the decisions a cheaper rule settles.
+        Both wirings ask this panel, so both consult the same advisors on the same decisions."""
         self.observe(view)
         s = situation_for(req, view, self.cfg, self.actions, self.sensed)
-        rulings = []
+        rulings, vetoed = [], set()
         for adv in self.tier1:
             r = adv.rule(s)
             rulings.append(RulingMsg(adv.name, r.mandate, sorted(r.vetoes, key=str), r.reason))
+            vetoed |= set(r.vetoes)
+            if r.mandate is not None and r.mandate not in vetoed:
+                return AdviseReply(ok=True, step=view.step, rulings=rulings, comments=[])
         comments = [CommentMsg(adv.name, np.asarray(adv.comment(s, self.actions), dtype="<f8").tobytes())
                     for adv, _ in self.tier3]
         return AdviseReply(ok=True, step=view.step, rulings=rulings, comments=comments)

@@ -19,6 +19,7 @@ from services.explorer.evaluate import free_cells, model_cells
 from services.explorer.grid import PassageGrid
 from services.explorer.node import skeleton_message
 from services.planner.core import SkeletonPlanner
+from services.planner.explain import directions
 from services.simulator.client import LocalSim
 from services.simulator.core import Simulator
 from shared.config import Config
@@ -27,10 +28,36 @@ from worlds.model import World
 from .tasks import Navigator
 
 
+_FREE: dict[tuple, tuple] = {}  # the free 1 m cells of each world (by its walls), computed once
+
+
+def _free(world: World, cell_m: float):
+    key = (world.name, world.bounds, world.segments.shape, float(world.segments.sum()), cell_m)
+    if key not in _FREE:
+        grid = PassageGrid(world.bounds, cell_m)
+        _FREE[key] = (grid, free_cells(world, grid))
+    return _FREE[key]
+
+
+def covered_cells(world: World, skeleton, cell_m: float = 1.0) -> np.ndarray:
+    """The free cells (1 m) any part of which a skeleton region covers, as a boolean grid."""
+    grid, free = _free(world, cell_m)
+    return model_cells(skeleton, grid) & free
+
+
 def coverage_of(world: World, skeleton, cell_m: float = 1.0) -> float:
-    grid = PassageGrid(world.bounds, cell_m)
-    free = free_cells(world, grid)
-    return float((model_cells(skeleton, grid) & free).sum() / max(1, free.sum()))
+    _, free = _free(world, cell_m)
+    return float(covered_cells(world, skeleton, cell_m).sum() / max(1, free.sum()))
+
+
+def model_json(world: World, skeleton) -> dict:
+    """A skeleton for the report's figures: regions (x, y, radius), edges (a, b, endpoints) and
+    the covered free cells (flat indices of the 1 m grid, rows along y)."""
+    cells = covered_cells(world, skeleton)
+    return {"regions": [[round(r.x, 3), round(r.y, 3), round(r.radius, 3)] for r in skeleton.regions],
+            "edges": [[e.a, e.b, *(round(v, 3) for v in (*e.endpoint_a, *e.endpoint_b))]
+                      for e in skeleton.edges.values()],
+            "cells_shape": list(cells.shape), "covered_cells": np.flatnonzero(cells).tolist()}
 
 
 def path_length(path: list[tuple[float, float]]) -> float:
@@ -93,6 +120,10 @@ class Explored:
     sensed: object
     final: object
     explore: tuple[float, float]
+    coverage: list = None  # [sim time (s), coverage] every COVERAGE_EVERY_S of exploration
+
+
+COVERAGE_EVERY_S = 60.0
 
 
 def explore(world: World, cfg: Config, seed: int = 0, ablation: bool = False, run_id: str = "run") -> Explored:
@@ -108,14 +139,19 @@ def explore(world: World, cfg: Config, seed: int = 0, ablation: bool = False, ru
 
     seen(view)
     final = None
+    samples: list[list[float]] = []
     if not ablation:
         core = HLCExplorer(world.bounds, cfg)
+        every = COVERAGE_EVERY_S
         while (action := core.decide(view)) is not None:
             view = sim.act(view.step, action)
             seen(view)
+            if view.sim_time_s >= every:
+                samples.append([round(view.sim_time_s, 3), round(coverage_of(world, core.skeleton), 4)])
+                every += COVERAGE_EVERY_S
         final = skeleton_message(run_id, core.skeleton, view.step, view.sim_time_s, True, core, view)
     done = (view.sim_time_s, path_length(path)) if not ablation else (0.0, 0.0)
-    return Explored(sim.core.state(), view, path, panel.sensed, final, done)
+    return Explored(sim.core.state(), view, path, panel.sensed, final, done, samples)
 
 
 def run_task(world: World, cfg: Config, targets: list[tuple[float, float]], seed: int = 0,
@@ -139,24 +175,31 @@ def run_task(world: World, cfg: Config, targets: list[tuple[float, float]], seed
                     sensed=panel.sensed, run_id=run_id)
     show = travel_log(recording, nav, cfg) if recording is not None else None
     result = travel(world, cfg, nav, mine.view, targets, lambda v, a: sim.act(v.step, a), mine.explore, t_wall,
-                    seed, ablation, progress, show)
+                    seed, ablation, progress, show, coverage=mine.coverage)
     result["run_id"], result["transport"] = run_id, "local"
     return result
 
 
 def travel(world: World, cfg: Config, nav: Navigator, view, targets, act, explore: tuple[float, float],
-           t_wall: float, seed: int, ablation: bool, progress=None, on_decision=None) -> dict:
-    """Reach the targets in order from `view` (`act(view, action) -> next view`); the run's JSON."""
+           t_wall: float, seed: int, ablation: bool, progress=None, on_decision=None, coverage=None) -> dict:
+    """Reach the targets in order from `view` (`act(view, action) -> next view`); the run's JSON.
+    `coverage`: [sim time, coverage] samples of the exploration, if any."""
     coverage_initial = coverage_of(world, nav.skeleton)
+    model_initial = model_json(world, nav.skeleton)
+    over_time = [list(c) for c in (coverage or [])] + [[round(view.sim_time_s, 3), round(coverage_initial, 4)]]
     for index, target in enumerate(targets):
         nav.begin(target, view)
         while (action := nav.decide(view)) is not None:
             if on_decision is not None:
                 on_decision(index, view, nav.last_decision)
             view = act(view, action)
+        over_time.append([round(view.sim_time_s, 3), round(coverage_of(world, nav.skeleton), 4)])
         if progress is not None:
             progress(len(nav.records), sum(r.reached for r in nav.records))
-    return result_of(world, nav, explore, coverage_initial, t_wall, seed, ablation)
+    result = result_of(world, nav, explore, coverage_initial, t_wall, seed, ablation)
+    result["coverage_over_time"] = over_time
+    result["model_initial"], result["model_final"] = model_initial, model_json(world, nav.skeleton)
+    return result
 
 
 def result_of(world: World, nav: Navigator, explore, coverage_initial, t_wall, seed, ablation) -> dict:
@@ -184,5 +227,8 @@ def result_of(world: World, nav: Navigator, explore, coverage_initial, t_wall, s
         "per_target": [{"target": list(r.target), "start": [round(v, 6) for v in r.start], "reached": r.reached, "actions": r.actions,
                         "time_s": round(r.time_s, 3), "distance_m": round(r.distance_m, 3),
                         **({"reason": r.reason} if not r.reached else {}),
-                        "plan_regions": r.plan_regions, "plan_rules": list(r.plan_rules)} for r in records],
+                        "plan_regions": r.plan_regions, "plan_rules": list(r.plan_rules),
+                        "waypoints": [[round(x, 3), round(y, 3)] for x, y in r.waypoints],
+                        "directions": directions(r.waypoints, r.heading) if r.waypoints else []}
+                       for r in records],
     }

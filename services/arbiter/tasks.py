@@ -49,6 +49,8 @@ class TargetRecord:
     reason: str = ""
     plan_regions: int = 0
     plan_rules: tuple[str, str] = ("", "")
+    waypoints: list[tuple[float, float]] = field(default_factory=list)  # the plan made at the start
+    heading: float = 0.0  # the robot's heading at the start
     tiers: dict[int, int] = field(default_factory=dict)
     collisions: int = 0
 
@@ -144,6 +146,8 @@ class Navigator:
         if self.plan is not None:
             self._record.plan_regions = len(self.plan.regions)
             self._record.plan_rules = (self.plan.start_rule, self.plan.target_rule)
+            self._record.waypoints = [(float(x), float(y)) for x, y in self.plan.waypoints]
+        self._record.heading = float(p.theta)
         return self.plan
 
     def decide(self, view: View) -> Action | None:

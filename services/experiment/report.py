@@ -4,7 +4,8 @@ Everything here is recomputed from `DIR/runs/*.json`, so the same run files give
 tables. Means with the sample standard deviation over runs. Significance between SemaFORR and
 SemaFORR-A: the Wilcoxon signed-rank test on runs paired by task and repetition (the two
 navigators meet the same targets with the same seed; the test assumes no normal distribution,
-which 25 runs cannot show); p < 0.05 is bold, as in the paper.
+which 25 runs cannot show); p < 0.05 is bold, as in the paper. The figures (PNG) are drawn from
+the run files too; the map figures also read the world's walls when the world is at hand.
 """
 
 from __future__ import annotations
@@ -41,6 +42,10 @@ def figure(run: dict, key: str) -> float:
         return run["travel_time_s"] + run["exploration_time_s"]
     if key == "total_distance_m":
         return run["distance_m"] + run["exploration_distance_m"]
+    if key == "spl":
+        return float(run["spl"]) if run.get("spl") is not None else math.nan
+    if key == "decision_ms":
+        return float(run["decision_ms"]["median"])
     if key == "heuristic_pct":
         return 100.0 * run["heuristic_fraction"]
     if key == "planning_ms":
@@ -73,12 +78,15 @@ def summary(runs: list[dict], navigator: str, key: str) -> tuple[float, float, i
 
 
 ROWS2 = [("success_pct", "Success rate (%)"), ("success_reachable_pct", "Success over reachable (%)"),
+         ("spl", "SPL over reachable targets (0-1)"),
          ("coverage_initial_pct", "Initial coverage (%)"), ("coverage_final_pct", "Final coverage (%)")]
 ROWS3 = [("travel_time_s", "Travel time (s), tasks only"), ("distance_m", "Distance (m), tasks only"),
          ("total_time_s", "Travel time (s), tasks and exploration"),
          ("total_distance_m", "Distance (m), tasks and exploration")]
 ROWS_MORE = [("heuristic_pct", "Decisions by the tier-3 vote (%)"), ("planning_ms", "Planning per plan (ms)"),
-             ("vertices", "Skeleton vertices"), ("edges", "Skeleton edges"), ("collisions", "Collisions")]
+             ("vertices", "Skeleton vertices"), ("edges", "Skeleton edges"), ("collisions", "Collisions"),
+             ("decision_ms", "Decision time, median (ms; this machine)"),
+             ("wall_time_s", "Wall time per run (s; this machine)")]
 PAPER_KEYS = {"success_pct": "success_rate", "coverage_initial_pct": "coverage_initial",
               "coverage_final_pct": "coverage_final", "travel_time_s": "travel_time_s", "distance_m": "distance_m",
               "total_time_s": "total_time_s", "total_distance_m": "total_distance_m"}
@@ -118,7 +126,7 @@ def markdown(world: str, runs: list[dict], tables: dict[str, list[dict]]) -> str
             p = row["p"]
             sig = not math.isnan(p) and p < ALPHA
             lower_better = row["key"] in ("travel_time_s", "distance_m", "total_time_s", "total_distance_m",
-                                          "collisions", "planning_ms")
+                                          "collisions", "planning_ms", "decision_ms", "wall_time_s")
             b_better = (mb < ma) if lower_better else (mb > ma)
             pa, pb = row["paper semaforr-a"], row["paper semaforr"]
             lines.append(f"| {row['figure']} | {_cell(ma, sa, sig and not b_better)} | {_cell(mb, sb, sig and b_better)} "
@@ -148,9 +156,56 @@ def write_report(out_dir: Path) -> dict:
                 (ma, sa, na), (mb, sb, nb) = row["semaforr-a"], row["semaforr"]
                 w.writerow([row["figure"], f"{ma:.4f}", f"{sa:.4f}", f"{mb:.4f}", f"{sb:.4f}", min(na, nb),
                             f"{row['p']:.6g}", row["paper semaforr-a"], row["paper semaforr"]])
-    from .figures import line_chart, success_by_target
+    return {"world": world, "runs": len(runs), "tables": [str(out_dir / "tables.md")],
+            "figures": [str(p) for p in write_figures(out_dir, world, runs)]}
 
+
+def _floor(world: str, runs: list[dict]):
+    """(bounds, wall segments) of the experiment's world for the map figures; without the
+    world file (a copied folder of run files), bounds from the models and no walls."""
+    try:
+        from worlds import load_world
+
+        w = load_world(world)
+        return w.bounds, w.segments
+    except Exception:
+        pts = [(x, y) for r in runs for m in (r.get("model_initial"), r.get("model_final")) if m
+               for x, y, _ in m["regions"]]
+        if not pts:
+            return None, None
+        xs, ys = zip(*pts)
+        return (min(xs) - 2, min(ys) - 2, max(xs) + 2, max(ys) + 2), None
+
+
+def write_figures(out_dir: Path, world: str, runs: list[dict]) -> list[Path]:
+    from .figures import coverage_heat_map, line_chart, plan_map, skeleton_map, success_by_target, xy_chart
+
+    made = []
     png = out_dir / "success_by_target.png"
     line_chart(success_by_target(runs), png, f"{world}: share of runs reaching each entry of the task",
                "entry of the task (0 = first)", "reached")
-    return {"world": world, "runs": len(runs), "tables": [str(out_dir / "tables.md")], "figures": [str(png)]}
+    made.append(png)
+    over = {nav: [[(t / 60.0, 100.0 * c) for t, c in r["coverage_over_time"]] for r in runs
+                  if r["navigator"] == nav and r.get("coverage_over_time")] for nav in NAMES}
+    if any(over.values()):
+        png = out_dir / "coverage_over_time.png"
+        xy_chart(over, png, f"{world}: coverage of the free 1 m cells by the skeleton, each run",
+                 "simulated minutes (exploration, then the task)", "coverage (%)")
+        made.append(png)
+    bounds, segments = _floor(world, runs)
+    if bounds is None:
+        return made
+    png = out_dir / "coverage_heat_map.png"
+    if coverage_heat_map(runs, png, f"{world}: coverage after exploration", bounds, segments):
+        made.append(png)
+    first = sorted((r for r in runs if r["navigator"] == "semaforr" and r.get("model_initial")),
+                   key=lambda r: (r["repeat"], r["task"]))
+    if first:
+        png = out_dir / "skeleton.png"
+        skeleton_map(first[0], png, f"{world}: the skeleton after exploration ({Path(first[0]['task']).stem}, "
+                                    f"repetition {first[0]['repeat']})", bounds, segments)
+        made.append(png)
+        png = out_dir / "plan.png"
+        if plan_map(first[0], png, f"{world}: a plan", bounds, segments):
+            made.append(png)
+    return made

@@ -33,8 +33,9 @@ def test_a_tiny_experiment_runs_end_to_end_resumes_without_redoing_runs_and_repo
     assert rows and "70.60" in rows[0]  # the paper's figure beside ours
     from PIL import Image
 
-    with Image.open(out / "success_by_target.png") as png:
-        assert png.size[0] > 400 and png.getcolors(100000) and len(png.getcolors(100000)) > 3  # drawn, not blank
+    for name in ("success_by_target", "coverage_over_time", "coverage_heat_map", "skeleton", "plan"):
+        with Image.open(out / f"{name}.png") as png:
+            assert png.size[0] > 400 and png.getcolors(100000) and len(png.getcolors(100000)) > 3  # drawn, not blank
     for name in ("table2.csv", "table3.csv"):
         header = (out / name).read_text().splitlines()[0].split(",")
         assert header[:5] == ["figure", "semaforr_a_mean", "semaforr_a_sd", "semaforr_mean", "semaforr_sd"]
