@@ -16,6 +16,7 @@
     semaforr world list|show|info    the worlds
     semaforr bench sim WORLD         laser speed and exactness
     semaforr bench decide WORLD      decision time, a whole run's wall time, Zenoh overhead
+    semaforr bench all WORLD         every micro-figure in one table
     semaforr config                  every parameter, its value and its paper section
 
 Every command takes `--config FILE.yaml` and `--set section.field=value` (repeatable).
@@ -742,6 +743,24 @@ def cmd_bench_decide(args) -> int:
     return 0
 
 
+def cmd_bench_all(args) -> int:
+    """Every micro-figure in one table (laser, exploration, plan, decision, Zenoh, memory)."""
+    from services.bench_all import bench_all, table
+    from worlds import load_world
+
+    cfg = _config(args)
+    if args.minutes is not None:
+        cfg.explorer.minutes = args.minutes
+    world = load_world(args.world, cfg.robot.radius_m)
+    out = bench_all(args.world, args.targets or next(iter(world.targets), ""), cfg, seed=args.seed,
+                    zenoh=not args.no_zenoh, progress=lambda line: print(line, file=sys.stderr, flush=True),
+                    env=child_env())
+    if args.json:
+        Path(args.json).write_text(json.dumps(out, indent=1))
+    print(table(out))
+    return 0
+
+
 def cmd_bench_plan(args) -> int:
     from services.planner.bench import bench_plan
 
@@ -953,6 +972,15 @@ def build_parser() -> argparse.ArgumentParser:
     bd.add_argument("--seed", type=int, default=0)
     bd.add_argument("--zenoh", action="store_true", help="also run the five services over Zenoh and compare")
     bd.set_defaults(func=cmd_bench_decide)
+
+    ba = bsub.add_parser("all", parents=[common], help="every micro-figure in one table")
+    ba.add_argument("world")
+    ba.add_argument("--targets", default="", help="a target list or file (default: the world's first list)")
+    ba.add_argument("--minutes", type=float, default=None, help="simulated minutes of exploration (default 20)")
+    ba.add_argument("--seed", type=int, default=0)
+    ba.add_argument("--no-zenoh", action="store_true", help="skip the run over Zenoh")
+    ba.add_argument("--json", default="", help="also write the figures as JSON here")
+    ba.set_defaults(func=cmd_bench_all)
 
     c = sub.add_parser("config", parents=[common], help="print every parameter with its doc")
     c.set_defaults(func=cmd_config)

@@ -154,7 +154,7 @@ class PlannerConfig:
 @dataclass
 class AdvisorsConfig:
     tier1: list[str] = doc("IV / FORR tier 1, consulted in this order (the first surviving mandate decides)",
-                           default_factory=lambda: ["Victory", "Unwedge", "AvoidObstacles", "NotOpposite",
+                           default_factory=lambda: ["Unwedge", "Victory", "AvoidObstacles", "NotOpposite",
                                                     "Enforcer", "FindAWay", "GetOut"])
     tier3: list[str] = doc("IV / FORR tier 3 voters (commonsense and model-based)",
                            default_factory=lambda: ["Greedy", "ElbowRoom", "BigStep", "Explorer", "GoAround",

@@ -66,11 +66,13 @@ class FindAWay(Advisor):
         self.intent: tuple[int, float] | None = None  # (step, heading) a turn was mandated for
         self.poses: dict[tuple[int, int, int], int] = {}  # how often each pose recurred (cycles)
         self.history: list[tuple[int, int, int]] = []
+        self.blocks = 0  # the sensed map's count of marked spots when the field was made
 
     def _refresh(self, s: Situation, goal) -> None:
         p, step, sensed = s.pose, s.view.step, s.sensed
         age = step - self.planned_step
-        stale = self.stale or goal != self.goal or age < 0 or age >= self.config.advisors.replan_decisions
+        stale = (self.stale or goal != self.goal or age < 0 or age >= self.config.advisors.replan_decisions
+                 or sensed.blocks != self.blocks)  # a spot marked too tight since (here or by Unwedge)
         if not stale and self.field is not None and not self.field.covers(p.x, p.y, 2.0):
             stale = True
         big = self.field is not None and self.field.dist.size > BIG_FIELD_CELLS
@@ -79,6 +81,7 @@ class FindAWay(Advisor):
             way = self.field.downhill((p.x, p.y), limit=int(AHEAD_CHECK_M / sensed.cell))
             stale = not sensed.clear_along(way[3:])
         if stale:
+            self.blocks = sensed.blocks
             self.field = self._search(s, goal, self.field if goal == self.goal else None)
             self.goal, self.planned_step, self.stale = goal, step, False
 

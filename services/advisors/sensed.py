@@ -69,6 +69,7 @@ class SensedMap:
         self.hit = np.zeros(self.shape, dtype=bool)
         self.seen = np.zeros(self.shape, dtype=bool)
         self.blocked = np.zeros(self.shape, dtype=bool)  # where the body found a route too tight
+        self.blocks = 0  # how many spots were marked (a changed count means ways may have changed)
         self.free_range = float(free_range_m)
         self.clearance, self.wall_margin, self.wall_cost = float(clearance_m), float(wall_margin_m), float(wall_cost)
         self.unknown_cost, self.margin = float(unknown_cost), float(window_margin_m)
@@ -149,6 +150,7 @@ class SensedMap:
 
     def block(self, x: float, y: float, radius_m: float) -> None:
         """Learn that the body cannot pass around (x, y): routes avoid it from now on."""
+        self.blocks += 1
         rr, cc = self.cell_of(x, y)
         k = int(math.ceil(radius_m / self.cell))
         for dr in range(-k, k + 1):

@@ -10,7 +10,9 @@ The way out is where the body just was: the newest recent position at least `OUT
 body fitted there). Unwedge turns toward it (the rotation that best reduces the bearing error;
 a turn in place cannot collide) and, facing it, moves forward by the longest move that fits
 the free room by 1 cm and does not overshoot it. With no such position in memory it turns 90
-degrees to look elsewhere, and moves when the way ahead has room. It stands before
+degrees to look elsewhere, and moves when the way ahead has room. The place itself is marked as
+a tight spot in the sensed map (as FindAWay marks the spots it finds too tight), so that no
+later way leads back into it. It stands before
 AvoidObstacles in tier 1: its moves are checked here with a 1 cm margin instead of 5 cm, and it
 only speaks when every other rule has already left the robot standing still.
 """
@@ -26,13 +28,19 @@ from ._steer import bearing, free_toward, in_field, turn_angle, wrap
 
 WEDGED_DECISIONS = 10
 STILL_M = 0.02
-OUT_M = 0.3
+OUT_M = 0.45
 FIT_M = 0.01
+TIGHT_M = 0.05  # the radius marked as too tight around where the robot got wedged (ways then keep
+MARK_AWAY_M = 0.38  # the body's centre 0.35 m from it, with FindAWay's 0.3 m clearance), once out this far
 
 
 @register("Unwedge")
 class Unwedge(Advisor):
     tier = 1
+
+    def __init__(self, config):
+        super().__init__(config)
+        self.pending: tuple[float, float] | None = None  # where it got wedged, to mark once out
 
     @staticmethod
     def wedged(s: Situation) -> bool:
@@ -61,8 +69,17 @@ class Unwedge(Advisor):
         return Ruling(mandate=action, reason=f"wedged: back out {length:g} m ({room:.2f} m of room)")
 
     def rule(self, s: Situation) -> Ruling:
+        p = s.pose
+        if self.pending is not None and math.hypot(p.x - self.pending[0], p.y - self.pending[1]) > MARK_AWAY_M:
+            # out of the place it got wedged in: mark it as a tight spot in the sensed map (once
+            # the robot is clear of it, so that no way is closed around the robot itself), and
+            # FindAWay's ways go around it instead of leading the robot back in
+            if s.sensed is not None:
+                s.sensed.block(self.pending[0], self.pending[1], TIGHT_M)
+            self.pending = None
         if not self.wedged(s):
             return Ruling()
+        self.pending = (p.x, p.y)
         turns = [a for a in s.actions if a.kind in ("left", "right")]
         out = self.way_out(s)
         if out is not None and turns:

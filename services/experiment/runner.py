@@ -71,6 +71,7 @@ class _Worker:
         self.proc = subprocess.Popen(argv, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self.log,
                                      env=env, text=True, bufsize=1)
         self.job: tuple[RunSpec, Path] | None = None
+        self.peak_mb = 0.0  # the worker's peak resident memory, as it last reported
 
     def give(self, spec: RunSpec, tmp: Path) -> None:
         self.job = (spec, tmp)
@@ -106,7 +107,9 @@ def run_experiment(world: str, tasks: list[str], out_dir: Path, repeats: int = 5
     reached = sum(json.loads((runs_dir / f"{s.name}.json").read_text())["targets_reached"]
                   for s in specs if (runs_dir / f"{s.name}.json").exists())
     failed: list[str] = []
+    peaks: list[float] = []
     done = skipped
+    t0 = time.perf_counter()
     if progress is not None:
         progress(done, len(specs), reached)
 
@@ -139,12 +142,15 @@ def run_experiment(world: str, tasks: list[str], out_dir: Path, repeats: int = 5
                     if not line:  # the worker died: its run failed, and so does the rest of its share
                         finished(spec, False, tmp)
                         continue
-                    finished(spec, bool(json.loads(line).get("ok")), tmp)
+                    reply = json.loads(line)
+                    w.peak_mb = max(w.peak_mb, float(reply.get("peak_rss_mb", 0.0)))
+                    finished(spec, bool(reply.get("ok")), tmp)
                     if todo:
                         nxt = todo.pop(0)
                         w.give(nxt, runs_dir / f"{nxt.name}.json.part")
             for spec in todo:  # left over because every worker died
                 finished(spec, False, runs_dir / f"{spec.name}.json.part")
+            peaks = [w.peak_mb for w in workers]
         finally:
             for w in workers:
                 w.close()
@@ -168,4 +174,5 @@ def run_experiment(world: str, tasks: list[str], out_dir: Path, repeats: int = 5
                     continue
                 running.remove(item)
                 finished(spec, proc.returncode == 0, tmp)
-    return {"runs": len(specs), "done": len(specs) - skipped - len(failed), "skipped": skipped, "failed": failed}
+    return {"runs": len(specs), "done": len(specs) - skipped - len(failed), "skipped": skipped, "failed": failed,
+            "wall_time_s": round(time.perf_counter() - t0, 1), "worker_peak_rss_mb": peaks}

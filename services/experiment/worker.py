@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import resource
 import sys
 import traceback
 from pathlib import Path
@@ -57,6 +58,7 @@ def main(argv: list[str] | None = None) -> int:
         except Exception as exc:  # a run that fails is reported, and the worker takes the next one
             traceback.print_exc(file=sys.stderr)
             reply = {"name": job["name"], "ok": False, "error": f"{type(exc).__name__}: {exc}"}
+        reply["peak_rss_mb"] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, 1)  # Linux: KB
         sys.stdout.write(json.dumps(reply) + "\n")
         sys.stdout.flush()
     return 0

@@ -150,6 +150,20 @@ def test_unwedge_backs_a_robot_out_of_a_pocket_the_way_it_came():
     assert advisor("Unwedge").rule(facing_out).mandate == F[3]  # 0.8 m: the longest not past 1.55 m
 
 
+
+def test_unwedge_marks_the_pocket_as_a_tight_spot_once_the_robot_is_out():
+    from services.advisors.sensed import SensedMap
+
+    sensed = SensedMap(POCKET.bounds)
+    unwedge = advisor("Unwedge")
+    came_from = [(28.0, 1.5)] + [(29.55, 1.5)] * 10
+    unwedge.rule(situation(POCKET, 29.55, 1.5, math.pi, recent=came_from, step_in_task=20, sensed=sensed))
+    assert sensed.blocks == 0  # not while the robot is still in there: no way would leave it
+    out = came_from + [(28.75, 1.5)]
+    unwedge.rule(situation(POCKET, 28.75, 1.5, math.pi, recent=out, step_in_task=21, sensed=sensed))
+    row, col = sensed.cell_of(29.55, 1.5)
+    assert sensed.blocks == 1 and sensed.blocked[row, col]  # FindAWay's ways now keep out of the pocket
+
 def test_unwedge_leaves_a_moving_robot_alone():
     driving = [(20.0 + 0.8 * k, 1.5) for k in range(11)]
     assert advisor("Unwedge").rule(situation(POCKET, 28.0, 1.5, 0.0, recent=driving, step_in_task=20)).mandate is None
@@ -231,7 +245,7 @@ def test_tier_three_advisors_comment_on_the_surviving_actions_only():
 
 def test_the_default_config_loads_every_named_advisor():
     tier1, tier3 = load_advisors(Config())
-    assert [a.name for a in tier1] == ["Victory", "Unwedge", "AvoidObstacles", "NotOpposite", "Enforcer", "FindAWay", "GetOut"]
+    assert [a.name for a in tier1] == ["Unwedge", "Victory", "AvoidObstacles", "NotOpposite", "Enforcer", "FindAWay", "GetOut"]
     assert [(a.name, w) for a, w in tier3] == [(n, 1.0) for n in Config().advisors.tier3]
     assert all(a.tier == 1 for a in tier1) and all(a.tier == 3 for a, _ in tier3)
 

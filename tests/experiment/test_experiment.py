@@ -84,3 +84,17 @@ def test_the_shortest_way_goes_round_a_wall_and_scores_spl():
     assert [t["reachable"] for t in run["per_target"]] == [True, True, False]  # a wall's side is within 1 m
     assert run["targets_reachable"] == 2 and run["success_rate_reachable"] == 0.5
     assert run["spl"] == 0.25  # (0.5 + 0) / 2 over the reachable targets; the one off the map has no l
+
+
+def test_bench_all_prints_every_micro_figure_in_one_table(tmp_path):
+    out = tmp_path / "bench.json"
+    argv = [sys.executable, "-m", "services.cli", "bench", "all", "corridor", "--minutes", "1", "--no-zenoh",
+            "--json", str(out)]
+    done = subprocess.run(argv, capture_output=True, text=True, timeout=300, env=child_env())
+    assert done.returncode == 0, done.stderr
+    rows = {r["figure"]: r for r in json.loads(out.read_text())["rows"]}
+    for figure in ("laser scan, median", "exploration speed", "plan on the skeleton, median",
+                   "plan on the grid baseline, median", "decision (advisors + arbiter), median",
+                   "peak memory of a run (max resident set)"):
+        assert figure in rows and float(rows[figure]["value"]) > 0, figure
+        assert f"| {figure} |" in done.stdout
