@@ -123,7 +123,8 @@ class FindAWay(Advisor):
     def _block_ahead(self, s: Situation, field) -> None:
         p = s.pose
         way = field.downhill((p.x, p.y), limit=int(PROBE_M / s.sensed.cell) + 2)
-        s.sensed.block(way[-1][0], way[-1][1], BLOCK_RADIUS_M)
+        if way:
+            s.sensed.block(way[-1][0], way[-1][1], BLOCK_RADIUS_M)
         self.stale = True
         self.history.clear()
         self.poses.clear()
@@ -186,6 +187,9 @@ class FindAWay(Advisor):
                                                 f"via ({best_end[0]:.1f}, {best_end[1]:.1f})")
         # nothing gains: the way is too tight for the body just ahead, or lies behind the robot
         way = field.downhill((p.x, p.y), limit=int(PROBE_M / s.sensed.cell) + 2)
+        if not way:  # a field kept from elsewhere does not reach the robot: look again next time
+            self.stale = True
+            return Ruling(reason=f"the way to {what} does not start here")
         b = bearing(p.x, p.y, p.theta, way[-1])
         if len(way) > 2 and in_field(s, b):
             self._block_ahead(s, field)

@@ -292,10 +292,13 @@ class CostField:
         return bool(m <= r - self.corner[0] < h - m and m <= c - self.corner[1] < w - m)
 
     def downhill(self, start: tuple[float, float], limit: int = 100000) -> list[tuple[float, float]]:
-        """Cell centres from `start` down the field to the goal (first = the start's cell)."""
+        """Cell centres from `start` down the field to the goal (first = the start's cell; none
+        when the start lies off the window)."""
         r, c = (int(v) - o for v, o in zip(self.sensed.cell_of(*start), self.corner))
         h, w = self.dist.shape
         out = []
+        if not (0 <= r < h and 0 <= c < w):
+            return out  # the start lies off this field's window (a kept field, from elsewhere)
         for _ in range(limit):
             out.append(self.sensed.centre(r + self.corner[0], c + self.corner[1]))
             here = self.dist[r, c]

@@ -9,8 +9,9 @@ back and forth by 5 degrees for the rest of its target (GCWorld list 3, seed 1, 
 The way out is where the body just was: the newest recent position at least `OUT_M` away (the
 body fitted there). Unwedge turns toward it (the rotation that best reduces the bearing error;
 a turn in place cannot collide) and, facing it, moves forward by the longest move that fits
-the free room by 1 cm and does not overshoot it. With no such position in memory it turns 90
-degrees to look elsewhere, and moves when the way ahead has room. The place itself is marked as
+the free room by 1 cm and does not overshoot it. With no such position in memory (or no room
+toward it) it moves ahead if a move fits, else turns toward the most room in view, else turns
+90 degrees to look elsewhere. The place itself is marked as
 a tight spot in the sensed map (as FindAWay marks the spots it finds too tight), so that no
 later way leads back into it. It stands before
 AvoidObstacles in tier 1: its moves are checked here with a 1 cm margin instead of 5 cm, and it
@@ -98,5 +99,11 @@ class Unwedge(Advisor):
             return move
         if not turns:
             return Ruling()
+        seen = [a for a in turns if in_field(s, turn_angle(s, a))]
+        if seen:  # the turn that faces the most room, if a move would fit there
+            room = free_toward(s, [turn_angle(s, a) for a in seen])
+            k = int(np.argmax(room))
+            if room[k] >= min(s.config.actions.forward_m) + FIT_M:
+                return Ruling(mandate=seen[k], reason=f"wedged: turn toward {room[k]:.2f} m of room")
         quarter = max((a for a in turns if a.kind == "left"), key=lambda a: turn_angle(s, a), default=turns[0])
-        return Ruling(mandate=quarter, reason="wedged, no way out in view: turn to look elsewhere")
+        return Ruling(mandate=quarter, reason="wedged, no room in view: turn to look elsewhere")
