@@ -117,7 +117,9 @@ def markdown(world: str, runs: list[dict], tables: dict[str, list[dict]]) -> str
     lines = [f"# {world}: SemaFORR and SemaFORR-A", "",
              f"Runs: {n['semaforr']} SemaFORR, {n['semaforr-a']} SemaFORR-A. Mean ± standard deviation over runs. "
              f"Bold: the better navigator where the Wilcoxon signed-rank test on runs paired by task and "
-             f"repetition gives p < {ALPHA}. The paper's columns are its GCWorld figures ({SOURCE}).", ""]
+             f"repetition gives p < {ALPHA} (paired, because both navigators meet the same targets with the "
+             f"same seed; signed-rank, because 25 runs with stranded outliers are not normal). The paper's "
+             f"columns are its GCWorld figures ({SOURCE}).", ""]
     for title, rows in tables.items():
         lines += [f"## {title}", "", "| figure | SemaFORR-A | SemaFORR | p | paper SemaFORR-A | paper SemaFORR |",
                   "|---|---|---|---|---|---|"]
