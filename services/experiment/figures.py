@@ -110,14 +110,15 @@ class FloorCanvas:
             self.d.line([self.xy(a, b), self.xy(c, e)], fill=colour, width=1)
 
     def cells(self, share, shape, cell_m: float = 1.0, colour=(30, 110, 200)) -> None:
-        """Shade cells by `share` in [0, 1] (rows along y from the floor's lower bound)."""
+        """Shade cells by `share` in [0, 1]; the grid is indexed [x, y] from the floor's lower
+        corner, as the explorer's passage grid is."""
         import numpy as np
 
         share = np.asarray(share, dtype=float).reshape(shape)
-        for r, c in zip(*np.nonzero(share > 0)):
-            v = float(min(1.0, share[r, c]))
+        for i, j in zip(*np.nonzero(share > 0)):
+            v = float(min(1.0, share[i, j]))
             fill = tuple(int(255 - v * (255 - k)) for k in colour)
-            x, y = self.x0 + c * cell_m, self.y0 + r * cell_m
+            x, y = self.x0 + i * cell_m, self.y0 + j * cell_m
             (ax, ay), (bx, by) = self.xy(x, y + cell_m), self.xy(x + cell_m, y)
             self.d.rectangle([ax, ay, bx, by], fill=fill)
 
