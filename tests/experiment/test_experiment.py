@@ -98,3 +98,17 @@ def test_bench_all_prints_every_micro_figure_in_one_table(tmp_path):
                    "peak memory of a run (max resident set)"):
         assert figure in rows and float(rows[figure]["value"]) > 0, figure
         assert f"| {figure} |" in done.stdout
+
+
+def test_an_experiment_over_zenoh_gives_the_runs_of_the_in_process_one(tmp_path):
+    common = [sys.executable, "-m", "services.cli", "experiment", "corridor", "--tasks", "task-1", "--repeats", "1",
+              "--explore-minutes", "1", "--jobs", "2"]
+    for transport in ("local", "zenoh"):
+        done = subprocess.run([*common, "--transport", transport, "--out", str(tmp_path / transport)],
+                              capture_output=True, text=True, timeout=300, env=child_env())
+        assert done.returncode == 0, done.stderr
+    for name in ("semaforr--task-1--r0.json", "semaforr-a--task-1--r0.json"):
+        local, zenoh = (json.loads((tmp_path / t / "runs" / name).read_text()) for t in ("local", "zenoh"))
+        assert zenoh["transport"] == "zenoh" and local["transport"] == "local"
+        assert zenoh["trajectory_sha256"] == local["trajectory_sha256"]
+        assert zenoh["per_target"] == local["per_target"]  # reachability, SPL, plans and directions too
