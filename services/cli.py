@@ -168,9 +168,16 @@ def child_env(env: dict | None = None) -> dict:
 
 
 def spawn_service(argv: list[str], env: dict | None = None) -> subprocess.Popen:
-    """Start `semaforr <argv>` as a separate OS process with this interpreter."""
-    return subprocess.Popen([sys.executable, "-m", "services.cli", *argv], env=child_env(env),
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    """Start `semaforr <argv>` as a separate OS process with this interpreter. Its output goes
+    to an unnamed temporary file (`stop_service` returns it): a pipe nobody reads fills up and
+    blocks a chatty service (the arbiter printing a 41-target result did)."""
+    import tempfile
+
+    log = tempfile.TemporaryFile(mode="w+")
+    proc = subprocess.Popen([sys.executable, "-m", "services.cli", *argv], env=child_env(env),
+                            stdout=log, stderr=subprocess.STDOUT, text=True)
+    proc.log = log
+    return proc
 
 
 def stop_service(proc: subprocess.Popen, timeout_s: float = 10.0) -> str:
@@ -181,6 +188,10 @@ def stop_service(proc: subprocess.Popen, timeout_s: float = 10.0) -> str:
         except subprocess.TimeoutExpired:
             proc.kill()
             proc.wait()
+    log = getattr(proc, "log", None)
+    if log is not None:
+        log.seek(0)
+        return log.read()
     if proc.stdout is None or proc.stdout.closed:
         return ""
     return proc.stdout.read()

@@ -42,6 +42,8 @@ class Unwedge(Advisor):
     def __init__(self, config):
         super().__init__(config)
         self.pending: tuple[float, float] | None = None  # where it got wedged, to mark once out
+        self.facing_out: tuple[float, float] | None = None  # the way out the last move headed for
+        self.no_way_out: set[tuple[float, float]] = set()  # ways out whose move collided in place
 
     @staticmethod
     def wedged(s: Situation) -> bool:
@@ -60,7 +62,12 @@ class Unwedge(Advisor):
         return None
 
     def _forward(self, s: Situation, limit: float) -> Ruling | None:
-        """The longest forward move that fits the room ahead by FIT_M and stays within `limit`."""
+        """The longest forward move that fits the room ahead by FIT_M and stays within `limit`;
+        none when a forward move from here just collided without getting anywhere (the laser
+        sees hit points, not surfaces: a wall grazed edge-on stops the body where it showed room)."""
+        prev = s.previous
+        if s.view.collided and prev is not None and prev.kind == "forward":
+            return None
         room = float(free_toward(s, [0.0])[0])
         sizes = [(s.config.actions.forward_m[a.size], a) for a in s.actions if a.kind == "forward"]
         fits = [(m, a) for m, a in sizes if m + FIT_M <= room and m <= limit + 1e-9]
@@ -83,6 +90,12 @@ class Unwedge(Advisor):
         self.pending = (p.x, p.y)
         turns = [a for a in s.actions if a.kind in ("left", "right")]
         out = self.way_out(s)
+        bumped = s.view.collided and s.previous is not None and s.previous.kind == "forward"
+        if bumped and out is not None and self.facing_out == out:
+            self.no_way_out.add(out)  # the way it came collided: look for room elsewhere instead
+        self.facing_out = None
+        if out in self.no_way_out:
+            out = None
         if out is not None and turns:
             p = s.pose
             b = bearing(p.x, p.y, p.theta, out)
@@ -90,6 +103,7 @@ class Unwedge(Advisor):
             if abs(b) <= half and in_field(s, b):
                 move = self._forward(s, math.hypot(out[0] - p.x, out[1] - p.y))
                 if move is not None:
+                    self.facing_out = out
                     return move
             else:
                 turn = min(turns, key=lambda a: abs(wrap(b - turn_angle(s, a))))
@@ -100,6 +114,8 @@ class Unwedge(Advisor):
         if not turns:
             return Ruling()
         seen = [a for a in turns if in_field(s, turn_angle(s, a))]
+        if bumped:  # not straight ahead again, nor a sliver off it: that is where the body just stopped
+            seen = [a for a in seen if abs(turn_angle(s, a)) >= math.radians(40)]
         if seen:  # the turn that faces the most room, if a move would fit there
             room = free_toward(s, [turn_angle(s, a) for a in seen])
             k = int(np.argmax(room))

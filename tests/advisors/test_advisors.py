@@ -260,3 +260,15 @@ def test_load_advisors_refuses_an_unknown_name():
     cfg.advisors.tier1 = ["Greedy"]
     with pytest.raises(ValueError, match="tier-3"):
         load_advisors(cfg)
+
+
+def test_unwedge_does_not_repeat_a_back_out_move_that_collided_in_place():
+    came_from = [(28.0, 1.5)] + [(29.55, 1.5)] * 10
+    unwedge = advisor("Unwedge")
+    facing_out = situation(POCKET, 29.55, 1.5, math.pi, recent=came_from, step_in_task=20)
+    assert unwedge.rule(facing_out).mandate == F[3]
+    # the move stopped at once (a wall grazed edge-on): the same view again, but collided
+    bumped = dataclasses.replace(facing_out, view=dataclasses.replace(facing_out.view, collided=True, action=F[3]),
+                                 previous=F[3])
+    mandate = unwedge.rule(bumped).mandate
+    assert mandate is not None and mandate.kind in ("left", "right") and mandate.size >= 2  # turn well away
