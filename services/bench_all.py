@@ -9,7 +9,6 @@ machine; the table says which one.
 
 from __future__ import annotations
 
-import json
 import os
 import platform
 import resource
@@ -90,6 +89,3 @@ def table(out: dict) -> str:
     lines += [f"| {r['figure']} | {r['value']} | {r['unit']} |" for r in out["rows"]]
     return "\n".join(lines)
 
-
-if __name__ == "__main__":  # pragma: no cover
-    print(json.dumps(bench_all(sys.argv[1], sys.argv[2], None), indent=2))
