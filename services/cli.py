@@ -148,7 +148,13 @@ def cmd_router(args) -> int:
     cfg.bus.mode = "router"
     cfg.bus.listen = [args.listen]
     cfg.bus.connect = []
-    session = bus.open_session(cfg.bus)
+    if args.security:  # users, TLS and access control from a security file (docs/SECURITY.md)
+        import zenoh
+        from shared.security import load_security, router_config
+        session = zenoh.open(zenoh.Config.from_json5(json.dumps(router_config(load_security(args.security),
+                                                                              args.listen))))
+    else:
+        session = bus.open_session(cfg.bus)
     print(f"router listening on {args.listen}", flush=True)
     stop = {"now": False}
     signal.signal(signal.SIGTERM, lambda *_: stop.update(now=True))
@@ -278,7 +284,7 @@ def cmd_up(args) -> int:
     rrd = str(Path(args.rrd).resolve())
     parts = Path(tempfile.mkdtemp(prefix="semaforr-up-"))
     result = run_system(cfg, args, args.world, targets, run_id, parts, seed=args.seed, rrd=True,
-                        timeout_s=args.timeout)
+                        timeout_s=args.timeout, record=args.record)
     _merge_rrd(parts, rrd)
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=1))
@@ -355,7 +361,7 @@ def cmd_explorer(args) -> int:
     """The explorer node alone: drive a running simulator, publish the skeleton, keep serving it."""
     from services.explorer.node import SkeletonPublisher
     from services.explorer.run import run_exploration
-    from services.simulator.client import SimClient
+    from services.simulator.client import SimClient, ViewFeed
     from shared import bus
     from shared.logging import Recording
 
@@ -368,11 +374,14 @@ def cmd_explorer(args) -> int:
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     signal.signal(signal.SIGINT, lambda *_: stop.set())
     session = bus.open_session(cfg.bus)
-    publisher = None
+    publisher = sim = None
     try:
-        sim = SimClient(session, args.run, cfg.bus.request_timeout_s)
-        sim.wait_ready(args.wait)
-        for name in filter(None, (args.wait_for or "").split(",")):
+        if args.follow:  # rebuild the model from views others' actions produce (a replay, a live run)
+            sim = ViewFeed(session, args.run, args.wait)
+        else:
+            sim = SimClient(session, args.run, cfg.bus.request_timeout_s)
+            sim.wait_ready(args.wait)
+        for name in filter(None, (args.wait_for or "").split(",")) if not args.follow else ():
             key = f"{bus.PREFIX}/{args.run}/{name.strip()}/alive"
             if not bus.wait_for_liveliness(session, key, args.wait):
                 raise RuntimeError(f"explorer: nothing alive on {key} after {args.wait:g} s")
@@ -383,6 +392,9 @@ def cmd_explorer(args) -> int:
                    "distance_m": round(core.distance_m, 3), "passages": len(core.passages),
                    "skeleton": {"vertices": len(core.skeleton.regions), "edges": len(core.skeleton.edges),
                                 "version": core.skeleton.version}, "wall_time_s": round(wall, 3)}
+        if args.follow:
+            summary["followed"] = True
+            summary["divergences"] = len(sim.divergences)
         if args.json:
             Path(args.json).write_text(json.dumps(summary, indent=1))
         print(json.dumps(summary), flush=True)
@@ -391,6 +403,8 @@ def cmd_explorer(args) -> int:
     finally:
         if publisher is not None:
             publisher.close()
+        if isinstance(sim, ViewFeed):
+            sim.close()
         session.close()
         rec.close()
     return 0
@@ -432,7 +446,7 @@ class _target_bar:
 
 def run_system(cfg: Config, args, world_spec: str, targets_spec: str, run_id: str, parts: Path,
                ablation: bool = False, seed: int = 0, minutes: float | None = None, rrd: bool = False,
-               timeout_s: float = 3600.0) -> dict:
+               timeout_s: float = 3600.0, record: str = "") -> dict:
     """All five services as separate processes over Zenoh on loopback; the arbiter's JSON.
 
     Start order matters only once: the advisors and the arbiter must follow `sim/view` before
@@ -448,12 +462,17 @@ def run_system(cfg: Config, args, world_spec: str, targets_spec: str, run_id: st
     rrd_of = (lambda name: ["--rrd", str(parts / f"{name}.rrd")]) if rrd else (lambda name: [])
     sim, endpoint = start_simulator(args, world_spec, run_id, *rrd_of("simulator"))
     procs = [sim]
+    recorder = None
     session = connect_to(cfg, endpoint)
     keys = bus.Keys(run_id)
     common = ["--run", run_id, "--connect", endpoint, *extra]
     try:
         if not bus.wait_for_liveliness(session, keys.sim_alive, 60):
             raise RuntimeError(f"the simulator did not come up:\n{stop_service(sim)}")
+        if record:
+            recorder = spawn_service(["record", "--out", str(Path(record).resolve()), *common])
+            if not bus.wait_for_liveliness(session, keys.recorder_alive, 60):
+                raise RuntimeError(f"the recorder did not come up:\n{stop_service(recorder)}")
         procs.append(spawn_service(["planner", *common]))
         procs.append(spawn_service(["advisors", *common]))
         for name in ("planner_alive", "advisors_alive"):
@@ -479,6 +498,8 @@ def run_system(cfg: Config, args, world_spec: str, targets_spec: str, run_id: st
     finally:
         session.close()
         for proc in reversed(procs):
+            if proc is sim and recorder is not None:
+                stop_service(recorder)  # everything is in: write the footer before the simulator goes
             stop_service(proc)
 
 
@@ -499,7 +520,7 @@ def cmd_run(args) -> int:
         run_id = args.run or f"run-{uuid.uuid4().hex[:8]}"
         parts = Path(tempfile.mkdtemp(prefix="semaforr-run-"))
         result = run_system(cfg, args, args.world, args.targets, run_id, parts, args.ablation, args.seed,
-                            rrd=bool(args.rrd))
+                            rrd=bool(args.rrd), record=args.record)
         if args.rrd:
             _merge_rrd(parts, str(Path(args.rrd).resolve()))
     else:
@@ -813,6 +834,7 @@ def build_parser() -> argparse.ArgumentParser:
     up.add_argument("--targets", default="", help="a target list of the world or a target file (default: its first)")
     up.add_argument("--json", default="", help="write the run's JSON here")
     up.add_argument("--timeout", type=float, default=1800.0, help="seconds to wait for the task to finish")
+    up.add_argument("--record", default="", help="also record every sample on the bus to this MCAP file")
     up.set_defaults(func=cmd_up)
 
     def service(name: str, func, help_text: str):
@@ -871,6 +893,7 @@ def build_parser() -> argparse.ArgumentParser:
                          "GCWorld) and give success over the reachable ones")
     rn.add_argument("--run", default="", help="run id (default: a fresh one)")
     rn.add_argument("--listen", default="", help="endpoint for the simulator (default: a free loopback port)")
+    rn.add_argument("--record", default="", help="record every sample on the bus to this MCAP file (zenoh transport)")
     rn.set_defaults(func=cmd_run)
 
     xp = sub.add_parser("experiment", parents=[common],
@@ -907,6 +930,9 @@ def build_parser() -> argparse.ArgumentParser:
     exn.add_argument("--json", default="", help="write a summary here when exploration ends")
     exn.add_argument("--wait", type=float, default=60.0, help="seconds to wait for the simulator to appear")
     exn.add_argument("--exit", action="store_true", help="exit when exploration ends instead of serving the skeleton")
+    exn.add_argument("--follow", action="store_true",
+                     help="do not drive: rebuild the passage grid and skeleton from the views on sim/view (a replay "
+                          "or someone else's run) and publish the skeleton versions as the live explorer did")
     exn.add_argument("--wait-for", default=os.environ.get("SEMAFORR_WAIT_FOR", ""),
                      help="comma-separated services (e.g. advisors,arbiter) whose liveliness to wait for before "
                           "the first action: they learn from every view (env SEMAFORR_WAIT_FOR)")
@@ -923,8 +949,13 @@ def build_parser() -> argparse.ArgumentParser:
     arb.add_argument("--json", default="", help="write the run's JSON here")
     arb.add_argument("--wait", type=float, default=60.0, help="seconds to wait for the other services")
 
+    from services.recorder.commands import add_parsers as recorder_parsers
+
+    recorder_parsers(sub, common, service)
+
     router = sub.add_parser("router", parents=[common], help="a Zenoh router in Python (for compose and tests)")
     router.add_argument("--listen", default="tcp/0.0.0.0:7447")
+    router.add_argument("--security", default="", help="security YAML: users, TLS, access control (docs/SECURITY.md)")
     router.set_defaults(func=cmd_router)
 
     world = sub.add_parser("world", parents=[common], help="list, draw and describe worlds")

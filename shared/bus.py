@@ -33,6 +33,10 @@ KEY_TABLE: dict[str, tuple[str, str, str, str]] = {
     "sim_stats": ("sim/stats", "queryable", "-> NodeStats", "simulator"),
     "sim_info": ("sim/info", "queryable", "-> WorldInfo (name and footprint)", "simulator"),
     "sim_alive": ("sim/alive", "liveliness", "token while the simulator serves", "simulator"),
+    "sim_world": ("sim/world", "publisher", "WorldInfo (at every reset, so a recording knows the footprint)",
+                  "simulator"),
+    "sim_history": ("sim/history", "queryable", "HistoryRequest -> History (a page of the episode's views; a "
+                    "restarted service rebuilds its state from them)", "simulator"),
     "explorer_skeleton": ("explorer/skeleton", "publisher", "SkeletonUpdate (each new version; the last is final)",
                           "explorer"),
     "explorer_snapshot": ("explorer/snapshot", "queryable", "SkeletonRequest -> SkeletonUpdate (newest)",
@@ -42,6 +46,9 @@ KEY_TABLE: dict[str, tuple[str, str, str, str]] = {
     "planner_plan": ("planner/plan", "queryable", "PlanRequest -> PlanReply (on the newest skeleton)", "planner"),
     "planner_stats": ("planner/stats", "queryable", "-> NodeStats", "planner"),
     "planner_alive": ("planner/alive", "liveliness", "token while the planner serves", "planner"),
+    "planner_plans": ("planner/plans", "publisher", "PlanRecord (every plan served: request and reply)", "planner"),
+    "planner_snapshot": ("planner/snapshot", "queryable", "SkeletonRequest -> SkeletonUpdate (the skeleton it "
+                         "plans on: explored and learned)", "planner"),
     "planner_learned": ("planner/learned", "queryable", "SkeletonUpdate (learned in travel) -> PlanReply "
                         "(ok, the version now held)", "planner"),
     "advisors_advise": ("advisors/advise", "queryable", "AdviseRequest -> AdviseReply (for the view of that step)",
@@ -52,6 +59,9 @@ KEY_TABLE: dict[str, tuple[str, str, str, str]] = {
                          "arbiter"),
     "arbiter_result": ("arbiter/result", "publisher", "the run's JSON result (UTF-8), once at the end", "arbiter"),
     "arbiter_alive": ("arbiter/alive", "liveliness", "token while the arbiter runs a task", "arbiter"),
+    "arbiter_stats": ("arbiter/stats", "queryable", "-> NodeStats", "arbiter"),
+    "recorder_alive": ("recorder/alive", "liveliness", "token while a recorder writes the run's samples", "recorder"),
+    "recorder_stats": ("recorder/stats", "queryable", "-> NodeStats (step: the newest view recorded)", "recorder"),
 }
 
 
@@ -98,6 +108,9 @@ def zenoh_config(bus: BusConfig) -> zenoh.Config:
     cfg.insert_json5("listen/endpoints", json.dumps(listen))
     cfg.insert_json5("connect/endpoints", json.dumps(list(bus.connect)))
     cfg.insert_json5("scouting/multicast/enabled", "true" if bus.multicast_scouting else "false")
+    if bus.security:  # this service's user, password and TLS files (docs/SECURITY.md)
+        from .security import apply_client, load_security
+        apply_client(cfg, load_security(bus.security), bus.service)
     return cfg
 
 
@@ -143,6 +156,7 @@ class Counters:
     dropped: int = 0
     refused: int = 0
     last_error: str = ""
+    step: int = -1  # the newest step taken in (a replay with --lockstep waits on it)
 
     def count(self, kind: str, error: str = "") -> None:
         setattr(self, kind, getattr(self, kind) + 1)
@@ -153,7 +167,7 @@ class Counters:
         from .messages import NodeStats
 
         return NodeStats(node=node, received=self.received, served=self.served, dropped=self.dropped,
-                         refused=self.refused, last_error=self.last_error)
+                         refused=self.refused, last_error=self.last_error, step=self.step)
 
 
 def reply(query: zenoh.Query, msg) -> None:

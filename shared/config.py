@@ -190,6 +190,10 @@ class BusConfig:
     multicast_scouting: bool = doc("off by default: multicast finds strangers on the LAN", default=False)
     request_timeout_s: float = doc("how long a lock-step request waits for its reply", default=10.0)
     connect_timeout_s: float = doc("how long a client keeps trying to reach its router", default=30.0)
+    security: str = doc("security YAML: usernames, passwords, TLS and the router's access control "
+                        "(docs/SECURITY.md); needs mode client and bus.service; '' = none", default="")
+    service: str = doc("the service this session authenticates as under bus.security (simulator, explorer, "
+                       "planner, advisors, arbiter); '' = none", default="")
 
 
 @dataclass

@@ -175,6 +175,7 @@ class NodeStats:
     dropped: int  # payloads that did not decode
     refused: int  # decoded, but not acceptable (unknown action, stale step, ...)
     last_error: str = ""
+    step: int = -1  # the newest step the node has taken in (-1: none yet); replay --lockstep waits on it
 
 
 @dataclass(frozen=True)
@@ -380,9 +381,53 @@ class DecisionRecord:
     reason: str
 
 
+@dataclass(frozen=True)
+class PlanRecord:
+    """A plan the planner served: the request and its reply (published, so a recording holds
+    the plans a run used and a replay can serve them again)."""
+
+    KIND: ClassVar[str] = "plan_record"
+    VERSION: ClassVar[int] = 1
+    request: PlanRequest
+    reply: PlanReply
+
+
+@dataclass(frozen=True)
+class HistoryRequest:
+    """Views `first_step` .. `last_step` (inclusive; -1: the newest) of the simulator's episode,
+    asked by a service that restarted and rebuilds its state from them."""
+
+    KIND: ClassVar[str] = "history_request"
+    VERSION: ClassVar[int] = 1
+    run_id: str
+    first_step: int = 0
+    last_step: int = -1
+
+    def check(self) -> None:
+        if self.first_step < 0:
+            raise MessageError(self.KIND, "first_step", f"must be >= 0, got {self.first_step}")
+        if self.last_step < -1:
+            raise MessageError(self.KIND, "last_step", f"must be >= -1, got {self.last_step}")
+
+
+@dataclass(frozen=True)
+class History:
+    """A page of the episode's views, in step order; `newest` is the episode's newest step
+    (-1 before any reset), so a client knows when it has them all."""
+
+    KIND: ClassVar[str] = "history"
+    VERSION: ClassVar[int] = 1
+    run_id: str
+    newest: int
+    views: list[View] = dataclasses.field(default_factory=list)
+    ok: bool = True
+    error: str = ""
+
+
 MESSAGES: dict[str, type] = {c.KIND: c for c in (Action, View, ResetRequest, ActRequest, SimReply, NodeStats,
                                                   SkeletonUpdate, SkeletonRequest, WorldInfo, PlanRequest,
-                                                  PlanReply, AdviseRequest, AdviseReply, DecisionRecord)}
+                                                  PlanReply, AdviseRequest, AdviseReply, DecisionRecord,
+                                                  PlanRecord, HistoryRequest, History)}
 M = TypeVar("M")
 
 

@@ -27,9 +27,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .model import LaserSpec, StartPose, World, WorldError, bounds_of, clean_segments
+from .model import LaserSpec, StartPose, World, WorldError, bounds_of, check_extent, clean_segments, shown
 
 _LASER_KEYS = ("start_angle", "end_angle", "increment", "range_max")
+MAX_BEAMS = 100_000  # a laser profile giving more beams than this is a typo (GCWorld's gives 660)
 
 
 def _float_attr(path: str, where: str, elem: ET.Element, key: str) -> float:
@@ -39,9 +40,9 @@ def _float_attr(path: str, where: str, elem: ET.Element, key: str) -> float:
     try:
         value = float(raw)
     except ValueError:
-        raise WorldError(path, f"{where}@{key}", f"expected a number, got {raw!r}") from None
+        raise WorldError(path, f"{where}@{key}", f"expected a number, got {shown(raw)}") from None
     if not math.isfinite(value):
-        raise WorldError(path, f"{where}@{key}", f"expected a finite number, got {raw!r}")
+        raise WorldError(path, f"{where}@{key}", f"expected a finite number, got {shown(raw)}")
     return value
 
 
@@ -50,9 +51,13 @@ def _parse_xml(path: str) -> ET.Element:
         root = ET.parse(path).getroot()
     except FileNotFoundError:
         raise WorldError(path, "<file>", "no such file") from None
+    except OSError as exc:
+        raise WorldError(path, "<file>", f"cannot read it: {exc.strerror or exc}") from None
     except ET.ParseError as exc:
         line, col = exc.position
         raise WorldError(path, "<xml>", f"not valid XML at line {line}, column {col}: {exc}") from None
+    except LookupError as exc:  # the XML declaration names an encoding Python does not know
+        raise WorldError(path, "<xml>", f"not valid XML: {exc}") from None
     if root.tag != "Experiment":
         raise WorldError(path, "<root>", f"expected an <Experiment> root element, got <{root.tag}>")
     return root
@@ -75,7 +80,7 @@ def _walls(path: str, root: ET.Element) -> np.ndarray:
                 raise WorldError(path, owhere, f"needs at least 2 <Vertex> children, got {len(verts)}")
             flag = obst.get("closed", "0").strip().lower()
             if flag not in ("0", "1", "true", "false"):
-                raise WorldError(path, f"{owhere}@closed", f"expected 0 or 1, got {flag!r}")
+                raise WorldError(path, f"{owhere}@closed", f"expected 0 or 1, got {shown(flag)}")
             closed.append(flag in ("1", "true"))
             counts.append(len(verts))
             for v, vert in enumerate(verts):
@@ -98,9 +103,9 @@ def _walls(path: str, root: ET.Element) -> np.ndarray:
                 try:
                     value = float(raw)
                 except ValueError:
-                    raise WorldError(path, f"{w}@{key}", f"expected a number, got {raw!r}") from None
+                    raise WorldError(path, f"{w}@{key}", f"expected a number, got {shown(raw)}") from None
                 if not math.isfinite(value):
-                    raise WorldError(path, f"{w}@{key}", f"expected a finite number, got {raw!r}") from None
+                    raise WorldError(path, f"{w}@{key}", f"expected a finite number, got {shown(raw)}") from None
         raise  # pragma: no cover - every failure above is named
 
     n = np.asarray(counts, dtype=np.int64)
@@ -169,7 +174,11 @@ def _laser(path: str, root: ET.Element, group: ET.Element) -> LaserSpec | None:
         raise WorldError(path, f"{where}@range_max", f"must be positive, got {rmax:g}")
     # The epsilon keeps a sweep that is a whole number of increments from losing its last beam
     # to rounding; GCWorld's profile gives 660 beams.
-    beams = int(math.floor((end - start) / inc + 1e-6))
+    steps = (end - start) / inc + 1e-6
+    if not steps <= MAX_BEAMS:  # also an inf sweep (angles near the float limits)
+        raise WorldError(path, f"{where}@increment", f"{inc:g} rad over {start:g}..{end:g} gives {steps:.4g} beams; "
+                         f"at most {MAX_BEAMS:,} are accepted")
+    beams = int(math.floor(steps))
     return LaserSpec(angle_min=start, angle_increment=inc, beams=beams, range_max=rmax)
 
 
@@ -189,10 +198,10 @@ def read_dimensions(path: Path) -> tuple[float, float] | None:
             length, width = float(parts[0]), float(parts[1])
         except (IndexError, ValueError):
             raise WorldError(f"{path}:{k}", "length width granularity",
-                             f"expected two numbers in metres, got {text!r}") from None
+                             f"expected two numbers in metres, got {shown(text)}") from None
         if not (length > 0 and width > 0 and math.isfinite(length) and math.isfinite(width)):
             raise WorldError(f"{path}:{k}", "length width granularity",
-                             f"length and width must be positive, got {text!r}")
+                             f"length and width must be positive, got {shown(text)}")
         return length, width
     return None
 
@@ -210,7 +219,7 @@ def read_targets(path: Path) -> list[tuple[float, float]]:
                 raise ValueError
         except ValueError:
             raise WorldError(f"{path}:{k}", f"targets.{path.stem}[{len(points)}]",
-                             f"expected 'x y' in metres, got {text!r}") from None
+                             f"expected 'x y' in metres, got {shown(text)}") from None
         points.append((x, y))
     return points
 
@@ -229,10 +238,11 @@ def load_menge(path: str | Path) -> World:
     # grids and may be far larger (GCWorld's says 136 x 96 m for a 110 x 70 m floor), so it is
     # read and checked but does not set the bounds.
     wall_box = bounds_of(segments)
+    bounds = (min(0.0, wall_box[0]), min(0.0, wall_box[1]), wall_box[2], wall_box[3])
+    check_extent(p, "ObstacleSet", bounds)
     dims_file = path.parent / "dimensions.conf"
     if dims_file.is_file():
         read_dimensions(dims_file)
-    bounds = (min(0.0, wall_box[0]), min(0.0, wall_box[1]), wall_box[2], wall_box[3])
 
     targets = {f.stem: read_targets(f) for f in sorted(path.parent.glob("target*.conf"))}
     name = path.stem[:-1] if path.stem.endswith("S") and len(path.stem) > 1 else path.stem

@@ -8,6 +8,8 @@ explorer's passage detection can be scored later.
 
 from __future__ import annotations
 
+import math
+import reprlib
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -16,9 +18,38 @@ from shared.errors import FileFieldError
 
 AREA_KINDS = ("hallway", "room", "doorway")
 
+# The largest world accepted, metres a side. Every service grids the floor (the sensed map at
+# 0.1 m, world info's free area), so a file claiming a larger one is refused up front rather
+# than left to allocate a raster of billions of cells.
+MAX_EXTENT_M = 1000.0
+
 
 class WorldError(FileFieldError):
     """A world file that cannot be used: names the file, the field and the problem."""
+
+
+_SHOWN = reprlib.Repr()
+_SHOWN.maxlevel, _SHOWN.maxlist, _SHOWN.maxdict, _SHOWN.maxstring, _SHOWN.maxother = 3, 6, 6, 60, 60
+
+
+def shown(value: object) -> str:
+    """A value as an error message quotes it: its repr, cut short (a bad file's value may be a
+    list of thousands, or lists nested deeper than Python can print)."""
+    try:
+        return _SHOWN.repr(value)
+    except ValueError:  # an int past Python's 4300-digit str limit
+        return f"<an integer of {int(value.bit_length() * 0.30103)}+ digits>" if isinstance(value, int) else "<unprintable>"
+
+
+def check_extent(path: str, where: str, bounds: tuple[float, float, float, float]) -> None:
+    """Refuse a box that is not finite or larger than MAX_EXTENT_M a side."""
+    xmin, ymin, xmax, ymax = bounds
+    width, height = xmax - xmin, ymax - ymin
+    if not all(math.isfinite(v) for v in (xmin, ymin, xmax, ymax, width, height)):
+        raise WorldError(path, where, f"the world's extent [{xmin:g}, {ymin:g}, {xmax:g}, {ymax:g}] is not finite")
+    if max(width, height) > MAX_EXTENT_M:
+        raise WorldError(path, where, f"the world would be {width:g} m x {height:g} m; at most "
+                         f"{MAX_EXTENT_M:g} m a side is accepted")
 
 
 @dataclass(frozen=True)

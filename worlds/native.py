@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from .model import AREA_KINDS, Area, StartPose, World, WorldError, bounds_of, clean_segments
+from .model import AREA_KINDS, Area, StartPose, World, WorldError, bounds_of, check_extent, clean_segments, shown
 
 FORMAT_VERSION = 1
 
@@ -40,15 +40,19 @@ except AttributeError:  # pragma: no cover - PyYAML built without libyaml
 
 def _number(path: str, where: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise WorldError(path, where, f"expected a number, got {value!r}")
-    if not math.isfinite(value):
-        raise WorldError(path, where, f"expected a finite number, got {value!r}")
-    return float(value)
+        raise WorldError(path, where, f"expected a number, got {shown(value)}")
+    try:
+        number = float(value)
+    except OverflowError:  # an int past the float range
+        number = math.inf
+    if not math.isfinite(number):
+        raise WorldError(path, where, f"expected a finite number, got {shown(value)}")
+    return number
 
 
 def _point(path: str, where: str, value: Any) -> tuple[float, float]:
     if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise WorldError(path, where, f"expected [x, y], got {value!r}")
+        raise WorldError(path, where, f"expected [x, y], got {shown(value)}")
     return _number(path, f"{where}[0]", value[0]), _number(path, f"{where}[1]", value[1])
 
 
@@ -76,25 +80,36 @@ def parse_areas(items: Any, path: str, where: str = "areas") -> tuple[Area, ...]
             raise WorldError(path, at, "expected a mapping {kind, rect, name}")
         kind = a.get("kind")
         if kind not in AREA_KINDS:
-            raise WorldError(path, f"{at}.kind", f"expected one of {', '.join(AREA_KINDS)}, got {kind!r}")
+            raise WorldError(path, f"{at}.kind", f"expected one of {', '.join(AREA_KINDS)}, got {shown(kind)}")
         r = _list(path, f"{at}.rect", a.get("rect"))
         if len(r) != 4:
-            raise WorldError(path, f"{at}.rect", f"expected [x0, y0, x1, y1], got {r!r}")
+            raise WorldError(path, f"{at}.rect", f"expected [x0, y0, x1, y1], got {shown(r)}")
         rect = tuple(_number(path, f"{at}.rect[{i}]", v) for i, v in enumerate(r))
         rect = (min(rect[0], rect[2]), min(rect[1], rect[3]), max(rect[0], rect[2]), max(rect[1], rect[3]))
-        areas.append(Area(kind, rect, str(a.get("name", ""))))
+        name = a.get("name", "")
+        if isinstance(name, (list, dict)):
+            raise WorldError(path, f"{at}.name", f"expected a string, got {shown(name)}")
+        areas.append(Area(kind, rect, str(name)))
     return tuple(areas)
 
 
 def read_yaml(path: str) -> Any:
-    """A YAML file's document; a missing or malformed file is a WorldError naming it."""
+    """A YAML file's document; a missing, unreadable or malformed file is a WorldError naming it."""
     try:
         with open(path, encoding="utf-8") as fh:
             return yaml.load(fh, Loader=_Loader)
     except FileNotFoundError:
         raise WorldError(path, "<file>", "no such file") from None
+    except OSError as exc:
+        raise WorldError(path, "<file>", f"cannot read it: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
+        raise WorldError(path, "<file>", f"not UTF-8 text (byte {exc.start}: {shown(exc.object[exc.start:exc.start + 4])})") from None
     except yaml.YAMLError as exc:
         raise WorldError(path, "<yaml>", f"not valid YAML: {exc}") from None
+    except ValueError as exc:  # PyYAML's int() of a number past Python's digit limit
+        raise WorldError(path, "<yaml>", f"not valid YAML: {exc}") from None
+    except RecursionError:
+        raise WorldError(path, "<yaml>", "not usable YAML: collections nested too deeply") from None
 
 
 def load_areas(path: str | Path) -> tuple[Area, ...]:
@@ -117,10 +132,10 @@ def parse_native(doc: Any, path: str) -> World:
         raise WorldError(path, "semaforr_world", "missing (the format version, e.g. 1)")
     if doc["semaforr_world"] != FORMAT_VERSION:
         raise WorldError(path, "semaforr_world",
-                         f"unsupported version {doc['semaforr_world']!r} (this reader knows {FORMAT_VERSION})")
+                         f"unsupported version {shown(doc['semaforr_world'])} (this reader knows {FORMAT_VERSION})")
     name = doc.get("name", Path(path).stem)
     if not isinstance(name, str) or not name:
-        raise WorldError(path, "name", f"expected a non-empty string, got {name!r}")
+        raise WorldError(path, "name", f"expected a non-empty string, got {shown(name)}")
 
     walls = doc.get("walls")
     if not isinstance(walls, dict):
@@ -132,7 +147,7 @@ def parse_native(doc: Any, path: str) -> World:
     for k, seg in enumerate(_list(path, "walls.segments", walls.get("segments", []))):
         where = f"walls.segments[{k}]"
         if not isinstance(seg, (list, tuple)) or len(seg) != 4:
-            raise WorldError(path, where, f"expected [x0, y0, x1, y1], got {seg!r}")
+            raise WorldError(path, where, f"expected [x0, y0, x1, y1], got {shown(seg)}")
         rows.append([_number(path, f"{where}[{i}]", v) for i, v in enumerate(seg)])
     for k, chain in enumerate(_list(path, "walls.polylines", walls.get("polylines", []))):
         rows.extend(_chain(path, f"walls.polylines[{k}]", chain, closed=False))
@@ -141,12 +156,13 @@ def parse_native(doc: Any, path: str) -> World:
     segments = clean_segments(np.array(rows, dtype=np.float64).reshape(-1, 4))
     if len(segments) == 0:
         raise WorldError(path, "walls", "no wall segments")
+    check_extent(path, "walls", bounds_of(segments))
 
     if "start" not in doc:
         raise WorldError(path, "start", "missing (the robot's start pose {x, y, theta})")
     start_doc = doc["start"]
     if not isinstance(start_doc, dict):
-        raise WorldError(path, "start", f"expected a mapping {{x, y, theta}}, got {start_doc!r}")
+        raise WorldError(path, "start", f"expected a mapping {{x, y, theta}}, got {shown(start_doc)}")
     for key in ("x", "y"):
         if key not in start_doc:
             raise WorldError(path, f"start.{key}", "missing")
@@ -156,10 +172,11 @@ def parse_native(doc: Any, path: str) -> World:
     if "bounds" in doc:
         b = _list(path, "bounds", doc["bounds"])
         if len(b) != 4:
-            raise WorldError(path, "bounds", f"expected [xmin, ymin, xmax, ymax], got {b!r}")
+            raise WorldError(path, "bounds", f"expected [xmin, ymin, xmax, ymax], got {shown(b)}")
         bounds = tuple(_number(path, f"bounds[{i}]", v) for i, v in enumerate(b))
         if bounds[2] <= bounds[0] or bounds[3] <= bounds[1]:
             raise WorldError(path, "bounds", f"empty box {list(bounds)}")
+        check_extent(path, "bounds", bounds)  # type: ignore[arg-type]
     else:
         bounds = bounds_of(segments)
 

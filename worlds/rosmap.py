@@ -39,27 +39,36 @@ from typing import Any
 import numpy as np
 from scipy import ndimage
 
-from .model import StartPose, World, WorldError
-from .native import _number
+from .model import StartPose, World, WorldError, check_extent, shown
+from .native import _number, read_yaml
 
 MODES = ("trinary", "scale", "raw")
 _REQUIRED = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh")
-
+# The largest image read (8192 x 8192): its grey levels alone take half a gigabyte as float64.
+MAX_MAP_PIXELS = 8192 * 8192
 
 
 def _triple(path: str, where: str, value: Any, what: str) -> tuple[float, float, float]:
     if not isinstance(value, (list, tuple)) or len(value) != 3:
-        raise WorldError(path, where, f"expected [{what}], got {value!r}")
+        raise WorldError(path, where, f"expected [{what}], got {shown(value)}")
     return tuple(_number(path, f"{where}[{i}]", v) for i, v in enumerate(value))  # type: ignore[return-value]
 
 
 def read_pixels(image_path: Path, yaml_path: str) -> np.ndarray:
     """Grey value per pixel, 0..255, row 0 the image's top row: the mean of the colour
-    channels, as map_server takes it (alpha plays no part in telling free from non-free)."""
-    from PIL import Image, UnidentifiedImageError
+    channels, as map_server takes it (alpha plays no part in telling free from non-free).
+
+    The size in the image's header is checked before any pixel is decoded: an image of more
+    than MAX_MAP_PIXELS, or of none, is refused.
+    """
+    from PIL import Image
 
     try:
         with Image.open(image_path) as im:
+            width, height = im.size
+            if width < 1 or height < 1 or width * height > MAX_MAP_PIXELS:
+                raise WorldError(yaml_path, "image", f"{image_path} is {width} x {height} pixels; "
+                                 f"1 to {MAX_MAP_PIXELS:,} pixels are read")
             im.load()
             if im.mode in ("I", "I;16", "I;16B", "F"):  # 16-bit PGM: scale to 8 bits
                 grey = np.asarray(im, dtype=np.float64)
@@ -69,8 +78,12 @@ def read_pixels(image_path: Path, yaml_path: str) -> np.ndarray:
             rgb = np.asarray(im.convert("RGB"), dtype=np.float64)
     except FileNotFoundError:
         raise WorldError(yaml_path, "image", f"no such image file: {image_path}") from None
-    except (UnidentifiedImageError, OSError) as exc:
-        raise WorldError(yaml_path, "image", f"cannot read {image_path} as an image: {exc}") from None
+    except WorldError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - PIL's decoders raise OSError, ValueError, SyntaxError,
+        # struct.error, DecompressionBombError, ... for a damaged file: all mean "not an image"
+        raise WorldError(yaml_path, "image", f"cannot read {image_path} as an image: "
+                         f"{type(exc).__name__}: {exc}") from None
     return rgb.mean(axis=2)
 
 
@@ -141,7 +154,7 @@ def parse_rosmap(doc: Any, path: str | Path) -> World:
                              "negate, occupied_thresh, free_thresh)")
     image = doc["image"]
     if not isinstance(image, str) or not image:
-        raise WorldError(p, "image", f"expected an image file name, got {image!r}")
+        raise WorldError(p, "image", f"expected an image file name, got {shown(image)}")
     res = _number(p, "resolution", doc["resolution"])
     if res <= 0:
         raise WorldError(p, "resolution", f"must be positive metres per pixel, got {res:g}")
@@ -150,7 +163,7 @@ def parse_rosmap(doc: Any, path: str | Path) -> World:
     if isinstance(negate, bool):
         negate = int(negate)
     if negate not in (0, 1) or isinstance(negate, float):
-        raise WorldError(p, "negate", f"expected 0 or 1, got {doc['negate']!r}")
+        raise WorldError(p, "negate", f"expected 0 or 1, got {shown(doc['negate'])}")
     occ = _number(p, "occupied_thresh", doc["occupied_thresh"])
     fre = _number(p, "free_thresh", doc["free_thresh"])
     for key, val in (("occupied_thresh", occ), ("free_thresh", fre)):
@@ -160,13 +173,17 @@ def parse_rosmap(doc: Any, path: str | Path) -> World:
         raise WorldError(p, "free_thresh", f"must be below occupied_thresh ({occ:g}), got {fre:g}")
     mode = doc.get("mode", "trinary")
     if mode not in MODES:
-        raise WorldError(p, "mode", f"expected one of {', '.join(MODES)}, got {mode!r}")
+        raise WorldError(p, "mode", f"expected one of {', '.join(MODES)}, got {shown(mode)}")
     name = doc.get("name", path.parent.name if path.stem == "map" else path.stem)
     if not isinstance(name, str) or not name:
-        raise WorldError(p, "name", f"expected a non-empty string, got {name!r}")
+        raise WorldError(p, "name", f"expected a non-empty string, got {shown(name)}")
 
     image_path = Path(image) if Path(image).is_absolute() else path.parent / image
-    if not image_path.is_file():
+    try:
+        is_file = image_path.is_file()
+    except OSError as exc:  # a name too long for the file system, ...
+        raise WorldError(p, "image", f"cannot use {shown(image)} as an image file: {exc.strerror or exc}") from None
+    if not is_file:
         raise WorldError(p, "image", f"no such image file: {image_path}")
     grey = read_pixels(image_path, p)
     free_img, _ = classify(grey, bool(negate), occ, fre, mode)
@@ -174,6 +191,7 @@ def parse_rosmap(doc: Any, path: str | Path) -> World:
     if not free.any():
         raise WorldError(p, "image", f"{image_path} has no free cell (p < free_thresh {fre:g})")
     height, width = free.shape
+    check_extent(p, "resolution", (0.0, 0.0, width * res, height * res))  # the image's pixels at res
 
     cos_y, sin_y = math.cos(yaw), math.sin(yaw)
 
@@ -186,14 +204,16 @@ def parse_rosmap(doc: Any, path: str | Path) -> World:
     segments = np.ascontiguousarray(np.column_stack([x0, y0, x1, y1]))
     cx, cy = to_world(np.array([0.0, width * res, width * res, 0.0]), np.array([0.0, 0.0, height * res, height * res]))
     bounds = (float(cx.min()), float(cy.min()), float(cx.max()), float(cy.max()))
+    check_extent(p, "origin", bounds)  # the map moved (or turned) to a place floats cannot hold
 
     if "start" in doc:
         sx, sy, sth = _triple(p, "start", doc["start"], "x, y, theta")
         # Back into the map's frame to find the cell under the start.
         lx = cos_y * (sx - ox) + sin_y * (sy - oy)
         ly = -sin_y * (sx - ox) + cos_y * (sy - oy)
-        col, row = int(math.floor(lx / res)), int(math.floor(ly / res))
-        if not (0 <= row < height and 0 <= col < width) or not free[row, col]:
+        fc, fr = lx / res, ly / res
+        on_map = 0 <= fc < width and 0 <= fr < height  # tested as floats: far off the map is inf
+        if not on_map or not free[int(fr), int(fc)]:
             raise WorldError(p, "start", f"no free space at ({sx:g}, {sy:g}): that cell is occupied, "
                              "unknown or off the map")
         start = StartPose(sx, sy, sth)
@@ -206,16 +226,4 @@ def parse_rosmap(doc: Any, path: str | Path) -> World:
 
 
 def load_rosmap(path: str | Path) -> World:
-    import yaml
-
-    from .native import _Loader
-
-    p = str(path)
-    try:
-        with open(p, encoding="utf-8") as fh:
-            doc = yaml.load(fh, Loader=_Loader)
-    except FileNotFoundError:
-        raise WorldError(p, "<file>", "no such file") from None
-    except yaml.YAMLError as exc:
-        raise WorldError(p, "<yaml>", f"not valid YAML: {exc}") from None
-    return parse_rosmap(doc, p)
+    return parse_rosmap(read_yaml(str(path)), path)

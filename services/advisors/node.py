@@ -74,6 +74,8 @@ class AdvisorsNode(bus.ServingNode):
         self.panel.observe(view)
         self.views[view.step] = view
         self.last_step = max(self.last_step, view.step)
+        with self.lock:
+            self.counters.step = self.last_step
         for old in [s for s in self.views if s < self.last_step - KEEP_VIEWS]:
             del self.views[old]
 

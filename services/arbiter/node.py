@@ -95,10 +95,13 @@ class ArbiterNode:
             self.final = msg
             self.got_final.set()
 
+    def _on_stats(self, query: zenoh.Query) -> None:
+        bus.reply(query, self.counters.stats("arbiter"))
+
     def _on_advisors(self, sample: zenoh.Sample) -> None:
         alive = sample.kind == zenoh.SampleKind.PUT
         if alive != self.advisors_alive.is_set():
-            log.warning("the advisors are %s", "back" if alive else "gone (liveliness lost): pausing until they return")
+            log.warning("the advisors are %s", "up" if alive else "gone (liveliness lost): pausing until they return")
         (self.advisors_alive.set if alive else self.advisors_alive.clear)()
 
     def _advise(self, req: AdviseRequest, view: View) -> AdviseReply | None:
@@ -129,6 +132,7 @@ class ArbiterNode:
         self.session = s = bus.open_session(cfg.bus)
         sub_views = s.declare_subscriber(k.sim_view, lambda sample: self.views.put(sample.payload.to_bytes()))
         sub_skeleton = s.declare_subscriber(k.explorer_skeleton, self._on_skeleton)
+        stats = s.declare_queryable(k.arbiter_stats, self._on_stats)
         token = s.liveliness().declare_token(k.arbiter_alive)
         watch = s.liveliness().declare_subscriber(k.advisors_alive, self._on_advisors, history=True)
         decisions = s.declare_publisher(k.arbiter_decision, encoding=bus.MSGPACK,
@@ -166,6 +170,7 @@ class ArbiterNode:
                     path.append((view.pose.x, view.pose.y))
                     sensed.observe(view)
                     last = view
+                    self.counters.step = view.step
                 explore = (last.sim_time_s, path_length(path))
                 bus.undeclare_all(following.pop())  # from here on the views come back from sim/act
             planner = RemotePlanner(s, k, cfg.bus.request_timeout_s)
@@ -176,6 +181,7 @@ class ArbiterNode:
             show = travel_log(rec, nav, cfg, robot=False)  # the simulator's recording shows the robot
 
             def on_decision(index: int, view: View, d) -> None:
+                self.counters.step = view.step
                 decisions.put(encode(DecisionRecord(k.run_id, view.step, index, d.action, d.tier, d.advisor,
                                                     d.reason)))
                 show(index, view, d)
@@ -186,6 +192,6 @@ class ArbiterNode:
             s.put(k.arbiter_result, json.dumps(result).encode())
             return result
         finally:
-            bus.undeclare_all(token, watch, decisions, sub_skeleton, following)
+            bus.undeclare_all(token, stats, watch, decisions, sub_skeleton, following)
             s.close()
             self.session = None

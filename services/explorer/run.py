@@ -90,6 +90,7 @@ def run_exploration(sim, cfg, run_id: str, seed: int = 0, recording=None, publis
         if elog is not None:
             elog.after_decision(explorer, view, action, bool(updates))
         if publisher is not None:
+            publisher.counters.step = view.step
             for sk in updates:
                 publisher.publish(skeleton_message(run_id, sk, view.step, view.sim_time_s, explorer=explorer,
                                                    laser=view))

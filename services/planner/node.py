@@ -15,8 +15,8 @@ import zenoh
 
 from shared import bus
 from shared.config import Config
-from shared.messages import (MessageError, PlanReply, PlanRequest, Point, SkeletonRequest, SkeletonUpdate,
-                             decode, encode)
+from shared.messages import (MessageError, PlanRecord, PlanReply, PlanRequest, Point, SkeletonRequest,
+                             SkeletonUpdate, decode, encode)
 
 from .core import SkeletonPlanner
 
@@ -39,14 +39,18 @@ class PlannerNode(bus.ServingNode):
         self.cfg = config
         self.keys = bus.Keys(run_id)
         self.core = SkeletonPlanner(config.planner)
+        self.held: SkeletonUpdate | None = None  # the newest skeleton taken, served on planner/snapshot
 
     def start(self) -> "PlannerNode":
         self.session = s = bus.open_session(self.cfg.bus)
         k = self.keys
         self._sub = s.declare_subscriber(k.explorer_skeleton, self._on_skeleton)
+        self._plans = s.declare_publisher(k.planner_plans, encoding=bus.MSGPACK,
+                                          congestion_control=zenoh.CongestionControl.BLOCK)
         self._queryables = [s.declare_queryable(k.planner_plan, self._on_plan),
                             s.declare_queryable(k.planner_stats, self._on_stats),
-                            s.declare_queryable(k.planner_learned, self._on_learned)]
+                            s.declare_queryable(k.planner_learned, self._on_learned),
+                            s.declare_queryable(k.planner_snapshot, self._on_snapshot)]
         self._token = s.liveliness().declare_token(k.planner_alive)
         self._fetch_snapshot()
         return self
@@ -63,11 +67,17 @@ class PlannerNode(bus.ServingNode):
         with self.lock:
             try:
                 msg = decode(payload, SkeletonUpdate)
-                if self.core.update(msg):
+                if self._hold(msg):
                     log.info("planning on skeleton version %d (%d regions)", msg.version, len(msg.regions))
             except MessageError as exc:
                 self.counters.count("dropped", str(exc))
                 log.warning("dropped a malformed skeleton update: %s", exc)
+
+    def _hold(self, msg: SkeletonUpdate) -> bool:
+        taken = self.core.update(msg)
+        if taken:
+            self.held = msg
+        return taken
 
     def _on_skeleton(self, sample: zenoh.Sample) -> None:
         self._take(sample.payload.to_bytes())
@@ -79,6 +89,7 @@ class PlannerNode(bus.ServingNode):
                 req = decode(query.payload.to_bytes() if query.payload is not None else b"", PlanRequest)
                 reply = reply_for(self.core.plan((req.start.x, req.start.y), (req.target.x, req.target.y)))
                 self.counters.count("served")
+                self._plans.put(encode(PlanRecord(req, reply)))
             except MessageError as exc:
                 self.counters.count("dropped", str(exc))
                 log.warning("dropped a malformed plan request: %s", exc)
@@ -91,7 +102,7 @@ class PlannerNode(bus.ServingNode):
             self.counters.count("received")
             try:
                 msg = decode(query.payload.to_bytes() if query.payload is not None else b"", SkeletonUpdate)
-                self.core.update(msg)
+                self._hold(msg)
                 self.counters.count("served")
                 reply = PlanReply(ok=True, skeleton_version=self.core.model.version if self.core.model else 0)
             except MessageError as exc:
@@ -100,5 +111,23 @@ class PlannerNode(bus.ServingNode):
                 reply = PlanReply(ok=False, error=f"malformed skeleton: {exc}")
         bus.reply(query, reply)
 
+    def _on_snapshot(self, query: zenoh.Query) -> None:
+        """The skeleton it plans on (explored, then learned in travel): a restarted arbiter takes it."""
+        with self.lock:
+            self.counters.count("received")
+            try:
+                req = decode(query.payload.to_bytes() if query.payload is not None else b"", SkeletonRequest)
+                if req.run_id != self.keys.run_id:
+                    raise MessageError("skeleton_request", "run_id", f"{req.run_id!r} is not this run")
+                if self.held is None:
+                    raise MessageError("skeleton_request", "", "no skeleton held yet")
+                payload = encode(self.held)
+                self.counters.count("served")
+            except MessageError as exc:
+                self.counters.count("refused", str(exc))
+                query.reply_err(str(exc).encode())
+                return
+        query.reply(query.key_expr, payload, encoding=bus.MSGPACK)
+
     def entities(self) -> list:
-        return [self._token, self._queryables, self._sub]
+        return [self._token, self._queryables, self._sub, self._plans]

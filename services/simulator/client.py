@@ -10,7 +10,11 @@ from __future__ import annotations
 import zenoh
 
 from shared import bus
-from shared.messages import ActRequest, Action, Pose, ResetRequest, SimReply, View, WorldInfo, decode, encode
+import queue
+import time
+
+from shared.messages import (ActRequest, Action, History, HistoryRequest, MessageError, Pose, ResetRequest, SimReply,
+                             View, WorldInfo, decode, encode)
 
 from .core import ActionRefused, Simulator
 
@@ -43,6 +47,74 @@ class SimClient:
 
     def act(self, step: int, action: Action) -> View:
         return self._call(self.keys.sim_act, ActRequest(self.keys.run_id, step, action))
+
+    def history(self, first_step: int = 0) -> list[View]:
+        """Every view of the simulator's episode from `first_step` on, page by page: what a
+        restarted service rebuilds its state from."""
+        views: list[View] = []
+        while True:
+            req = HistoryRequest(self.keys.run_id, first_step + len(views))
+            page = decode(bus.request(self.session, self.keys.sim_history, encode(req), self.timeout_s), History)
+            if not page.ok:
+                raise SimRefused(page.error)
+            views += page.views
+            if not page.views or views[-1].step >= page.newest:
+                return views
+
+
+class ViewFeed:
+    """The third wiring: follow the views someone else's actions produce (a live run or a
+    replayed recording) behind the same `reset` / `act` interface, so a controller rebuilds
+    its model from them without driving. `act(step, action)` returns the view of step + 1 and
+    counts a divergence when that view came from another action than the one decided."""
+
+    def __init__(self, session: zenoh.Session, run_id: str, timeout_s: float = 60.0):
+        self.keys = bus.Keys(run_id)
+        self.timeout_s = timeout_s
+        self.inbox: queue.Queue = queue.Queue()
+        self.world: WorldInfo | None = None
+        self.divergences: list[str] = []
+        self.dropped = 0
+        self.last_step = -1
+        self._sub = session.declare_subscriber(f"{bus.PREFIX}/{run_id}/sim/*",
+                                               lambda s: self.inbox.put((str(s.key_expr), s.payload.to_bytes())))
+
+    def close(self) -> None:
+        self._sub.undeclare()
+
+    def _next(self, want: str):
+        deadline = time.monotonic() + self.timeout_s
+        while True:
+            try:
+                key, payload = self.inbox.get(timeout=max(0.0, deadline - time.monotonic()))
+            except queue.Empty:
+                raise bus.RequestTimeout(f"no {want} on {self.keys.sim_view} within {self.timeout_s:g} s") from None
+            try:
+                if key == self.keys.sim_world:
+                    self.world = decode(payload, WorldInfo)
+                    if want == "world":
+                        return self.world
+                elif key == self.keys.sim_view:
+                    view = decode(payload, View)
+                    if view.step > self.last_step or (view.step == 0 and self.last_step < 0):
+                        self.last_step = view.step
+                        if want == "view":
+                            return view
+            except MessageError:
+                self.dropped += 1
+
+    def info(self) -> WorldInfo:
+        return self.world if self.world is not None else self._next("world")
+
+    def reset(self, start: Pose | None = None, seed: int = 0, world: str = "") -> View:
+        return self._next("view")
+
+    def act(self, step: int, action: Action) -> View:
+        view = self._next("view")
+        if view.step != step + 1 or view.action != action:
+            self.divergences.append(f"step {step}: decided {action}, the followed run did {view.action} "
+                                    f"(next view {view.step})")
+        return view
 
 
 class LocalSim:

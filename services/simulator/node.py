@@ -17,13 +17,15 @@ import zenoh
 from shared import bus
 from shared.config import Config
 from shared.logging import Recording
-from shared.messages import (ActRequest, MessageError, ResetRequest, SimReply, View, WorldInfo,
-                             decode, encode)
+from shared.messages import (ActRequest, History, HistoryRequest, MessageError, ResetRequest, SimReply, View,
+                             WorldInfo, decode, encode)
 from worlds import WorldError, load_world
 
 from .core import ActionRefused, Simulator
 
 log = logging.getLogger("semaforr.simulator")
+
+HISTORY_PAGE = 500  # views per `sim/history` reply (~1.4 MB with 660 beams)
 
 
 def world_info_of(world) -> WorldInfo:
@@ -41,6 +43,7 @@ class SimulatorNode:
         self.counters = bus.Counters()
         self.stopped = threading.Event()
         self.session: zenoh.Session | None = None
+        self.episode: list[View] = []  # every view since the last reset, for services that restart
         self._log_world()
 
     # -- lifecycle ----------------------------------------------------------------------------
@@ -50,11 +53,14 @@ class SimulatorNode:
         s, k = self.session, self.keys
         self._pub = s.declare_publisher(k.sim_view, encoding=bus.MSGPACK, express=True,
                                          congestion_control=zenoh.CongestionControl.BLOCK)  # lose no view
+        self._world_pub = s.declare_publisher(k.sim_world, encoding=bus.MSGPACK,
+                                               congestion_control=zenoh.CongestionControl.BLOCK)
         self._queryables = [
             s.declare_queryable(k.sim_reset, lambda q: self._serve(q, self._on_reset)),
             s.declare_queryable(k.sim_act, lambda q: self._serve(q, self._on_act)),
             s.declare_queryable(k.sim_stats, self._on_stats),
             s.declare_queryable(k.sim_info, self._on_info),
+            s.declare_queryable(k.sim_history, lambda q: self._serve(q, self._on_history, self._history_refusal)),
         ]
         self._token = s.liveliness().declare_token(k.sim_alive)
         log.info("simulator serving %s on %s (world %s, %d segments)", k.run_id,
@@ -71,14 +77,15 @@ class SimulatorNode:
 
     def close(self) -> None:
         if self.session is not None:
-            bus.undeclare_all(self._token, self._queryables)
+            bus.undeclare_all(self._token, self._queryables, self._pub, self._world_pub)
             self.session.close()
             self.session = None
         self.recording.close()
 
     # -- handlers -----------------------------------------------------------------------------
 
-    def _serve(self, query: zenoh.Query, handler) -> None:
+    def _serve(self, query: zenoh.Query, handler, refusal=None) -> None:
+        refusal = refusal or (lambda error: SimReply(ok=False, error=error))
         with self.lock:
             self.counters.count("received")
             try:
@@ -89,16 +96,16 @@ class SimulatorNode:
             except MessageError as exc:
                 self.counters.count("dropped", str(exc))
                 log.warning("dropped a malformed request on %s: %s", query.key_expr, exc)
-                reply = SimReply(ok=False, error=f"malformed request: {exc}")
+                reply = refusal(f"malformed request: {exc}")
             except (ActionRefused, WorldError) as exc:
                 self.counters.count("refused", str(exc))
                 log.warning("refused a request on %s: %s", query.key_expr, exc)
                 self.recording.event(f"refused: {exc}", level="WARN")
-                reply = SimReply(ok=False, error=str(exc))
+                reply = refusal(str(exc))
             except Exception as exc:  # a bug must not take the node down mid-run; it is counted
                 self.counters.count("refused", f"internal error: {exc!r}")
                 log.exception("internal error serving %s", query.key_expr)
-                reply = SimReply(ok=False, error=self.counters.last_error)
+                reply = refusal(self.counters.last_error)
             bus.reply(query, reply)
 
     def _on_reset(self, payload: bytes) -> SimReply:
@@ -110,6 +117,8 @@ class SimulatorNode:
             self.world_spec = req.world
             self._log_world()
         view = self.core.reset(req.run_id, req.start, req.seed)
+        self.episode = []
+        self._world_pub.put(encode(world_info_of(self.core.world)))
         self.recording.event(f"reset: world {self.core.world.name}, seed {req.seed}, start "
                              f"({view.pose.x:.2f}, {view.pose.y:.2f}, {view.pose.theta:.3f})")
         return self._publish(view)
@@ -119,6 +128,19 @@ class SimulatorNode:
         if req.run_id != self.keys.run_id:
             raise ActionRefused(f"run id {req.run_id!r} is not this node's {self.keys.run_id!r}")
         return self._publish(self.core.act(req.step, req.action))
+
+    def _on_history(self, payload: bytes) -> History:
+        req = decode(payload, HistoryRequest)
+        if req.run_id != self.keys.run_id:
+            raise ActionRefused(f"run id {req.run_id!r} is not this node's {self.keys.run_id!r}")
+        newest = self.episode[-1].step if self.episode else -1
+        last = newest if req.last_step < 0 else min(req.last_step, newest)
+        first = self.episode[0].step if self.episode else 0
+        page = self.episode[max(0, req.first_step - first):max(0, last - first + 1)][:HISTORY_PAGE]
+        return History(self.keys.run_id, newest, page)
+
+    def _history_refusal(self, error: str) -> History:
+        return History(self.keys.run_id, -1, ok=False, error=error)
 
     def _on_info(self, query: zenoh.Query) -> None:
         with self.lock:
@@ -134,6 +156,8 @@ class SimulatorNode:
 
     def _publish(self, view: View) -> SimReply:
         self._pub.put(encode(view))
+        self.episode.append(view)
+        self.counters.step = view.step
         self._log_view(view)
         return SimReply(ok=True, view=view)
 

@@ -1,0 +1,129 @@
+"""`semaforr record`, `semaforr replay` and `semaforr rrd`: the commands over recordings."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+
+def cmd_record(args) -> int:
+    from services.cli import _client_bus, _config, serve
+
+    from .node import RecorderNode
+
+    cfg = _config(args)
+    _client_bus(cfg, args)
+    node = RecorderNode(cfg, args.run, args.out, until_result=args.until_result)
+    code = serve(node, f"recorder ready: run {args.run}, writing {args.out}")
+    print(json.dumps({"run_id": args.run, "out": args.out, "samples": node.writer.count}), flush=True)
+    return code
+
+
+def _names(spec: str) -> set[str] | None:
+    names = {n.strip().strip("/") for n in (spec or "").split(",") if n.strip()}
+    return names or None
+
+
+def cmd_replay(args) -> int:
+    from services.cli import _bus_from_args, _config, serve
+    from shared.bag import bag_info, read_bag
+
+    from .core import ReplayScript
+    from .node import ReplayNode
+
+    path = Path(args.file)
+    if not path.is_file():
+        print(f"semaforr: error: {path}: no such recording", file=sys.stderr)
+        return 2
+    info = bag_info(path)
+    if args.info:
+        print(json.dumps(info, indent=2))
+        return 0
+    run_id = info["run_id"] or args.run
+    try:
+        script = ReplayScript(list(read_bag(path)), run_id, only=_names(args.only), serve=_names(args.serve) or set())
+    except ValueError as exc:
+        print(f"semaforr: error: {path}: {exc}", file=sys.stderr)
+        return 2
+    cfg = _config(args)
+    _bus_from_args(cfg, args, serve=True)
+    node = ReplayNode(cfg, script, lockstep=args.lockstep, speed=0.0 if args.lockstep else args.speed,
+                      wait_for=sorted(_names(args.wait_for) or ()), wait_s=args.wait)
+    failed = {"error": ""}
+
+    class Once:  # `serve` runs a node until a signal; a replay also ends when the recording is out
+        def start(self):
+            node.start()
+
+        def run(self):
+            try:
+                node.run()
+            except TimeoutError as exc:
+                failed["error"] = str(exc)
+
+        def stop(self):
+            node.stop()
+
+        def close(self):
+            node.close()
+
+    serve(Once(), f"replay ready: run {run_id}, {len(script.items)} samples to publish"
+                  f"{', standing in for ' + ', '.join(sorted(script.serve)) if script.serve else ''}")
+    summary = node.summary()
+    if failed["error"]:
+        summary["error"] = failed["error"]
+    print(json.dumps(summary), flush=True)
+    return 1 if summary["divergences"] or failed["error"] else 0
+
+
+def cmd_rrd(args) -> int:
+    from shared.bag import read_bag
+
+    from .to_rrd import bag_to_rrd
+
+    path = Path(args.file)
+    if not path.is_file():
+        print(f"semaforr: error: {path}: no such recording", file=sys.stderr)
+        return 2
+    world = None
+    if args.world:
+        from services.cli import _config
+        from worlds import load_world
+
+        world = load_world(args.world, _config(args).robot.radius_m)
+    counts = bag_to_rrd(read_bag(path), args.out, world)
+    print(json.dumps({"out": args.out, **counts}), flush=True)
+    print(f"open it with: rerun {args.out}")
+    return 0
+
+
+def add_parsers(sub, common, service) -> None:
+    import os
+
+    rec = service("record", cmd_record, "record every sample of a run (semaforr/<run>/**) to an MCAP file")
+    rec.add_argument("--out", default=os.environ.get("SEMAFORR_RECORD", "run.mcap"),
+                     help="the MCAP file (env SEMAFORR_RECORD)")
+    rec.add_argument("--until-result", action="store_true",
+                     default=bool(os.environ.get("SEMAFORR_UNTIL_RESULT")),
+                     help="stop once the arbiter's result is recorded (env SEMAFORR_UNTIL_RESULT)")
+
+    rp = service("replay", cmd_replay, "publish a recording back on the bus (and stand in for recorded services)")
+    rp.add_argument("file", help="an MCAP recording made by `semaforr record`")
+    rp.add_argument("--only", default="", help="comma-separated keys to publish, e.g. sim/view,sim/world "
+                                              "(default: every recorded sample)")
+    rp.add_argument("--speed", type=float, default=1.0, help="pace by the recorded times, X times faster (0: at once)")
+    rp.add_argument("--lockstep", action="store_true",
+                    help="publish the next view only once every --wait-for service has taken the last one")
+    rp.add_argument("--wait-for", default="", help="comma-separated services (explorer, advisors, arbiter) to wait "
+                                                  "for before publishing, and to pace --lockstep by")
+    rp.add_argument("--serve", default="", help="stand in for these recorded services: sim, planner (answer "
+                                               "their queries from the recording)")
+    rp.add_argument("--wait", type=float, default=60.0, help="seconds to wait for a service")
+    rp.add_argument("--info", action="store_true", help="print the samples per key and exit")
+
+    rr = sub.add_parser("rrd", parents=[common], help="convert a recording (MCAP) to a Rerun .rrd")
+    rr.add_argument("file")
+    rr.add_argument("--out", required=True)
+    rr.add_argument("--world", default="", help="also draw this world's walls and targets")
+    rr.set_defaults(func=cmd_rrd)

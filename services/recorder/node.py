@@ -1,0 +1,270 @@
+"""The recorder and the replayer: thin Zenoh adapters around `shared.bag` and `ReplayScript`.
+
+`RecorderNode` subscribes to everything under `semaforr/<run_id>/**` (samples and liveliness)
+and writes it to MCAP, flushing finished chunks twice a second. `ReplayNode` publishes a
+recording back, paced by the recorded times (`speed`) or by the services it waits for
+(`lockstep`: the next view only once each has taken the last one, read from its `stats`), and
+stands in for the simulator and the planner when asked to.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+
+import zenoh
+
+from shared import bus
+from shared.bag import BagWriter
+from shared.config import Config
+from shared.messages import (ActRequest, HistoryRequest, MessageError, NodeStats, PlanReply, PlanRequest,
+                             ResetRequest, SimReply, SkeletonUpdate, View, decode, encode)
+
+from .core import Diverged, ReplayScript
+
+log = logging.getLogger("semaforr.recorder")
+
+
+class RecorderNode(bus.ServingNode):
+    node_name = "recorder"
+
+    def __init__(self, config: Config, run_id: str, out: str, until_result: bool = False):
+        super().__init__()
+        self.cfg = config
+        self.keys = bus.Keys(run_id)
+        self.writer = BagWriter(out, run_id, time.time_ns())
+        self.until_result = until_result
+        self.out = out
+
+    def _take(self, sample: zenoh.Sample, kind: str = "put") -> None:
+        ts = sample.timestamp
+        published = 0
+        if ts is not None:
+            published = int(ts.get_time().timestamp() * 1e9)
+        key = str(sample.key_expr)
+        payload = sample.payload.to_bytes() if kind == "put" else \
+            (b"put" if sample.kind == zenoh.SampleKind.PUT else b"delete")
+        with self.lock:
+            if self.writer.closed:
+                return
+            self.writer.write(key, payload, str(sample.encoding), time.time_ns(), published, kind)
+            self.counters.count("received")
+            if kind == "put" and key == self.keys.sim_view:
+                self.counters.step = max(self.counters.step, _step_of(payload))
+        if kind == "put" and self.until_result and key == self.keys.arbiter_result:
+            self.stopped.set()
+
+    def start(self) -> "RecorderNode":
+        self.session = s = bus.open_session(self.cfg.bus)
+        self._subs = [s.declare_subscriber(self.keys.everything, self._take),
+                      s.liveliness().declare_subscriber(self.keys.everything, lambda x: self._take(x, "liveliness"),
+                                                        history=True)]
+        self._stats = s.declare_queryable(self.keys.recorder_stats, self._on_stats)
+        self._token = s.liveliness().declare_token(self.keys.recorder_alive)
+        return self
+
+    def run(self) -> None:
+        while not self.stopped.wait(0.5):
+            with self.lock:
+                self.writer.flush()
+
+    def entities(self) -> list:
+        return [self._token, self._stats, self._subs]
+
+    def close(self) -> None:
+        super().close()
+        with self.lock:
+            self.writer.close()
+        log.info("recorded %d samples to %s", self.writer.count, self.out)
+
+
+class ReplayNode(bus.ServingNode):
+    node_name = "replay"
+
+    def __init__(self, config: Config, script: ReplayScript, lockstep: bool = False, speed: float = 1.0,
+                 wait_for: list[str] = (), wait_s: float = 60.0):
+        super().__init__()
+        self.cfg = config
+        self.script = script
+        self.keys = bus.Keys(script.run_id)
+        self.lockstep, self.speed = lockstep, speed
+        self.wait_for = list(wait_for)
+        self.wait_s = wait_s
+        self.progress = threading.Condition(self.lock)
+        self.published = self.acts = self.plans = 0
+        self._pubs: dict[str, zenoh.Publisher] = {}
+        self._entities: list = []
+        self.gone: set[str] = set()
+
+    # -- standing in ------------------------------------------------------------------------
+
+    def start(self) -> "ReplayNode":
+        self.session = s = bus.open_session(self.cfg.bus)
+        k = self.keys
+        if "sim" in self.script.serve:
+            self._entities += [s.declare_queryable(k.sim_reset, lambda q: self._serve(q, self._on_reset)),
+                               s.declare_queryable(k.sim_act, lambda q: self._serve(q, self._on_act)),
+                               s.declare_queryable(k.sim_info, lambda q: self._serve(q, lambda _: self.script.info())),
+                               s.declare_queryable(k.sim_history, lambda q: self._serve(q, self._on_history)),
+                               s.declare_queryable(k.sim_stats, self._on_stats),
+                               s.liveliness().declare_token(k.sim_alive)]
+        if "planner" in self.script.serve:
+            self._entities += [s.declare_queryable(k.planner_plan, lambda q: self._serve(q, self._on_plan)),
+                               s.declare_queryable(k.planner_learned, lambda q: self._serve(q, self._on_learned)),
+                               s.declare_queryable(k.planner_stats, self._on_stats),
+                               s.liveliness().declare_token(k.planner_alive)]
+        return self
+
+    def _publisher(self, key: str, encoding: str) -> zenoh.Publisher:
+        pub = self._pubs.get(key)
+        if pub is None:
+            enc = bus.MSGPACK if encoding == "msgpack" else zenoh.Encoding("application/json") \
+                if encoding == "json" else zenoh.Encoding.ZENOH_BYTES
+            pub = self.session.declare_publisher(key, encoding=enc, congestion_control=zenoh.CongestionControl.BLOCK)
+            self._pubs[key] = pub
+        return pub
+
+    def _serve(self, query: zenoh.Query, handler) -> None:
+        with self.lock:
+            self.counters.count("received")
+            try:
+                msg = handler(query.payload.to_bytes() if query.payload is not None else b"")
+                self.counters.count("served")
+            except MessageError as exc:
+                self.counters.count("dropped", str(exc))
+                log.warning("dropped a malformed request on %s: %s", query.key_expr, exc)
+                msg = _refusal(str(query.key_expr), f"malformed request: {exc}")
+            except Diverged as exc:
+                self.counters.count("refused", str(exc))
+                log.error("%s", exc)
+                msg = _refusal(str(query.key_expr), str(exc))
+            self.progress.notify_all()
+        bus.reply(query, msg)
+
+    def _emit_view(self, step: int):
+        view = self.script.views[step]
+        sample = self.script.view_samples[step]
+        self._publisher(sample.key, sample.encoding).put(sample.payload)
+        self.counters.step = max(self.counters.step, step)
+        return SimReply(ok=True, view=view)
+
+    def _on_reset(self, payload: bytes):
+        decode(payload, ResetRequest)
+        self.script.reset()
+        return self._emit_view(0)
+
+    def _on_act(self, payload: bytes):
+        req = decode(payload, ActRequest)
+        view = self.script.act(req.step, req.action)
+        self.acts += 1
+        return self._emit_view(view.step)
+
+    def _on_history(self, payload: bytes):
+        req = decode(payload, HistoryRequest)
+        return self.script.history(req.first_step, req.last_step)
+
+    def _on_plan(self, payload: bytes):
+        reply = self.script.plan(decode(payload, PlanRequest))
+        self.plans += 1
+        return reply
+
+    def _on_learned(self, payload: bytes):
+        msg = decode(payload, SkeletonUpdate)
+        return PlanReply(ok=True, skeleton_version=msg.version)
+
+    # -- publishing the recording -------------------------------------------------------------
+
+    def _stats_step(self, service: str) -> int:
+        try:
+            reply = bus.request(self.session, f"{bus.PREFIX}/{self.keys.run_id}/{service}/stats", b"", 2.0)
+            return decode(reply, NodeStats).step
+        except (bus.RequestTimeout, RuntimeError, MessageError):
+            return -1
+
+    def _await_taken(self, step: int, republish) -> None:
+        """Lock-step: until every service waited for has taken view `step` (its stats say so).
+        A view published before a subscriber was known is published again (repeats are dropped)."""
+        deadline = time.monotonic() + self.wait_s
+        again = time.monotonic() + 2.0
+        for service in self.wait_for:
+            while self._stats_step(service) < step:
+                if self.stopped.is_set() or service in self.gone:
+                    return
+                now = time.monotonic()
+                if now > deadline:
+                    raise TimeoutError(f"replay: {service} did not take view {step} within {self.wait_s:g} s")
+                if now > again:
+                    republish()
+                    again = now + 2.0
+                time.sleep(0.0005)
+
+    def run(self) -> None:
+        k = self.keys
+        for service in self.wait_for:
+            key = f"{bus.PREFIX}/{k.run_id}/{service}/alive"
+            if not bus.wait_for_liveliness(self.session, key, self.wait_s):
+                raise TimeoutError(f"replay: nothing alive on {key} after {self.wait_s:g} s")
+        self.gone: set[str] = set()  # services waited for that have since finished or died
+
+        def watch(service: str):
+            def on_token(sample: zenoh.Sample) -> None:
+                (self.gone.add if sample.kind == zenoh.SampleKind.DELETE else self.gone.discard)(service)
+            return on_token
+
+        self._entities += [self.session.liveliness().declare_subscriber(f"{bus.PREFIX}/{k.run_id}/{svc}/alive",
+                                                                         watch(svc)) for svc in self.wait_for]
+        if self.wait_for:
+            time.sleep(0.5)  # let the publisher learn of those services' subscriptions
+        t_rec = t_wall = None
+        for item in self.script.items:
+            if self.stopped.is_set():
+                return
+            if item.held:
+                with self.lock:
+                    while self.script.newest < item.step and not self.script.divergences and not self.stopped.is_set():
+                        self.progress.wait(0.5)
+                    if self.script.divergences:
+                        return
+                continue
+            s = item.sample
+            if self.speed > 0:
+                if t_rec is None:
+                    t_rec, t_wall = s.log_time_ns, time.monotonic()
+                delay = (s.log_time_ns - t_rec) / 1e9 / self.speed - (time.monotonic() - t_wall)
+                if delay > 0:
+                    time.sleep(delay)
+            pub = self._publisher(s.key, s.encoding)
+            with self.lock:
+                pub.put(s.payload)
+                self.published += 1
+                if item.step >= 0:
+                    self.script.published(item.step)
+                    self.counters.step = max(self.counters.step, item.step)
+            if self.lockstep and item.step >= 0:
+                self._await_taken(item.step, lambda: pub.put(s.payload))
+        if self.script.serve:
+            # the recording is out: keep standing in until the drivers waited for are done
+            drivers = {s for s in self.wait_for if s in ("arbiter", "explorer")} or set(self.wait_for)
+            while not self.stopped.is_set() and not drivers <= self.gone:
+                time.sleep(0.2)
+
+    def summary(self) -> dict:
+        return {"run_id": self.keys.run_id, "published": self.published, "acts_served": self.acts,
+                "plans_served": self.plans, "divergences": list(self.script.divergences)}
+
+    def entities(self) -> list:
+        return [*self._entities, *self._pubs.values()]
+
+
+def _step_of(payload: bytes) -> int:
+    try:
+        return decode(payload, View).step
+    except MessageError:
+        return -1
+
+
+def _refusal(key: str, error: str):
+    if key.endswith(("/plan", "/learned")):
+        return PlanReply(ok=False, error=error)
+    return SimReply(ok=False, error=error)
