@@ -63,3 +63,10 @@ services:
     tls:
       cert: tls/arbiter.pem
       key: tls/arbiter.key
+  recorder:                              # `semaforr record`: reads everything, writes only its own keys
+    username: recorder
+    password_file: passwords/recorder
+    cert_common_name: recorder
+    tls:
+      cert: tls/recorder.pem
+      key: tls/recorder.key
