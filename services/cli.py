@@ -76,7 +76,7 @@ def serve(node, ready: str) -> int:
         node.run()
     finally:
         node.close()
-    return 0
+    return getattr(node, "exit_code", 0)
 
 
 def _client_bus(cfg: Config, args) -> None:
@@ -118,6 +118,7 @@ def cmd_arbiter(args) -> int:
     """The arbiter node alone: wait for the explorer's final skeleton (or reset, with --ablation),
     then run the task against the running services; write the run's JSON."""
     from services.arbiter.node import ArbiterNode
+    from shared import bus
     from shared.logging import Recording
     from worlds import load_world
 
@@ -132,6 +133,9 @@ def cmd_arbiter(args) -> int:
     try:
         result = ArbiterNode(cfg, args.run, world, targets, seed=args.seed, ablation=args.ablation, recording=rec,
                              progress=bar).run(wait_s=args.wait)
+    except bus.ServiceGone as exc:
+        print(f"semaforr arbiter: error: {exc}", file=sys.stderr)
+        return 3
     finally:
         rec.close()
         bar.close()
@@ -230,7 +234,7 @@ def cmd_wander(args) -> int:
     _client_bus(cfg, args)
     session = bus.open_session(cfg.bus)
     try:
-        client = SimClient(session, args.run, cfg.bus.request_timeout_s)
+        client = SimClient(session, args.run, cfg.bus.request_timeout_s, cfg.bus.rejoin_timeout_s)
         client.wait_ready(args.wait)
         summary = {"run_id": args.run, **drive(client, cfg, args.steps, args.seed)}
     finally:
@@ -333,7 +337,7 @@ def cmd_explore(args) -> int:
         else:
             sim_proc, endpoint = start_simulator(args, args.world, run_id)
             session = connect_to(cfg, endpoint)
-            sim = SimClient(session, run_id, cfg.bus.request_timeout_s)
+            sim = SimClient(session, run_id, cfg.bus.request_timeout_s, cfg.bus.rejoin_timeout_s)
             sim.wait_ready()
             publisher = SkeletonPublisher(session, run_id)
         core, last, wall = run_exploration(sim, cfg, run_id, seed=args.seed, recording=rec, publisher=publisher)
@@ -376,22 +380,32 @@ def cmd_explorer(args) -> int:
     session = bus.open_session(cfg.bus)
     publisher = sim = None
     try:
+        resuming = False
         if args.follow:  # rebuild the model from views others' actions produce (a replay, a live run)
             sim = ViewFeed(session, args.run, args.wait)
         else:
-            sim = SimClient(session, args.run, cfg.bus.request_timeout_s)
+            sim = SimClient(session, args.run, cfg.bus.request_timeout_s, cfg.bus.rejoin_timeout_s)
             sim.wait_ready(args.wait)
-        for name in filter(None, (args.wait_for or "").split(",")) if not args.follow else ():
+        resuming = args.resume and not args.follow and sim.newest() >= 0
+        for name in filter(None, (args.wait_for or "").split(",")) if not (args.follow or resuming) else ():
             key = f"{bus.PREFIX}/{args.run}/{name.strip()}/alive"
             if not bus.wait_for_liveliness(session, key, args.wait):
                 raise RuntimeError(f"explorer: nothing alive on {key} after {args.wait:g} s")
             time.sleep(0.5)  # let the simulator learn of that service's subscriptions before the first view
+        history = sim.history() if resuming else []
         publisher = SkeletonPublisher(session, args.run)
-        core, last, wall = run_exploration(sim, cfg, args.run, seed=args.seed, recording=rec, publisher=publisher)
+        try:
+            core, last, wall = run_exploration(sim, cfg, args.run, seed=args.seed, recording=rec, publisher=publisher,
+                                               history=history)
+        except bus.ServiceGone as exc:
+            print(f"semaforr explorer: error: {exc}", file=sys.stderr)
+            return 3
         summary = {"run_id": args.run, "decisions": len(core.points), "sim_time_s": round(last.sim_time_s, 3),
                    "distance_m": round(core.distance_m, 3), "passages": len(core.passages),
                    "skeleton": {"vertices": len(core.skeleton.regions), "edges": len(core.skeleton.edges),
                                 "version": core.skeleton.version}, "wall_time_s": round(wall, 3)}
+        if history:
+            summary["resumed_from_step"] = history[-1].step
         if args.follow:
             summary["followed"] = True
             summary["divergences"] = len(sim.divergences)
@@ -930,6 +944,9 @@ def build_parser() -> argparse.ArgumentParser:
     exn.add_argument("--json", default="", help="write a summary here when exploration ends")
     exn.add_argument("--wait", type=float, default=60.0, help="seconds to wait for the simulator to appear")
     exn.add_argument("--exit", action="store_true", help="exit when exploration ends instead of serving the skeleton")
+    exn.add_argument("--resume", action="store_true", default=bool(os.environ.get("SEMAFORR_RESUME")),
+                     help="if the simulator's episode has begun (this explorer restarted), rebuild from its views "
+                          "and go on exploring instead of resetting (env SEMAFORR_RESUME)")
     exn.add_argument("--follow", action="store_true",
                      help="do not drive: rebuild the passage grid and skeleton from the views on sim/view (a replay "
                           "or someone else's run) and publish the skeleton versions as the live explorer did")

@@ -195,9 +195,17 @@ class ServingNode:
         self.counters = Counters()
         self.stopped = threading.Event()
         self.session: zenoh.Session | None = None
+        self.exit_code = 0
+        self._sim: "Presence | None" = None
+        self._rejoin_s = 30.0
 
     def entities(self) -> list:
         return []
+
+    def watch_simulator(self, run_id: str, rejoin_s: float) -> None:
+        """Serve only while the simulator lives: once it has been gone `rejoin_s`, stop with exit code 3."""
+        self._sim = Presence(self.session, run_id, ["sim"])
+        self._rejoin_s = rejoin_s
 
     def _on_stats(self, query: zenoh.Query) -> None:
         with self.lock:
@@ -205,8 +213,13 @@ class ServingNode:
         reply(query, msg)
 
     def run(self) -> None:
-        """Serve until `stop()` (a signal handler calls it)."""
-        self.stopped.wait()
+        """Serve until `stop()` (a signal handler calls it), or until the simulator watched is gone."""
+        while not self.stopped.wait(0.2):
+            if self._sim is not None and self._sim.lost_for("sim") > self._rejoin_s:
+                log.error("%s: the simulator is gone and did not come back within %g s: exiting",
+                          self.node_name, self._rejoin_s)
+                self.exit_code = 3
+                return
 
     def stop(self) -> None:
         self.stopped.set()
@@ -214,6 +227,8 @@ class ServingNode:
     def close(self) -> None:
         self.stopped.set()
         if self.session is not None:
+            if self._sim is not None:
+                self._sim.undeclare()
             undeclare_all(*self.entities())
             self.session.close()
             self.session = None
@@ -221,6 +236,85 @@ class ServingNode:
 
 class RequestTimeout(TimeoutError):
     pass
+
+
+class ServiceGone(RuntimeError):
+    """A service this one cannot go on without lost its liveliness and did not come back in time."""
+
+
+class Presence:
+    """Who is up, from liveliness tokens: each watched service's token appearing and going, and
+    the faults seen (when a service was lost, at which step, and how long until it was back).
+
+    `generation(name)` counts the token's appearances, so a client knows a service restarted
+    (and lost what it was sent) even when it missed the gap."""
+
+    def __init__(self, session: zenoh.Session, run_id: str, services, step=lambda: -1):
+        self.step = step
+        self.cond = threading.Condition()
+        self.alive: dict[str, bool] = {s: False for s in services}
+        self.generations: dict[str, int] = {s: 0 for s in services}
+        self.lost_at: dict[str, tuple[float, int]] = {}
+        self.faults: list[dict] = []
+        self.retired: set[str] = set()
+        self._subs = [session.liveliness().declare_subscriber(f"{PREFIX}/{run_id}/{s}/alive", self._watch(s),
+                                                              history=True) for s in services]
+
+    def _watch(self, service: str):
+        def on_sample(sample: zenoh.Sample) -> None:
+            up = sample.kind == zenoh.SampleKind.PUT
+            with self.cond:
+                if up == self.alive[service]:
+                    return
+                self.alive[service] = up
+                now = time.monotonic()
+                if up:
+                    self.generations[service] += 1
+                    if service in self.lost_at:
+                        t, step = self.lost_at.pop(service)
+                        self.faults.append({"service": service, "lost_at_step": step,
+                                            "back_after_s": round(now - t, 3), "back_at_step": self.step()})
+                        log.warning("%s is back after %.2f s", service, now - t)
+                elif self.generations[service] and service not in self.retired:
+                    self.lost_at[service] = (now, self.step())
+                    log.warning("%s is gone (liveliness lost) at step %d", service, self.step())
+                self.cond.notify_all()
+        return on_sample
+
+    def retire(self, service: str) -> None:
+        """The service's work is done (the explorer's final skeleton is in): its going is no fault."""
+        with self.cond:
+            self.retired.add(service)
+            self.lost_at.pop(service, None)
+
+    def is_alive(self, service: str) -> bool:
+        with self.cond:
+            return self.alive[service]
+
+    def generation(self, service: str) -> int:
+        with self.cond:
+            return self.generations[service]
+
+    def lost_for(self, service: str) -> float:
+        """Seconds since the service was lost (0 while it is up or was never seen)."""
+        with self.cond:
+            t = self.lost_at.get(service)
+            return 0.0 if t is None else time.monotonic() - t[0]
+
+    def wait(self, service: str, timeout_s: float) -> bool:
+        with self.cond:
+            return self.cond.wait_for(lambda: self.alive[service], timeout_s)
+
+    def report(self) -> list[dict]:
+        """Every fault: back ones with their gap, and the ones still open (`back_after_s` None)."""
+        with self.cond:
+            now = time.monotonic()
+            still = [{"service": s, "lost_at_step": step, "back_after_s": None, "lost_for_s": round(now - t, 3)}
+                     for s, (t, step) in self.lost_at.items()]
+            return [dict(f) for f in self.faults] + still
+
+    def undeclare(self) -> None:
+        undeclare_all(self._subs)
 
 
 def request(session: zenoh.Session, key: str, payload: bytes, timeout_s: float) -> bytes:

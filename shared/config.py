@@ -190,6 +190,9 @@ class BusConfig:
     multicast_scouting: bool = doc("off by default: multicast finds strangers on the LAN", default=False)
     request_timeout_s: float = doc("how long a lock-step request waits for its reply", default=10.0)
     connect_timeout_s: float = doc("how long a client keeps trying to reach its router", default=30.0)
+    rejoin_timeout_s: float = doc("how long a service waits for a lost peer (its liveliness token gone) to come "
+                                  "back before it gives up: a lost simulator ends the run with an error, lost "
+                                  "advisors or planner mean deciding without them", default=30.0)
     security: str = doc("security YAML: usernames, passwords, TLS and the router's access control "
                         "(docs/SECURITY.md); needs mode client and bus.service; '' = none", default="")
     service: str = doc("the service this session authenticates as under bus.security (simulator, explorer, "

@@ -40,23 +40,36 @@ class AdvisorsNode(bus.ServingNode):
         self.inbox: queue.Queue = queue.Queue()
         self.views: dict[int, View] = {}
         self.last_step = -1
+        self.recovered = 0  # views taken from the simulator's history at start
 
     def start(self, wait_s: float = 30.0) -> "AdvisorsNode":
         self.session = s = bus.open_session(self.cfg.bus)
         k = self.keys
+        sim = None
         if self.bounds is None:  # the footprint comes from the simulator (never the walls)
             from services.simulator.client import SimClient
 
-            sim = SimClient(s, k.run_id, self.cfg.bus.request_timeout_s)
+            sim = SimClient(s, k.run_id, self.cfg.bus.request_timeout_s, self.cfg.bus.rejoin_timeout_s)
             sim.wait_ready(wait_s)
             self.bounds = sim.info().bounds
         self.panel = Panel(self.cfg, self.bounds)
         self._sub = s.declare_subscriber(k.sim_view, lambda sample: self.inbox.put(("view", sample.payload.to_bytes())))
+        if sim is not None:
+            # joined mid-episode (a restart): the sensed map is rebuilt from every view so far
+            history = sim.history()
+            for view in history:
+                self._observe(view)
+            self.recovered = len(history)
+            if history:
+                log.info("advisors: rebuilt the sensed map from %d views (steps %d..%d)", len(history),
+                         history[0].step, history[-1].step)
         self._queryables = [s.declare_queryable(k.advisors_advise, lambda q: self.inbox.put(("query", q))),
                             s.declare_queryable(k.advisors_stats, self._on_stats)]
         self._token = s.liveliness().declare_token(k.advisors_alive)
         self._worker = threading.Thread(target=self._work, name="advisors", daemon=True)
         self._worker.start()
+        if sim is not None:
+            self.watch_simulator(k.run_id, self.cfg.bus.rejoin_timeout_s)
         return self
 
     # -- the worker: views and requests in arrival order -----------------------------------------
@@ -69,8 +82,11 @@ class AdvisorsNode(bus.ServingNode):
                 self.counters.count("dropped", str(exc))
             log.warning("dropped a malformed view: %s", exc)
             return
-        if view.step <= self.last_step and view.step in self.views:
-            return  # a repeat
+        self._observe(view)
+
+    def _observe(self, view: View) -> None:
+        if view.step <= self.last_step and (view.step in self.views or view.step > 0):
+            return  # a repeat (or a view the history already gave)
         self.panel.observe(view)
         self.views[view.step] = view
         self.last_step = max(self.last_step, view.step)

@@ -38,30 +38,71 @@ from .tasks import Navigator
 log = logging.getLogger("semaforr.arbiter")
 
 
-class RemotePlanner:
-    """The planner service behind the interface the Navigator expects of a planner."""
+class Patience:
+    """Waiting for a lost service, once: after a wait that timed out, the arbiter goes on without
+    the service (no more waits) until its liveliness token comes back."""
 
-    def __init__(self, session: zenoh.Session, keys: bus.Keys, timeout_s: float):
+    def __init__(self, presence: bus.Presence, rejoin_s: float):
+        self.presence, self.rejoin_s = presence, rejoin_s
+        self.gave_up: dict[str, int] = {}
+
+    def up(self, service: str) -> bool:
+        """True when the service is up, or came back within `rejoin_s`."""
+        p = self.presence
+        if p.is_alive(service):
+            return True
+        if self.gave_up.get(service) == p.generation(service):
+            return False
+        if p.wait(service, self.rejoin_s):
+            return True
+        log.error("%s did not come back within %g s: going on without it", service, self.rejoin_s)
+        self.gave_up[service] = p.generation(service)
+        return False
+
+
+class RemotePlanner:
+    """The planner service behind the interface the Navigator expects of a planner. A planner
+    that restarted (a new liveliness generation) is sent the newest skeleton again before the
+    next plan; a lost planner is waited for (`Patience`) before a plan is given up."""
+
+    def __init__(self, session: zenoh.Session, keys: bus.Keys, timeout_s: float, patience: Patience | None = None):
         self.session, self.keys, self.timeout_s = session, keys, timeout_s
+        self.patience = patience
         self.sent_version = -1
+        self.sent_generation = -1
+        self.latest: SkeletonUpdate | None = None
+
+    def _generation(self) -> int:
+        return self.patience.presence.generation("planner") if self.patience is not None else 0
 
     def update(self, msg: SkeletonUpdate) -> None:
-        if msg.version <= self.sent_version:
+        self.latest = msg
+        gen = self._generation()
+        if msg.version <= self.sent_version and gen == self.sent_generation:
             return
         try:
             reply = decode(bus.request(self.session, self.keys.planner_learned, encode(msg), self.timeout_s), PlanReply)
             if reply.ok:
-                self.sent_version = msg.version
+                self.sent_version, self.sent_generation = msg.version, gen
         except (bus.RequestTimeout, RuntimeError, MessageError) as exc:
             log.warning("the planner did not take skeleton version %d: %s", msg.version, exc)
 
     def plan(self, start: tuple[float, float], target: tuple[float, float]) -> Plan | None:
         req = PlanRequest(self.keys.run_id, Point(*start), Point(*target))
-        try:
-            reply = decode(bus.request(self.session, self.keys.planner_plan, encode(req), self.timeout_s), PlanReply)
-        except (bus.RequestTimeout, RuntimeError, MessageError) as exc:
-            log.warning("no plan (%s): the advisors steer without one", exc)
-            return None
+        for attempt in (0, 1):
+            if self.patience is not None and not self.patience.up("planner"):
+                return None
+            if self.latest is not None and self._generation() != self.sent_generation:
+                self.update(self.latest)  # a restarted planner: what it plans on first
+            try:
+                reply = decode(bus.request(self.session, self.keys.planner_plan, encode(req), self.timeout_s),
+                               PlanReply)
+                break
+            except (bus.RequestTimeout, RuntimeError, MessageError) as exc:
+                if attempt == 0 and self.patience is not None and not self.patience.presence.is_alive("planner"):
+                    continue  # lost during the request: wait for it and ask again
+                log.warning("no plan (%s): the advisors steer without one", exc)
+                return None
         if not reply.ok:
             return None
         return Plan([(w.x, w.y) for w in reply.waypoints], list(reply.regions), reply.start_rule, reply.target_rule,
@@ -80,8 +121,9 @@ class ArbiterNode:
         self.views: queue.Queue = queue.Queue()
         self.final: SkeletonUpdate | None = None
         self.got_final = threading.Event()
-        self.advisors_alive = threading.Event()
         self.counters = bus.Counters()
+        self.presence: bus.Presence | None = None
+        self.patience: Patience | None = None
         self.session: zenoh.Session | None = None
 
     def _on_skeleton(self, sample: zenoh.Sample) -> None:
@@ -94,25 +136,27 @@ class ArbiterNode:
         if msg.final:
             self.final = msg
             self.got_final.set()
+            if self.presence is not None:
+                self.presence.retire("explorer")
 
     def _on_stats(self, query: zenoh.Query) -> None:
         bus.reply(query, self.counters.stats("arbiter"))
 
-    def _on_advisors(self, sample: zenoh.Sample) -> None:
-        alive = sample.kind == zenoh.SampleKind.PUT
-        if alive != self.advisors_alive.is_set():
-            log.warning("the advisors are %s", "up" if alive else "gone (liveliness lost): pausing until they return")
-        (self.advisors_alive.set if alive else self.advisors_alive.clear)()
-
     def _advise(self, req: AdviseRequest, view: View) -> AdviseReply | None:
-        if not self.advisors_alive.is_set():
-            return AdviseReply(ok=False, step=req.step, error="the advisors are gone (liveliness lost)")
-        try:
-            return decode(bus.request(self.session, self.keys.advisors_advise, encode(req),
-                                      self.cfg.bus.request_timeout_s), AdviseReply)
-        except (bus.RequestTimeout, RuntimeError, MessageError) as exc:
-            log.warning("step %d: no advice (%s); deciding without it", req.step, exc)
-            return None
+        """The advisors' reply. Lost advisors are waited for (the robot stays put meanwhile, so a
+        restart changes nothing but time); advisors that do not come back cost a pause each."""
+        for attempt in (0, 1):
+            if not self.patience.up("advisors"):
+                return AdviseReply(ok=False, step=req.step, error="the advisors are gone (liveliness lost)")
+            try:
+                return decode(bus.request(self.session, self.keys.advisors_advise, encode(req),
+                                          self.cfg.bus.request_timeout_s), AdviseReply)
+            except (bus.RequestTimeout, RuntimeError, MessageError) as exc:
+                if attempt == 0 and not self.presence.is_alive("advisors"):
+                    continue  # lost during the request: wait for them and ask again
+                log.warning("step %d: no advice (%s); deciding without it", req.step, exc)
+                return None
+        return None
 
     def _next_view(self, timeout_s: float) -> View | None:
         try:
@@ -134,12 +178,14 @@ class ArbiterNode:
         sub_skeleton = s.declare_subscriber(k.explorer_skeleton, self._on_skeleton)
         stats = s.declare_queryable(k.arbiter_stats, self._on_stats)
         token = s.liveliness().declare_token(k.arbiter_alive)
-        watch = s.liveliness().declare_subscriber(k.advisors_alive, self._on_advisors, history=True)
+        self.presence = bus.Presence(s, k.run_id, ["sim", "explorer", "planner", "advisors"],
+                                     step=lambda: self.counters.step)
+        self.patience = Patience(self.presence, cfg.bus.rejoin_timeout_s)
         decisions = s.declare_publisher(k.arbiter_decision, encoding=bus.MSGPACK,
                                         congestion_control=zenoh.CongestionControl.BLOCK)
         following = [sub_views]  # undeclared once the exploration's views are all in
         try:
-            sim = SimClient(s, k.run_id, cfg.bus.request_timeout_s)
+            sim = SimClient(s, k.run_id, cfg.bus.request_timeout_s, cfg.bus.rejoin_timeout_s)
             sim.wait_ready(wait_s)
             for name in ("planner_alive", "advisors_alive"):
                 if not bus.wait_for_liveliness(s, k.key(name), wait_s):
@@ -162,6 +208,11 @@ class ArbiterNode:
                         break
                     if time.monotonic() > deadline:
                         raise RuntimeError(f"no final skeleton within {explore_timeout_s:g} s")
+                    for who in ("explorer", "sim"):
+                        if self.presence.lost_for(who) > cfg.bus.rejoin_timeout_s:
+                            raise bus.ServiceGone(f"the {'simulator' if who == 'sim' else who} is gone before "
+                                                  f"exploration ended (liveliness lost) and did not come back "
+                                                  f"within {cfg.bus.rejoin_timeout_s:g} s")
                     view = self._next_view(0.5)
                     if view is None:
                         continue
@@ -173,7 +224,7 @@ class ArbiterNode:
                     self.counters.step = view.step
                 explore = (last.sim_time_s, path_length(path))
                 bus.undeclare_all(following.pop())  # from here on the views come back from sim/act
-            planner = RemotePlanner(s, k, cfg.bus.request_timeout_s)
+            planner = RemotePlanner(s, k, cfg.bus.request_timeout_s, self.patience)
             nav = Navigator(cfg, self._advise, planner, seed=self.seed, skeleton=self.final if not self.ablation else None,
                             path=path, sensed=sensed, run_id=k.run_id)
             rec = self.rec
@@ -189,9 +240,11 @@ class ArbiterNode:
             result = travel(self.world, cfg, nav, last, self.targets, lambda v, a: sim.act(v.step, a), explore,
                             t_wall, self.seed, self.ablation, self.progress, on_decision)
             result["run_id"], result["transport"] = k.run_id, "zenoh"
+            result["faults"] = self.presence.report()
             s.put(k.arbiter_result, json.dumps(result).encode())
             return result
         finally:
-            bus.undeclare_all(token, stats, watch, decisions, sub_skeleton, following)
+            self.presence.undeclare()
+            bus.undeclare_all(token, stats, decisions, sub_skeleton, following)
             s.close()
             self.session = None

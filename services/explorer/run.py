@@ -20,19 +20,30 @@ from .evaluate import score
 
 def explore(sim, explorer: HLCExplorer, start: Pose | None = None, seed: int = 0,
             after: Callable[[HLCExplorer, View, Action | None, list], None] | None = None,
-            max_actions: int = 100_000) -> View:
+            max_actions: int = 100_000, history: list[View] | None = None) -> View:
     """Reset the simulator and let HLC drive it until exploration ends. Returns the last view.
 
     `after(explorer, view, action, new_skeletons)` runs after each decision (logging, publishing).
+    `history` (the simulator's episode so far, for an explorer that restarted): instead of a
+    reset, those views are decided on again in order, each decision checked against the action
+    that led to the next one, and exploration goes on from the last (or ends where it ended).
     """
-    view = sim.reset(start=start, seed=seed)
+    pending = list(history or [])
+    view = pending.pop(0) if pending else sim.reset(start=start, seed=seed)
     for _ in range(max_actions):
         action = explorer.decide(view)
         if after is not None:
             after(explorer, view, action, explorer.drain_skeleton_updates())
         if action is None:
             break
-        view = sim.act(view.step, action)
+        if pending:
+            nxt = pending.pop(0)
+            if nxt.step != view.step + 1 or nxt.action != action:
+                raise RuntimeError(f"resuming: at step {view.step} the explorer decides {action}, but the episode "
+                                   f"went on with {nxt.action} (step {nxt.step}): not this explorer's episode")
+            view = nxt
+        else:
+            view = sim.act(view.step, action)
     return view
 
 
@@ -75,7 +86,7 @@ class Timer:
 
 
 def run_exploration(sim, cfg, run_id: str, seed: int = 0, recording=None, publisher=None,
-                    start: Pose | None = None):
+                    start: Pose | None = None, history: list[View] | None = None):
     """Explore with either wiring; log to Rerun and publish skeleton versions when given.
 
     Returns (explorer, last view, wall seconds).
@@ -96,7 +107,7 @@ def run_exploration(sim, cfg, run_id: str, seed: int = 0, recording=None, publis
                                                    laser=view))
 
     with Timer() as timer:
-        last = explore(sim, core, start=start, seed=seed, after=after)
+        last = explore(sim, core, start=start, seed=seed, after=after, history=history)
     if publisher is not None:
         publisher.publish(skeleton_message(run_id, core.skeleton, last.step, last.sim_time_s, final=True,
                                            explorer=core, laser=last))

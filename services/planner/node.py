@@ -53,6 +53,7 @@ class PlannerNode(bus.ServingNode):
                             s.declare_queryable(k.planner_snapshot, self._on_snapshot)]
         self._token = s.liveliness().declare_token(k.planner_alive)
         self._fetch_snapshot()
+        self.watch_simulator(k.run_id, self.cfg.bus.rejoin_timeout_s)
         return self
 
     def _fetch_snapshot(self) -> None:

@@ -24,17 +24,37 @@ class SimRefused(RuntimeError):
 
 
 class SimClient:
-    def __init__(self, session: zenoh.Session, run_id: str, timeout_s: float = 10.0):
+    """Lock-step requests to a simulator node. A simulator that loses its liveliness is waited
+    for up to `rejoin_s`; one that does not come back ends the run with `bus.ServiceGone`."""
+
+    def __init__(self, session: zenoh.Session, run_id: str, timeout_s: float = 10.0, rejoin_s: float = 30.0):
         self.session = session
         self.keys = bus.Keys(run_id)
         self.timeout_s = timeout_s
+        self.rejoin_s = rejoin_s
+        self.presence = bus.Presence(session, run_id, ["sim"])
 
     def wait_ready(self, timeout_s: float = 20.0) -> None:
-        if not bus.wait_for_liveliness(self.session, self.keys.sim_alive, timeout_s):
+        if not self.presence.wait("sim", timeout_s):
             raise bus.RequestTimeout(f"no simulator alive on {self.keys.sim_alive} after {timeout_s:g} s")
 
+    def _request(self, key: str, payload: bytes) -> bytes:
+        for attempt in (0, 1):
+            if not self.presence.is_alive("sim") and self.presence.generation("sim"):
+                if not self.presence.wait("sim", self.rejoin_s):
+                    faults = self.presence.report()
+                    step = faults[-1]["lost_at_step"] if faults else -1
+                    raise bus.ServiceGone(f"the simulator is gone (liveliness lost{f' after step {step}' if step >= 0 else ''})"
+                                          f" and did not come back within {self.rejoin_s:g} s")
+            try:
+                return bus.request(self.session, key, payload, self.timeout_s)
+            except bus.RequestTimeout:
+                if attempt or self.presence.is_alive("sim"):
+                    raise  # alive but silent: not a fault this client can wait out
+        raise AssertionError("unreachable")  # pragma: no cover
+
     def _call(self, key: str, msg) -> View:
-        reply = decode(bus.request(self.session, key, encode(msg), self.timeout_s), SimReply)
+        reply = decode(self._request(key, encode(msg)), SimReply)
         if not reply.ok or reply.view is None:
             raise SimRefused(reply.error or "simulator replied without a view")
         return reply.view
@@ -43,10 +63,18 @@ class SimClient:
         return self._call(self.keys.sim_reset, ResetRequest(self.keys.run_id, world, start, seed))
 
     def info(self) -> WorldInfo:
-        return decode(bus.request(self.session, self.keys.sim_info, b"", self.timeout_s), WorldInfo)
+        return decode(self._request(self.keys.sim_info, b""), WorldInfo)
 
     def act(self, step: int, action: Action) -> View:
         return self._call(self.keys.sim_act, ActRequest(self.keys.run_id, step, action))
+
+    def newest(self) -> int:
+        """The newest step of the simulator's episode (-1: not reset yet)."""
+        req = HistoryRequest(self.keys.run_id, 2**62)
+        page = decode(self._request(self.keys.sim_history, encode(req)), History)
+        if not page.ok:
+            raise SimRefused(page.error)
+        return page.newest
 
     def history(self, first_step: int = 0) -> list[View]:
         """Every view of the simulator's episode from `first_step` on, page by page: what a
@@ -54,7 +82,7 @@ class SimClient:
         views: list[View] = []
         while True:
             req = HistoryRequest(self.keys.run_id, first_step + len(views))
-            page = decode(bus.request(self.session, self.keys.sim_history, encode(req), self.timeout_s), History)
+            page = decode(self._request(self.keys.sim_history, encode(req)), History)
             if not page.ok:
                 raise SimRefused(page.error)
             views += page.views
