@@ -23,6 +23,7 @@ import io
 import math
 import random
 import re
+import shutil
 import struct
 import sys
 import tempfile
@@ -32,13 +33,13 @@ import warnings
 import xml.etree.ElementTree as ET
 import zlib
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import yaml
 
 from . import BUILTIN_DIR, load_world
-from .model import MAX_EXTENT_M, World, WorldError
+from .model import MAX_COORDINATE_M, MAX_EXTENT_M, World, WorldError
 from .native import _Dumper, _Loader
 
 FORMATS = ("native", "menge", "rosmap-yaml", "rosmap-image")
@@ -48,7 +49,6 @@ _SEED_WALLS = 120  # a built-in world seeds the fuzzer with its first walls, are
 
 # An input: file name -> content, and the name load_world is given ("" for the folder itself).
 Files = dict[str, bytes]
-Mutation = Callable[[random.Random, Files, str], str]
 
 WEIRD_NUMBERS = ("nan", "-nan", "inf", "-inf", ".nan", ".inf", "-.inf", "1e400", "-1e400", "1e308", "-1e308",
                  "1e-320", "0", "-0", "-1", "-2.5", "99999999999999999999999999999999999999", "1e9",
@@ -169,8 +169,9 @@ def seed_inputs(fmt: str) -> list[tuple[str, Files, str]]:
         return [("tiny", {"world.yaml": TINY_NATIVE}, "world.yaml")] + [
             (w.name, {"world.yaml": _trimmed_native(w.name)}, "world.yaml") for w in worlds]
     if fmt == "menge":
-        return [("tiny", {"tinyS.xml": TINY_MENGE, "dimensions.conf": b"12 9 0.5\n",
-                          "target-a.conf": b"6.5 2\n8 7.25\n", "target-b.conf": b"# x y\n1 1\n3\t4\n"}, "tinyS.xml")] + [
+        tiny = {"tinyS.xml": TINY_MENGE, "dimensions.conf": b"12 9 0.5\n", "target-a.conf": b"6.5 2\n8 7.25\n",
+                "target-b.conf": b"# x y\n1 1\n3\t4\n"}
+        return [("tiny", tiny, "tinyS.xml")] + [
             (w.name, {f"{w.name}S.xml": _menge_xml(w), **_conf_files(w)}, f"{w.name}S.xml") for w in worlds[:2]]
     small = [w for w in worlds if w.name in ("t-junction", "corridor")]
     return [("tiny-png", _tiny_rosmap(False), "map.yaml"), ("tiny-16bit-pgm", _tiny_rosmap(True), "map.yaml")] + [
@@ -226,10 +227,6 @@ def text_mutation(rng: random.Random, data: bytes) -> tuple[str, bytes]:
     return kind, b""
 
 
-def _weird_value(rng: random.Random) -> Any:
-    return rng.choice(WEIRD_VALUES)
-
-
 # -- YAML mutations (native worlds, the map_server side of ROS maps) ------------------------------
 
 def _yaml_slots(doc: Any, limit: int = 4000) -> list[tuple[Any, Any, str]]:
@@ -261,7 +258,7 @@ def yaml_mutation(rng: random.Random, data: bytes) -> tuple[str, bytes]:
         del node[key]
         kind = "delete"
     elif kind == "wrong-value":
-        node[key] = _weird_value(rng)
+        node[key] = rng.choice(WEIRD_VALUES)
         kind = f"value->{node[key]!r}"[:40]
     elif kind == "scale":
         factor = rng.choice((1e6, 1e12, -1.0, 1e-9, 1e300, 0.0))
@@ -371,7 +368,8 @@ def image_mutation(rng: random.Random, data: bytes) -> tuple[str, bytes]:
         w, h = struct.unpack(">II", data[16:24])
         w2, h2 = rng.choice(((0, h), (w, 0), (w * 2, h), (w, h + 1), (1, 1), (100000, 100000),
                              (2 ** 31 - 1, 2 ** 31 - 1), (h, w)))
-        ihdr = struct.pack(">II", min(w2, 2 ** 32 - 1), min(h2, 2 ** 32 - 1)) + (data[24:29] if kind != "maxval" else bytes([16, 0, 0, 0, 0]))
+        depth_etc = data[24:29] if kind != "maxval" else bytes([16, 0, 0, 0, 0])  # 16-bit grey
+        ihdr = struct.pack(">II", min(w2, 2 ** 32 - 1), min(h2, 2 ** 32 - 1)) + depth_etc
         return f"png-{kind}-{w2}x{h2}", data[:8] + _png_chunk(b"IHDR", ihdr) + data[33:]
     if header is None:
         return "flip", _flip_bytes(rng, data)
@@ -424,8 +422,8 @@ def _unusable(world: World) -> str:
     xmin, ymin, xmax, ymax = world.bounds
     if not all(math.isfinite(v) for v in world.bounds) or not (xmin < xmax and ymin < ymax):
         return f"bounds {world.bounds} are not a finite box"
-    if max(xmax - xmin, ymax - ymin) > MAX_EXTENT_M:
-        return f"bounds {world.bounds} exceed {MAX_EXTENT_M:g} m"
+    if max(xmax - xmin, ymax - ymin) > MAX_EXTENT_M or max(map(abs, world.bounds)) > MAX_COORDINATE_M:
+        return f"bounds {world.bounds} exceed {MAX_EXTENT_M:g} m or lie beyond {MAX_COORDINATE_M:g} m"
     if not all(math.isfinite(v) for v in (world.start.x, world.start.y, world.start.theta)):
         return f"start {world.start} is not finite"
     return ""
@@ -438,8 +436,9 @@ def _where(exc: BaseException) -> str:
 
 
 def run_one(folder: Path, files: Files, main: str) -> tuple[str, str]:
-    """Write the input into `folder`, load it; (outcome, detail)."""
-    folder.mkdir(parents=True, exist_ok=True)
+    """Write the input into `folder` (emptied first), load it; (outcome, detail)."""
+    shutil.rmtree(folder, ignore_errors=True)
+    folder.mkdir(parents=True)
     for name, data in files.items():
         (folder / name).write_bytes(data)
     target = folder / main if main else folder
@@ -448,8 +447,9 @@ def run_one(folder: Path, files: Files, main: str) -> tuple[str, str]:
             warnings.simplefilter("ignore")
             world = load_world(target)
     except WorldError as exc:
+        # Clear: it names a file of this input, a field and the problem, on one line.
         named = str(exc.path).startswith(str(folder)) and exc.field and exc.problem
-        return ("clear_error", str(exc)) if named else ("other", f"unclear {exc!r}")
+        return ("clear_error", str(exc)) if named and "\n" not in str(exc) else ("other", f"unclear {exc!r}")
     except Exception as exc:  # noqa: BLE001 - any other exception is what the fuzzer looks for
         return "other", f"{exc!r}"[:300] + f" at {_where(exc)}"
     why = _unusable(world)
@@ -457,6 +457,7 @@ def run_one(folder: Path, files: Files, main: str) -> tuple[str, str]:
 
 
 def fuzz_format(fmt: str, inputs: int, seed: int, workdir: Path) -> dict:
+    """`inputs` mutants of one format's seeds, loaded one by one; the counts of fuzz_importers."""
     rng = random.Random(f"{seed}:{fmt}")
     seeds = seed_inputs(fmt)
     counts = {"tried": 0, "loaded": 0, "clear_error": 0, "other": 0, "failures": []}

@@ -22,6 +22,9 @@ AREA_KINDS = ("hallway", "room", "doorway")
 # 0.1 m, world info's free area), so a file claiming a larger one is refused up front rather
 # than left to allocate a raster of billions of cells.
 MAX_EXTENT_M = 1000.0
+# Nor may it lie further than this from the origin (UTM coordinates are well inside): far out,
+# floats cannot tell a wall's ends apart.
+MAX_COORDINATE_M = 1e9
 
 
 class WorldError(FileFieldError):
@@ -38,15 +41,22 @@ def shown(value: object) -> str:
     try:
         return _SHOWN.repr(value)
     except ValueError:  # an int past Python's 4300-digit str limit
-        return f"<an integer of {int(value.bit_length() * 0.30103)}+ digits>" if isinstance(value, int) else "<unprintable>"
+        if isinstance(value, int):
+            return f"<an integer of {int(value.bit_length() * 0.30103)}+ digits>"
+        return "<unprintable>"
 
 
 def check_extent(path: str, where: str, bounds: tuple[float, float, float, float]) -> None:
-    """Refuse a box that is not finite or larger than MAX_EXTENT_M a side."""
+    """Refuse a box that is not finite, larger than MAX_EXTENT_M a side or further than
+    MAX_COORDINATE_M from the origin."""
     xmin, ymin, xmax, ymax = bounds
     width, height = xmax - xmin, ymax - ymin
+    box = f"[{xmin:g}, {ymin:g}, {xmax:g}, {ymax:g}]"
     if not all(math.isfinite(v) for v in (xmin, ymin, xmax, ymax, width, height)):
-        raise WorldError(path, where, f"the world's extent [{xmin:g}, {ymin:g}, {xmax:g}, {ymax:g}] is not finite")
+        raise WorldError(path, where, f"the world's extent {box} is not finite")
+    if max(abs(xmin), abs(ymin), abs(xmax), abs(ymax)) > MAX_COORDINATE_M:
+        raise WorldError(path, where, f"the world's extent {box} lies beyond {MAX_COORDINATE_M:g} m "
+                         "from the origin")
     if max(width, height) > MAX_EXTENT_M:
         raise WorldError(path, where, f"the world would be {width:g} m x {height:g} m; at most "
                          f"{MAX_EXTENT_M:g} m a side is accepted")

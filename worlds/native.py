@@ -93,6 +93,20 @@ def parse_areas(items: Any, path: str, where: str = "areas") -> tuple[Area, ...]
     return tuple(areas)
 
 
+def _yaml_problem(exc: yaml.YAMLError) -> str:
+    """PyYAML's complaint on one line, with where it is (its own text spans four)."""
+    mark = getattr(exc, "problem_mark", None)
+    problem = getattr(exc, "problem", None)
+    if mark is not None and problem:
+        context = getattr(exc, "context", None)
+        return (f"not valid YAML at line {mark.line + 1}, column {mark.column + 1}: {problem}"
+                + (f" ({context})" if context else ""))
+    if isinstance(exc, yaml.reader.ReaderError):  # a character YAML does not allow
+        char = f"#x{exc.character:04x}" if isinstance(exc.character, int) else repr(exc.character)
+        return f"not valid YAML at character {exc.position + 1}: {char} is not allowed ({exc.reason})"
+    return "not valid YAML: " + " ".join(str(exc).split())
+
+
 def read_yaml(path: str) -> Any:
     """A YAML file's document; a missing, unreadable or malformed file is a WorldError naming it."""
     try:
@@ -103,11 +117,12 @@ def read_yaml(path: str) -> Any:
     except OSError as exc:
         raise WorldError(path, "<file>", f"cannot read it: {exc.strerror or exc}") from None
     except UnicodeDecodeError as exc:
-        raise WorldError(path, "<file>", f"not UTF-8 text (byte {exc.start}: {shown(exc.object[exc.start:exc.start + 4])})") from None
+        bad = shown(exc.object[exc.start:exc.start + 4])
+        raise WorldError(path, "<file>", f"not UTF-8 text (byte {exc.start}: {bad})") from None
     except yaml.YAMLError as exc:
-        raise WorldError(path, "<yaml>", f"not valid YAML: {exc}") from None
-    except ValueError as exc:  # PyYAML's int() of a number past Python's digit limit
-        raise WorldError(path, "<yaml>", f"not valid YAML: {exc}") from None
+        raise WorldError(path, "<yaml>", _yaml_problem(exc)) from None
+    except ValueError as exc:  # PyYAML's int() past Python's digit limit, a date such as 2024-13-45
+        raise WorldError(path, "<yaml>", f"not valid YAML: {str(exc).split('; use sys.')[0]}") from None
     except RecursionError:
         raise WorldError(path, "<yaml>", "not usable YAML: collections nested too deeply") from None
 
