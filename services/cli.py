@@ -131,8 +131,9 @@ def cmd_arbiter(args) -> int:
     rec.targets(world.targets)
     bar = _target_bar(len(targets))
     try:
+        journal = args.journal or (f"{args.json}.journal" if args.json else "")
         result = ArbiterNode(cfg, args.run, world, targets, seed=args.seed, ablation=args.ablation, recording=rec,
-                             progress=bar).run(wait_s=args.wait)
+                             progress=bar, journal=journal, resume=args.resume).run(wait_s=args.wait)
     except bus.ServiceGone as exc:
         print(f"semaforr arbiter: error: {exc}", file=sys.stderr)
         return 3
@@ -965,6 +966,12 @@ def build_parser() -> argparse.ArgumentParser:
     arb.add_argument("--seed", type=int, default=0)
     arb.add_argument("--json", default="", help="write the run's JSON here")
     arb.add_argument("--wait", type=float, default=60.0, help="seconds to wait for the other services")
+    arb.add_argument("--journal", default=os.environ.get("SEMAFORR_JOURNAL", ""),
+                     help="write the task's position here as it goes (default: the --json path + .journal; env "
+                          "SEMAFORR_JOURNAL)")
+    arb.add_argument("--resume", action="store_true", default=bool(os.environ.get("SEMAFORR_RESUME")),
+                     help="take up this run's task from its journal if travel had begun (a restarted arbiter; env "
+                          "SEMAFORR_RESUME)")
 
     from services.recorder.commands import add_parsers as recorder_parsers
 

@@ -305,6 +305,11 @@ class Presence:
         with self.cond:
             return self.cond.wait_for(lambda: self.alive[service], timeout_s)
 
+    def wait_lost(self, service: str, timeout_s: float) -> bool:
+        """True once the service is seen gone (a request that found nobody may beat the news)."""
+        with self.cond:
+            return self.cond.wait_for(lambda: not self.alive[service], timeout_s)
+
     def report(self) -> list[dict]:
         """Every fault: back ones with their gap, and the ones still open (`back_after_s` None)."""
         with self.cond:

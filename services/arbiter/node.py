@@ -30,10 +30,11 @@ from shared import bus
 from shared.config import Config
 from shared.logging import Recording
 from shared.messages import (AdviseReply, AdviseRequest, DecisionRecord, MessageError, PlanReply, PlanRequest,
-                             Point, SkeletonUpdate, View, decode, encode)
+                             Point, SkeletonRequest, SkeletonUpdate, View, decode, encode)
 
+from .journal import Journal, read_journal, record_from
 from .run import path_length, travel, travel_log
-from .tasks import Navigator
+from .tasks import Navigator, TargetRecord
 
 log = logging.getLogger("semaforr.arbiter")
 
@@ -111,8 +112,12 @@ class RemotePlanner:
 
 class ArbiterNode:
     def __init__(self, config: Config, run_id: str, world, targets: list[tuple[float, float]], seed: int = 0,
-                 ablation: bool = False, recording: Recording | None = None, progress=None):
-        """`world` is used only to score the run (coverage against the true free space), never to decide."""
+                 ablation: bool = False, recording: Recording | None = None, progress=None,
+                 journal: str = "", resume: bool = False):
+        """`world` is used only to score the run (coverage against the true free space), never to decide.
+        `journal`: where the task's position is written as it goes; with `resume`, a journal of
+        this run that has travel begun is taken up where it stopped (a restarted arbiter)."""
+        self.journal_path, self.resume = journal, resume
         self.cfg, self.world, self.targets = config, world, targets
         self.seed, self.ablation = seed, ablation
         self.keys = bus.Keys(run_id)
@@ -158,6 +163,19 @@ class ArbiterNode:
                 return None
         return None
 
+    def _snapshot(self) -> SkeletonUpdate | None:
+        """The skeleton a restarted arbiter takes up: the planner's (explored and learned), else
+        the explorer's newest."""
+        req = encode(SkeletonRequest(self.keys.run_id))
+        for key in (self.keys.planner_snapshot, self.keys.explorer_snapshot):
+            try:
+                return decode(bus.request(self.session, key, req, self.cfg.bus.request_timeout_s), SkeletonUpdate)
+            except (bus.RequestTimeout, RuntimeError, MessageError) as exc:
+                log.warning("no skeleton from %s: %s", key, exc)
+        if self.ablation:
+            return None
+        raise RuntimeError("resuming: neither the planner nor the explorer has a skeleton to give")
+
     def _next_view(self, timeout_s: float) -> View | None:
         try:
             payload = self.views.get(timeout=timeout_s)
@@ -194,7 +212,23 @@ class ArbiterNode:
             sensed = sensed_map(cfg, bounds)
             path: list[tuple[float, float]] = []
             last: View | None = None
-            if self.ablation:
+            where = read_journal(self.journal_path, k.run_id) if self.journal_path and self.resume else None
+            if where is not None and where.ended:
+                where = None  # that run is over: this is a new one
+            history = sim.history() if where is not None else []
+            if where is not None and not history:
+                raise RuntimeError(f"{self.journal_path}: the journal says travel began, but the simulator has "
+                                   f"no episode (was it restarted?)")
+            if where is not None:
+                bus.undeclare_all(following.pop())
+                for view in history:
+                    path.append((view.pose.x, view.pose.y))
+                    sensed.observe(view)
+                last = history[-1]
+                explore = tuple(where.begin["explore"])
+                log.info("resuming from the journal: %d targets done, at step %d, %d views rebuilt",
+                         len(where.done), last.step, len(history))
+            elif self.ablation:
                 bus.undeclare_all(following.pop())
                 last = sim.reset(seed=self.seed)
                 path.append((last.pose.x, last.pose.y))
@@ -202,6 +236,12 @@ class ArbiterNode:
                 explore = (0.0, 0.0)
             else:
                 # exploration: every view the explorer's actions produce, up to the final skeleton's step
+                # (restarted mid-exploration with --resume: the episode's views so far come first)
+                for view in sim.history() if self.resume else []:
+                    path.append((view.pose.x, view.pose.y))
+                    sensed.observe(view)
+                    last = view
+                skip_upto = last.step if last is not None else -1
                 deadline = time.monotonic() + explore_timeout_s
                 while True:
                     if self.got_final.is_set() and last is not None and last.step >= self.final.step:
@@ -216,7 +256,7 @@ class ArbiterNode:
                     view = self._next_view(0.5)
                     if view is None:
                         continue
-                    if last is not None and view.step <= last.step and view.step != 0:
+                    if view.step <= skip_upto or (last is not None and view.step <= last.step and view.step != 0):
                         continue  # a repeat
                     path.append((view.pose.x, view.pose.y))
                     sensed.observe(view)
@@ -225,9 +265,32 @@ class ArbiterNode:
                 explore = (last.sim_time_s, path_length(path))
                 bus.undeclare_all(following.pop())  # from here on the views come back from sim/act
             planner = RemotePlanner(s, k, cfg.bus.request_timeout_s, self.patience)
-            nav = Navigator(cfg, self._advise, planner, seed=self.seed, skeleton=self.final if not self.ablation else None,
-                            path=path, sensed=sensed, run_id=k.run_id)
+            skeleton = self.final if not self.ablation else None
+            if where is not None:
+                skeleton = self._snapshot()
+            nav = Navigator(cfg, self._advise, planner, seed=self.seed, skeleton=skeleton, path=path, sensed=sensed,
+                            run_id=k.run_id)
             rec = self.rec
+            journal = Journal(self.journal_path) if self.journal_path else None
+            note = (lambda kind, **fields: journal.write(kind, **fields)) if journal is not None else None
+            resumed = {}
+            start_index, resume_current, initial = 0, False, None
+            if where is not None:
+                nav.records = [record_from(d, TargetRecord) for d in where.done]
+                nav.decisions_by_tier = dict(where.tiers)
+                start_index = len(where.done)
+                if where.current is not None:
+                    start_index, began_at = where.current
+                    first = history[0].step
+                    nav.resume(self.targets[start_index], history[began_at - first], history[began_at - first + 1:])
+                    resume_current = True
+                b = where.begin
+                initial = (b["coverage_initial"], b["model_initial"])
+                resumed = {"at_step": last.step, "target_index": start_index, "targets_done_before": len(where.done),
+                           "views_rebuilt": len(history), "skeleton_version": nav.skeleton.version}
+            elif note is not None:
+                note("begin", run_id=k.run_id, seed=self.seed, ablation=self.ablation,
+                     targets=[list(t) for t in self.targets], explore=list(explore))
 
             show = travel_log(rec, nav, cfg, robot=False)  # the simulator's recording shows the robot
 
@@ -235,10 +298,21 @@ class ArbiterNode:
                 self.counters.step = view.step
                 decisions.put(encode(DecisionRecord(k.run_id, view.step, index, d.action, d.tier, d.advisor,
                                                     d.reason)))
+                if note is not None:
+                    note("decision", step=view.step, index=index, tier=d.tier, advisor=d.advisor, action=str(d.action))
                 show(index, view, d)
 
-            result = travel(self.world, cfg, nav, last, self.targets, lambda v, a: sim.act(v.step, a), explore,
-                            t_wall, self.seed, self.ablation, self.progress, on_decision)
+            try:
+                result = travel(self.world, cfg, nav, last, self.targets, lambda v, a: sim.act(v.step, a), explore,
+                                t_wall, self.seed, self.ablation, self.progress, on_decision, journal=note,
+                                start_index=start_index, resume_current=resume_current, initial=initial)
+                if note is not None:
+                    note("end")
+            finally:
+                if journal is not None:
+                    journal.close()
+            if resumed:
+                result["resumed"] = resumed
             result["run_id"], result["transport"] = k.run_id, "zenoh"
             result["faults"] = self.presence.report()
             s.put(k.arbiter_result, json.dumps(result).encode())

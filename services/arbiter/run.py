@@ -181,18 +181,35 @@ def run_task(world: World, cfg: Config, targets: list[tuple[float, float]], seed
 
 
 def travel(world: World, cfg: Config, nav: Navigator, view, targets, act, explore: tuple[float, float],
-           t_wall: float, seed: int, ablation: bool, progress=None, on_decision=None, coverage=None) -> dict:
+           t_wall: float, seed: int, ablation: bool, progress=None, on_decision=None, coverage=None,
+           journal=None, start_index: int = 0, resume_current: bool = False, initial=None) -> dict:
     """Reach the targets in order from `view` (`act(view, action) -> next view`); the run's JSON.
-    `coverage`: [sim time, coverage] samples of the exploration, if any."""
-    coverage_initial = coverage_of(world, nav.skeleton)
-    model_initial = model_json(world, nav.skeleton)
+    `coverage`: [sim time, coverage] samples of the exploration, if any. `journal(kind, **fields)`
+    is told where the task is (`services.arbiter.journal`). A resumed task starts at
+    `start_index` (with that target already begun, when `resume_current`) from the `initial`
+    (coverage, model) the journal kept."""
+    from .journal import record_dict
+
+    if initial is None:
+        coverage_initial, model_initial = coverage_of(world, nav.skeleton), model_json(world, nav.skeleton)
+        if journal is not None:
+            journal("initial", coverage_initial=coverage_initial, model_initial=model_initial)
+    else:
+        coverage_initial, model_initial = initial
     over_time = [list(c) for c in (coverage or [])] + [[round(view.sim_time_s, 3), round(coverage_initial, 4)]]
     for index, target in enumerate(targets):
-        nav.begin(target, view)
+        if index < start_index:
+            continue
+        if not (resume_current and index == start_index):
+            nav.begin(target, view)
+            if journal is not None:
+                journal("target", index=index, step=view.step)
         while (action := nav.decide(view)) is not None:
             if on_decision is not None:
                 on_decision(index, view, nav.last_decision)
             view = act(view, action)
+        if journal is not None:
+            journal("done", index=index, record=record_dict(nav.records[-1]))
         over_time.append([round(view.sim_time_s, 3), round(coverage_of(world, nav.skeleton), 4)])
         if progress is not None:
             progress(len(nav.records), sum(r.reached for r in nav.records))

@@ -150,6 +150,28 @@ class Navigator:
         self._record.heading = float(p.theta)
         return self.plan
 
+    def resume(self, target: tuple[float, float], began: View, since: list[View]) -> Plan | None:
+        """Take up a target begun at view `began` (a restarted arbiter): `since` are the views
+        after it, up to the robot's current one. The actions, distance, collisions and decision
+        points so far come from those views; the plan is made afresh from where the robot is."""
+        current = since[-1] if since else began
+        plan = self.begin(target, current)
+        rec = self._record
+        rec.start = (float(began.pose.x), float(began.pose.y))
+        rec.heading = float(began.pose.theta)
+        self._start_view = began
+        prev = began
+        for v in since:  # the view a target begins at belongs to the decision points before it
+            rec.distance_m += math.hypot(v.pose.x - prev.pose.x, v.pose.y - prev.pose.y)
+            rec.collisions += int(v.collided)
+            r = v.ranges_array()
+            self.views[v.step] = (v.pose.theta, np.array(r))
+            self._travel.append((v.pose.x, v.pose.y, float(r.min()), v.step))
+            prev = v
+        rec.actions = current.step - began.step
+        self._last = current
+        return plan
+
     def decide(self, view: View) -> Action | None:
         """The next action toward the current target, or None when the target is done."""
         rec, nav = self._record, self.cfg.navigation

@@ -49,7 +49,7 @@ class SimClient:
             try:
                 return bus.request(self.session, key, payload, self.timeout_s)
             except bus.RequestTimeout:
-                if attempt or self.presence.is_alive("sim"):
+                if attempt or not self.presence.wait_lost("sim", min(2.0, self.rejoin_s)):
                     raise  # alive but silent: not a fault this client can wait out
         raise AssertionError("unreachable")  # pragma: no cover
 
