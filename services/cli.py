@@ -808,6 +808,18 @@ def cmd_bench_all(args) -> int:
     return 0
 
 
+def cmd_bench_faults(args) -> int:
+    """Each service killed mid-run and restarted; the simulator killed for good (figures on the bus)."""
+    from services.faults import bench_faults, table
+
+    out = bench_faults(args.world, args.targets, args.minutes,
+                       progress=lambda line: print(line, file=sys.stderr, flush=True))
+    if args.json:
+        Path(args.json).write_text(json.dumps(out, indent=1))
+    print(table(out))
+    return 0
+
+
 def cmd_bench_plan(args) -> int:
     from services.planner.bench import bench_plan
 
@@ -1047,6 +1059,14 @@ def build_parser() -> argparse.ArgumentParser:
     ba.add_argument("--no-zenoh", action="store_true", help="skip the run over Zenoh")
     ba.add_argument("--json", default="", help="also write the figures as JSON here")
     ba.set_defaults(func=cmd_bench_all)
+
+    bf = bsub.add_parser("faults", parents=[common],
+                         help="kill each service mid-run and restart it: time to notice, to recover, and the run")
+    bf.add_argument("world", nargs="?", default="small-office")
+    bf.add_argument("--targets", default="task-1")
+    bf.add_argument("--minutes", type=float, default=2.0, help="simulated minutes of exploration")
+    bf.add_argument("--json", default="")
+    bf.set_defaults(func=cmd_bench_faults)
 
     c = sub.add_parser("config", parents=[common], help="print every parameter with its doc")
     c.set_defaults(func=cmd_config)

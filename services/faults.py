@@ -1,0 +1,222 @@
+"""Fault drills: the five services as OS processes, one of them killed mid-run and started again.
+
+`Drill` starts the simulator, planner, advisors, arbiter and explorer (and a recorder) the way
+`docker compose` does: each its own process, the explorer and arbiter with `--resume`, so the
+same command line serves a first start and a restart. `kill(name, signal)` waits until the
+others' liveliness shows the loss; `restart(name)` starts the same command again and waits for
+its token. The times are measured from outside, on the bus: the kill, the token going, the
+token back, the next step after it. `semaforr bench faults` prints them for every service.
+"""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+from shared import bus
+from shared.config import Config
+from shared.messages import NodeStats, decode
+
+SERVICES = ("explorer", "planner", "advisors", "arbiter")
+
+
+class Drill:
+    def __init__(self, world: str = "small-office", targets: str = "task-1", minutes: float = 2.0,
+                 run_id: str = "drill", out: Path | None = None, rejoin_s: float = 20.0, rrd: bool = False,
+                 record: bool = True, extra: list[str] | None = None):
+        from services.cli import free_port
+
+        self.out = Path(out or tempfile.mkdtemp(prefix="semaforr-drill-"))
+        self.run_id = run_id
+        self.endpoint = f"tcp/127.0.0.1:{free_port()}"
+        common = ["--run", run_id, "--connect", self.endpoint, "--set", f"bus.rejoin_timeout_s={rejoin_s:g}",
+                  *(extra or [])]
+        rrd_of = (lambda name: ["--rrd", str(self.out / f"{name}.rrd")]) if rrd else (lambda name: [])
+        self.commands = {
+            "simulator": ["simulator", "--world", world, "--run", run_id, "--listen", self.endpoint,
+                          *rrd_of("simulator"), *common[4:]],
+            "recorder": ["record", "--out", str(self.out / "run.mcap"), *common],
+            "planner": ["planner", *common],
+            "advisors": ["advisors", *common],
+            "arbiter": ["arbiter", world, "--targets", targets, "--resume", "--json", str(self.out / "result.json"),
+                        *rrd_of("arbiter"), *common],
+            "explorer": ["explorer", "--exit", "--resume", "--wait-for", "advisors,arbiter", "--minutes",
+                         f"{minutes:g}", *rrd_of("explorer"), *common],
+        }
+        if not record:
+            del self.commands["recorder"]
+        self.procs: dict[str, subprocess.Popen] = {}
+        self.outputs: dict[str, list[str]] = {}
+        self.session = None
+        self.presence: bus.Presence | None = None
+
+    # -- the system ---------------------------------------------------------------------------
+
+    def _spawn(self, name: str) -> None:
+        from services.cli import spawn_service
+
+        self.procs[name] = spawn_service(self.commands[name])
+
+    def start(self) -> "Drill":
+        cfg = Config()
+        cfg.bus.mode, cfg.bus.listen, cfg.bus.connect = "peer", [], [self.endpoint]
+        self._spawn("simulator")
+        self.session = bus.open_session(cfg.bus)
+        self.presence = bus.Presence(self.session, self.run_id, ["sim", "recorder", *SERVICES])
+        self._up("sim", "simulator")
+        for name in ("recorder", "planner", "advisors", "arbiter", "explorer"):
+            if name in self.commands:
+                self._spawn(name)
+                if name != "explorer":
+                    self._up("recorder" if name == "recorder" else name, name)
+        return self
+
+    def _up(self, token: str, name: str, timeout_s: float = 60.0) -> None:
+        if not self.presence.wait(token, timeout_s):
+            raise RuntimeError(f"{name} did not come up:\n{self.stop(name)}")
+
+    def step(self) -> int:
+        """The simulator's newest step (-1 when it does not answer)."""
+        try:
+            reply = bus.request(self.session, bus.Keys(self.run_id).sim_stats, b"", 2.0)
+            return decode(reply, NodeStats).step
+        except (bus.RequestTimeout, RuntimeError):
+            return -1
+
+    def wait_step(self, step: int, timeout_s: float = 120.0) -> int:
+        deadline = time.monotonic() + timeout_s
+        while (now := self.step()) < step:
+            if time.monotonic() > deadline:
+                raise TimeoutError(f"the run did not reach step {step} within {timeout_s:g} s (at {now})")
+            time.sleep(0.005)
+        return now
+
+    def kill(self, name: str, sig: int = signal.SIGKILL, timeout_s: float = 30.0) -> dict:
+        """Send `sig`; return when the loss shows on the bus: the step and how long it took (s)."""
+        token = "sim" if name == "simulator" else name
+        step = self.step()
+        t0 = time.monotonic()
+        self.procs[name].send_signal(sig)
+        if not self.presence.wait_lost(token, timeout_s):
+            raise TimeoutError(f"{name} did not go within {timeout_s:g} s of signal {sig}")
+        noticed = time.monotonic() - t0
+        self.procs[name].wait(timeout_s)
+        self.outputs.setdefault(name, []).append(self.stop(name))
+        return {"service": name, "signal": signal.Signals(sig).name, "step": step, "noticed_s": noticed, "t0": t0}
+
+    def restart(self, name: str, killed: dict, timeout_s: float = 60.0) -> dict:
+        """Start `name` again; how long until its token is back and until the run moved on."""
+        self._spawn(name)
+        token = "sim" if name == "simulator" else name
+        if not self.presence.wait(token, timeout_s):
+            raise TimeoutError(f"{name} did not come back within {timeout_s:g} s")
+        back = time.monotonic() - killed["t0"]
+        moved = None
+        at = self.step()
+        deadline = time.monotonic() + timeout_s
+        while self.procs["arbiter"].poll() is None and time.monotonic() < deadline:
+            if self.step() > at:
+                moved = time.monotonic() - killed["t0"]
+                break
+            time.sleep(0.002)
+        return {**{k: v for k, v in killed.items() if k != "t0"}, "back_s": back, "moved_on_s": moved}
+
+    def wait_done(self, timeout_s: float = 300.0) -> dict:
+        """Wait for the arbiter's exit; its result (exit code and JSON)."""
+        proc = self.procs["arbiter"]
+        try:
+            proc.wait(timeout_s)
+        except subprocess.TimeoutExpired:
+            raise TimeoutError(f"the arbiter did not finish within {timeout_s:g} s") from None
+        path = self.out / "result.json"
+        return {"returncode": proc.returncode, "result": json.loads(path.read_text()) if path.exists() else None}
+
+    def stop(self, name: str) -> str:
+        from services.cli import stop_service
+
+        proc = self.procs.get(name)
+        return stop_service(proc) if proc is not None else ""
+
+    def close(self) -> dict[str, str]:
+        outs = {}
+        for name in ("explorer", "arbiter", "advisors", "planner", "recorder", "simulator"):
+            if name in self.procs:
+                outs[name] = self.stop(name)
+        if self.presence is not None:
+            self.presence.undeclare()
+        if self.session is not None:
+            self.session.close()
+            self.session = None
+        return outs
+
+    def __enter__(self) -> "Drill":
+        return self.start()
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def bench_faults(world: str = "small-office", targets: str = "task-1", minutes: float = 2.0, progress=print) -> dict:
+    """Each service killed (SIGKILL) once mid-run and started again, each in its own run; and the
+    simulator killed for good. Every figure is measured on the bus from outside."""
+    rows = []
+    with Drill(world, targets, minutes, run_id="bench-none", record=False) as d:
+        base = d.wait_done()["result"]
+    for name in SERVICES:
+        progress(f"{name} ...")
+        with Drill(world, targets, minutes, run_id=f"bench-{name}", record=False) as d:
+            # the explorer mid-exploration; the others 30 steps into the travel
+            d.wait_step(40 if name == "explorer" else _travel_step(d) + 30)
+            killed = d.kill(name)
+            row = d.restart(name, killed)
+            done = d.wait_done()
+        r = done["result"] or {}
+        row["completed"] = done["returncode"] == 0 and r.get("targets_total") == base["targets_total"]
+        row["same_trajectory"] = r.get("trajectory_sha256") == base["trajectory_sha256"]
+        rows.append(row)
+    progress("simulator ...")
+    with Drill(world, targets, minutes, run_id="bench-sim", rejoin_s=3.0, record=False) as d:
+        d.wait_step(_travel_step(d) + 30)
+        t0 = time.monotonic()
+        d.kill("simulator")
+        ends = {}
+        while len(ends) < len(SERVICES) and time.monotonic() - t0 < 60:
+            for name in SERVICES:
+                if name not in ends and d.procs[name].poll() is not None:
+                    ends[name] = (d.procs[name].returncode, time.monotonic() - t0)
+            time.sleep(0.01)
+    return {"base": {"targets_reached": base["targets_reached"], "trajectory_sha256": base["trajectory_sha256"]},
+            "rows": rows, "simulator_killed": ends}
+
+
+def _travel_step(d: Drill, timeout_s: float = 120.0) -> int:
+    """The first step of travel: once the explorer's token has gone (it exits when done)."""
+    deadline = time.monotonic() + timeout_s
+    seen = False
+    while time.monotonic() < deadline:
+        alive = d.presence.is_alive("explorer")
+        seen = seen or alive
+        if seen and not alive:
+            return d.step()
+        time.sleep(0.01)
+    raise TimeoutError("the explorer did not finish")
+
+
+def table(out: dict) -> str:
+    lines = ["| service killed (SIGKILL) | at step | noticed after | back after (restart, state rebuilt) | "
+             "run moving again after | run completed | same trajectory as without the fault |",
+             "|---|---|---|---|---|---|---|"]
+    for r in out["rows"]:
+        moved = f"{r['moved_on_s']:.2f} s" if r["moved_on_s"] is not None else "-"
+        lines.append(f"| {r['service']} | {r['step']} | {1000 * r['noticed_s']:.1f} ms | {r['back_s']:.2f} s | "
+                     f"{moved} | {'yes' if r['completed'] else 'no'} | {'yes' if r['same_trajectory'] else 'no'} |")
+    lines.append("")
+    lines.append("| simulator killed for good: service | exit code | exited after |")
+    lines.append("|---|---|---|")
+    for name, (code, t) in sorted(out["simulator_killed"].items()):
+        lines.append(f"| {name} | {code} | {t:.2f} s |")
+    return "\n".join(lines)
