@@ -111,7 +111,7 @@ def cmd_advisors(args) -> int:
 
     cfg = _config(args)
     _client_bus(cfg, args)
-    return serve(AdvisorsNode(cfg, args.run), f"advisors ready: run {args.run}")
+    return serve(AdvisorsNode(cfg, args.run, journal=args.journal, resume=args.resume), f"advisors ready: run {args.run}")
 
 
 def cmd_arbiter(args) -> int:
@@ -812,8 +812,11 @@ def cmd_bench_faults(args) -> int:
     """Each service killed mid-run and restarted; the simulator killed for good (figures on the bus)."""
     from services.faults import bench_faults, table
 
+    only = [n.strip() for n in args.only.split(",") if n.strip()] if args.only else None
     out = bench_faults(args.world, args.targets, args.minutes,
-                       progress=lambda line: print(line, file=sys.stderr, flush=True))
+                       progress=lambda line: print(line, file=sys.stderr, flush=True),
+                       **({"services": [n for n in only if n != "simulator"], "simulator": "simulator" in only}
+                          if only else {}))
     if args.json:
         Path(args.json).write_text(json.dumps(out, indent=1))
     print(table(out))
@@ -968,7 +971,12 @@ def build_parser() -> argparse.ArgumentParser:
                           "the first action: they learn from every view (env SEMAFORR_WAIT_FOR)")
 
     service("planner", cmd_planner, "run the skeleton planner node (plans on the newest skeleton)")
-    service("advisors", cmd_advisors, "run the advisors node (follows sim/view, answers advisors/advise)")
+    adv = service("advisors", cmd_advisors, "run the advisors node (follows sim/view, answers advisors/advise)")
+    adv.add_argument("--journal", default=os.environ.get("SEMAFORR_ADVISORS_JOURNAL", ""),
+                     help="write every request answered here first (env SEMAFORR_ADVISORS_JOURNAL)")
+    adv.add_argument("--resume", action="store_true", default=bool(os.environ.get("SEMAFORR_RESUME")),
+                     help="a restart: answer the journal's requests again over the simulator's views, so the "
+                          "advisors' memory is what it was (env SEMAFORR_RESUME)")
     arb = service("arbiter", cmd_arbiter, "run the arbiter node: a task of targets against the running services")
     arb.add_argument("world", nargs="?", default=os.environ.get("SEMAFORR_WORLD", DEFAULT_WORLD),
                      help="the world (its target lists, and scoring coverage; never used to decide; env SEMAFORR_WORLD)")
@@ -1065,6 +1073,7 @@ def build_parser() -> argparse.ArgumentParser:
     bf.add_argument("world", nargs="?", default="small-office")
     bf.add_argument("--targets", default="task-1")
     bf.add_argument("--minutes", type=float, default=2.0, help="simulated minutes of exploration")
+    bf.add_argument("--only", default="", help="comma-separated: explorer, planner, advisors, arbiter, simulator")
     bf.add_argument("--json", default="")
     bf.set_defaults(func=cmd_bench_faults)
 

@@ -41,7 +41,7 @@ class Drill:
                           *rrd_of("simulator"), *common[4:]],
             "recorder": ["record", "--out", str(self.out / "run.mcap"), *common],
             "planner": ["planner", *common],
-            "advisors": ["advisors", *common],
+            "advisors": ["advisors", "--resume", "--journal", str(self.out / "advisors.journal"), *common],
             "arbiter": ["arbiter", world, "--targets", targets, "--resume", "--json", str(self.out / "result.json"),
                         *rrd_of("arbiter"), *common],
             "explorer": ["explorer", "--exit", "--resume", "--wait-for", "advisors,arbiter", "--minutes",
@@ -160,13 +160,14 @@ class Drill:
         self.close()
 
 
-def bench_faults(world: str = "small-office", targets: str = "task-1", minutes: float = 2.0, progress=print) -> dict:
+def bench_faults(world: str = "small-office", targets: str = "task-1", minutes: float = 2.0, progress=print,
+                 services=SERVICES, simulator: bool = True) -> dict:
     """Each service killed (SIGKILL) once mid-run and started again, each in its own run; and the
     simulator killed for good. Every figure is measured on the bus from outside."""
     rows = []
     with Drill(world, targets, minutes, run_id="bench-none", record=False) as d:
         base = d.wait_done()["result"]
-    for name in SERVICES:
+    for name in services:
         progress(f"{name} ...")
         with Drill(world, targets, minutes, run_id=f"bench-{name}", record=False) as d:
             # the explorer mid-exploration; the others 30 steps into the travel
@@ -178,12 +179,14 @@ def bench_faults(world: str = "small-office", targets: str = "task-1", minutes: 
         row["completed"] = done["returncode"] == 0 and r.get("targets_total") == base["targets_total"]
         row["same_trajectory"] = r.get("trajectory_sha256") == base["trajectory_sha256"]
         rows.append(row)
+    ends = {}
+    if not simulator:
+        return {"base": base, "rows": rows, "simulator_killed": ends}
     progress("simulator ...")
     with Drill(world, targets, minutes, run_id="bench-sim", rejoin_s=3.0, record=False) as d:
         d.wait_step(_travel_step(d) + 30)
         t0 = time.monotonic()
         d.kill("simulator")
-        ends = {}
         while len(ends) < len(SERVICES) and time.monotonic() - t0 < 60:
             for name in SERVICES:
                 if name not in ends and d.procs[name].poll() is not None:

@@ -10,6 +10,7 @@ depend on timing. Malformed views and requests are logged, counted and dropped.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import queue
 import threading
@@ -19,7 +20,8 @@ import zenoh
 
 from shared import bus
 from shared.config import Config
-from shared.messages import AdviseReply, AdviseRequest, MessageError, View, decode
+from shared.journal import Journal, records
+from shared.messages import AdviseReply, AdviseRequest, MessageError, View, decode, encode
 
 from .panel import Panel
 
@@ -31,8 +33,16 @@ KEEP_VIEWS = 256  # views kept for requests that come late
 class AdvisorsNode(bus.ServingNode):
     node_name = "advisors"
 
-    def __init__(self, config: Config, run_id: str, bounds: tuple[float, float, float, float] | None = None):
+    def __init__(self, config: Config, run_id: str, bounds: tuple[float, float, float, float] | None = None,
+                 journal: str = "", resume: bool = False):
+        """`journal`: every request answered is written there first; with `resume`, a restart
+        replays that journal over the simulator's views, so the advisors' own memory (FindAWay's
+        field, Unwedge's marks, ...) is what it was, not just the sensed map."""
         super().__init__()
+        self.journal_path, self.resume = journal, resume
+        self.journal: Journal | None = None
+        self._last_regions: bytes | None = None
+        self.pending: tuple[AdviseRequest, View] | None = None  # journaled, maybe never answered
         self.cfg = config
         self.keys = bus.Keys(run_id)
         self.bounds = bounds
@@ -55,14 +65,25 @@ class AdvisorsNode(bus.ServingNode):
         self.panel = Panel(self.cfg, self.bounds)
         self._sub = s.declare_subscriber(k.sim_view, lambda sample: self.inbox.put(("view", sample.payload.to_bytes())))
         if sim is not None:
-            # joined mid-episode (a restart): the sensed map is rebuilt from every view so far
+            # joined mid-episode (a restart): the sensed map is rebuilt from every view so far, and
+            # with a journal the requests answered before are answered again, in the same order
             history = sim.history()
+            asked = self._journaled() if self.resume else {}
             for view in history:
                 self._observe(view)
+                req = asked.get(view.step)
+                if req is not None:
+                    if view is history[-1]:
+                        self.pending = (req, view)  # answered? the arbiter acted on it only if a view followed
+                    else:
+                        self.panel.advise(req, view)
             self.recovered = len(history)
             if history:
-                log.info("advisors: rebuilt the sensed map from %d views (steps %d..%d)", len(history),
-                         history[0].step, history[-1].step)
+                log.info("advisors: rebuilt from %d views (steps %d..%d) and %d journaled requests", len(history),
+                         history[0].step, history[-1].step, len(asked))
+        if self.journal_path:
+            self.journal = Journal(self.journal_path)
+            self.journal.write("begin", run_id=k.run_id)
         self._queryables = [s.declare_queryable(k.advisors_advise, lambda q: self.inbox.put(("query", q))),
                             s.declare_queryable(k.advisors_stats, self._on_stats)]
         self._token = s.liveliness().declare_token(k.advisors_alive)
@@ -84,9 +105,42 @@ class AdvisorsNode(bus.ServingNode):
             return
         self._observe(view)
 
+    def _journaled(self) -> dict[int, AdviseRequest]:
+        """The requests this run's advisors answered before, by step (from the journal)."""
+        asked: dict[int, AdviseRequest] = {}
+        regions = b""
+        mine = False
+        for rec in records(self.journal_path) if self.journal_path else ():
+            if not isinstance(rec, dict):
+                continue
+            if rec.get("t") == "begin":
+                mine = rec.get("run_id") == self.keys.run_id
+                asked = asked if mine else {}
+            elif rec.get("t") == "req" and mine:
+                try:
+                    req = decode(rec["m"], AdviseRequest)
+                except (MessageError, KeyError) as exc:
+                    log.warning("journal %s: a request that does not decode (%s): skipped", self.journal_path, exc)
+                    continue
+                if rec.get("same_regions"):
+                    req = dataclasses.replace(req, regions=regions)
+                regions = req.regions
+                asked[req.step] = req
+        return asked
+
+    def _note(self, req: AdviseRequest) -> None:
+        if self.journal is None:
+            return
+        same = req.regions == self._last_regions
+        self._last_regions = req.regions
+        self.journal.write("req", m=encode(dataclasses.replace(req, regions=b"") if same else req), same_regions=same)
+
     def _observe(self, view: View) -> None:
         if view.step <= self.last_step and (view.step in self.views or view.step > 0):
             return  # a repeat (or a view the history already gave)
+        if self.pending is not None and view.step > self.pending[0].step:
+            self.panel.advise(*self.pending)  # it was answered: the robot moved on
+            self.pending = None
         self.panel.observe(view)
         self.views[view.step] = view
         self.last_step = max(self.last_step, view.step)
@@ -125,6 +179,9 @@ class AdvisorsNode(bus.ServingNode):
                     self.counters.count("refused", f"no view of step {req.step}")
                 bus.reply(query, AdviseReply(ok=False, step=req.step, error=f"no view of step {req.step} arrived"))
                 return
+            if self.pending is not None and self.pending[0].step == req.step:
+                self.pending = None  # asked again: answered once, now
+            self._note(req)
             reply = self.panel.advise(req, view)
             with self.lock:
                 self.counters.count("served")
@@ -148,3 +205,8 @@ class AdvisorsNode(bus.ServingNode):
 
     def entities(self) -> list:
         return [self._token, self._queryables, self._sub]
+
+    def close(self) -> None:
+        super().close()
+        if self.journal is not None:
+            self.journal.close()

@@ -20,30 +20,14 @@ import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import msgpack
-
 from shared.errors import FileFieldError
+from shared.journal import Journal, records  # noqa: F401  (Journal: the writer the arbiter uses)
 
 KINDS = ("begin", "initial", "target", "decision", "done", "end")
 
 
 class JournalError(FileFieldError):
     """A journal that cannot be resumed from: names the file, the record and the problem."""
-
-
-class Journal:
-    def __init__(self, path: str | Path):
-        self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._f = open(self.path, "ab")
-
-    def write(self, kind: str, **fields) -> None:
-        assert kind in KINDS, kind
-        self._f.write(msgpack.packb({"t": kind, **fields}, use_bin_type=True))
-        self._f.flush()
-
-    def close(self) -> None:
-        self._f.close()
 
 
 @dataclass
@@ -70,45 +54,34 @@ def _need(path: Path, k: int, rec: dict, name: str, types) -> object:
 def read_journal(path: str | Path, run_id: str) -> Resume | None:
     """The task's position, or None when there is no journal of this run with travel begun."""
     path = Path(path)
-    if not path.is_file() or path.stat().st_size == 0:
-        return None
-    unpacker = msgpack.Unpacker(raw=False, strict_map_key=False)
-    unpacker.feed(path.read_bytes())
     resume: Resume | None = None
-    k = -1
-    try:
-        for k, rec in enumerate(unpacker):
-            if not isinstance(rec, dict) or rec.get("t") not in KINDS:
-                raise JournalError(str(path), f"record {k}", "not a journal record")
-            kind = rec["t"]
-            if kind == "begin":
-                if _need(path, k, rec, "run_id", str) != run_id:
-                    return None  # another run's journal: start afresh
-                _need(path, k, rec, "targets", list)
-                resume = Resume(begin=rec)
+    for k, rec in enumerate(records(path)):
+        if not isinstance(rec, dict) or rec.get("t") not in KINDS:
+            raise JournalError(str(path), f"record {k}", "not a journal record")
+        kind = rec["t"]
+        if kind == "begin":
+            if _need(path, k, rec, "run_id", str) != run_id:
+                resume = None  # another run's journal: start afresh
                 continue
-            if resume is None:
-                raise JournalError(str(path), f"record {k}", f"a {kind} record before the begin record")
-            if kind == "initial":
-                resume.begin.update(coverage_initial=_need(path, k, rec, "coverage_initial", (int, float)),
-                                    model_initial=_need(path, k, rec, "model_initial", dict))
-            elif kind == "target":
-                resume.current = (_need(path, k, rec, "index", int), _need(path, k, rec, "step", int))
-            elif kind == "decision":
-                tier = _need(path, k, rec, "tier", int)
-                resume.tiers[tier] = resume.tiers.get(tier, 0) + 1
-                resume.last_step = _need(path, k, rec, "step", int)
-            elif kind == "done":
-                resume.done.append(_need(path, k, rec, "record", dict))
-                resume.current = None
-            elif kind == "end":
-                resume.ended = True
-    except msgpack.UnpackException:
-        pass  # a partial last record: the arbiter died writing it
-    except ValueError as exc:
-        if isinstance(exc, JournalError):
-            raise
-        raise JournalError(str(path), f"record {k + 1}", f"does not decode ({exc})") from None
+            _need(path, k, rec, "targets", list)
+            resume = Resume(begin=rec)
+            continue
+        if resume is None:
+            continue  # records of another run
+        if kind == "initial":
+            resume.begin.update(coverage_initial=_need(path, k, rec, "coverage_initial", (int, float)),
+                                model_initial=_need(path, k, rec, "model_initial", dict))
+        elif kind == "target":
+            resume.current = (_need(path, k, rec, "index", int), _need(path, k, rec, "step", int))
+        elif kind == "decision":
+            tier = _need(path, k, rec, "tier", int)
+            resume.tiers[tier] = resume.tiers.get(tier, 0) + 1
+            resume.last_step = _need(path, k, rec, "step", int)
+        elif kind == "done":
+            resume.done.append(_need(path, k, rec, "record", dict))
+            resume.current = None
+        elif kind == "end":
+            resume.ended = True
     return resume
 
 

@@ -100,8 +100,8 @@ class RemotePlanner:
                                PlanReply)
                 break
             except (bus.RequestTimeout, RuntimeError, MessageError) as exc:
-                if attempt == 0 and self.patience is not None and not self.patience.presence.is_alive("planner"):
-                    continue  # lost during the request: wait for it and ask again
+                if attempt == 0 and self.patience is not None and self.patience.presence.wait_lost("planner", 2.0):
+                    continue  # lost during the request (the news may come after the empty reply): wait, ask again
                 log.warning("no plan (%s): the advisors steer without one", exc)
                 return None
         if not reply.ok:
@@ -157,8 +157,8 @@ class ArbiterNode:
                 return decode(bus.request(self.session, self.keys.advisors_advise, encode(req),
                                           self.cfg.bus.request_timeout_s), AdviseReply)
             except (bus.RequestTimeout, RuntimeError, MessageError) as exc:
-                if attempt == 0 and not self.presence.is_alive("advisors"):
-                    continue  # lost during the request: wait for them and ask again
+                if attempt == 0 and self.presence.wait_lost("advisors", 2.0):
+                    continue  # lost during the request (the news may come after the empty reply): wait, ask again
                 log.warning("step %d: no advice (%s); deciding without it", req.step, exc)
                 return None
         return None
