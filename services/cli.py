@@ -66,11 +66,18 @@ def _bus_from_args(cfg: Config, args, serve: bool) -> None:
         cfg.bus.mode = args.mode or "peer"
 
 
-def serve(node, ready: str) -> int:
-    """Run a node until SIGTERM or SIGINT, then close it (recordings get their footer)."""
+def serve(node, ready: str, until_result: str = "") -> int:
+    """Run a node until SIGTERM or SIGINT (or, with `until_result` = a run id, until that run's
+    result is published: compose's services end with the task), then close it (recordings get
+    their footer)."""
     signal.signal(signal.SIGTERM, lambda *_: node.stop())
     signal.signal(signal.SIGINT, lambda *_: node.stop())
     node.start()
+    if until_result:
+        from shared import bus
+
+        node.until_result = node.session.declare_subscriber(bus.Keys(until_result).arbiter_result,
+                                                            lambda _: node.stop())  # kept: dropped, it is gone
     print(ready, flush=True)
     try:
         node.run()
@@ -95,7 +102,8 @@ def cmd_simulator(args) -> int:
     _bus_from_args(cfg, args, serve=True)
     rec = Recording(args.run, rrd_path=args.rrd or cfg.log.rrd, connect_url=args.rerun_connect or cfg.log.connect)
     node = SimulatorNode(cfg, args.world, args.run, rec)
-    return serve(node, f"simulator ready: run {args.run}, world {node.core.world.name}")
+    return serve(node, f"simulator ready: run {args.run}, world {node.core.world.name}",
+                 args.run if args.until_result else "")
 
 
 def cmd_planner(args) -> int:
@@ -103,7 +111,7 @@ def cmd_planner(args) -> int:
 
     cfg = _config(args)
     _client_bus(cfg, args)
-    return serve(PlannerNode(cfg, args.run), f"planner ready: run {args.run}")
+    return serve(PlannerNode(cfg, args.run), f"planner ready: run {args.run}", args.run if args.until_result else "")
 
 
 def cmd_advisors(args) -> int:
@@ -111,7 +119,8 @@ def cmd_advisors(args) -> int:
 
     cfg = _config(args)
     _client_bus(cfg, args)
-    return serve(AdvisorsNode(cfg, args.run, journal=args.journal, resume=args.resume), f"advisors ready: run {args.run}")
+    return serve(AdvisorsNode(cfg, args.run, journal=args.journal, resume=args.resume), f"advisors ready: run {args.run}",
+                 args.run if args.until_result else "")
 
 
 def cmd_arbiter(args) -> int:
@@ -880,6 +889,9 @@ def build_parser() -> argparse.ArgumentParser:
                        help="Zenoh mode (default: peer; client with --connect to a router; env SEMAFORR_MODE)")
         s.add_argument("--rrd", default=env("SEMAFORR_RRD", ""), help="write a Rerun recording here (env SEMAFORR_RRD)")
         s.add_argument("--rerun-connect", default="", help="stream to a Rerun viewer at this URL instead")
+        if name in ("simulator", "planner", "advisors"):
+            s.add_argument("--until-result", action="store_true", default=bool(env("SEMAFORR_UNTIL_RESULT")),
+                           help="exit once the arbiter publishes the run's result (env SEMAFORR_UNTIL_RESULT)")
         s.set_defaults(func=func)
         return s
 

@@ -422,6 +422,7 @@ class History:
     views: list[View] = dataclasses.field(default_factory=list)
     ok: bool = True
     error: str = ""
+    episode: str = ""  # a fresh id at every reset: journals resume only the episode they were written in
 
 
 MESSAGES: dict[str, type] = {c.KIND: c for c in (Action, View, ResetRequest, ActRequest, SimReply, NodeStats,

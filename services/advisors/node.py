@@ -68,7 +68,7 @@ class AdvisorsNode(bus.ServingNode):
             # joined mid-episode (a restart): the sensed map is rebuilt from every view so far, and
             # with a journal the requests answered before are answered again, in the same order
             history = sim.history()
-            asked = self._journaled() if self.resume else {}
+            asked = self._journaled(sim.status()[1]) if self.resume and history else {}
             for view in history:
                 self._observe(view)
                 req = asked.get(view.step)
@@ -81,9 +81,10 @@ class AdvisorsNode(bus.ServingNode):
             if history:
                 log.info("advisors: rebuilt from %d views (steps %d..%d) and %d journaled requests", len(history),
                          history[0].step, history[-1].step, len(asked))
+        self.sim = sim
+        self._episode_noted = False
         if self.journal_path:
             self.journal = Journal(self.journal_path)
-            self.journal.write("begin", run_id=k.run_id)
         self._queryables = [s.declare_queryable(k.advisors_advise, lambda q: self.inbox.put(("query", q))),
                             s.declare_queryable(k.advisors_stats, self._on_stats)]
         self._token = s.liveliness().declare_token(k.advisors_alive)
@@ -105,17 +106,16 @@ class AdvisorsNode(bus.ServingNode):
             return
         self._observe(view)
 
-    def _journaled(self) -> dict[int, AdviseRequest]:
-        """The requests this run's advisors answered before, by step (from the journal)."""
+    def _journaled(self, episode: str) -> dict[int, AdviseRequest]:
+        """The requests answered before in this run and simulator episode, by step (the journal)."""
         asked: dict[int, AdviseRequest] = {}
         regions = b""
         mine = False
         for rec in records(self.journal_path) if self.journal_path else ():
             if not isinstance(rec, dict):
                 continue
-            if rec.get("t") == "begin":
-                mine = rec.get("run_id") == self.keys.run_id
-                asked = asked if mine else {}
+            if rec.get("t") == "episode":
+                mine = rec.get("run_id") == self.keys.run_id and rec.get("id") == episode
             elif rec.get("t") == "req" and mine:
                 try:
                     req = decode(rec["m"], AdviseRequest)
@@ -131,6 +131,10 @@ class AdvisorsNode(bus.ServingNode):
     def _note(self, req: AdviseRequest) -> None:
         if self.journal is None:
             return
+        if not self._episode_noted and self.sim is not None:
+            self.journal.write("episode", run_id=self.keys.run_id, id=self.sim.status()[1])
+            self._episode_noted = True
+            self._last_regions = None
         same = req.regions == self._last_regions
         self._last_regions = req.regions
         self.journal.write("req", m=encode(dataclasses.replace(req, regions=b"") if same else req), same_regions=same)

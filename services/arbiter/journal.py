@@ -51,8 +51,9 @@ def _need(path: Path, k: int, rec: dict, name: str, types) -> object:
     return rec[name]
 
 
-def read_journal(path: str | Path, run_id: str) -> Resume | None:
-    """The task's position, or None when there is no journal of this run with travel begun."""
+def read_journal(path: str | Path, run_id: str, episode: str) -> Resume | None:
+    """The task's position, or None when there is no journal of this run and this simulator
+    episode (a fresh id at every reset) with travel begun."""
     path = Path(path)
     resume: Resume | None = None
     for k, rec in enumerate(records(path)):
@@ -60,8 +61,8 @@ def read_journal(path: str | Path, run_id: str) -> Resume | None:
             raise JournalError(str(path), f"record {k}", "not a journal record")
         kind = rec["t"]
         if kind == "begin":
-            if _need(path, k, rec, "run_id", str) != run_id:
-                resume = None  # another run's journal: start afresh
+            if _need(path, k, rec, "run_id", str) != run_id or rec.get("episode") != episode:
+                resume = None  # another run's, or another episode's: start afresh
                 continue
             _need(path, k, rec, "targets", list)
             resume = Resume(begin=rec)

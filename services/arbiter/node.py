@@ -212,13 +212,12 @@ class ArbiterNode:
             sensed = sensed_map(cfg, bounds)
             path: list[tuple[float, float]] = []
             last: View | None = None
-            where = read_journal(self.journal_path, k.run_id) if self.journal_path and self.resume else None
-            if where is not None and where.ended:
-                where = None  # that run is over: this is a new one
+            where = None
+            if self.journal_path and self.resume:
+                where = read_journal(self.journal_path, k.run_id, sim.status()[1])
+                if where is not None and where.ended:
+                    where = None  # that run is over: this is a new one
             history = sim.history() if where is not None else []
-            if where is not None and not history:
-                raise RuntimeError(f"{self.journal_path}: the journal says travel began, but the simulator has "
-                                   f"no episode (was it restarted?)")
             if where is not None:
                 bus.undeclare_all(following.pop())
                 for view in history:
@@ -289,7 +288,7 @@ class ArbiterNode:
                 resumed = {"at_step": last.step, "target_index": start_index, "targets_done_before": len(where.done),
                            "views_rebuilt": len(history), "skeleton_version": nav.skeleton.version}
             elif note is not None:
-                note("begin", run_id=k.run_id, seed=self.seed, ablation=self.ablation,
+                note("begin", run_id=k.run_id, episode=sim.status()[1], seed=self.seed, ablation=self.ablation,
                      targets=[list(t) for t in self.targets], explore=list(explore))
 
             show = travel_log(rec, nav, cfg, robot=False)  # the simulator's recording shows the robot

@@ -104,8 +104,7 @@ def add_parsers(sub, common, service) -> None:
     rec = service("record", cmd_record, "record every sample of a run (semaforr/<run>/**) to an MCAP file")
     rec.add_argument("--out", default=os.environ.get("SEMAFORR_RECORD", "run.mcap"),
                      help="the MCAP file (env SEMAFORR_RECORD)")
-    rec.add_argument("--until-result", action="store_true",
-                     default=bool(os.environ.get("SEMAFORR_UNTIL_RESULT")),
+    rec.add_argument("--until-result", action="store_true", default=bool(os.environ.get("SEMAFORR_UNTIL_RESULT")),
                      help="stop once the arbiter's result is recorded (env SEMAFORR_UNTIL_RESULT)")
 
     rp = service("replay", cmd_replay, "publish a recording back on the bus (and stand in for recorded services)")

@@ -117,7 +117,8 @@ class ReplayScript:
 
     def history(self, first: int, last: int) -> History:
         top = self.newest if last < 0 else min(last, self.newest)
-        return History(self.run_id, self.newest, [self.views[s] for s in range(first, top + 1) if s in self.views])
+        return History(self.run_id, self.newest, [self.views[s] for s in range(first, top + 1) if s in self.views],
+                       episode=f"recorded-{self.run_id}")
 
     def published(self, step: int) -> None:
         self.newest = max(self.newest, step)

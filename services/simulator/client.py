@@ -68,13 +68,16 @@ class SimClient:
     def act(self, step: int, action: Action) -> View:
         return self._call(self.keys.sim_act, ActRequest(self.keys.run_id, step, action))
 
-    def newest(self) -> int:
-        """The newest step of the simulator's episode (-1: not reset yet)."""
+    def status(self) -> tuple[int, str]:
+        """The newest step of the simulator's episode (-1: not reset yet) and the episode's id."""
         req = HistoryRequest(self.keys.run_id, 2**62)
         page = decode(self._request(self.keys.sim_history, encode(req)), History)
         if not page.ok:
             raise SimRefused(page.error)
-        return page.newest
+        return page.newest, page.episode
+
+    def newest(self) -> int:
+        return self.status()[0]
 
     def history(self, first_step: int = 0) -> list[View]:
         """Every view of the simulator's episode from `first_step` on, page by page: what a

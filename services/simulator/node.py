@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import logging
 import threading
+import uuid
 
 import numpy as np
 import zenoh
@@ -44,6 +45,7 @@ class SimulatorNode:
         self.stopped = threading.Event()
         self.session: zenoh.Session | None = None
         self.episode: list[View] = []  # every view since the last reset, for services that restart
+        self.episode_id = ""
         self._log_world()
 
     # -- lifecycle ----------------------------------------------------------------------------
@@ -118,6 +120,7 @@ class SimulatorNode:
             self._log_world()
         view = self.core.reset(req.run_id, req.start, req.seed)
         self.episode = []
+        self.episode_id = uuid.uuid4().hex[:12]
         self._world_pub.put(encode(world_info_of(self.core.world)))
         self.recording.event(f"reset: world {self.core.world.name}, seed {req.seed}, start "
                              f"({view.pose.x:.2f}, {view.pose.y:.2f}, {view.pose.theta:.3f})")
@@ -137,7 +140,7 @@ class SimulatorNode:
         last = newest if req.last_step < 0 else min(req.last_step, newest)
         first = self.episode[0].step if self.episode else 0
         page = self.episode[max(0, req.first_step - first):max(0, last - first + 1)][:HISTORY_PAGE]
-        return History(self.keys.run_id, newest, page)
+        return History(self.keys.run_id, newest, page, episode=self.episode_id)
 
     def _history_refusal(self, error: str) -> History:
         return History(self.keys.run_id, -1, ok=False, error=error)

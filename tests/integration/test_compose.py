@@ -44,42 +44,57 @@ def _service_env(service: dict, endpoint: str, data: Path) -> dict:
     return env
 
 
-def test_compose_services_run_as_local_processes_against_a_python_router(tmp_path):
+def _start_order(services: dict) -> list[str]:
+    """The services in an order that respects `depends_on` (as compose starts them)."""
+    order: list[str] = []
+
+    def visit(name: str) -> None:
+        if name not in order:
+            for dep in services[name].get("depends_on") or []:
+                visit(dep)
+            order.append(name)
+
+    for name in services:
+        visit(name)
+    return [n for n in order if n != "zenoh"]
+
+
+def test_compose_up_runs_exploration_and_a_task_and_every_service_exits_cleanly(tmp_path):
+    """`docker compose up` as local processes: every service's own command and environment,
+    started in dependency order against a Python router; each must end by itself, exit 0, and
+    leave its files on the volume (here tmp_path)."""
     spec = yaml.safe_load(COMPOSE.read_text())
     services = spec["services"]
     assert services["zenoh"]["image"].startswith("eclipse/zenoh")
     endpoint = f"tcp/127.0.0.1:{free_port()}"
     router = spawn_service(["router", "--listen", endpoint])
-    started = [router]
-
-    def start(name: str, **overrides) -> subprocess.Popen:
-        env = _service_env(services[name], endpoint, tmp_path)
-        env.update(overrides)
-        command = [c.replace("/data", str(tmp_path)) for c in services[name]["command"]]
-        proc = subprocess.Popen([sys.executable, "-m", "services.cli", *command], env=env,
-                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        started.append(proc)
-        return proc
-
     targets = tmp_path / "two.conf"
     targets.write_text("6.21 3.1\n16.426 6.002\n")
+    small = {"SEMAFORR_WORLD": "small-office", "SEMAFORR_TARGETS": str(targets), "SEMAFORR_MINUTES": "2"}
+    started: dict[str, subprocess.Popen] = {}
     try:
-        start("simulator", SEMAFORR_WORLD="small-office")  # the default floor works too; a small one is quick
-        start("planner")
-        start("advisors", SEMAFORR_WORLD="small-office")
-        arbiter = start("arbiter", SEMAFORR_WORLD="small-office", SEMAFORR_TARGETS=str(targets))
-        explorer = start("explorer", SEMAFORR_MINUTES="2")
-        out, _ = explorer.communicate(timeout=120)
-        assert explorer.returncode == 0, out
-        summary = json.loads((tmp_path / "explorer.json").read_text())
-        assert summary["decisions"] > 20 and summary["skeleton"]["vertices"] > 0
-        out, _ = arbiter.communicate(timeout=180)
-        assert arbiter.returncode == 0, out
-        result = json.loads((tmp_path / "result.json").read_text())
-        assert result["targets_total"] == 2 and result["decisions_without_advice"] == 0
-        assert result["targets_reached"] >= 1
+        for name in _start_order(services):
+            env = _service_env(services[name], endpoint, tmp_path)
+            env.update({k: v for k, v in small.items() if k in env})
+            command = [c.replace("/data", str(tmp_path)) for c in services[name]["command"]]
+            started[name] = subprocess.Popen([sys.executable, "-m", "services.cli", *command], env=env,
+                                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        outputs = {name: proc.communicate(timeout=240)[0] for name, proc in started.items()}
     finally:
-        outputs = [stop_service(p) for p in reversed(started)]
-    assert all(p.returncode == 0 for p in started), outputs
+        for proc in started.values():
+            if proc.poll() is None:
+                proc.kill()
+        stop_service(router)
+    assert {n: p.returncode for n, p in started.items()} == {n: 0 for n in started}, outputs
+    summary = json.loads((tmp_path / "explorer.json").read_text())
+    assert summary["decisions"] > 20 and summary["skeleton"]["vertices"] > 0
+    result = json.loads((tmp_path / "result.json").read_text())
+    assert result["targets_total"] == 2 and result["decisions_without_advice"] == 0
+    assert result["targets_reached"] >= 1 and result["faults"] == []
     for name in ("explorer", "simulator", "arbiter"):
         assert (tmp_path / f"{name}.rrd").stat().st_size > 0, name
+    from shared.bag import bag_info
+
+    info = bag_info(tmp_path / "run.mcap")
+    assert info["per_key"].get("semaforr/compose/arbiter/result") == 1
+    assert info["per_key"]["semaforr/compose/sim/view"] > 20
