@@ -238,6 +238,17 @@ class RequestTimeout(TimeoutError):
     pass
 
 
+def flush(session: zenoh.Session, queryable_key: str, timeout_s: float = 2.0) -> bool:
+    """Make sure what this session put has left it before it closes: a round trip to a
+    queryable behind the same link comes back only after the puts queued before it went out
+    (a put right before `close()` can otherwise be lost). False if nobody answered."""
+    try:
+        request(session, queryable_key, b"", timeout_s)
+        return True
+    except (RequestTimeout, RuntimeError):
+        return False
+
+
 class ServiceGone(RuntimeError):
     """A service this one cannot go on without lost its liveliness and did not come back in time."""
 

@@ -315,6 +315,7 @@ class ArbiterNode:
             result["run_id"], result["transport"] = k.run_id, "zenoh"
             result["faults"] = self.presence.report()
             s.put(k.arbiter_result, json.dumps(result).encode())
+            bus.flush(s, k.sim_stats)  # the result is out before the session closes
             return result
         finally:
             self.presence.undeclare()

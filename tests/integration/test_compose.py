@@ -77,9 +77,12 @@ def test_compose_up_runs_exploration_and_a_task_and_every_service_exits_cleanly(
             env = _service_env(services[name], endpoint, tmp_path)
             env.update({k: v for k, v in small.items() if k in env})
             command = [c.replace("/data", str(tmp_path)) for c in services[name]["command"]]
+            log = open(tmp_path / f"{name}.log", "w")  # a file: a pipe nobody reads would block the service
             started[name] = subprocess.Popen([sys.executable, "-m", "services.cli", *command], env=env,
-                                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        outputs = {name: proc.communicate(timeout=240)[0] for name, proc in started.items()}
+                                             stdout=log, stderr=subprocess.STDOUT, text=True)
+        for proc in started.values():
+            proc.wait(timeout=240)
+        outputs = {name: (tmp_path / f"{name}.log").read_text()[-3000:] for name in started}
     finally:
         for proc in started.values():
             if proc.poll() is None:
