@@ -832,6 +832,28 @@ def cmd_bench_faults(args) -> int:
     return 0
 
 
+def cmd_bench_fuzz(args) -> int:
+    """Garbage at every service's keys (then a valid run), and mutated files at the three importers."""
+    from services.fuzz_bus import fuzz_system, table
+    from worlds.fuzz import fuzz_importers
+
+    say = lambda line: print(line, file=sys.stderr, flush=True)  # noqa: E731
+    out = {"bus": fuzz_system(args.inputs, args.seed, progress=say)}
+    print(table(out["bus"]))
+    if not args.no_worlds:
+        import tempfile
+
+        say("mutated world files at the three importers ...")
+        with tempfile.TemporaryDirectory() as work:
+            out["worlds"] = fuzz_importers(args.world_inputs, args.seed, Path(work))
+        print()
+        print(json.dumps(out["worlds"], indent=1))
+    if args.json:
+        Path(args.json).write_text(json.dumps(out, indent=1))
+    bad = [s for s, r in out["bus"]["services"].items() if not r["alive"]]
+    return 1 if bad or out["bus"]["valid_run"]["arbiter_exit"] != 0 else 0
+
+
 def cmd_bench_plan(args) -> int:
     from services.planner.bench import bench_plan
 
@@ -1088,6 +1110,15 @@ def build_parser() -> argparse.ArgumentParser:
     bf.add_argument("--only", default="", help="comma-separated: explorer, planner, advisors, arbiter, simulator")
     bf.add_argument("--json", default="")
     bf.set_defaults(func=cmd_bench_faults)
+
+    bz = bsub.add_parser("fuzz", parents=[common],
+                         help="garbage at every service's keys, then a valid run; mutated files at the importers")
+    bz.add_argument("--inputs", type=int, default=200, help="garbage payloads per key")
+    bz.add_argument("--world-inputs", type=int, default=300, help="mutated files per world format")
+    bz.add_argument("--seed", type=int, default=0)
+    bz.add_argument("--no-worlds", action="store_true", help="skip the world importers")
+    bz.add_argument("--json", default="")
+    bz.set_defaults(func=cmd_bench_fuzz)
 
     c = sub.add_parser("config", parents=[common], help="print every parameter with its doc")
     c.set_defaults(func=cmd_config)

@@ -61,7 +61,8 @@ class Drill:
 
         self.procs[name] = spawn_service(self.commands[name])
 
-    def start(self) -> "Drill":
+    def start(self, hold: tuple[str, ...] = ()) -> "Drill":
+        """Start every service but those in `hold` (start them later with `start_service`)."""
         cfg = Config()
         cfg.bus.mode, cfg.bus.listen, cfg.bus.connect = "peer", [], [self.endpoint]
         self._spawn("simulator")
@@ -69,11 +70,14 @@ class Drill:
         self.presence = bus.Presence(self.session, self.run_id, ["sim", "recorder", *SERVICES])
         self._up("sim", "simulator")
         for name in ("recorder", "planner", "advisors", "arbiter", "explorer"):
-            if name in self.commands:
-                self._spawn(name)
-                if name != "explorer":
-                    self._up("recorder" if name == "recorder" else name, name)
+            if name in self.commands and name not in hold:
+                self.start_service(name)
         return self
+
+    def start_service(self, name: str) -> None:
+        self._spawn(name)
+        if name != "explorer":  # the explorer's token comes only once the others are up
+            self._up(name, name)
 
     def _up(self, token: str, name: str, timeout_s: float = 60.0) -> None:
         if not self.presence.wait(token, timeout_s):

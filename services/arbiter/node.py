@@ -314,6 +314,8 @@ class ArbiterNode:
                 result["resumed"] = resumed
             result["run_id"], result["transport"] = k.run_id, "zenoh"
             result["faults"] = self.presence.report()
+            result["bus"] = {"dropped": self.counters.dropped, "refused": self.counters.refused,
+                             "last_error": self.counters.last_error}
             s.put(k.arbiter_result, json.dumps(result).encode())
             bus.flush(s, k.sim_stats)  # the result is out before the session closes
             return result
