@@ -177,6 +177,29 @@ def reply(query: zenoh.Query, msg) -> None:
     query.reply(query.key_expr, encode(msg), encoding=MSGPACK)
 
 
+def serve_snapshot(query: zenoh.Query, lock, counters: "Counters", run_id: str, held) -> None:
+    """Answer a `SkeletonRequest` with the skeleton held (the explorer's newest, the planner's):
+    a malformed request, another run's or nothing held yet is counted and answered with an error."""
+    from .messages import MessageError, SkeletonRequest, decode, encode
+
+    with lock:
+        counters.count("received")
+        try:
+            req = decode(query.payload.to_bytes() if query.payload is not None else b"", SkeletonRequest)
+            if req.run_id != run_id:
+                raise MessageError("skeleton_request", "run_id", f"{req.run_id!r} is not this run")
+            if held is None:
+                raise MessageError("skeleton_request", "", "no skeleton held yet")
+            payload = encode(held)
+            counters.count("served")
+        except MessageError as exc:
+            counters.count("dropped", str(exc))
+            log.warning("dropped a snapshot request on %s: %s", query.key_expr, exc)
+            query.reply_err(str(exc).encode())
+            return
+    query.reply(query.key_expr, payload, encoding=MSGPACK)
+
+
 def undeclare_all(*entities) -> None:
     """Undeclare tokens, queryables, subscribers and publishers (lists are flattened)."""
     for e in entities:

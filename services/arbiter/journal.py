@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from shared.errors import FileFieldError
-from shared.journal import Journal, records  # noqa: F401  (Journal: the writer the arbiter uses)
+from shared.journal import records
 
 KINDS = ("begin", "initial", "target", "decision", "done", "end")
 

@@ -28,11 +28,12 @@ from services.planner.core import Plan
 from services.simulator.client import SimClient
 from shared import bus
 from shared.config import Config
+from shared.journal import Journal
 from shared.logging import Recording
 from shared.messages import (AdviseReply, AdviseRequest, DecisionRecord, MessageError, PlanReply, PlanRequest,
                              Point, SkeletonRequest, SkeletonUpdate, View, decode, encode)
 
-from .journal import Journal, read_journal, record_from
+from .journal import read_journal, record_from
 from .run import path_length, travel, travel_log
 from .tasks import Navigator, TargetRecord
 

@@ -16,8 +16,7 @@ import zenoh
 
 from shared import bus
 from shared.logging import CANDIDATE, CANDIDATES, EXPLORER_EVENTS, Recording
-from shared.messages import (Action, EdgeMsg, MessageError, RegionMsg, SkeletonRequest,
-                             SkeletonUpdate, View, decode, encode)
+from shared.messages import Action, EdgeMsg, RegionMsg, SkeletonUpdate, View, encode
 
 from .core import HLCExplorer
 from .figures import passage_colour
@@ -105,20 +104,7 @@ class SkeletonPublisher:
         self.pub.put(encode(msg))
 
     def _on_snapshot(self, query: zenoh.Query) -> None:
-        with self.lock:
-            self.counters.count("received")
-            try:
-                req = decode(query.payload.to_bytes() if query.payload is not None else b"", SkeletonRequest)
-                if req.run_id != self.keys.run_id:
-                    raise MessageError("skeleton_request", "run_id", f"{req.run_id!r} is not this run")
-                payload = encode(self.latest)
-                self.counters.count("served")
-            except MessageError as exc:
-                self.counters.count("dropped", str(exc))
-                log.warning("dropped a malformed snapshot request: %s", exc)
-                query.reply_err(str(exc).encode())
-                return
-        query.reply(query.key_expr, payload, encoding=bus.MSGPACK)
+        bus.serve_snapshot(query, self.lock, self.counters, self.keys.run_id, self.latest)
 
     def _on_stats(self, query: zenoh.Query) -> None:
         with self.lock:

@@ -114,21 +114,7 @@ class PlannerNode(bus.ServingNode):
 
     def _on_snapshot(self, query: zenoh.Query) -> None:
         """The skeleton it plans on (explored, then learned in travel): a restarted arbiter takes it."""
-        with self.lock:
-            self.counters.count("received")
-            try:
-                req = decode(query.payload.to_bytes() if query.payload is not None else b"", SkeletonRequest)
-                if req.run_id != self.keys.run_id:
-                    raise MessageError("skeleton_request", "run_id", f"{req.run_id!r} is not this run")
-                if self.held is None:
-                    raise MessageError("skeleton_request", "", "no skeleton held yet")
-                payload = encode(self.held)
-                self.counters.count("served")
-            except MessageError as exc:
-                self.counters.count("refused", str(exc))
-                query.reply_err(str(exc).encode())
-                return
-        query.reply(query.key_expr, payload, encoding=bus.MSGPACK)
+        bus.serve_snapshot(query, self.lock, self.counters, self.keys.run_id, self.held)
 
     def entities(self) -> list:
         return [self._token, self._queryables, self._sub, self._plans]

@@ -19,7 +19,7 @@ from shared import bus
 from shared.bag import BagWriter
 from shared.config import Config
 from shared.messages import (ActRequest, HistoryRequest, MessageError, NodeStats, PlanReply, PlanRequest,
-                             ResetRequest, SimReply, SkeletonUpdate, View, decode, encode)
+                             ResetRequest, SimReply, SkeletonUpdate, View, decode)
 
 from .core import Diverged, ReplayScript
 
