@@ -824,6 +824,7 @@ def cmd_bench_faults(args) -> int:
     only = [n.strip() for n in args.only.split(",") if n.strip()] if args.only else None
     out = bench_faults(args.world, args.targets, args.minutes,
                        progress=lambda line: print(line, file=sys.stderr, flush=True),
+                       explorer_at=args.explorer_at, travel_at=args.travel_at,
                        **({"services": [n for n in only if n != "simulator"], "simulator": "simulator" in only}
                           if only else {}))
     if args.json:
@@ -1107,6 +1108,8 @@ def build_parser() -> argparse.ArgumentParser:
     bf.add_argument("world", nargs="?", default="small-office")
     bf.add_argument("--targets", default="task-1")
     bf.add_argument("--minutes", type=float, default=2.0, help="simulated minutes of exploration")
+    bf.add_argument("--explorer-at", type=int, default=40, help="kill the explorer at this step")
+    bf.add_argument("--travel-at", type=int, default=30, help="kill the others this many steps into the travel")
     bf.add_argument("--only", default="", help="comma-separated: explorer, planner, advisors, arbiter, simulator")
     bf.add_argument("--json", default="")
     bf.set_defaults(func=cmd_bench_faults)

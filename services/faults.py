@@ -165,7 +165,7 @@ class Drill:
 
 
 def bench_faults(world: str = "small-office", targets: str = "task-1", minutes: float = 2.0, progress=print,
-                 services=SERVICES, simulator: bool = True) -> dict:
+                 services=SERVICES, simulator: bool = True, explorer_at: int = 40, travel_at: int = 30) -> dict:
     """Each service killed (SIGKILL) once mid-run and started again, each in its own run; and the
     simulator killed for good. Every figure is measured on the bus from outside."""
     rows = []
@@ -174,8 +174,8 @@ def bench_faults(world: str = "small-office", targets: str = "task-1", minutes: 
     for name in services:
         progress(f"{name} ...")
         with Drill(world, targets, minutes, run_id=f"bench-{name}", record=False) as d:
-            # the explorer mid-exploration; the others 30 steps into the travel
-            d.wait_step(40 if name == "explorer" else _travel_step(d) + 30)
+            # the explorer mid-exploration (step `explorer_at`); the others `travel_at` steps into the travel
+            d.wait_step(explorer_at if name == "explorer" else _travel_step(d) + travel_at)
             killed = d.kill(name)
             row = d.restart(name, killed)
             done = d.wait_done()
@@ -188,7 +188,7 @@ def bench_faults(world: str = "small-office", targets: str = "task-1", minutes: 
         return {"base": base, "rows": rows, "simulator_killed": ends}
     progress("simulator ...")
     with Drill(world, targets, minutes, run_id="bench-sim", rejoin_s=3.0, record=False) as d:
-        d.wait_step(_travel_step(d) + 30)
+        d.wait_step(_travel_step(d) + travel_at)
         t0 = time.monotonic()
         d.kill("simulator")
         while len(ends) < len(SERVICES) and time.monotonic() - t0 < 60:
