@@ -66,6 +66,18 @@ def _bus_from_args(cfg: Config, args, serve: bool) -> None:
         cfg.bus.mode = args.mode or "peer"
 
 
+def kept_path(path: str) -> str:
+    """`path`, or when a file is there already (a restarted service's crashed recording) the
+    next free `name.N.ext` beside it: what the dead process wrote is never overwritten."""
+    if not path or not Path(path).exists():
+        return path or ""
+    p = Path(path)
+    n = 1
+    while (again := p.with_name(f"{p.stem}.{n}{p.suffix}")).exists():
+        n += 1
+    return str(again)
+
+
 def serve(node, ready: str, until_result: str = "") -> int:
     """Run a node until SIGTERM or SIGINT (or, with `until_result` = a run id, until that run's
     result is published: compose's services end with the task), then close it (recordings get
@@ -135,7 +147,8 @@ def cmd_arbiter(args) -> int:
     _client_bus(cfg, args)
     world = load_world(args.world, cfg.robot.radius_m)
     targets = read_targets(world, args.targets or next(iter(world.targets), ""))
-    rec = Recording(args.run, rrd_path=args.rrd or "", connect_url=args.rerun_connect or "")
+    rec = Recording(args.run, rrd_path=kept_path(args.rrd) if args.resume else args.rrd,
+                    connect_url=args.rerun_connect or "")
     rec.walls(world.segments)
     rec.targets(world.targets)
     bar = _target_bar(len(targets))
@@ -383,7 +396,8 @@ def cmd_explorer(args) -> int:
     if args.minutes is not None:
         cfg.explorer.minutes = args.minutes
     _client_bus(cfg, args)
-    rec = Recording(args.run, rrd_path=args.rrd or "", connect_url=args.rerun_connect or "")
+    rec = Recording(args.run, rrd_path=kept_path(args.rrd) if args.resume else args.rrd,
+                    connect_url=args.rerun_connect or "")
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     signal.signal(signal.SIGINT, lambda *_: stop.set())

@@ -35,15 +35,18 @@ def _faulted(tmp_path, name: str, sig, when: str, **kw):
     return killed, back, done["result"]
 
 
+@pytest.mark.filterwarnings("ignore:RRD file has no footer")  # that is the point: its writer was killed
 def test_an_explorer_killed_while_exploring_resumes_the_same_exploration(tmp_path, reference):
     killed, back, result = _faulted(tmp_path, "explorer", signal.SIGKILL, "exploring", rrd=True)
     assert result["trajectory_sha256"] == reference["trajectory_sha256"]
     assert result["targets_reached"] == reference["targets_reached"]
     fault = [f for f in result["faults"] if f["service"] == "explorer"]
     assert fault and fault[0]["back_after_s"] is not None and fault[0]["lost_at_step"] >= 40
-    # nothing recorded is lost: the killed explorer's .rrd (no footer) and the bus recording read back
+    # nothing recorded is lost: the killed explorer's .rrd (no footer) is kept and reads back, the
+    # restarted one writes beside it, and the bus recording shows the gap
     chunks = RrdReader(str(tmp_path / "explorer.rrd")).stream().collect()
     assert len(chunks) > 0
+    assert RrdReader(str(tmp_path / "explorer.1.rrd")).store().schema().entity_paths()
     gone = [s for s in read_bag(tmp_path / "run.mcap") if s.kind == "liveliness"
             and s.key.endswith("explorer/alive") and s.payload == b"delete"]
     assert gone, "the recording shows the explorer going"
