@@ -66,6 +66,19 @@ def _bus_from_args(cfg: Config, args, serve: bool) -> None:
         cfg.bus.mode = args.mode or "peer"
 
 
+def grid_digest(grid) -> str:
+    """A digest of the passage grid (every passage cell with its passage, every obstructed cell):
+    two explorers that built the same grid give the same digest."""
+    import hashlib
+
+    import numpy as np
+
+    h = hashlib.sha256()
+    h.update(np.ascontiguousarray(grid.passage_cells(), dtype="<i8").tobytes())
+    h.update(np.ascontiguousarray(grid.obstructed_cells(), dtype="<i8").tobytes())
+    return h.hexdigest()
+
+
 def kept_path(path: str) -> str:
     """`path`, or when a file is there already (a restarted service's crashed recording) the
     next free `name.N.ext` beside it: what the dead process wrote is never overwritten."""
@@ -426,6 +439,7 @@ def cmd_explorer(args) -> int:
             return 3
         summary = {"run_id": args.run, "decisions": len(core.points), "sim_time_s": round(last.sim_time_s, 3),
                    "distance_m": round(core.distance_m, 3), "passages": len(core.passages),
+                   "grid_sha256": grid_digest(core.grid),
                    "skeleton": {"vertices": len(core.skeleton.regions), "edges": len(core.skeleton.edges),
                                 "version": core.skeleton.version}, "wall_time_s": round(wall, 3)}
         if history:
@@ -484,7 +498,7 @@ class _target_bar:
 
 def run_system(cfg: Config, args, world_spec: str, targets_spec: str, run_id: str, parts: Path,
                ablation: bool = False, seed: int = 0, minutes: float | None = None, rrd: bool = False,
-               timeout_s: float = 3600.0, record: str = "") -> dict:
+               timeout_s: float = 3600.0, record: str = "", explorer_json: str = "") -> dict:
     """All five services as separate processes over Zenoh on loopback; the arbiter's JSON.
 
     Start order matters only once: the advisors and the arbiter must follow `sim/view` before
@@ -525,6 +539,7 @@ def run_system(cfg: Config, args, world_spec: str, targets_spec: str, run_id: st
         if not ablation:
             procs.append(spawn_service(["explorer", "--exit", "--wait-for", "advisors,arbiter", "--seed", str(seed),
                                         *rrd_of("explorer"),
+                                        *(["--json", str(Path(explorer_json).resolve())] if explorer_json else []),
                                         *(["--minutes", str(minutes)] if minutes is not None else []), *common]))
         try:
             arbiter.wait(timeout=timeout_s)
@@ -558,7 +573,7 @@ def cmd_run(args) -> int:
         run_id = args.run or f"run-{uuid.uuid4().hex[:8]}"
         parts = Path(tempfile.mkdtemp(prefix="semaforr-run-"))
         result = run_system(cfg, args, args.world, args.targets, run_id, parts, args.ablation, args.seed,
-                            rrd=bool(args.rrd), record=args.record)
+                            rrd=bool(args.rrd), record=args.record, explorer_json=args.explorer_json)
         if args.rrd:
             _merge_rrd(parts, str(Path(args.rrd).resolve()))
     else:
@@ -973,6 +988,8 @@ def build_parser() -> argparse.ArgumentParser:
     rn.add_argument("--run", default="", help="run id (default: a fresh one)")
     rn.add_argument("--listen", default="", help="endpoint for the simulator (default: a free loopback port)")
     rn.add_argument("--record", default="", help="record every sample on the bus to this MCAP file (zenoh transport)")
+    rn.add_argument("--explorer-json", default="", help="the explorer's summary (passage grid digest, skeleton) here "
+                                                       "(zenoh transport)")
     rn.set_defaults(func=cmd_run)
 
     xp = sub.add_parser("experiment", parents=[common],

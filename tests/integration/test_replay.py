@@ -26,10 +26,12 @@ MINUTES = "2"
 
 @pytest.fixture(scope="module")
 def recorded(tmp_path_factory):
+    """A live run of the five services, recorded (`semaforr run --transport zenoh --record`)."""
     d = tmp_path_factory.mktemp("recorded")
     done = subprocess.run([sys.executable, "-m", "services.cli", "run", "small-office", "--targets", "task-1",
                            "--transport", "zenoh", "--explore-minutes", MINUTES, "--run", "rec1",
-                           "--record", str(d / "run.mcap"), "--json", str(d / "run.json")],
+                           "--record", str(d / "run.mcap"), "--json", str(d / "run.json"),
+                           "--explorer-json", str(d / "explorer.json")],
                           env=child_env(), capture_output=True, text=True, timeout=300, cwd=d)
     assert done.returncode == 0, done.stderr[-3000:]
     return d
@@ -67,6 +69,9 @@ def test_replayed_views_rebuild_the_same_skeleton_in_an_explorer_that_follows(re
     assert replay.returncode == 0, replay_out
     summary = json.loads((tmp_path / "f.json").read_text())
     assert summary["followed"] and summary["divergences"] == 0
+    live_summary = json.loads((recorded / "explorer.json").read_text())
+    for key in ("grid_sha256", "passages", "decisions", "skeleton", "distance_m"):
+        assert summary[key] == live_summary[key], key  # the same passage grid, passages and skeleton
     live = _of(recorded / "run.mcap", "explorer/skeleton", SkeletonUpdate)
     again = _of(tmp_path / "follow.mcap", "explorer/skeleton", SkeletonUpdate)
     assert [m.version for m in again] == [m.version for m in live] and live[-1].final
