@@ -40,6 +40,20 @@ class Resume:
     tiers: dict[int, int] = field(default_factory=dict)  # decisions by tier so far
     last_step: int = -1  # the newest decision's step
     ended: bool = False
+    plan: dict | None = None  # the current target's plan, as made when it began
+    planned: bool = False  # the target record kept its plan (None: there was no plan)
+    current_tiers: dict[int, int] = field(default_factory=dict)  # the current target's decisions by tier
+    decisions: list[tuple[int, int, str]] = field(default_factory=list)  # the last two: (step, tier, rng after)
+
+    def settle(self, newest_step: int) -> str:
+        """The arbiter's random state to go on with, given the episode's newest view. A decision
+        journaled at that very view was never acted on: it is made again, so it is taken back
+        (its tier uncounted, the state before it restored)."""
+        if self.decisions and self.decisions[-1][0] == newest_step:
+            _, tier, _ = self.decisions.pop()
+            for counts in (self.tiers, self.current_tiers):
+                counts[tier] -= 1
+        return self.decisions[-1][2] if self.decisions else ""
 
 
 def _need(path: Path, k: int, rec: dict, name: str, types) -> object:
@@ -74,16 +88,39 @@ def read_journal(path: str | Path, run_id: str, episode: str) -> Resume | None:
                                 model_initial=_need(path, k, rec, "model_initial", dict))
         elif kind == "target":
             resume.current = (_need(path, k, rec, "index", int), _need(path, k, rec, "step", int))
+            resume.plan = rec.get("plan") if isinstance(rec.get("plan"), dict) else None
+            resume.planned = "plan" in rec
+            resume.current_tiers = {}
         elif kind == "decision":
             tier = _need(path, k, rec, "tier", int)
             resume.tiers[tier] = resume.tiers.get(tier, 0) + 1
+            resume.current_tiers[tier] = resume.current_tiers.get(tier, 0) + 1
             resume.last_step = _need(path, k, rec, "step", int)
+            resume.decisions = [*resume.decisions[-1:], (resume.last_step, tier, str(rec.get("rng", "")))]
         elif kind == "done":
             resume.done.append(_need(path, k, rec, "record", dict))
             resume.current = None
+            resume.plan = None
         elif kind == "end":
             resume.ended = True
     return resume
+
+
+def plan_dict(plan) -> dict | None:
+    if plan is None:
+        return None
+    return {"waypoints": [list(w) for w in plan.waypoints], "regions": list(plan.regions),
+            "start_rule": plan.start_rule, "target_rule": plan.target_rule, "cost_m": plan.cost_m,
+            "version": plan.version}
+
+
+def plan_from(d: dict | None):
+    from services.planner.core import Plan
+
+    if d is None:
+        return None
+    return Plan([tuple(w) for w in d["waypoints"]], list(d["regions"]), d["start_rule"], d["target_rule"],
+                float(d["cost_m"]), int(d["version"]))
 
 
 def record_dict(rec) -> dict:

@@ -33,7 +33,7 @@ from shared.logging import Recording
 from shared.messages import (AdviseReply, AdviseRequest, DecisionRecord, MessageError, PlanReply, PlanRequest,
                              Point, SkeletonRequest, SkeletonUpdate, View, decode, encode)
 
-from .journal import read_journal, record_from
+from .journal import plan_from, read_journal, record_from
 from .run import path_length, travel, travel_log
 from .tasks import Navigator, TargetRecord
 
@@ -276,13 +276,19 @@ class ArbiterNode:
             resumed = {}
             start_index, resume_current, initial = 0, False, None
             if where is not None:
+                rng = where.settle(last.step)
+                if rng:
+                    nav.arbiter.rng.bit_generator.state = json.loads(rng)
                 nav.records = [record_from(d, TargetRecord) for d in where.done]
-                nav.decisions_by_tier = dict(where.tiers)
+                nav.decisions_by_tier = {t: n for t, n in where.tiers.items() if n}
+                nav.missing_advice = where.tiers.get(0, 0)
                 start_index = len(where.done)
                 if where.current is not None:
                     start_index, began_at = where.current
                     first = history[0].step
-                    nav.resume(self.targets[start_index], history[began_at - first], history[began_at - first + 1:])
+                    nav.resume(self.targets[start_index], history[began_at - first], history[began_at - first + 1:],
+                               plan=plan_from(where.plan), planned=where.planned,
+                               tiers={t: n for t, n in where.current_tiers.items() if n})
                     resume_current = True
                 b = where.begin
                 initial = (b["coverage_initial"], b["model_initial"])
@@ -298,8 +304,9 @@ class ArbiterNode:
                 self.counters.step = view.step
                 decisions.put(encode(DecisionRecord(k.run_id, view.step, index, d.action, d.tier, d.advisor,
                                                     d.reason)))
-                if note is not None:
-                    note("decision", step=view.step, index=index, tier=d.tier, advisor=d.advisor, action=str(d.action))
+                if note is not None:  # with the random state after it: a resumed task ties as this one would
+                    note("decision", step=view.step, index=index, tier=d.tier, advisor=d.advisor, action=str(d.action),
+                         rng=json.dumps(nav.arbiter.rng.bit_generator.state))
                 show(index, view, d)
 
             try:

@@ -188,7 +188,7 @@ def travel(world: World, cfg: Config, nav: Navigator, view, targets, act, explor
     is told where the task is (`services.arbiter.journal`). A resumed task starts at
     `start_index` (with that target already begun, when `resume_current`) from the `initial`
     (coverage, model) the journal kept."""
-    from .journal import record_dict
+    from .journal import plan_dict, record_dict
 
     if initial is None:
         coverage_initial, model_initial = coverage_of(world, nav.skeleton), model_json(world, nav.skeleton)
@@ -203,7 +203,7 @@ def travel(world: World, cfg: Config, nav: Navigator, view, targets, act, explor
         if not (resume_current and index == start_index):
             nav.begin(target, view)
             if journal is not None:
-                journal("target", index=index, step=view.step)
+                journal("target", index=index, step=view.step, plan=plan_dict(nav.plan))
         while (action := nav.decide(view)) is not None:
             if on_decision is not None:
                 on_decision(index, view, nav.last_decision)

@@ -130,8 +130,10 @@ class Navigator:
 
     # -- one target at a time ------------------------------------------------------------------------
 
-    def begin(self, target: tuple[float, float], view: View) -> Plan | None:
-        """Start a target: plan on the newest skeleton (None when there is no plan)."""
+    def begin(self, target: tuple[float, float], view: View, plan: Plan | None = None,
+              planned: bool = False) -> Plan | None:
+        """Start a target: plan on the newest skeleton (None when there is no plan). With
+        `planned`, `plan` is the plan made when the target began (a resumed task) instead."""
         self.laser = view
         self._record = TargetRecord(tuple(map(float, target)), (float(view.pose.x), float(view.pose.y)))
         self._start_view = self._last = view
@@ -139,7 +141,7 @@ class Navigator:
         self.planner.update(self.skeleton_update())
         p = view.pose
         t1 = time.perf_counter()
-        self.plan = self.planner.plan((p.x, p.y), target)
+        self.plan = plan if planned else self.planner.plan((p.x, p.y), target)
         self.update_s.append(t1 - t0)
         self.plan_s.append(time.perf_counter() - t1)
         self.next_waypoint = 0
@@ -150,16 +152,21 @@ class Navigator:
         self._record.heading = float(p.theta)
         return self.plan
 
-    def resume(self, target: tuple[float, float], began: View, since: list[View]) -> Plan | None:
+    def resume(self, target: tuple[float, float], began: View, since: list[View], plan: Plan | None = None,
+               planned: bool = False, tiers: dict[int, int] | None = None) -> Plan | None:
         """Take up a target begun at view `began` (a restarted arbiter): `since` are the views
-        after it, up to the robot's current one. The actions, distance, collisions and decision
-        points so far come from those views; the plan is made afresh from where the robot is."""
+        after it, up to the robot's current one. The actions, distance, collisions, decision
+        points and waypoints passed come from those views; the plan is the one made at `began`
+        when it is given (`planned`), else one made afresh from where the robot is."""
         current = since[-1] if since else began
-        plan = self.begin(target, current)
+        if planned:
+            self.begin(target, began, plan, planned=True)
+        else:
+            self.begin(target, current)
         rec = self._record
-        rec.start = (float(began.pose.x), float(began.pose.y))
-        rec.heading = float(began.pose.theta)
-        self._start_view = began
+        rec.tiers = dict(tiers or {})
+        for v in [began, *since][:-1]:  # each view decided on so far (the current one is next)
+            self._pass_waypoints(v.pose)
         prev = began
         for v in since:  # the view a target begins at belongs to the decision points before it
             rec.distance_m += math.hypot(v.pose.x - prev.pose.x, v.pose.y - prev.pose.y)
@@ -170,7 +177,8 @@ class Navigator:
             prev = v
         rec.actions = current.step - began.step
         self._last = current
-        return plan
+        self.final_pose = (round(current.pose.x, 6), round(current.pose.y, 6), round(current.pose.theta, 6))
+        return self.plan
 
     def decide(self, view: View) -> Action | None:
         """The next action toward the current target, or None when the target is done."""
@@ -216,7 +224,10 @@ class Navigator:
                 self.sensed.observe(view)
         self._last = view
         self.final_pose = (round(p.x, 6), round(p.y, 6), round(p.theta, 6))
-        # waypoints passed stay passed (Enforcer heads for the next unvisited one)
+        self._pass_waypoints(p)
+
+    def _pass_waypoints(self, p) -> None:
+        """Waypoints passed stay passed (Enforcer heads for the next unvisited one)."""
         if self.plan is not None:
             wps, within = self.plan.waypoints, self.cfg.advisors.waypoint_visited_m
             # a waypoint a little further on that the robot already stands at passes the ones before it

@@ -69,10 +69,12 @@ def test_an_arbiter_killed_mid_travel_takes_the_task_up_from_its_journal(tmp_pat
     killed, back, result = _faulted(tmp_path, "arbiter", signal.SIGKILL, "travelling")
     resumed = result["resumed"]
     assert resumed["at_step"] >= killed["step"] and resumed["views_rebuilt"] == resumed["at_step"] + 1
-    assert result["targets_total"] == reference["targets_total"]
-    assert result["targets_reached"] == reference["targets_reached"]
-    assert result["exploration_time_s"] == reference["exploration_time_s"]
-    assert result["coverage_initial"] == reference["coverage_initial"]
+    # the plan of the target it was on and its random state come back too: the same run
+    for key in ("trajectory_sha256", "targets_reached", "decisions_by_tier", "exploration_time_s",
+                "coverage_initial", "final_pose"):
+        assert result[key] == reference[key], key
+    assert [(t["reached"], t["actions"], t["waypoints"]) for t in result["per_target"]] == \
+        [(t["reached"], t["actions"], t["waypoints"]) for t in reference["per_target"]]
 
 
 def test_a_simulator_killed_for_good_ends_every_service_with_a_clear_error(tmp_path):
