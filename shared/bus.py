@@ -55,6 +55,8 @@ KEY_TABLE: dict[str, tuple[str, str, str, str]] = {
                         "advisors"),
     "advisors_stats": ("advisors/stats", "queryable", "-> NodeStats", "advisors"),
     "advisors_alive": ("advisors/alive", "liveliness", "token while the advisors serve", "advisors"),
+    "advisors_advice": ("advisors/advice", "publisher", "AdviseReply (every answer given, so a recording holds them)",
+                        "advisors"),
     "arbiter_decision": ("arbiter/decision", "publisher", "DecisionRecord (every decision: tier, advisor, why)",
                          "arbiter"),
     "arbiter_result": ("arbiter/result", "publisher", "the run's JSON result (UTF-8), once at the end", "arbiter"),

@@ -85,6 +85,8 @@ class AdvisorsNode(bus.ServingNode):
         self._episode_noted = False
         if self.journal_path:
             self.journal = Journal(self.journal_path)
+        self._advice = s.declare_publisher(k.advisors_advice, encoding=bus.MSGPACK,
+                                           congestion_control=zenoh.CongestionControl.BLOCK)
         self._queryables = [s.declare_queryable(k.advisors_advise, lambda q: self.inbox.put(("query", q))),
                             s.declare_queryable(k.advisors_stats, self._on_stats)]
         self._token = s.liveliness().declare_token(k.advisors_alive)
@@ -190,6 +192,7 @@ class AdvisorsNode(bus.ServingNode):
             with self.lock:
                 self.counters.count("served")
             bus.reply(query, reply)
+        self._advice.put(encode(reply))
 
     def _work(self) -> None:
         while not self.stopped.is_set():
@@ -208,7 +211,7 @@ class AdvisorsNode(bus.ServingNode):
                     self.counters.count("dropped", f"internal error on a {kind}")
 
     def entities(self) -> list:
-        return [self._token, self._queryables, self._sub]
+        return [self._token, self._queryables, self._sub, self._advice]
 
     def close(self) -> None:
         super().close()

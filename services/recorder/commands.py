@@ -116,8 +116,8 @@ def add_parsers(sub, common, service) -> None:
                     help="publish the next view only once every --wait-for service has taken the last one")
     rp.add_argument("--wait-for", default="", help="comma-separated services (explorer, advisors, arbiter) to wait "
                                                   "for before publishing, and to pace --lockstep by")
-    rp.add_argument("--serve", default="", help="stand in for these recorded services: sim, planner (answer "
-                                               "their queries from the recording)")
+    rp.add_argument("--serve", default="", help="stand in for these recorded services: sim, planner, advisors "
+                                               "(answer their queries from the recording)")
     rp.add_argument("--wait", type=float, default=60.0, help="seconds to wait for a service")
     rp.add_argument("--info", action="store_true", help="print the samples per key and exit")
 

@@ -3,8 +3,8 @@ in which order, and how it answers for the services it stands in for.
 
 A replay runs the recorded run again around the services under test. Samples of the keys
 chosen (`only`) are published in recorded order. With `serve` it also stands in for the
-simulator (`sim`: reset, act, info, history) and the planner (`planner`: plan, learned), and
-answers from the recording: an act at step N gets the recorded view N+1 (and publishes it on
+simulator (`sim`: reset, act, info, history), the planner (`planner`: plan, learned) and the
+advisors (`advisors`: advise, from the recorded `advisors/advice`), and answers from the recording: an act at step N gets the recorded view N+1 (and publishes it on
 `sim/view`, as the simulator does), a plan request gets the next recorded plan. A view that
 answered a recorded arbiter decision is held back until the live arbiter asks for it, so the
 live services take every view in the order the recorded ones did. A request that differs
@@ -16,10 +16,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from shared.bag import BagSample
-from shared.messages import (DecisionRecord, History, MessageError, PlanRecord, PlanReply, PlanRequest, View,
-                             WorldInfo, decode)
+from shared.messages import (AdviseReply, AdviseRequest, DecisionRecord, History, MessageError, PlanRecord,
+                             PlanReply, PlanRequest, View, WorldInfo, decode)
 
-SERVABLE = ("sim", "planner")
+SERVABLE = ("sim", "planner", "advisors")
 
 
 class Diverged(RuntimeError):
@@ -51,6 +51,7 @@ class ReplayScript:
         self.view_samples: dict[int, BagSample] = {}
         self.world: WorldInfo | None = None
         self.plans: list[PlanRecord] = []
+        self.advice: dict[int, AdviseReply] = {}
         decided: set[int] = set()
         explored = False
         for s in puts:
@@ -64,6 +65,9 @@ class ReplayScript:
                     self.world = decode(s.payload, WorldInfo)
                 elif name == "planner/plans":
                     self.plans.append(decode(s.payload, PlanRecord))
+                elif name == "advisors/advice":
+                    reply = decode(s.payload, AdviseReply)
+                    self.advice[reply.step] = reply
                 elif name == "arbiter/decision":
                     decided.add(decode(s.payload, DecisionRecord).step)
                 elif name == "explorer/skeleton":
@@ -85,7 +89,8 @@ class ReplayScript:
                     self.items.append(Item(None, step, held=True))
                     continue
             if self.only is None or name in self.only:
-                if "planner" in self.serve and name == "planner/plans":
+                if ("planner" in self.serve and name == "planner/plans") or \
+                        ("advisors" in self.serve and name == "advisors/advice"):
                     continue  # served on request, not published
                 self.items.append(Item(s, step))
         self.newest = -1  # the newest view published or served
@@ -139,6 +144,15 @@ class ReplayScript:
                                   f"({rec.request.target.x:.3f}, {rec.request.target.y:.3f})")
         self.plan_index += 1
         return rec.reply
+
+    # -- standing in for the advisors -------------------------------------------------------------
+
+    def advise(self, req: AdviseRequest) -> AdviseReply:
+        reply = self.advice.get(req.step)
+        if reply is None:
+            return self._diverged(f"advice for step {req.step}: the recording has none (did the recorded "
+                                  f"advisors publish advisors/advice?)")
+        return reply
 
     def _diverged(self, what: str):
         self.divergences.append(what)

@@ -18,7 +18,7 @@ import zenoh
 from shared import bus
 from shared.bag import BagWriter
 from shared.config import Config
-from shared.messages import (ActRequest, HistoryRequest, MessageError, NodeStats, PlanReply, PlanRequest,
+from shared.messages import (ActRequest, AdviseReply, AdviseRequest, HistoryRequest, MessageError, NodeStats, PlanReply, PlanRequest,
                              ResetRequest, SimReply, SkeletonUpdate, View, decode)
 
 from .core import Diverged, ReplayScript
@@ -109,6 +109,10 @@ class ReplayNode(bus.ServingNode):
                                s.declare_queryable(k.sim_history, lambda q: self._serve(q, self._on_history)),
                                s.declare_queryable(k.sim_stats, self._on_stats),
                                s.liveliness().declare_token(k.sim_alive)]
+        if "advisors" in self.script.serve:
+            self._entities += [s.declare_queryable(k.advisors_advise, lambda q: self._serve(q, self._on_advise)),
+                               s.declare_queryable(k.advisors_stats, self._on_stats),
+                               s.liveliness().declare_token(k.advisors_alive)]
         if "planner" in self.script.serve:
             self._entities += [s.declare_queryable(k.planner_plan, lambda q: self._serve(q, self._on_plan)),
                                s.declare_queryable(k.planner_learned, lambda q: self._serve(q, self._on_learned)),
@@ -168,6 +172,9 @@ class ReplayNode(bus.ServingNode):
         reply = self.script.plan(decode(payload, PlanRequest))
         self.plans += 1
         return reply
+
+    def _on_advise(self, payload: bytes):
+        return self.script.advise(decode(payload, AdviseRequest))
 
     def _on_learned(self, payload: bytes):
         msg = decode(payload, SkeletonUpdate)
@@ -267,4 +274,6 @@ def _step_of(payload: bytes) -> int:
 def _refusal(key: str, error: str):
     if key.endswith(("/plan", "/learned")):
         return PlanReply(ok=False, error=error)
+    if key.endswith("/advise"):
+        return AdviseReply(ok=False, error=error)
     return SimReply(ok=False, error=error)

@@ -105,6 +105,28 @@ def test_advisors_and_arbiter_against_a_recording_make_the_recorded_decisions(re
         _of(recorded / "run.mcap", "arbiter/decision", DecisionRecord)
 
 
+def test_the_arbiter_alone_against_a_recording_makes_the_recorded_decisions(recorded, tmp_path):
+    """The replay stands in for the simulator, the planner and the advisors (their recorded
+    answers): the arbiter is the only live service."""
+    ep = f"tcp/127.0.0.1:{free_port()}"
+    replay = spawn_service(["replay", str(recorded / "run.mcap"), "--serve", "sim,planner,advisors", "--only",
+                            "sim/world,sim/view,explorer/skeleton", "--lockstep", "--wait-for", "arbiter",
+                            "--listen", ep])
+    try:
+        arbiter = subprocess.run([sys.executable, "-m", "services.cli", "arbiter", "small-office", "--targets",
+                                  "task-1", "--run", "rec1", "--connect", ep, "--json", str(tmp_path / "a.json")],
+                                 env=child_env(), capture_output=True, text=True, timeout=180)
+        assert arbiter.returncode == 0, arbiter.stderr[-3000:]
+        replay.wait(60)
+    finally:
+        replay_out = stop_service(replay)
+    assert replay.returncode == 0, replay_out
+    live = json.loads((recorded / "run.json").read_text())
+    again = json.loads((tmp_path / "a.json").read_text())
+    for key in ("trajectory_sha256", "decisions_by_tier", "final_pose", "per_target"):
+        assert again[key] == live[key], key
+
+
 def test_a_recording_converts_to_a_rerun_file(recorded, tmp_path):
     from rerun.chunk import RrdReader
 
