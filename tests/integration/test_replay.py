@@ -78,13 +78,15 @@ def test_replayed_views_rebuild_the_same_skeleton_in_an_explorer_that_follows(re
     assert again == live  # same versions, regions, edges, views at the regions' centres
 
 
-def test_advisors_and_arbiter_against_a_recording_make_the_recorded_decisions(recorded, tmp_path):
+def _arbiter_against_the_recording(recorded, tmp_path, serve: str, live_services: list[str]):
+    """The arbiter (and `live_services`) live, the replay standing in for `serve`, a recorder on
+    the replay's bus; (the replay's summary, the recorded result, the result again)."""
     ep = f"tcp/127.0.0.1:{free_port()}"
-    replay = spawn_service(["replay", str(recorded / "run.mcap"), "--serve", "sim,planner", "--only",
+    replay = spawn_service(["replay", str(recorded / "run.mcap"), "--serve", serve, "--only",
                             "sim/world,sim/view,explorer/skeleton", "--lockstep",
-                            "--wait-for", "advisors,arbiter,recorder", "--listen", ep])
-    rec = spawn_service(["record", "--run", "rec1", "--connect", ep, "--out", str(tmp_path / "again.mcap")])
-    advisors = spawn_service(["advisors", "--run", "rec1", "--connect", ep])
+                            "--wait-for", ",".join([*live_services, "arbiter", "recorder"]), "--listen", ep])
+    others = [spawn_service(["record", "--run", "rec1", "--connect", ep, "--out", str(tmp_path / "again.mcap")])]
+    others += [spawn_service([name, "--run", "rec1", "--connect", ep]) for name in live_services]
     try:
         arbiter = subprocess.run([sys.executable, "-m", "services.cli", "arbiter", "small-office", "--targets",
                                   "task-1", "--run", "rec1", "--connect", ep, "--json", str(tmp_path / "a.json")],
@@ -93,12 +95,16 @@ def test_advisors_and_arbiter_against_a_recording_make_the_recorded_decisions(re
         replay.wait(60)
     finally:
         replay_out = stop_service(replay)
-        stop_service(advisors)
-        stop_service(rec)
+        for proc in others:
+            stop_service(proc)
     assert replay.returncode == 0, replay_out
-    assert json.loads(replay_out.strip().splitlines()[-1])["divergences"] == []
-    live = json.loads((recorded / "run.json").read_text())
-    again = json.loads((tmp_path / "a.json").read_text())
+    return (json.loads(replay_out.strip().splitlines()[-1]), json.loads((recorded / "run.json").read_text()),
+            json.loads((tmp_path / "a.json").read_text()))
+
+
+def test_advisors_and_arbiter_against_a_recording_make_the_recorded_decisions(recorded, tmp_path):
+    summary, live, again = _arbiter_against_the_recording(recorded, tmp_path, "sim,planner", ["advisors"])
+    assert summary["divergences"] == []
     for key in ("trajectory_sha256", "targets_reached", "decisions_by_tier", "final_pose", "per_target"):
         assert again[key] == live[key], key
     assert _of(tmp_path / "again.mcap", "arbiter/decision", DecisionRecord) == \
@@ -108,21 +114,7 @@ def test_advisors_and_arbiter_against_a_recording_make_the_recorded_decisions(re
 def test_the_arbiter_alone_against_a_recording_makes_the_recorded_decisions(recorded, tmp_path):
     """The replay stands in for the simulator, the planner and the advisors (their recorded
     answers): the arbiter is the only live service."""
-    ep = f"tcp/127.0.0.1:{free_port()}"
-    replay = spawn_service(["replay", str(recorded / "run.mcap"), "--serve", "sim,planner,advisors", "--only",
-                            "sim/world,sim/view,explorer/skeleton", "--lockstep", "--wait-for", "arbiter",
-                            "--listen", ep])
-    try:
-        arbiter = subprocess.run([sys.executable, "-m", "services.cli", "arbiter", "small-office", "--targets",
-                                  "task-1", "--run", "rec1", "--connect", ep, "--json", str(tmp_path / "a.json")],
-                                 env=child_env(), capture_output=True, text=True, timeout=180)
-        assert arbiter.returncode == 0, arbiter.stderr[-3000:]
-        replay.wait(60)
-    finally:
-        replay_out = stop_service(replay)
-    assert replay.returncode == 0, replay_out
-    live = json.loads((recorded / "run.json").read_text())
-    again = json.loads((tmp_path / "a.json").read_text())
+    summary, live, again = _arbiter_against_the_recording(recorded, tmp_path, "sim,planner,advisors", [])
     for key in ("trajectory_sha256", "decisions_by_tier", "final_pose", "per_target"):
         assert again[key] == live[key], key
 
