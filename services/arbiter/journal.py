@@ -140,3 +140,33 @@ def record_from(d: dict, cls):
     if "tiers" in kw:
         kw["tiers"] = {int(t): n for t, n in kw["tiers"].items()}
     return cls(**kw)
+
+
+def take_up(nav, where: Resume, history: list, targets: list) -> tuple[int, bool, tuple, dict]:
+    """Put a fresh `Navigator` (built on the episode's views and the planner's skeleton) where
+    the journal left the task: the arbiter's random state, the targets done, the decisions by
+    tier, and the current target with its plan. (the target to go on from, whether it is
+    already begun, the initial (coverage, model), what the result says of the resumption)."""
+    import json
+
+    from .tasks import TargetRecord
+
+    last = history[-1]
+    rng = where.settle(last.step)
+    if rng:
+        nav.arbiter.rng.bit_generator.state = json.loads(rng)
+    nav.records = [record_from(d, TargetRecord) for d in where.done]
+    nav.decisions_by_tier = {t: n for t, n in where.tiers.items() if n}
+    nav.missing_advice = where.tiers.get(0, 0)
+    start_index, begun = len(where.done), False
+    if where.current is not None:
+        start_index, began_at = where.current
+        first = history[0].step
+        nav.resume(targets[start_index], history[began_at - first], history[began_at - first + 1:],
+                   plan=plan_from(where.plan), planned=where.planned,
+                   tiers={t: n for t, n in where.current_tiers.items() if n})
+        begun = True
+    initial = (where.begin["coverage_initial"], where.begin["model_initial"])
+    resumed = {"at_step": last.step, "target_index": start_index, "targets_done_before": len(where.done),
+               "views_rebuilt": len(history), "skeleton_version": nav.skeleton.version}
+    return start_index, begun, initial, resumed

@@ -33,9 +33,9 @@ from shared.logging import Recording
 from shared.messages import (AdviseReply, AdviseRequest, DecisionRecord, MessageError, PlanReply, PlanRequest,
                              Point, SkeletonRequest, SkeletonUpdate, View, decode, encode)
 
-from .journal import plan_from, read_journal, record_from
+from .journal import read_journal, take_up
 from .run import path_length, travel, travel_log
-from .tasks import Navigator, TargetRecord
+from .tasks import Navigator
 
 log = logging.getLogger("semaforr.arbiter")
 
@@ -60,6 +60,21 @@ class Patience:
         log.error("%s did not come back within %g s: going on without it", service, self.rejoin_s)
         self.gave_up[service] = p.generation(service)
         return False
+
+    def ask(self, service: str, call):
+        """`call()` once the service is up; asked again once if the service was lost during it (the
+        news may come after the empty reply). (the answer, or None and why there is none)."""
+        for attempt in (0, 1):
+            if not self.up(service):
+                return None, f"the {service} are gone (liveliness lost)" if service == "advisors" else \
+                    f"the {service} is gone (liveliness lost)"
+            try:
+                return call(), ""
+            except (bus.RequestTimeout, RuntimeError, MessageError) as exc:
+                if attempt == 0 and self.presence.wait_lost(service, 2.0):
+                    continue
+                return None, str(exc)
+        return None, "unreachable"  # pragma: no cover
 
 
 class RemotePlanner:
@@ -91,20 +106,22 @@ class RemotePlanner:
 
     def plan(self, start: tuple[float, float], target: tuple[float, float]) -> Plan | None:
         req = PlanRequest(self.keys.run_id, Point(*start), Point(*target))
-        for attempt in (0, 1):
-            if self.patience is not None and not self.patience.up("planner"):
-                return None
+
+        def ask() -> PlanReply:
             if self.latest is not None and self._generation() != self.sent_generation:
                 self.update(self.latest)  # a restarted planner: what it plans on first
+            return decode(bus.request(self.session, self.keys.planner_plan, encode(req), self.timeout_s), PlanReply)
+
+        if self.patience is None:
             try:
-                reply = decode(bus.request(self.session, self.keys.planner_plan, encode(req), self.timeout_s),
-                               PlanReply)
-                break
+                reply, why = ask(), ""
             except (bus.RequestTimeout, RuntimeError, MessageError) as exc:
-                if attempt == 0 and self.patience is not None and self.patience.presence.wait_lost("planner", 2.0):
-                    continue  # lost during the request (the news may come after the empty reply): wait, ask again
-                log.warning("no plan (%s): the advisors steer without one", exc)
-                return None
+                reply, why = None, str(exc)
+        else:
+            reply, why = self.patience.ask("planner", ask)
+        if reply is None:
+            log.warning("no plan (%s): the advisors steer without one", why)
+            return None
         if not reply.ok:
             return None
         return Plan([(w.x, w.y) for w in reply.waypoints], list(reply.regions), reply.start_rule, reply.target_rule,
@@ -151,18 +168,13 @@ class ArbiterNode:
     def _advise(self, req: AdviseRequest, view: View) -> AdviseReply | None:
         """The advisors' reply. Lost advisors are waited for (the robot stays put meanwhile, so a
         restart changes nothing but time); advisors that do not come back cost a pause each."""
-        for attempt in (0, 1):
-            if not self.patience.up("advisors"):
-                return AdviseReply(ok=False, step=req.step, error="the advisors are gone (liveliness lost)")
-            try:
-                return decode(bus.request(self.session, self.keys.advisors_advise, encode(req),
-                                          self.cfg.bus.request_timeout_s), AdviseReply)
-            except (bus.RequestTimeout, RuntimeError, MessageError) as exc:
-                if attempt == 0 and self.presence.wait_lost("advisors", 2.0):
-                    continue  # lost during the request (the news may come after the empty reply): wait, ask again
-                log.warning("step %d: no advice (%s); deciding without it", req.step, exc)
-                return None
-        return None
+        reply, why = self.patience.ask("advisors", lambda: decode(
+            bus.request(self.session, self.keys.advisors_advise, encode(req), self.cfg.bus.request_timeout_s),
+            AdviseReply))
+        if reply is None:
+            log.warning("step %d: no advice (%s); deciding without it", req.step, why)
+            return AdviseReply(ok=False, step=req.step, error=why)
+        return reply
 
     def _snapshot(self) -> SkeletonUpdate | None:
         """The skeleton a restarted arbiter takes up: the planner's (explored and learned), else
@@ -276,24 +288,7 @@ class ArbiterNode:
             resumed = {}
             start_index, resume_current, initial = 0, False, None
             if where is not None:
-                rng = where.settle(last.step)
-                if rng:
-                    nav.arbiter.rng.bit_generator.state = json.loads(rng)
-                nav.records = [record_from(d, TargetRecord) for d in where.done]
-                nav.decisions_by_tier = {t: n for t, n in where.tiers.items() if n}
-                nav.missing_advice = where.tiers.get(0, 0)
-                start_index = len(where.done)
-                if where.current is not None:
-                    start_index, began_at = where.current
-                    first = history[0].step
-                    nav.resume(self.targets[start_index], history[began_at - first], history[began_at - first + 1:],
-                               plan=plan_from(where.plan), planned=where.planned,
-                               tiers={t: n for t, n in where.current_tiers.items() if n})
-                    resume_current = True
-                b = where.begin
-                initial = (b["coverage_initial"], b["model_initial"])
-                resumed = {"at_step": last.step, "target_index": start_index, "targets_done_before": len(where.done),
-                           "views_rebuilt": len(history), "skeleton_version": nav.skeleton.version}
+                start_index, resume_current, initial, resumed = take_up(nav, where, history, self.targets)
             elif note is not None:
                 note("begin", run_id=k.run_id, episode=sim.status()[1], seed=self.seed, ablation=self.ablation,
                      targets=[list(t) for t in self.targets], explore=list(explore))
