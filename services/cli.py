@@ -151,6 +151,7 @@ def cmd_advisors(args) -> int:
 def cmd_arbiter(args) -> int:
     """The arbiter node alone: wait for the explorer's final skeleton (or reset, with --ablation),
     then run the task against the running services; write the run's JSON."""
+    from services.arbiter.journal import JournalError
     from services.arbiter.node import ArbiterNode
     from shared import bus
     from shared.logging import Recording
@@ -172,6 +173,9 @@ def cmd_arbiter(args) -> int:
     except bus.ServiceGone as exc:
         print(f"semaforr arbiter: error: {exc}", file=sys.stderr)
         return 3
+    except JournalError as exc:
+        print(f"semaforr arbiter: error: {exc}", file=sys.stderr)
+        return 2
     finally:
         rec.close()
         bar.close()

@@ -355,3 +355,15 @@ def describe(cfg: Config | None = None) -> list[tuple[str, Any, str]]:
         for f in dataclasses.fields(sub):
             rows.append((f"{section.name}.{f.name}", getattr(sub, f.name), f.metadata.get("doc", "")))
     return rows
+
+
+def decision_digest(cfg: Config) -> str:
+    """A digest of every parameter that shapes decisions (all but `bus` and `log`, which differ
+    between the processes of one run): a journal resumes only under the config it was written
+    under."""
+    import hashlib
+    import json
+    from dataclasses import asdict
+
+    body = {k: v for k, v in asdict(cfg).items() if k not in ("bus", "log")}
+    return hashlib.sha256(json.dumps(body, sort_keys=True, default=str).encode()).hexdigest()[:16]

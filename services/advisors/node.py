@@ -19,7 +19,7 @@ import time
 import zenoh
 
 from shared import bus
-from shared.config import Config
+from shared.config import Config, decision_digest
 from shared.journal import Journal, records
 from shared.messages import AdviseReply, AdviseRequest, MessageError, View, decode, encode
 
@@ -40,6 +40,7 @@ class AdvisorsNode(bus.ServingNode):
         field, Unwedge's marks, ...) is what it was, not just the sensed map."""
         super().__init__()
         self.journal_path, self.resume = journal, resume
+        self._config = decision_digest(config)
         self.journal: Journal | None = None
         self._last_regions: bytes | None = None
         self.pending: tuple[AdviseRequest, View] | None = None  # journaled, maybe never answered
@@ -118,6 +119,11 @@ class AdvisorsNode(bus.ServingNode):
                 continue
             if rec.get("t") == "episode":
                 mine = rec.get("run_id") == self.keys.run_id and rec.get("id") == episode
+                if mine and rec.get("config", self._config) != self._config:
+                    log.error("journal %s was written under config %s, these advisors run %s: not replaying it "
+                              "(the sensed map is rebuilt from the views alone)", self.journal_path,
+                              rec.get("config"), self._config)
+                    mine = False
             elif rec.get("t") == "req" and mine:
                 try:
                     req = decode(rec["m"], AdviseRequest)
@@ -134,7 +140,7 @@ class AdvisorsNode(bus.ServingNode):
         if self.journal is None:
             return
         if not self._episode_noted and self.sim is not None:
-            self.journal.write("episode", run_id=self.keys.run_id, id=self.sim.status()[1])
+            self.journal.write("episode", run_id=self.keys.run_id, id=self.sim.status()[1], config=self._config)
             self._episode_noted = True
             self._last_regions = None
         same = req.regions == self._last_regions

@@ -65,9 +65,11 @@ def _need(path: Path, k: int, rec: dict, name: str, types) -> object:
     return rec[name]
 
 
-def read_journal(path: str | Path, run_id: str, episode: str) -> Resume | None:
+def read_journal(path: str | Path, run_id: str, episode: str, config: str = "") -> Resume | None:
     """The task's position, or None when there is no journal of this run and this simulator
-    episode (a fresh id at every reset) with travel begun."""
+    episode (a fresh id at every reset) with travel begun. A journal of this episode written
+    under another config (`shared.config.decision_digest`) is refused: resuming it would not be
+    the run it was."""
     path = Path(path)
     resume: Resume | None = None
     for k, rec in enumerate(records(path)):
@@ -79,6 +81,9 @@ def read_journal(path: str | Path, run_id: str, episode: str) -> Resume | None:
                 resume = None  # another run's, or another episode's: start afresh
                 continue
             _need(path, k, rec, "targets", list)
+            if config and rec.get("config", config) != config:
+                raise JournalError(str(path), f"record {k}.config", f"written under config {rec['config']}, this "
+                                   f"arbiter runs {config}: start it with the same --config and --set")
             resume = Resume(begin=rec)
             continue
         if resume is None:

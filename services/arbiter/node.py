@@ -27,7 +27,7 @@ from services.advisors.panel import sensed_map
 from services.planner.core import Plan
 from services.simulator.client import SimClient
 from shared import bus
-from shared.config import Config
+from shared.config import Config, decision_digest
 from shared.journal import Journal
 from shared.logging import Recording
 from shared.messages import (AdviseReply, AdviseRequest, DecisionRecord, MessageError, PlanReply, PlanRequest,
@@ -227,7 +227,7 @@ class ArbiterNode:
             last: View | None = None
             where = None
             if self.journal_path and self.resume:
-                where = read_journal(self.journal_path, k.run_id, sim.status()[1])
+                where = read_journal(self.journal_path, k.run_id, sim.status()[1], decision_digest(cfg))
                 if where is not None and where.ended:
                     where = None  # that run is over: this is a new one
             history = sim.history() if where is not None else []
@@ -290,7 +290,8 @@ class ArbiterNode:
             if where is not None:
                 start_index, resume_current, initial, resumed = take_up(nav, where, history, self.targets)
             elif note is not None:
-                note("begin", run_id=k.run_id, episode=sim.status()[1], seed=self.seed, ablation=self.ablation,
+                note("begin", run_id=k.run_id, episode=sim.status()[1], config=decision_digest(cfg), seed=self.seed,
+                     ablation=self.ablation,
                      targets=[list(t) for t in self.targets], explore=list(explore))
 
             show = travel_log(rec, nav, cfg, robot=False)  # the simulator's recording shows the robot

@@ -7,10 +7,10 @@ from services.arbiter.journal import JournalError, read_journal
 from shared.journal import Journal
 
 
-def _journal(path, episode="e1", run_id="r"):
+def _journal(path, episode="e1", run_id="r", config="c1"):
     j = Journal(path)
-    j.write("begin", run_id=run_id, episode=episode, seed=0, ablation=False, targets=[[1.0, 2.0], [3.0, 4.0]],
-            explore=[120.0, 70.0])
+    j.write("begin", run_id=run_id, episode=episode, config=config, seed=0, ablation=False,
+            targets=[[1.0, 2.0], [3.0, 4.0]], explore=[120.0, 70.0])
     j.write("initial", coverage_initial=0.2, model_initial={"regions": []})
     j.write("target", index=0, step=10, plan=None)
     j.write("decision", step=10, index=0, tier=1, advisor="Victory", action="forward[1]", rng="s10")
@@ -53,3 +53,18 @@ def test_a_record_of_the_wrong_shape_names_the_file_and_the_record(tmp_path):
     j.close()
     with pytest.raises(JournalError, match=r"a\.journal: record 5\.index"):
         read_journal(path, "r", "e1")
+
+
+def test_a_journal_written_under_another_config_is_refused_not_resumed(tmp_path):
+    from shared.config import Config, decision_digest
+
+    path = tmp_path / "a.journal"
+    _journal(path, config=decision_digest(Config())).close()
+    assert read_journal(path, "r", "e1", decision_digest(Config())) is not None
+    other = Config()
+    other.navigation.actions_per_target = 500
+    with pytest.raises(JournalError, match="written under config"):
+        read_journal(path, "r", "e1", decision_digest(other))
+    quiet = Config()
+    quiet.bus.request_timeout_s = 3.0  # the bus and the logs are not the decisions
+    assert read_journal(path, "r", "e1", decision_digest(quiet)) is not None
