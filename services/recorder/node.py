@@ -95,7 +95,7 @@ class ReplayNode(bus.ServingNode):
         self.published = self.acts = self.plans = 0
         self._pubs: dict[str, zenoh.Publisher] = {}
         self._entities: list = []
-        self.gone: set[str] = set()
+        self.gone: set[str] = set()  # services waited for that have since finished or died
 
     # -- standing in ------------------------------------------------------------------------
 
@@ -212,7 +212,6 @@ class ReplayNode(bus.ServingNode):
             key = f"{bus.PREFIX}/{k.run_id}/{service}/alive"
             if not bus.wait_for_liveliness(self.session, key, self.wait_s):
                 raise TimeoutError(f"replay: nothing alive on {key} after {self.wait_s:g} s")
-        self.gone: set[str] = set()  # services waited for that have since finished or died
 
         def watch(service: str):
             def on_token(sample: zenoh.Sample) -> None:
