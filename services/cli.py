@@ -451,6 +451,7 @@ def cmd_explorer(args) -> int:
         if args.follow:
             summary["followed"] = True
             summary["divergences"] = len(sim.divergences)
+            summary["dropped"] = sim.dropped  # malformed samples on the followed keys
         if args.json:
             Path(args.json).write_text(json.dumps(summary, indent=1))
         print(json.dumps(summary), flush=True)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import zenoh
 
 from shared import bus
+import logging
 import queue
 import time
 
@@ -17,6 +18,8 @@ from shared.messages import (ActRequest, Action, History, HistoryRequest, Messag
                              View, WorldInfo, decode, encode)
 
 from .core import ActionRefused, Simulator
+
+log = logging.getLogger("semaforr.simulator.client")
 
 
 class SimRefused(RuntimeError):
@@ -131,8 +134,9 @@ class ViewFeed:
                         self.last_step = view.step
                         if want == "view":
                             return view
-            except MessageError:
+            except MessageError as exc:
                 self.dropped += 1
+                log.warning("dropped a malformed sample on %s: %s", key, exc)
 
     def info(self) -> WorldInfo:
         return self.world if self.world is not None else self._next("world")
