@@ -917,7 +917,13 @@ def build_parser() -> argparse.ArgumentParser:
                         help="override one parameter, e.g. --set laser.beams=360 (repeatable)")
     common.add_argument("-v", "--verbose", action="store_true")
 
-    p = argparse.ArgumentParser(prog="semaforr", description=__doc__.split("\n")[0], parents=[common])
+    # The top level takes --config and --set too, under their own names: a subcommand's parser
+    # would otherwise overwrite them with its defaults (argparse copies every default it has).
+    p = argparse.ArgumentParser(prog="semaforr", description=__doc__.split("\n")[0])
+    p.add_argument("--config", dest="config_before", default=None, help="YAML file of parameters")
+    p.add_argument("--set", dest="set_before", action="append", metavar="KEY=VALUE", default=[],
+                   help="override one parameter (repeatable; also after the subcommand)")
+    p.add_argument("-v", "--verbose", dest="verbose_before", action="store_true")
     sub = p.add_subparsers(dest="command", required=True)
 
     up = sub.add_parser("up", parents=[common], help="the main job: all five services as processes, explore then a task")
@@ -1167,7 +1173,13 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     from worlds import WorldError
 
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.config_before and getattr(args, "config", None) and args.config_before != args.config:
+        parser.error("--config is given twice (before and after the subcommand)")
+    args.config = getattr(args, "config", None) or args.config_before
+    args.set = [*args.set_before, *(getattr(args, "set", None) or [])]
+    args.verbose = getattr(args, "verbose", False) or args.verbose_before
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO,
                         format="%(asctime)s %(name)s %(levelname)s %(message)s", stream=sys.stderr)
     try:
