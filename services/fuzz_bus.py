@@ -16,7 +16,7 @@ import time
 import numpy as np
 import zenoh
 
-from shared import bus
+from shared import bus, keys
 from shared.fuzz import garbage
 from shared.messages import (ActRequest, Action, AdviseRequest, EdgeMsg, HistoryRequest, NodeStats, PlanRequest,
                              Point, Pose, RegionMsg, ResetRequest, SkeletonRequest, SkeletonUpdate, View, decode)
@@ -24,8 +24,8 @@ from shared.messages import (ActRequest, Action, AdviseRequest, EdgeMsg, History
 from .faults import Drill
 
 
-def templates(run_id: str) -> dict[str, object]:
-    """A valid message for every key that takes a payload, by key name."""
+def templates(run_id: str) -> dict[type, object]:
+    """A valid message of every type a key takes, by type."""
     ranges = np.full(660, 3.0, dtype="<f4").tobytes()
     view = View(run_id, 3, 0.3, Pose(5.0, 5.0, 0.2), -2.0, 2.0, 4.0 / 659, 0.1, 25.0, ranges, False,
                 Action("forward", 1))
@@ -33,46 +33,39 @@ def templates(run_id: str) -> dict[str, object]:
                                                   RegionMsg(8.0, 5.0, 1.0, 1, 0.0, b"", 4)],
                               [EdgeMsg(0, 1, 3.0, 6.0, 5.0, 7.0, 5.0)], False, -2.0, 4.0 / 659, 25.0)
     return {
-        "sim/reset": ResetRequest(run_id, "", Pose(5.0, 5.0, 0.0), 1),
-        "sim/act": ActRequest(run_id, 0, Action("forward", 0)),
-        "sim/history": HistoryRequest(run_id, 0, 10),
-        "planner/plan": PlanRequest(run_id, Point(5.0, 5.0), Point(8.0, 5.0)),
-        "planner/learned": skeleton,
-        "planner/snapshot": SkeletonRequest(run_id),
-        "advisors/advise": AdviseRequest(run_id, 3, Point(8.0, 5.0), [Point(6.0, 5.0)], 0, 1, [Point(5.0, 5.0)],
-                                         np.zeros((1, 3), "<f8").tobytes()),
-        "explorer/snapshot": SkeletonRequest(run_id),
-        "sim/view": view,
-        "explorer/skeleton": skeleton,
+        ResetRequest: ResetRequest(run_id, "", Pose(5.0, 5.0, 0.0), 1),
+        ActRequest: ActRequest(run_id, 0, Action("forward", 0)),
+        HistoryRequest: HistoryRequest(run_id, 0, 10),
+        PlanRequest: PlanRequest(run_id, Point(5.0, 5.0), Point(8.0, 5.0)),
+        SkeletonUpdate: skeleton,
+        SkeletonRequest: SkeletonRequest(run_id),
+        AdviseRequest: AdviseRequest(run_id, 3, Point(8.0, 5.0), [Point(6.0, 5.0)], 0, 1, [Point(5.0, 5.0)],
+                                     np.zeros((1, 3), "<f8").tobytes()),
+        View: view,
     }
 
 
-# who takes each key's inputs (queries: the server; puts: every follower that counts them)
-TAKERS = {
-    "sim/reset": ["simulator"], "sim/act": ["simulator"], "sim/history": ["simulator"],
-    "planner/plan": ["planner"], "planner/learned": ["planner"], "planner/snapshot": ["planner"],
-    "advisors/advise": ["advisors"], "explorer/snapshot": ["explorer"],
-    "sim/view": ["advisors", "arbiter"], "explorer/skeleton": ["planner", "arbiter"],
-}
-PUTS = ("sim/view", "explorer/skeleton")
-STATS = {"simulator": "sim/stats", "planner": "planner/stats", "advisors": "advisors/stats",
-         "arbiter": "arbiter/stats", "explorer": "explorer/stats"}
+# The targets, from the key table: every queryable that takes a request (its server counts the
+# garbage) and every publisher that services follow (each follower counts it).
+TARGETS: dict[str, keys.Key] = {k.path: k for k in keys.TABLE
+                                if (k.kind == keys.QUERYABLE and k.request is not None) or k.followers}
+TAKERS = {path: list(k.followers) if k.kind == keys.PUBLISHER else [k.owner] for path, k in TARGETS.items()}
 
 
 def _stats(session, run_id: str, service: str) -> NodeStats | None:
     try:
-        return decode(bus.request(session, f"{bus.PREFIX}/{run_id}/{STATS[service]}", b"", 5.0), NodeStats)
+        return decode(bus.request(session, keys.Keys(run_id).stats(service), b"", 5.0), NodeStats)
     except (bus.RequestTimeout, RuntimeError):
         return None
 
 
-def _throw(session, run_id: str, keys, inputs: int, seed: int, sent: dict, kinds: dict) -> None:
+def _throw(session, run_id: str, paths, inputs: int, seed: int, sent: dict, kinds: dict) -> None:
     msgs = templates(run_id)
-    for k, name in enumerate(keys):
-        key = f"{bus.PREFIX}/{run_id}/{name}"
-        payloads = garbage(msgs[name], inputs, seed + k)
+    for k, name in enumerate(paths):
+        key = keys.Keys(run_id).of(name)
+        payloads = garbage(msgs[TARGETS[name].request], inputs, seed + k)
         pub = session.declare_publisher(key, encoding=bus.MSGPACK, congestion_control=zenoh.CongestionControl.BLOCK) \
-            if name in PUTS else None
+            if TARGETS[name].kind == keys.PUBLISHER else None
         for kind, payload in payloads:
             if pub is not None:
                 pub.put(payload)

@@ -1,9 +1,9 @@
-"""The one way to open a Zenoh session, and the one table of key expressions.
+"""The one way to open a Zenoh session, and what sessions do with it: requests, liveliness.
 
 Embedded default: peers on loopback with explicit endpoints and multicast scouting off, so a
 run never meets strangers on the LAN. Compose: clients of a router (`eclipse/zenoh`).
 
-Every key lives under `semaforr/<run_id>/`. The table below is also in the README.
+Every key lives under `semaforr/<run_id>/`; the table of keys is `shared.keys`.
 """
 
 from __future__ import annotations
@@ -17,84 +17,13 @@ from dataclasses import dataclass
 import zenoh
 
 from .config import BusConfig
+from .keys import PREFIX, Keys  # noqa: F401  (Keys: the bus's names for one run's keys)
 
 log = logging.getLogger("semaforr.bus")
 
-PREFIX = "semaforr"
 MSGPACK = zenoh.Encoding("application/msgpack")
 DEFAULT_PORT = 7447
 DEFAULT_ENDPOINT = f"tcp/127.0.0.1:{DEFAULT_PORT}"
-
-# name -> (key under semaforr/<run_id>/, kind of endpoint, message, who serves or publishes)
-KEY_TABLE: dict[str, tuple[str, str, str, str]] = {
-    "sim_reset": ("sim/reset", "queryable", "ResetRequest -> SimReply", "simulator"),
-    "sim_act": ("sim/act", "queryable", "ActRequest -> SimReply", "simulator"),
-    "sim_view": ("sim/view", "publisher", "View (every view, after reset and after each act)", "simulator"),
-    "sim_stats": ("sim/stats", "queryable", "-> NodeStats", "simulator"),
-    "sim_info": ("sim/info", "queryable", "-> WorldInfo (name and footprint)", "simulator"),
-    "sim_alive": ("sim/alive", "liveliness", "token while the simulator serves", "simulator"),
-    "sim_world": ("sim/world", "publisher", "WorldInfo (at every reset, so a recording knows the footprint)",
-                  "simulator"),
-    "sim_history": ("sim/history", "queryable", "HistoryRequest -> History (a page of the episode's views; a "
-                    "restarted service rebuilds its state from them)", "simulator"),
-    "explorer_skeleton": ("explorer/skeleton", "publisher", "SkeletonUpdate (each new version; the last is final)",
-                          "explorer"),
-    "explorer_snapshot": ("explorer/snapshot", "queryable", "SkeletonRequest -> SkeletonUpdate (newest)",
-                          "explorer"),
-    "explorer_stats": ("explorer/stats", "queryable", "-> NodeStats", "explorer"),
-    "explorer_alive": ("explorer/alive", "liveliness", "token while the explorer runs", "explorer"),
-    "planner_plan": ("planner/plan", "queryable", "PlanRequest -> PlanReply (on the newest skeleton)", "planner"),
-    "planner_stats": ("planner/stats", "queryable", "-> NodeStats", "planner"),
-    "planner_alive": ("planner/alive", "liveliness", "token while the planner serves", "planner"),
-    "planner_plans": ("planner/plans", "publisher", "PlanRecord (every plan served: request and reply)", "planner"),
-    "planner_snapshot": ("planner/snapshot", "queryable", "SkeletonRequest -> SkeletonUpdate (the skeleton it "
-                         "plans on: explored and learned)", "planner"),
-    "planner_learned": ("planner/learned", "queryable", "SkeletonUpdate (learned in travel) -> PlanReply "
-                        "(ok, the version now held)", "planner"),
-    "advisors_advise": ("advisors/advise", "queryable", "AdviseRequest -> AdviseReply (for the view of that step)",
-                        "advisors"),
-    "advisors_stats": ("advisors/stats", "queryable", "-> NodeStats", "advisors"),
-    "advisors_alive": ("advisors/alive", "liveliness", "token while the advisors serve", "advisors"),
-    "advisors_advice": ("advisors/advice", "publisher", "AdviseReply (every answer given, so a recording holds them)",
-                        "advisors"),
-    "arbiter_decision": ("arbiter/decision", "publisher", "DecisionRecord (every decision: tier, advisor, why)",
-                         "arbiter"),
-    "arbiter_result": ("arbiter/result", "publisher", "the run's JSON result (UTF-8), once at the end", "arbiter"),
-    "arbiter_alive": ("arbiter/alive", "liveliness", "token while the arbiter runs a task", "arbiter"),
-    "arbiter_stats": ("arbiter/stats", "queryable", "-> NodeStats", "arbiter"),
-    "recorder_alive": ("recorder/alive", "liveliness", "token while a recorder writes the run's samples", "recorder"),
-    "recorder_stats": ("recorder/stats", "queryable", "-> NodeStats (step: the newest view recorded)", "recorder"),
-}
-
-
-@dataclass(frozen=True)
-class Keys:
-    """The concrete key expressions of one run."""
-
-    run_id: str
-
-    def __post_init__(self):
-        if not self.run_id or any(c in self.run_id for c in "/*$?#"):
-            raise ValueError(f"run_id {self.run_id!r} must be non-empty and free of / * $ ? #")
-
-    def key(self, name: str) -> str:
-        return f"{PREFIX}/{self.run_id}/{KEY_TABLE[name][0]}"
-
-    def __getattr__(self, name: str) -> str:
-        if name in KEY_TABLE:
-            return self.key(name)
-        raise AttributeError(name)
-
-    @property
-    def everything(self) -> str:
-        return f"{PREFIX}/{self.run_id}/**"
-
-
-def key_table_markdown() -> str:
-    rows = ["| key (under `semaforr/<run_id>/`) | kind | message | served by |", "|---|---|---|---|"]
-    for key, kind, message, who in KEY_TABLE.values():
-        rows.append(f"| `{key}` | {kind} | {message} | {who} |")
-    return "\n".join(rows)
 
 
 def zenoh_config(bus: BusConfig) -> zenoh.Config:

@@ -2,7 +2,8 @@
 
 One YAML file (docs/security.example.yaml, described in docs/SECURITY.md) says who each service
 is on the bus: a username and where its password comes from (a file or an environment
-variable), and, with TLS, its certificate and key. From it and `bus.KEY_TABLE` come:
+variable), and, with TLS, its certificate and key. From it and the key table
+(`shared.keys`) come:
 
 - `router_config(security, listen)`: the router's config (a dict, written as JSON5 for the
   eclipse/zenoh image's `--config FILE`): the user/password dictionary, TLS on the listener and
@@ -33,11 +34,11 @@ from pathlib import Path
 
 import yaml
 
-from .bus import KEY_TABLE, PREFIX
+from .keys import OWNERS, PREFIX, TABLE
 from .config import ConfigError
 
 # every service that owns a key, in the key table's order
-SERVICES: tuple[str, ...] = tuple(dict.fromkeys(owner for *_, owner in KEY_TABLE.values()))
+SERVICES: tuple[str, ...] = OWNERS
 
 # what the owner of a key of each kind may send into the router on it
 OWNER_MESSAGES = {
@@ -276,7 +277,7 @@ def access_control(security: Security) -> dict:
         subjects.append(subject)
         own = []
         for kind, messages in OWNER_MESSAGES.items():
-            keys = [_key(security, key) for key, k, _, owner in KEY_TABLE.values() if owner == name and k == kind]
+            keys = [_key(security, k.path) for k in TABLE if k.owner == name and k.kind == kind]
             if keys:
                 own.append(f"{name}-{kind}")
                 rules.append({"id": own[-1], "permission": "allow", "flows": ["ingress"], "messages": messages,

@@ -23,7 +23,7 @@ import yaml
 import zenoh
 
 from services.cli import child_env, free_port, spawn_service, stop_service
-from shared import bus
+from shared import bus, keys
 from shared.config import BusConfig
 from shared.security import SecurityError, access_control, apply_client, load_security
 
@@ -304,9 +304,9 @@ def test_the_access_list_lets_each_key_be_written_only_by_its_owner():
     assert writers["semaforr/*/sim/view"] == {"simulator"}
     assert writers["semaforr/*/sim/act"] == {"simulator"}
     assert writers["semaforr/*/advisors/advise"] == {"advisors"}
-    for key, _, _, owner in bus.KEY_TABLE.values():
-        if owner in sec.services:
-            assert writers[f"semaforr/*/{key}"] == {owner}, key
+    for k in keys.TABLE:
+        if k.owner in sec.services:
+            assert writers[f"semaforr/*/{k.path}"] == {k.owner}, k.path
     assert "semaforr/*/**" not in writers  # everyone reads there, nobody writes
 
 

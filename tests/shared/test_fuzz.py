@@ -9,20 +9,21 @@ import pytest
 from services.fuzz_bus import templates
 from shared.fuzz import MUTATIONS, garbage, mutants
 from shared.messages import (AdviseReply, CommentMsg, DecisionRecord, History, MessageError, NodeStats,
-                             PlanRecord, PlanReply, Point, RulingMsg, SimReply, WorldInfo, Action, decode)
+                             PlanRecord, PlanReply, PlanRequest, Point, RulingMsg, SimReply, View, WorldInfo, Action,
+                             decode)
 
 EXTRA = {
-    "sim_reply": SimReply(True, "", templates("r")["sim/view"]),
+    "sim_reply": SimReply(True, "", templates("r")[View]),
     "node_stats": NodeStats("planner", 1, 1, 0, 0, "", 3),
     "world_info": WorldInfo("w", 0.0, 0.0, 10.0, 5.0),
     "plan_reply": PlanReply(True, "", 2, [Point(1.0, 2.0)], [0, 1], "a", "b", 3.0),
-    "plan_record": PlanRecord(templates("r")["planner/plan"], PlanReply(True, "", 2, [Point(1.0, 2.0)])),
+    "plan_record": PlanRecord(templates("r")[PlanRequest], PlanReply(True, "", 2, [Point(1.0, 2.0)])),
     "advise_reply": AdviseReply(True, 3, "", [RulingMsg("Victory", Action("forward", 1), [], "why")],
                                 [CommentMsg("ElbowRoom", np.ones(4, "<f8").tobytes())]),
     "decision": DecisionRecord("r", 3, 0, Action("left", 1), 3, "ElbowRoom", "votes"),
-    "history": History("r", 5, [templates("r")["sim/view"]], True, "", "e1"),
+    "history": History("r", 5, [templates("r")[View]], True, "", "e1"),
 }
-MESSAGES = {**{k: v for k, v in templates("r").items()}, **EXTRA}
+MESSAGES = {**{cls.KIND: msg for cls, msg in templates("r").items()}, **EXTRA}
 
 
 @pytest.mark.parametrize("name", sorted(MESSAGES))
@@ -42,7 +43,7 @@ def test_every_mutation_of_a_message_is_refused_with_a_message_error_only(name):
 
 
 def test_garbage_keeps_only_what_the_decoder_refuses():
-    msg = templates("r")["sim/view"]
+    msg = templates("r")[View]
     payloads = garbage(msg, 200, seed=1)
     assert len(payloads) == 200
     for _, payload in payloads:
