@@ -14,9 +14,7 @@ import platform
 import resource
 import subprocess
 import sys
-import tempfile
 import time
-from pathlib import Path
 
 
 def _machine() -> str:
@@ -34,9 +32,11 @@ def peak_memory_mb(argv: list[str], env=None) -> tuple[float, float, int]:
 
 
 def bench_all(world_spec: str, targets: str, cfg, seed: int = 0, zenoh: bool = True, progress=print,
-              env=None) -> dict:
+              env=None, config_args: list[str] = ()) -> dict:
+    """`config_args`: the --config / --set flags the services over Zenoh and the measured run get."""
     from services.arbiter.run import run_task
-    from services.cli import read_targets, run_system
+    from services.launch import Plan, run_system
+    from worlds import read_targets
     from services.explorer.bench import explore_once
     from services.planner.bench import bench_plan
     from services.simulator.bench import bench_laser
@@ -66,18 +66,18 @@ def bench_all(world_spec: str, targets: str, cfg, seed: int = 0, zenoh: bool = T
     out = {"world": world.name, "targets": targets, "machine": _machine()}
     if zenoh:
         progress("the same run over Zenoh (five services) ...")
-        import argparse
         import uuid
 
-        args = argparse.Namespace(set=[f"explorer.minutes={cfg.explorer.minutes}"], config=None, listen="", run="")
-        remote = run_system(cfg, args, world_spec, targets, f"bench-{uuid.uuid4().hex[:8]}",
-                            Path(tempfile.mkdtemp(prefix="semaforr-bench-")), seed=seed)
+        minutes = ["--set", f"explorer.minutes={cfg.explorer.minutes}"]
+        remote = run_system(Plan(world_spec, targets, f"bench-{uuid.uuid4().hex[:8]}",
+                                 config_args=[*config_args, *minutes], seed=seed))
         rows.append(("Zenoh round trip per decision (median over the in-process one)",
                      f"{remote['decision_ms']['median'] - local['decision_ms']['median']:.3f}", "ms"))
         rows.append(("same trajectory over Zenoh", str(remote["trajectory_sha256"] == local["trajectory_sha256"]), ""))
     progress("peak memory of a run ...")
     peak, wall, code = peak_memory_mb([sys.executable, "-m", "services.cli", "run", world_spec, "--targets", targets,
-                                       "--seed", str(seed), "--set", f"explorer.minutes={cfg.explorer.minutes}"],
+                                       "--seed", str(seed), *config_args,
+                                       "--set", f"explorer.minutes={cfg.explorer.minutes}"],
                                       env=env)
     rows.append(("peak memory of a run (max resident set)", f"{peak:.0f}", "MB"))
     out["rows"] = [{"figure": f, "value": v, "unit": u} for f, v, u in rows]

@@ -18,70 +18,27 @@ import time
 from pathlib import Path
 
 from shared import bus
-from shared.config import Config
 from shared.messages import NodeStats, decode
 
-SERVICES = ("explorer", "planner", "advisors", "arbiter")
+from .launch import SERVICES as SPECS
+from .launch import Plan, System, spawn
+
+DRILLED = ("explorer", "planner", "advisors", "arbiter")  # killed and restarted, one per run
 
 
-class Drill:
+class Drill(System):
+    """The services of a run the way compose starts them (`--resume` everywhere, journals), to
+    kill one and start it again."""
+
     def __init__(self, world: str = "small-office", targets: str = "task-1", minutes: float = 2.0,
                  run_id: str = "drill", out: Path | None = None, rejoin_s: float = 20.0, rrd: bool = False,
                  record: bool = True, extra: list[str] | None = None):
-        from services.cli import free_port
-
-        self.out = Path(out or tempfile.mkdtemp(prefix="semaforr-drill-"))
-        self.run_id = run_id
-        self.endpoint = f"tcp/127.0.0.1:{free_port()}"
-        common = ["--run", run_id, "--connect", self.endpoint, "--set", f"bus.rejoin_timeout_s={rejoin_s:g}",
-                  *(extra or [])]
-        rrd_of = (lambda name: ["--rrd", str(self.out / f"{name}.rrd")]) if rrd else (lambda name: [])
-        self.commands = {
-            "simulator": ["simulator", "--world", world, "--run", run_id, "--listen", self.endpoint,
-                          *rrd_of("simulator"), *common[4:]],
-            "recorder": ["record", "--out", str(self.out / "run.mcap"), *common],
-            "planner": ["planner", *common],
-            "advisors": ["advisors", "--resume", "--journal", str(self.out / "advisors.journal"), *common],
-            "arbiter": ["arbiter", world, "--targets", targets, "--resume", "--json", str(self.out / "result.json"),
-                        *rrd_of("arbiter"), *common],
-            "explorer": ["explorer", "--exit", "--resume", "--wait-for", "advisors,arbiter", "--minutes",
-                         f"{minutes:g}", *rrd_of("explorer"), *common],
-        }
-        if not record:
-            del self.commands["recorder"]
-        self.procs: dict[str, subprocess.Popen] = {}
-        self.outputs: dict[str, list[str]] = {}
-        self.session = None
-        self.presence: bus.Presence | None = None
-
-    # -- the system ---------------------------------------------------------------------------
-
-    def _spawn(self, name: str) -> None:
-        from services.cli import spawn_service
-
-        self.procs[name] = spawn_service(self.commands[name])
-
-    def start(self, hold: tuple[str, ...] = ()) -> "Drill":
-        """Start every service but those in `hold` (start them later with `start_service`)."""
-        cfg = Config()
-        cfg.bus.mode, cfg.bus.listen, cfg.bus.connect = "peer", [], [self.endpoint]
-        self._spawn("simulator")
-        self.session = bus.open_session(cfg.bus)
-        self.presence = bus.Presence(self.session, self.run_id, ["sim", "recorder", *SERVICES])
-        self._up("sim", "simulator")
-        for name in ("recorder", "planner", "advisors", "arbiter", "explorer"):
-            if name in self.commands and name not in hold:
-                self.start_service(name)
-        return self
-
-    def start_service(self, name: str) -> None:
-        self._spawn(name)
-        if name != "explorer":  # the explorer's token comes only once the others are up
-            self._up(name, name)
-
-    def _up(self, token: str, name: str, timeout_s: float = 60.0) -> None:
-        if not self.presence.wait(token, timeout_s):
-            raise RuntimeError(f"{name} did not come up:\n{self.stop(name)}")
+        out = Path(out or tempfile.mkdtemp(prefix="semaforr-drill-"))
+        super().__init__(Plan(world, targets, run_id, config_args=["--set", f"bus.rejoin_timeout_s={rejoin_s:g}",
+                                                                   *(extra or [])],
+                              minutes=minutes, out=out, rrd=rrd, record=str(out / "run.mcap") if record else "",
+                              resume=True))
+        self.out, self.run_id = out, run_id
 
     def step(self) -> int:
         """The simulator's newest step (-1 when it does not answer)."""
@@ -101,7 +58,7 @@ class Drill:
 
     def kill(self, name: str, sig: int = signal.SIGKILL, timeout_s: float = 30.0) -> dict:
         """Send `sig`; return when the loss shows on the bus: the step and how long it took (s)."""
-        token = "sim" if name == "simulator" else name
+        token = SPECS[name].token
         step = self.step()
         t0 = time.monotonic()
         self.procs[name].send_signal(sig)
@@ -109,13 +66,13 @@ class Drill:
             raise TimeoutError(f"{name} did not go within {timeout_s:g} s of signal {sig}")
         noticed = time.monotonic() - t0
         self.procs[name].wait(timeout_s)
-        self.outputs.setdefault(name, []).append(self.stop(name))
+        self.stop(name)
         return {"service": name, "signal": signal.Signals(sig).name, "step": step, "noticed_s": noticed, "t0": t0}
 
     def restart(self, name: str, killed: dict, timeout_s: float = 60.0) -> dict:
         """Start `name` again; how long until its token is back and until the run moved on."""
-        self._spawn(name)
-        token = "sim" if name == "simulator" else name
+        self.procs[name] = spawn(self.commands[name])
+        token = SPECS[name].token
         if not self.presence.wait(token, timeout_s):
             raise TimeoutError(f"{name} did not come back within {timeout_s:g} s")
         back = time.monotonic() - killed["t0"]
@@ -139,33 +96,9 @@ class Drill:
         path = self.out / "result.json"
         return {"returncode": proc.returncode, "result": json.loads(path.read_text()) if path.exists() else None}
 
-    def stop(self, name: str) -> str:
-        from services.cli import stop_service
-
-        proc = self.procs.get(name)
-        return stop_service(proc) if proc is not None else ""
-
-    def close(self) -> dict[str, str]:
-        outs = {}
-        for name in ("explorer", "arbiter", "advisors", "planner", "recorder", "simulator"):
-            if name in self.procs:
-                outs[name] = self.stop(name)
-        if self.presence is not None:
-            self.presence.undeclare()
-        if self.session is not None:
-            self.session.close()
-            self.session = None
-        return outs
-
-    def __enter__(self) -> "Drill":
-        return self.start()
-
-    def __exit__(self, *exc) -> None:
-        self.close()
-
 
 def bench_faults(world: str = "small-office", targets: str = "task-1", minutes: float = 2.0, progress=print,
-                 services=SERVICES, simulator: bool = True, explorer_at: int = 40, travel_at: int = 30) -> dict:
+                 services=DRILLED, simulator: bool = True, explorer_at: int = 40, travel_at: int = 30) -> dict:
     """Each service killed (SIGKILL) once mid-run and started again, each in its own run; and the
     simulator killed for good. Every figure is measured on the bus from outside."""
     rows = []
@@ -191,8 +124,8 @@ def bench_faults(world: str = "small-office", targets: str = "task-1", minutes: 
         d.wait_step(_travel_step(d) + travel_at)
         t0 = time.monotonic()
         d.kill("simulator")
-        while len(ends) < len(SERVICES) and time.monotonic() - t0 < 60:
-            for name in SERVICES:
+        while len(ends) < len(DRILLED) and time.monotonic() - t0 < 60:
+            for name in DRILLED:
                 if name not in ends and d.procs[name].poll() is not None:
                     ends[name] = (d.procs[name].returncode, time.monotonic() - t0)
             time.sleep(0.01)

@@ -12,7 +12,6 @@ import json
 import logging
 import threading
 import time
-from dataclasses import dataclass
 
 import zenoh
 
@@ -77,30 +76,6 @@ def wait_for_liveliness(session: zenoh.Session, key: str, timeout_s: float) -> b
         sub.undeclare()
 
 
-@dataclass
-class Counters:
-    """What a node counts of its inputs: received, served, dropped (did not decode), refused
-    (decoded but not acceptable), and the last error; served on its `stats` key."""
-
-    received: int = 0
-    served: int = 0
-    dropped: int = 0
-    refused: int = 0
-    last_error: str = ""
-    step: int = -1  # the newest step taken in (a replay with --lockstep waits on it)
-
-    def count(self, kind: str, error: str = "") -> None:
-        setattr(self, kind, getattr(self, kind) + 1)
-        if error:
-            self.last_error = error
-
-    def stats(self, node: str):
-        from .messages import NodeStats
-
-        return NodeStats(node=node, received=self.received, served=self.served, dropped=self.dropped,
-                         refused=self.refused, last_error=self.last_error, step=self.step)
-
-
 def reply(query: zenoh.Query, msg) -> None:
     """Answer a query with one message (msgpack)."""
     from .messages import encode
@@ -108,84 +83,11 @@ def reply(query: zenoh.Query, msg) -> None:
     query.reply(query.key_expr, encode(msg), encoding=MSGPACK)
 
 
-def serve_snapshot(query: zenoh.Query, lock, counters: "Counters", run_id: str, held) -> None:
-    """Answer a `SkeletonRequest` with the skeleton held (the explorer's newest, the planner's):
-    a malformed request, another run's or nothing held yet is counted and answered with an error."""
-    from .messages import MessageError, SkeletonRequest, decode, encode
-
-    with lock:
-        counters.count("received")
-        try:
-            req = decode(query.payload.to_bytes() if query.payload is not None else b"", SkeletonRequest)
-            if req.run_id != run_id:
-                raise MessageError("skeleton_request", "run_id", f"{req.run_id!r} is not this run")
-            if held is None:
-                raise MessageError("skeleton_request", "", "no skeleton held yet")
-            payload = encode(held)
-            counters.count("served")
-        except MessageError as exc:
-            counters.count("dropped", str(exc))
-            log.warning("dropped a snapshot request on %s: %s", query.key_expr, exc)
-            query.reply_err(str(exc).encode())
-            return
-    query.reply(query.key_expr, payload, encoding=MSGPACK)
-
-
 def undeclare_all(*entities) -> None:
     """Undeclare tokens, queryables, subscribers and publishers (lists are flattened)."""
     for e in entities:
         for item in (e if isinstance(e, (list, tuple)) else [e]):
             item.undeclare()
-
-
-class ServingNode:
-    """What every serving node shares: counters behind a lock, a `stats` answer, and serving
-    until `stop()`; `close()` undeclares what `entities()` lists and closes the session."""
-
-    node_name = "node"
-
-    def __init__(self):
-        self.lock = threading.Lock()
-        self.counters = Counters()
-        self.stopped = threading.Event()
-        self.session: zenoh.Session | None = None
-        self.exit_code = 0
-        self._sim: "Presence | None" = None
-        self._rejoin_s = 30.0
-
-    def entities(self) -> list:
-        return []
-
-    def watch_simulator(self, run_id: str, rejoin_s: float) -> None:
-        """Serve only while the simulator lives: once it has been gone `rejoin_s`, stop with exit code 3."""
-        self._sim = Presence(self.session, run_id, ["sim"])
-        self._rejoin_s = rejoin_s
-
-    def _on_stats(self, query: zenoh.Query) -> None:
-        with self.lock:
-            msg = self.counters.stats(self.node_name)
-        reply(query, msg)
-
-    def run(self) -> None:
-        """Serve until `stop()` (a signal handler calls it), or until the simulator watched is gone."""
-        while not self.stopped.wait(0.2):
-            if self._sim is not None and self._sim.lost_for("sim") > self._rejoin_s:
-                log.error("%s: the simulator is gone and did not come back within %g s: exiting",
-                          self.node_name, self._rejoin_s)
-                self.exit_code = 3
-                return
-
-    def stop(self) -> None:
-        self.stopped.set()
-
-    def close(self) -> None:
-        self.stopped.set()
-        if self.session is not None:
-            if self._sim is not None:
-                self._sim.undeclare()
-            undeclare_all(*self.entities())
-            self.session.close()
-            self.session = None
 
 
 class RequestTimeout(TimeoutError):

@@ -172,3 +172,30 @@ class Recording:
             self.rec.flush()
             self.rec.disconnect()
             self.rec = None
+
+
+def kept_path(path: str) -> str:
+    """`path`, or when a file is there already (a restarted service's crashed recording) the
+    next free `name.N.ext` beside it: what the dead process wrote is never overwritten."""
+    from pathlib import Path
+
+    if not path or not Path(path).exists():
+        return path or ""
+    p = Path(path)
+    n = 1
+    while (again := p.with_name(f"{p.stem}.{n}{p.suffix}")).exists():
+        n += 1
+    return str(again)
+
+
+def merge_rrd(parts, out: str) -> None:
+    """Merge every `.rrd` in the folder `parts` (one per service) into `out` (`rerun rrd merge`)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    pieces = sorted(str(p) for p in Path(parts).glob("*.rrd"))
+    merged = subprocess.run([sys.executable, "-m", "rerun", "rrd", "merge", *pieces, "-o", out],
+                            capture_output=True, text=True)
+    if merged.returncode != 0:
+        raise RuntimeError(f"rerun rrd merge failed: {merged.stderr}")

@@ -82,4 +82,16 @@ def check_start(world: World, body_radius: float) -> None:
 
 
 __all__ = ["Area", "LaserSpec", "StartPose", "World", "WorldError", "load_world", "builtin_names",
-           "check_start", "DEFAULT_WORLD"]
+           "check_start", "read_targets", "DEFAULT_WORLD"]
+
+
+def read_targets(world: World, spec: str) -> list[tuple[float, float]]:
+    """A world's named target list, or a SemaFORR target file (one `x y` per line)."""
+    from .menge import read_targets as read_conf
+
+    if spec in world.targets:
+        return list(world.targets[spec])
+    if not Path(spec).exists():
+        names = ", ".join(world.targets) or "none"
+        raise WorldError(spec, "<targets>", f"no such file, and not a target list of {world.name} ({names})")
+    return read_conf(Path(spec))

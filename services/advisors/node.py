@@ -18,7 +18,7 @@ import time
 
 import zenoh
 
-from shared import bus
+from shared.node import Node, Refused
 from shared.config import Config, decision_digest
 from shared.journal import Journal, records
 from shared.messages import AdviseReply, AdviseRequest, MessageError, View, decode, encode
@@ -30,22 +30,20 @@ log = logging.getLogger("semaforr.advisors")
 KEEP_VIEWS = 256  # views kept for requests that come late
 
 
-class AdvisorsNode(bus.ServingNode):
-    node_name = "advisors"
+class AdvisorsNode(Node):
+    service = "advisors"
 
     def __init__(self, config: Config, run_id: str, bounds: tuple[float, float, float, float] | None = None,
                  journal: str = "", resume: bool = False):
         """`journal`: every request answered is written there first; with `resume`, a restart
         replays that journal over the simulator's views, so the advisors' own memory (FindAWay's
         field, Unwedge's marks, ...) is what it was, not just the sensed map."""
-        super().__init__()
+        super().__init__(config, run_id)
         self.journal_path, self.resume = journal, resume
         self._config = decision_digest(config)
         self.journal: Journal | None = None
         self._last_regions: bytes | None = None
         self.pending: tuple[AdviseRequest, View] | None = None  # journaled, maybe never answered
-        self.cfg = config
-        self.keys = bus.Keys(run_id)
         self.bounds = bounds
         self.panel: Panel | None = None
         self.inbox: queue.Queue = queue.Queue()
@@ -54,7 +52,7 @@ class AdvisorsNode(bus.ServingNode):
         self.recovered = 0  # views taken from the simulator's history at start
 
     def start(self, wait_s: float = 30.0) -> "AdvisorsNode":
-        self.session = s = bus.open_session(self.cfg.bus)
+        s = self.open()
         k = self.keys
         sim = None
         if self.bounds is None:  # the footprint comes from the simulator (never the walls)
@@ -64,7 +62,7 @@ class AdvisorsNode(bus.ServingNode):
             sim.wait_ready(wait_s)
             self.bounds = sim.info().bounds
         self.panel = Panel(self.cfg, self.bounds)
-        self._sub = s.declare_subscriber(k.sim_view, lambda sample: self.inbox.put(("view", sample.payload.to_bytes())))
+        self.subscriber(k.sim_view, lambda sample: self.inbox.put(("view", sample.payload.to_bytes())))
         if sim is not None:
             # joined mid-episode (a restart): the sensed map is rebuilt from every view so far, and
             # with a journal the requests answered before are answered again, in the same order
@@ -86,28 +84,21 @@ class AdvisorsNode(bus.ServingNode):
         self._episode_noted = False
         if self.journal_path:
             self.journal = Journal(self.journal_path)
-        self._advice = s.declare_publisher(k.advisors_advice, encoding=bus.MSGPACK,
-                                           congestion_control=zenoh.CongestionControl.BLOCK)
-        self._queryables = [s.declare_queryable(k.advisors_advise, lambda q: self.inbox.put(("query", q))),
-                            s.declare_queryable(k.advisors_stats, self._on_stats)]
-        self._token = s.liveliness().declare_token(k.advisors_alive)
+        self._advice = self.publisher(k.advisors_advice)
+        self.queryable(k.advisors_advise, lambda q: self.inbox.put(("query", q)))
+        self.hold_token()
         self._worker = threading.Thread(target=self._work, name="advisors", daemon=True)
         self._worker.start()
         if sim is not None:
-            self.watch_simulator(k.run_id, self.cfg.bus.rejoin_timeout_s)
+            self.watch_simulator()
         return self
 
     # -- the worker: views and requests in arrival order -----------------------------------------
 
     def _take_view(self, payload: bytes) -> None:
-        try:
-            view = decode(payload, View)
-        except MessageError as exc:
-            with self.lock:
-                self.counters.count("dropped", str(exc))
-            log.warning("dropped a malformed view: %s", exc)
-            return
-        self._observe(view)
+        view = self.take(payload, View, "view")
+        if view is not None:
+            self._observe(view)
 
     def _journaled(self, episode: str) -> dict[int, AdviseRequest]:
         """The requests answered before in this run and simulator episode, by step (the journal)."""
@@ -162,17 +153,11 @@ class AdvisorsNode(bus.ServingNode):
             del self.views[old]
 
     def _answer(self, query: zenoh.Query) -> None:
-        with self.lock:
-            self.counters.count("received")
-        try:
-            req = decode(query.payload.to_bytes() if query.payload is not None else b"", AdviseRequest)
-        except MessageError as exc:
-            with self.lock:
-                self.counters.count("dropped", str(exc))
-            log.warning("dropped a malformed advise request: %s", exc)
-            with query:
-                bus.reply(query, AdviseReply(ok=False, error=f"malformed request: {exc}"))
-            return
+        self.answer(query, AdviseRequest, self._advise, lambda why: AdviseReply(ok=False, error=why), locked=False)
+
+    def _advise(self, req: AdviseRequest) -> AdviseReply:
+        """The panel's answer for the view of the request's step, once that view has come (the
+        views that come meanwhile are taken in order; other requests wait their turn)."""
         deadline = time.monotonic() + self.cfg.bus.request_timeout_s
         while req.step not in self.views and time.monotonic() < deadline:
             try:
@@ -185,20 +170,15 @@ class AdvisorsNode(bus.ServingNode):
                 self.inbox.put((kind, item))  # another request: after this one
                 time.sleep(0.001)
         view = self.views.get(req.step)
-        with query:
-            if view is None:
-                with self.lock:
-                    self.counters.count("refused", f"no view of step {req.step}")
-                bus.reply(query, AdviseReply(ok=False, step=req.step, error=f"no view of step {req.step} arrived"))
-                return
-            if self.pending is not None and self.pending[0].step == req.step:
-                self.pending = None  # asked again: answered once, now
-            self._note(req)
-            reply = self.panel.advise(req, view)
-            with self.lock:
-                self.counters.count("served")
-            bus.reply(query, reply)
+        if view is None:
+            why = f"no view of step {req.step} arrived"
+            raise Refused(why, AdviseReply(ok=False, step=req.step, error=why))
+        if self.pending is not None and self.pending[0].step == req.step:
+            self.pending = None  # asked again: answered once, now
+        self._note(req)
+        reply = self.panel.advise(req, view)
         self._advice.put(encode(reply))
+        return reply
 
     def _work(self) -> None:
         while not self.stopped.is_set():
@@ -215,9 +195,6 @@ class AdvisorsNode(bus.ServingNode):
                 log.exception("advisors: failed on a %s", kind)
                 with self.lock:
                     self.counters.count("dropped", f"internal error on a {kind}")
-
-    def entities(self) -> list:
-        return [self._token, self._queryables, self._sub, self._advice]
 
     def close(self) -> None:
         super().close()

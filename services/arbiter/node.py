@@ -30,11 +30,13 @@ from shared import bus
 from shared.config import Config, decision_digest
 from shared.journal import Journal
 from shared.logging import Recording
+from shared.node import Node
 from shared.messages import (AdviseReply, AdviseRequest, DecisionRecord, MessageError, PlanReply, PlanRequest,
                              Point, SkeletonRequest, SkeletonUpdate, View, decode, encode)
 
 from .journal import read_journal, take_up
-from .run import path_length, travel, travel_log
+from .following import Followed
+from .run import travel, travel_log
 from .tasks import Navigator
 
 log = logging.getLogger("semaforr.arbiter")
@@ -128,42 +130,59 @@ class RemotePlanner:
                     reply.cost_m, reply.skeleton_version)
 
 
-class ArbiterNode:
+class ArbiterNode(Node):
+    service = "arbiter"
+
     def __init__(self, config: Config, run_id: str, world, targets: list[tuple[float, float]], seed: int = 0,
                  ablation: bool = False, recording: Recording | None = None, progress=None,
                  journal: str = "", resume: bool = False):
         """`world` is used only to score the run (coverage against the true free space), never to decide.
         `journal`: where the task's position is written as it goes; with `resume`, a journal of
         this run that has travel begun is taken up where it stopped (a restarted arbiter)."""
+        super().__init__(config, run_id)
         self.journal_path, self.resume = journal, resume
-        self.cfg, self.world, self.targets = config, world, targets
+        self.world, self.targets = world, targets
         self.seed, self.ablation = seed, ablation
-        self.keys = bus.Keys(run_id)
         self.rec = recording or Recording(run_id)
         self.progress = progress
         self.views: queue.Queue = queue.Queue()
         self.final: SkeletonUpdate | None = None
         self.got_final = threading.Event()
-        self.counters = bus.Counters()
         self.presence: bus.Presence | None = None
         self.patience: Patience | None = None
-        self.session: zenoh.Session | None = None
+
+    def start(self) -> "ArbiterNode":
+        self.open()
+        k = self.keys
+        # the views are followed from the first one on, and no longer once exploration is over
+        self._views = self.session.declare_subscriber(k.sim_view, lambda sample: self.views.put(sample.payload.to_bytes()))
+        self.subscriber(k.explorer_skeleton, self._on_skeleton)
+        self.hold_token()
+        self.presence = bus.Presence(self.session, k.run_id, ["sim", "explorer", "planner", "advisors"],
+                                     step=lambda: self.counters.step)
+        self.patience = Patience(self.presence, self.cfg.bus.rejoin_timeout_s)
+        self._decisions = self.publisher(k.arbiter_decision)
+        return self
+
+    def _stop_following(self) -> None:
+        if self._views is not None:
+            self._views.undeclare()
+            self._views = None
+
+    def close(self) -> None:
+        self._stop_following()
+        if self.presence is not None:
+            self.presence.undeclare()
+            self.presence = None
+        super().close()
 
     def _on_skeleton(self, sample: zenoh.Sample) -> None:
-        try:
-            msg = decode(sample.payload.to_bytes(), SkeletonUpdate)
-        except MessageError as exc:
-            self.counters.count("dropped", str(exc))
-            log.warning("dropped a malformed skeleton update: %s", exc)
-            return
-        if msg.final:
+        msg = self.take(sample.payload.to_bytes(), SkeletonUpdate, "skeleton update")
+        if msg is not None and msg.final:
             self.final = msg
             self.got_final.set()
             if self.presence is not None:
                 self.presence.retire("explorer")
-
-    def _on_stats(self, query: zenoh.Query) -> None:
-        bus.reply(query, self.counters.stats("arbiter"))
 
     def _advise(self, req: AdviseRequest, view: View) -> AdviseReply | None:
         """The advisors' reply. Lost advisors are waited for (the robot stays put meanwhile, so a
@@ -194,137 +213,106 @@ class ArbiterNode:
             payload = self.views.get(timeout=timeout_s)
         except queue.Empty:
             return None
-        try:
-            return decode(payload, View)
-        except MessageError as exc:
-            self.counters.count("dropped", str(exc))
-            log.warning("dropped a malformed view: %s", exc)
-            return None
+        return self.take(payload, View, "view")
+
+    def _follow_exploration(self, followed: Followed, timeout_s: float) -> None:
+        """Every view the explorer's actions produce, up to the final skeleton's step."""
+        cfg = self.cfg
+        deadline = time.monotonic() + timeout_s
+        while True:
+            if self.got_final.is_set() and followed.last is not None and followed.last.step >= self.final.step:
+                return
+            if time.monotonic() > deadline:
+                raise RuntimeError(f"no final skeleton within {timeout_s:g} s")
+            for who in ("explorer", "sim"):
+                if self.presence.lost_for(who) > cfg.bus.rejoin_timeout_s:
+                    raise bus.ServiceGone(f"the {'simulator' if who == 'sim' else who} is gone before "
+                                          f"exploration ended (liveliness lost) and did not come back "
+                                          f"within {cfg.bus.rejoin_timeout_s:g} s")
+            view = self._next_view(0.5)
+            if view is not None and followed.observe(view):
+                self.counters.step = view.step
 
     def run(self, wait_s: float = 60.0, explore_timeout_s: float = 3600.0) -> dict:
+        """The task, from exploration's end (or the journal's position) to the run's JSON, which is
+        published on `arbiter/result` and returned."""
         t_wall = time.perf_counter()
         cfg, k = self.cfg, self.keys
-        self.session = s = bus.open_session(cfg.bus)
-        sub_views = s.declare_subscriber(k.sim_view, lambda sample: self.views.put(sample.payload.to_bytes()))
-        sub_skeleton = s.declare_subscriber(k.explorer_skeleton, self._on_skeleton)
-        stats = s.declare_queryable(k.arbiter_stats, self._on_stats)
-        token = s.liveliness().declare_token(k.arbiter_alive)
-        self.presence = bus.Presence(s, k.run_id, ["sim", "explorer", "planner", "advisors"],
-                                     step=lambda: self.counters.step)
-        self.patience = Patience(self.presence, cfg.bus.rejoin_timeout_s)
-        decisions = s.declare_publisher(k.arbiter_decision, encoding=bus.MSGPACK,
-                                        congestion_control=zenoh.CongestionControl.BLOCK)
-        following = [sub_views]  # undeclared once the exploration's views are all in
+        sim = SimClient(self.session, k.run_id, cfg.bus.request_timeout_s, cfg.bus.rejoin_timeout_s)
+        sim.wait_ready(wait_s)
+        for name in ("planner", "advisors"):
+            if not bus.wait_for_liveliness(self.session, k.alive(name), wait_s):
+                raise RuntimeError(f"no {name} alive on {k.alive(name)} after {wait_s:g} s")
+        followed = Followed(sensed_map(cfg, sim.info().bounds))
+        where = None
+        if self.journal_path and self.resume:
+            where = read_journal(self.journal_path, k.run_id, sim.status()[1], decision_digest(cfg))
+            if where is not None and where.ended:
+                where = None  # that run is over: this is a new one
+        history = sim.history() if where is not None else []
+        if where is not None:
+            self._stop_following()
+            followed.rebuild(history)
+            explore = tuple(where.begin["explore"])
+            log.info("resuming from the journal: %d targets done, at step %d, %d views rebuilt",
+                     len(where.done), followed.last.step, len(history))
+        elif self.ablation:
+            self._stop_following()
+            followed.observe(sim.reset(seed=self.seed))
+            explore = (0.0, 0.0)
+        else:
+            # restarted mid-exploration with --resume: the episode's views so far come first
+            followed.rebuild(sim.history() if self.resume else [])
+            self._follow_exploration(followed, explore_timeout_s)
+            explore = followed.explored()
+            self._stop_following()  # from here on the views come back from sim/act
+        skeleton = self.final if not self.ablation else None
+        if where is not None:
+            skeleton = self._snapshot()
+        nav = Navigator(cfg, self._advise, RemotePlanner(self.session, k, cfg.bus.request_timeout_s, self.patience),
+                        seed=self.seed, skeleton=skeleton, path=followed.path, sensed=followed.sensed,
+                        run_id=k.run_id)
+        result = self._travel(sim, nav, followed.last, where, history, explore, t_wall)
+        self.session.put(k.arbiter_result, json.dumps(result).encode())
+        bus.flush(self.session, k.sim_stats)  # the result is out before the session closes
+        return result
+
+    def _travel(self, sim: SimClient, nav: Navigator, last: View, where, history, explore, t_wall: float) -> dict:
+        """Travel to the targets from `last`, journaling where the task is and publishing every decision."""
+        cfg, k = self.cfg, self.keys
+        journal = Journal(self.journal_path) if self.journal_path else None
+        note = (lambda kind, **fields: journal.write(kind, **fields)) if journal is not None else None
+        resumed = {}
+        start_index, resume_current, initial = 0, False, None
+        if where is not None:
+            start_index, resume_current, initial, resumed = take_up(nav, where, history, self.targets)
+        elif note is not None:
+            note("begin", run_id=k.run_id, episode=sim.status()[1], config=decision_digest(cfg), seed=self.seed,
+                 ablation=self.ablation, targets=[list(t) for t in self.targets], explore=list(explore))
+        show = travel_log(self.rec, nav, cfg, robot=False)  # the simulator's recording shows the robot
+
+        def on_decision(index: int, view: View, d) -> None:
+            self.counters.step = view.step
+            self._decisions.put(encode(DecisionRecord(k.run_id, view.step, index, d.action, d.tier, d.advisor,
+                                                      d.reason)))
+            if note is not None:  # with the random state after it: a resumed task ties as this one would
+                note("decision", step=view.step, index=index, tier=d.tier, advisor=d.advisor, action=str(d.action),
+                     rng=json.dumps(nav.arbiter.rng.bit_generator.state))
+            show(index, view, d)
+
         try:
-            sim = SimClient(s, k.run_id, cfg.bus.request_timeout_s, cfg.bus.rejoin_timeout_s)
-            sim.wait_ready(wait_s)
-            for name in ("planner_alive", "advisors_alive"):
-                if not bus.wait_for_liveliness(s, k.key(name), wait_s):
-                    raise RuntimeError(f"no {name.split('_')[0]} alive on {k.key(name)} after {wait_s:g} s")
-            bounds = sim.info().bounds
-            sensed = sensed_map(cfg, bounds)
-            path: list[tuple[float, float]] = []
-            last: View | None = None
-            where = None
-            if self.journal_path and self.resume:
-                where = read_journal(self.journal_path, k.run_id, sim.status()[1], decision_digest(cfg))
-                if where is not None and where.ended:
-                    where = None  # that run is over: this is a new one
-            history = sim.history() if where is not None else []
-            if where is not None:
-                bus.undeclare_all(following.pop())
-                for view in history:
-                    path.append((view.pose.x, view.pose.y))
-                    sensed.observe(view)
-                last = history[-1]
-                explore = tuple(where.begin["explore"])
-                log.info("resuming from the journal: %d targets done, at step %d, %d views rebuilt",
-                         len(where.done), last.step, len(history))
-            elif self.ablation:
-                bus.undeclare_all(following.pop())
-                last = sim.reset(seed=self.seed)
-                path.append((last.pose.x, last.pose.y))
-                sensed.observe(last)
-                explore = (0.0, 0.0)
-            else:
-                # exploration: every view the explorer's actions produce, up to the final skeleton's step
-                # (restarted mid-exploration with --resume: the episode's views so far come first)
-                for view in sim.history() if self.resume else []:
-                    path.append((view.pose.x, view.pose.y))
-                    sensed.observe(view)
-                    last = view
-                skip_upto = last.step if last is not None else -1
-                deadline = time.monotonic() + explore_timeout_s
-                while True:
-                    if self.got_final.is_set() and last is not None and last.step >= self.final.step:
-                        break
-                    if time.monotonic() > deadline:
-                        raise RuntimeError(f"no final skeleton within {explore_timeout_s:g} s")
-                    for who in ("explorer", "sim"):
-                        if self.presence.lost_for(who) > cfg.bus.rejoin_timeout_s:
-                            raise bus.ServiceGone(f"the {'simulator' if who == 'sim' else who} is gone before "
-                                                  f"exploration ended (liveliness lost) and did not come back "
-                                                  f"within {cfg.bus.rejoin_timeout_s:g} s")
-                    view = self._next_view(0.5)
-                    if view is None:
-                        continue
-                    if view.step <= skip_upto or (last is not None and view.step <= last.step and view.step != 0):
-                        continue  # a repeat
-                    path.append((view.pose.x, view.pose.y))
-                    sensed.observe(view)
-                    last = view
-                    self.counters.step = view.step
-                explore = (last.sim_time_s, path_length(path))
-                bus.undeclare_all(following.pop())  # from here on the views come back from sim/act
-            planner = RemotePlanner(s, k, cfg.bus.request_timeout_s, self.patience)
-            skeleton = self.final if not self.ablation else None
-            if where is not None:
-                skeleton = self._snapshot()
-            nav = Navigator(cfg, self._advise, planner, seed=self.seed, skeleton=skeleton, path=path, sensed=sensed,
-                            run_id=k.run_id)
-            rec = self.rec
-            journal = Journal(self.journal_path) if self.journal_path else None
-            note = (lambda kind, **fields: journal.write(kind, **fields)) if journal is not None else None
-            resumed = {}
-            start_index, resume_current, initial = 0, False, None
-            if where is not None:
-                start_index, resume_current, initial, resumed = take_up(nav, where, history, self.targets)
-            elif note is not None:
-                note("begin", run_id=k.run_id, episode=sim.status()[1], config=decision_digest(cfg), seed=self.seed,
-                     ablation=self.ablation,
-                     targets=[list(t) for t in self.targets], explore=list(explore))
-
-            show = travel_log(rec, nav, cfg, robot=False)  # the simulator's recording shows the robot
-
-            def on_decision(index: int, view: View, d) -> None:
-                self.counters.step = view.step
-                decisions.put(encode(DecisionRecord(k.run_id, view.step, index, d.action, d.tier, d.advisor,
-                                                    d.reason)))
-                if note is not None:  # with the random state after it: a resumed task ties as this one would
-                    note("decision", step=view.step, index=index, tier=d.tier, advisor=d.advisor, action=str(d.action),
-                         rng=json.dumps(nav.arbiter.rng.bit_generator.state))
-                show(index, view, d)
-
-            try:
-                result = travel(self.world, cfg, nav, last, self.targets, lambda v, a: sim.act(v.step, a), explore,
-                                t_wall, self.seed, self.ablation, self.progress, on_decision, journal=note,
-                                start_index=start_index, resume_current=resume_current, initial=initial)
-                if note is not None:
-                    note("end")
-            finally:
-                if journal is not None:
-                    journal.close()
-            if resumed:
-                result["resumed"] = resumed
-            result["run_id"], result["transport"] = k.run_id, "zenoh"
-            result["faults"] = self.presence.report()
-            result["bus"] = {"dropped": self.counters.dropped, "refused": self.counters.refused,
-                             "last_error": self.counters.last_error}
-            s.put(k.arbiter_result, json.dumps(result).encode())
-            bus.flush(s, k.sim_stats)  # the result is out before the session closes
-            return result
+            result = travel(self.world, cfg, nav, last, self.targets, lambda v, a: sim.act(v.step, a), explore,
+                            t_wall, self.seed, self.ablation, self.progress, on_decision, journal=note,
+                            start_index=start_index, resume_current=resume_current, initial=initial)
+            if note is not None:
+                note("end")
         finally:
-            self.presence.undeclare()
-            bus.undeclare_all(token, stats, decisions, sub_skeleton, following)
-            s.close()
-            self.session = None
+            if journal is not None:
+                journal.close()
+        if resumed:
+            result["resumed"] = resumed
+        result["run_id"], result["transport"] = k.run_id, "zenoh"
+        result["faults"] = self.presence.report()
+        result["bus"] = {"dropped": self.counters.dropped, "refused": self.counters.refused,
+                         "last_error": self.counters.last_error}
+        return result

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from services.advisors.panel import Panel
+from services.advisors.panel import Panel, sensed_map
 from services.explorer.core import HLCExplorer
 from services.explorer.evaluate import free_cells, model_cells
 from services.explorer.grid import PassageGrid
@@ -25,6 +25,7 @@ from services.simulator.core import Simulator
 from shared.config import Config
 from worlds.model import World
 
+from .following import Followed
 from .tasks import Navigator
 
 
@@ -58,11 +59,6 @@ def model_json(world: World, skeleton) -> dict:
             "edges": [[e.a, e.b, *(round(v, 3) for v in (*e.endpoint_a, *e.endpoint_b))]
                       for e in skeleton.edges.values()],
             "cells_shape": list(cells.shape), "covered_cells": np.flatnonzero(cells).tolist()}
-
-
-def path_length(path: list[tuple[float, float]]) -> float:
-    p = np.asarray(path, dtype=np.float64).reshape(-1, 2)
-    return float(np.hypot(*np.diff(p, axis=0).T).sum()) if len(p) > 1 else 0.0
 
 
 def timing_ms(seconds: list[float]) -> dict:
@@ -130,14 +126,8 @@ def explore(world: World, cfg: Config, seed: int = 0, ablation: bool = False, ru
     """Reset the simulator (seeded start heading) and explore, unless ablated (SemaFORR-A)."""
     sim = LocalSim(Simulator(world, cfg), run_id)
     view = sim.reset(seed=seed)
-    panel = Panel(cfg, world.bounds)
-    path: list[tuple[float, float]] = []
-
-    def seen(v) -> None:  # what the advisors and the arbiter nodes take from `sim/view`
-        panel.observe(v)
-        path.append((v.pose.x, v.pose.y))
-
-    seen(view)
+    followed = Followed(sensed_map(cfg, world.bounds))  # what the arbiter node takes from `sim/view`
+    followed.observe(view)
     final = None
     samples: list[list[float]] = []
     if not ablation:
@@ -145,13 +135,13 @@ def explore(world: World, cfg: Config, seed: int = 0, ablation: bool = False, ru
         every = COVERAGE_EVERY_S
         while (action := core.decide(view)) is not None:
             view = sim.act(view.step, action)
-            seen(view)
+            followed.observe(view)
             if view.sim_time_s >= every:
                 samples.append([round(view.sim_time_s, 3), round(coverage_of(world, core.skeleton), 4)])
                 every += COVERAGE_EVERY_S
         final = skeleton_message(run_id, core.skeleton, view.step, view.sim_time_s, True, core, view)
-    done = (view.sim_time_s, path_length(path)) if not ablation else (0.0, 0.0)
-    return Explored(sim.core.state(), view, path, panel.sensed, final, done, samples)
+    done = followed.explored() if not ablation else (0.0, 0.0)
+    return Explored(sim.core.state(), view, followed.path, followed.sensed, final, done, samples)
 
 
 def run_task(world: World, cfg: Config, targets: list[tuple[float, float]], seed: int = 0,

@@ -30,13 +30,12 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
 
     from services.arbiter.run import explore, run_task
-    from services.cli import read_targets
-    from shared.config import load_config
-    from worlds import load_world
+    from shared.config import apply_overrides, load_config
+    from worlds import load_world, read_targets
 
     cfg = load_config(args.config, args.set)
     if args.explore_minutes is not None:
-        cfg.explorer.minutes = args.explore_minutes
+        apply_overrides(cfg, [f"explorer.minutes={args.explore_minutes}"])
     world = load_world(args.world, cfg.robot.radius_m)
     kept: dict[int, object] = {}
     for line in sys.stdin:

@@ -2,24 +2,25 @@
 
 It drives the simulator in lock-step (act -> view -> decide), publishes every new skeleton
 version on `explorer/skeleton` (the last one `final`), answers `explorer/snapshot` with the
-newest, holds `explorer/alive`, and logs the passage grid, candidates and skeleton to Rerun.
-The same `ExplorerLog` hooks serve the in-process wiring, so both record the same thing.
+newest, holds `explorer/alive`, and logs the passage grid, candidates and skeleton to Rerun
+through the same `ExplorerLog` hooks as the in-process wiring (`show.py`).
 """
 
 from __future__ import annotations
 
 import logging
-import threading
+import time
 
-import numpy as np
-import zenoh
-
+from services.planner.node import snapshot_of
+from services.simulator.client import SimClient, ViewFeed
 from shared import bus
-from shared.logging import CANDIDATE, CANDIDATES, EXPLORER_EVENTS, Recording
-from shared.messages import Action, EdgeMsg, RegionMsg, SkeletonUpdate, View, encode
+from shared.config import Config
+from shared.logging import Recording
+from shared.messages import EdgeMsg, RegionMsg, SkeletonRequest, SkeletonUpdate, View, encode
+from shared.node import Node
 
 from .core import HLCExplorer
-from .figures import passage_colour
+from .run import grid_digest, run_exploration
 from .skeleton import Skeleton
 
 log = logging.getLogger("semaforr.explorer")
@@ -43,73 +44,69 @@ def skeleton_message(run_id: str, sk: Skeleton, step: int, sim_time_s: float, fi
         range_max=float(laser.range_max) if laser is not None else 0.0)
 
 
-class ExplorerLog:
-    """What the explorer shows in Rerun, at each decision (robot, scan) and as the model changes."""
+class ExplorerNode(Node):
+    """HLC as the controller during exploration: drives the simulator over Zenoh (or, with
+    `follow`, rebuilds the model from the views someone else's actions produce: a replay),
+    publishes every skeleton version, answers `explorer/snapshot` with the newest, and holds
+    `explorer/alive` while it explores and serves."""
 
-    def __init__(self, recording: Recording, radius: float, grid_every: int = 10):
-        self.rec = recording
-        self.radius = radius
-        self.grid_every = grid_every
+    service = "explorer"
 
-    def after_decision(self, core: HLCExplorer, view: View, action: Action | None, new_skeleton: bool) -> None:
-        rec = self.rec
-        if not rec.enabled:
-            return
-        rec.set_time(view.step, view.sim_time_s)
-        p = view.pose
-        rec.robot(p.x, p.y, p.theta, self.radius)
-        rec.scan(p.x, p.y, p.theta, view.ranges_array().astype(np.float64), view.angles(), view.range_max)
-        for text in core.drain_events():
-            rec.event(text, path=EXPLORER_EVENTS)
-        if new_skeleton or view.step % self.grid_every == 0 or action is None:
-            self.model(core)
+    def __init__(self, config: Config, run_id: str, recording: Recording | None = None, seed: int = 0,
+                 follow: bool = False, resume: bool = False, wait_for: tuple[str, ...] = (), wait_s: float = 60.0):
+        super().__init__(config, run_id)
+        self.recording = recording
+        self.seed, self.follow, self.resume = seed, follow, resume
+        self.wait_for, self.wait_s = tuple(wait_for), wait_s
+        self.latest = SkeletonUpdate(run_id, 0, 0, 0.0, [], [])
+        self.sim = None
+        self.history: list[View] = []
 
-    def model(self, core: HLCExplorer) -> None:
-        g = core.grid
-        cells = g.passage_cells()
-        centres = np.stack([g.x0 + (cells[:, 0] + 0.5) * g.cell, g.y0 + (cells[:, 1] + 0.5) * g.cell], 1)
-        colours = np.array([passage_colour(int(k)) for k in cells[:, 2]]).reshape(-1, 4)
-        obs = g.obstructed_cells()
-        obs_c = np.stack([g.x0 + (obs[:, 0] + 0.5) * g.cell, g.y0 + (obs[:, 1] + 0.5) * g.cell], 1)
-        self.rec.passage_grid(centres, colours, obs_c, g.cell)
-        current = core.passages.get(core.current_passage)
-        self.rec.stretches(CANDIDATE, [(current.candidate.stretch.start, current.candidate.stretch.end)]
-                           if current else [])
-        self.rec.stretches(CANDIDATES, [(c.stretch.start, c.stretch.end) for c in core.candidates],
-                           colour=(160, 160, 255))
-        sk = core.skeleton
-        edges = [[(sk.regions[e.a].x, sk.regions[e.a].y), e.endpoint_a, e.endpoint_b,
-                  (sk.regions[e.b].x, sk.regions[e.b].y)] for e in sk.edges.values()]
-        self.rec.skeleton(sk.centres(), edges)
-
-
-class SkeletonPublisher:
-    """Publishes skeleton versions and serves the newest snapshot; counts malformed requests."""
-
-    def __init__(self, session: zenoh.Session, run_id: str):
-        self.keys = bus.Keys(run_id)
-        self.session = session
-        self.lock = threading.Lock()
-        self.latest: SkeletonUpdate = SkeletonUpdate(run_id, 0, 0, 0.0, [], [])
-        self.counters = bus.Counters()
-        self.pub = session.declare_publisher(self.keys.explorer_skeleton, encoding=bus.MSGPACK,
-                                              congestion_control=zenoh.CongestionControl.BLOCK)
-        self.queryables = [session.declare_queryable(self.keys.explorer_snapshot, self._on_snapshot),
-                           session.declare_queryable(self.keys.explorer_stats, self._on_stats)]
-        self.token = session.liveliness().declare_token(self.keys.explorer_alive)
+    def start(self, session=None) -> "ExplorerNode":
+        s = self.open(session)
+        k = self.keys
+        if self.follow:  # rebuild the model from views others' actions produce (a replay, a live run)
+            self.sim = ViewFeed(s, k.run_id, self.wait_s)
+        else:
+            self.sim = SimClient(s, k.run_id, self.cfg.bus.request_timeout_s, self.cfg.bus.rejoin_timeout_s)
+            self.sim.wait_ready(self.wait_s)
+        resuming = self.resume and not self.follow and self.sim.newest() >= 0
+        for name in self.wait_for if not (self.follow or resuming) else ():
+            key = k.alive(name)
+            if not bus.wait_for_liveliness(s, key, self.wait_s):
+                raise RuntimeError(f"explorer: nothing alive on {key} after {self.wait_s:g} s")
+            time.sleep(0.5)  # let the simulator learn of that service's subscriptions before the first view
+        self.history = self.sim.history() if resuming else []
+        self._pub = self.publisher(k.explorer_skeleton)
+        self.serves(k.explorer_snapshot, SkeletonRequest, lambda req: snapshot_of(req, k.run_id, self.latest), None)
+        self.hold_token()
+        return self
 
     def publish(self, msg: SkeletonUpdate) -> None:
         with self.lock:
             self.latest = msg
-        self.pub.put(encode(msg))
+        self._pub.put(encode(msg))
 
-    def _on_snapshot(self, query: zenoh.Query) -> None:
-        bus.serve_snapshot(query, self.lock, self.counters, self.keys.run_id, self.latest)
+    def explore(self):
+        """Explore to the end (lock-step with the simulator); (explorer core, last view, wall s)."""
+        return run_exploration(self.sim, self.cfg, self.keys.run_id, seed=self.seed, recording=self.recording,
+                               publisher=self, history=self.history)
 
-    def _on_stats(self, query: zenoh.Query) -> None:
-        with self.lock:
-            msg = self.counters.stats("explorer")
-        bus.reply(query, msg)
+    def summary(self, core: HLCExplorer, last: View, wall_s: float) -> dict:
+        out = {"run_id": self.keys.run_id, "decisions": len(core.points), "sim_time_s": round(last.sim_time_s, 3),
+               "distance_m": round(core.distance_m, 3), "passages": len(core.passages),
+               "grid_sha256": grid_digest(core.grid),
+               "skeleton": {"vertices": len(core.skeleton.regions), "edges": len(core.skeleton.edges),
+                            "version": core.skeleton.version}, "wall_time_s": round(wall_s, 3)}
+        if self.history:
+            out["resumed_from_step"] = self.history[-1].step
+        if self.follow:
+            out["followed"] = True
+            out["divergences"] = len(self.sim.divergences)
+            out["dropped"] = self.sim.dropped  # malformed samples on the followed keys
+        return out
 
     def close(self) -> None:
-        bus.undeclare_all(self.token, self.queryables, self.pub)
+        if isinstance(self.sim, ViewFeed):
+            self.sim.close()
+        super().close()

@@ -91,7 +91,8 @@ def run_exploration(sim, cfg, run_id: str, seed: int = 0, recording=None, publis
 
     Returns (explorer, last view, wall seconds).
     """
-    from .node import ExplorerLog, skeleton_message
+    from .node import skeleton_message
+    from .show import ExplorerLog
 
     info = sim.info()
     core = HLCExplorer(info.bounds, cfg)
@@ -112,3 +113,14 @@ def run_exploration(sim, cfg, run_id: str, seed: int = 0, recording=None, publis
         publisher.publish(skeleton_message(run_id, core.skeleton, last.step, last.sim_time_s, final=True,
                                            explorer=core, laser=last))
     return core, last, timer.elapsed
+
+
+def grid_digest(grid) -> str:
+    """A digest of the passage grid (every passage cell with its passage, every obstructed cell):
+    two explorers that built the same grid give the same digest."""
+    import hashlib
+
+    h = hashlib.sha256()
+    h.update(np.ascontiguousarray(grid.passage_cells(), dtype="<i8").tobytes())
+    h.update(np.ascontiguousarray(grid.obstructed_cells(), dtype="<i8").tobytes())
+    return h.hexdigest()

@@ -11,12 +11,10 @@ from __future__ import annotations
 
 import logging
 
-import zenoh
-
 from shared import bus
 from shared.config import Config
-from shared.messages import (MessageError, PlanRecord, PlanReply, PlanRequest, Point, SkeletonRequest,
-                             SkeletonUpdate, decode, encode)
+from shared.messages import PlanRecord, PlanReply, PlanRequest, Point, SkeletonRequest, SkeletonUpdate, encode
+from shared.node import Node, Refused
 
 from .core import SkeletonPlanner
 
@@ -31,29 +29,26 @@ def reply_for(plan) -> PlanReply:
                      cost_m=plan.cost_m)
 
 
-class PlannerNode(bus.ServingNode):
-    node_name = "planner"
+class PlannerNode(Node):
+    service = "planner"
 
     def __init__(self, config: Config, run_id: str):
-        super().__init__()
-        self.cfg = config
-        self.keys = bus.Keys(run_id)
+        super().__init__(config, run_id)
         self.core = SkeletonPlanner(config.planner)
         self.held: SkeletonUpdate | None = None  # the newest skeleton taken, served on planner/snapshot
 
     def start(self) -> "PlannerNode":
-        self.session = s = bus.open_session(self.cfg.bus)
+        self.open()
         k = self.keys
-        self._sub = s.declare_subscriber(k.explorer_skeleton, self._on_skeleton)
-        self._plans = s.declare_publisher(k.planner_plans, encoding=bus.MSGPACK,
-                                          congestion_control=zenoh.CongestionControl.BLOCK)
-        self._queryables = [s.declare_queryable(k.planner_plan, self._on_plan),
-                            s.declare_queryable(k.planner_stats, self._on_stats),
-                            s.declare_queryable(k.planner_learned, self._on_learned),
-                            s.declare_queryable(k.planner_snapshot, self._on_snapshot)]
-        self._token = s.liveliness().declare_token(k.planner_alive)
+        self.subscriber(k.explorer_skeleton, lambda sample: self._take(sample.payload.to_bytes()))
+        self._plans = self.publisher(k.planner_plans)
+        refuse = lambda why: PlanReply(ok=False, error=why)  # noqa: E731
+        self.serves(k.planner_plan, PlanRequest, self._on_plan, refuse)
+        self.serves(k.planner_learned, SkeletonUpdate, self._on_learned, refuse)
+        self.serves(k.planner_snapshot, SkeletonRequest, self._on_snapshot, None)
+        self.hold_token()
         self._fetch_snapshot()
-        self.watch_simulator(k.run_id, self.cfg.bus.rejoin_timeout_s)
+        self.watch_simulator()
         return self
 
     def _fetch_snapshot(self) -> None:
@@ -65,14 +60,11 @@ class PlannerNode(bus.ServingNode):
             log.info("no skeleton snapshot yet (%s); waiting for updates", exc)
 
     def _take(self, payload: bytes) -> None:
-        with self.lock:
-            try:
-                msg = decode(payload, SkeletonUpdate)
+        msg = self.take(payload, SkeletonUpdate, "skeleton update")
+        if msg is not None:
+            with self.lock:
                 if self._hold(msg):
                     log.info("planning on skeleton version %d (%d regions)", msg.version, len(msg.regions))
-            except MessageError as exc:
-                self.counters.count("dropped", str(exc))
-                log.warning("dropped a malformed skeleton update: %s", exc)
 
     def _hold(self, msg: SkeletonUpdate) -> bool:
         taken = self.core.update(msg)
@@ -80,41 +72,26 @@ class PlannerNode(bus.ServingNode):
             self.held = msg
         return taken
 
-    def _on_skeleton(self, sample: zenoh.Sample) -> None:
-        self._take(sample.payload.to_bytes())
+    def _on_plan(self, req: PlanRequest) -> PlanReply:
+        reply = reply_for(self.core.plan((req.start.x, req.start.y), (req.target.x, req.target.y)))
+        self._plans.put(encode(PlanRecord(req, reply)))
+        return reply
 
-    def _on_plan(self, query: zenoh.Query) -> None:
-        with self.lock:
-            self.counters.count("received")
-            try:
-                req = decode(query.payload.to_bytes() if query.payload is not None else b"", PlanRequest)
-                reply = reply_for(self.core.plan((req.start.x, req.start.y), (req.target.x, req.target.y)))
-                self.counters.count("served")
-                self._plans.put(encode(PlanRecord(req, reply)))
-            except MessageError as exc:
-                self.counters.count("dropped", str(exc))
-                log.warning("dropped a malformed plan request: %s", exc)
-                reply = PlanReply(ok=False, error=f"malformed request: {exc}")
-        bus.reply(query, reply)
-
-    def _on_learned(self, query: zenoh.Query) -> None:
+    def _on_learned(self, msg: SkeletonUpdate) -> PlanReply:
         """The arbiter's skeleton learned during travel: take it, say which version is held."""
-        with self.lock:
-            self.counters.count("received")
-            try:
-                msg = decode(query.payload.to_bytes() if query.payload is not None else b"", SkeletonUpdate)
-                self._hold(msg)
-                self.counters.count("served")
-                reply = PlanReply(ok=True, skeleton_version=self.core.model.version if self.core.model else 0)
-            except MessageError as exc:
-                self.counters.count("dropped", str(exc))
-                log.warning("dropped a malformed learned skeleton: %s", exc)
-                reply = PlanReply(ok=False, error=f"malformed skeleton: {exc}")
-        bus.reply(query, reply)
+        self._hold(msg)
+        return PlanReply(ok=True, skeleton_version=self.core.model.version if self.core.model else 0)
 
-    def _on_snapshot(self, query: zenoh.Query) -> None:
+    def _on_snapshot(self, req: SkeletonRequest) -> SkeletonUpdate:
         """The skeleton it plans on (explored, then learned in travel): a restarted arbiter takes it."""
-        bus.serve_snapshot(query, self.lock, self.counters, self.keys.run_id, self.held)
+        return snapshot_of(req, self.keys.run_id, self.held)
 
-    def entities(self) -> list:
-        return [self._token, self._queryables, self._sub, self._plans]
+
+def snapshot_of(req: SkeletonRequest, run_id: str, held: SkeletonUpdate | None) -> SkeletonUpdate:
+    """The answer to a `SkeletonRequest` (the explorer's newest skeleton, the planner's): another
+    run's request, or nothing held yet, is refused."""
+    if req.run_id != run_id:
+        raise Refused(f"skeleton_request.run_id: {req.run_id!r} is not this run")
+    if held is None:
+        raise Refused("skeleton_request: no skeleton held yet")
+    return held

@@ -6,16 +6,16 @@ import json
 import sys
 from pathlib import Path
 
+from services import console
+
 
 def cmd_record(args) -> int:
-    from services.cli import _client_bus, _config, serve
-
     from .node import RecorderNode
 
-    cfg = _config(args)
-    _client_bus(cfg, args)
+    cfg = console.config_of(args)
+    console.client_bus(cfg, args)
     node = RecorderNode(cfg, args.run, args.out, until_result=args.until_result)
-    code = serve(node, f"recorder ready: run {args.run}, writing {args.out}")
+    code = console.serve(node, f"recorder ready: run {args.run}, writing {args.out}")
     print(json.dumps({"run_id": args.run, "out": args.out, "samples": node.writer.count}), flush=True)
     return code
 
@@ -26,7 +26,6 @@ def _names(spec: str) -> set[str] | None:
 
 
 def cmd_replay(args) -> int:
-    from services.cli import _bus_from_args, _config, serve
     from shared.bag import bag_info, read_bag
 
     from .core import ReplayScript
@@ -46,8 +45,8 @@ def cmd_replay(args) -> int:
     except ValueError as exc:
         print(f"semaforr: error: {path}: {exc}", file=sys.stderr)
         return 2
-    cfg = _config(args)
-    _bus_from_args(cfg, args, serve=True)
+    cfg = console.config_of(args)
+    console.bus_flags(cfg, args, serve=True)
     node = ReplayNode(cfg, script, lockstep=args.lockstep, speed=0.0 if args.lockstep else args.speed,
                       wait_for=sorted(_names(args.wait_for) or ()), wait_s=args.wait)
     failed = {"error": ""}
@@ -68,7 +67,7 @@ def cmd_replay(args) -> int:
         def close(self):
             node.close()
 
-    serve(Once(), f"replay ready: run {run_id}, {len(script.items)} samples to publish"
+    console.serve(Once(), f"replay ready: run {run_id}, {len(script.items)} samples to publish"
                   f"{', standing in for ' + ', '.join(sorted(script.serve)) if script.serve else ''}")
     summary = node.summary()
     if failed["error"]:
@@ -88,26 +87,25 @@ def cmd_rrd(args) -> int:
         return 2
     world = None
     if args.world:
-        from services.cli import _config
         from worlds import load_world
 
-        world = load_world(args.world, _config(args).robot.radius_m)
+        world = load_world(args.world, console.config_of(args).robot.radius_m)
     counts = bag_to_rrd(read_bag(path), args.out, world)
     print(json.dumps({"out": args.out, **counts}), flush=True)
     print(f"open it with: rerun {args.out}")
     return 0
 
 
-def add_parsers(sub, common, service) -> None:
+def add_commands(c) -> None:
     import os
 
-    rec = service("record", cmd_record, "record every sample of a run (semaforr/<run>/**) to an MCAP file")
+    rec = c.service("record", cmd_record, "record every sample of a run (semaforr/<run>/**) to an MCAP file")
     rec.add_argument("--out", default=os.environ.get("SEMAFORR_RECORD", "run.mcap"),
                      help="the MCAP file (env SEMAFORR_RECORD)")
     rec.add_argument("--until-result", action="store_true", default=bool(os.environ.get("SEMAFORR_UNTIL_RESULT")),
                      help="stop once the arbiter's result is recorded (env SEMAFORR_UNTIL_RESULT)")
 
-    rp = service("replay", cmd_replay, "publish a recording back on the bus (and stand in for recorded services)")
+    rp = c.service("replay", cmd_replay, "publish a recording back on the bus (and stand in for recorded services)")
     rp.add_argument("file", help="an MCAP recording made by `semaforr record`")
     rp.add_argument("--only", default="", help="comma-separated keys to publish, e.g. sim/view,sim/world "
                                               "(default: every recorded sample)")
@@ -121,8 +119,7 @@ def add_parsers(sub, common, service) -> None:
     rp.add_argument("--wait", type=float, default=60.0, help="seconds to wait for a service")
     rp.add_argument("--info", action="store_true", help="print the samples per key and exit")
 
-    rr = sub.add_parser("rrd", parents=[common], help="convert a recording (MCAP) to a Rerun .rrd")
+    rr = c.command("rrd", cmd_rrd, "convert a recording (MCAP) to a Rerun .rrd")
     rr.add_argument("file")
     rr.add_argument("--out", required=True)
     rr.add_argument("--world", default="", help="also draw this world's walls and targets")
-    rr.set_defaults(func=cmd_rrd)

@@ -16,6 +16,7 @@ import time
 import zenoh
 
 from shared import bus
+from shared.node import Node
 from shared.bag import BagWriter
 from shared.config import Config
 from shared.messages import (ActRequest, AdviseReply, AdviseRequest, HistoryRequest, MessageError, NodeStats, PlanReply, PlanRequest,
@@ -26,13 +27,11 @@ from .core import Diverged, ReplayScript
 log = logging.getLogger("semaforr.recorder")
 
 
-class RecorderNode(bus.ServingNode):
-    node_name = "recorder"
+class RecorderNode(Node):
+    service = "recorder"
 
     def __init__(self, config: Config, run_id: str, out: str, until_result: bool = False):
-        super().__init__()
-        self.cfg = config
-        self.keys = bus.Keys(run_id)
+        super().__init__(config, run_id)
         self.writer = BagWriter(out, run_id, time.time_ns())
         self.until_result = until_result
         self.out = out
@@ -56,21 +55,17 @@ class RecorderNode(bus.ServingNode):
             self.stopped.set()
 
     def start(self) -> "RecorderNode":
-        self.session = s = bus.open_session(self.cfg.bus)
-        self._subs = [s.declare_subscriber(self.keys.everything, self._take),
-                      s.liveliness().declare_subscriber(self.keys.everything, lambda x: self._take(x, "liveliness"),
-                                                        history=True)]
-        self._stats = s.declare_queryable(self.keys.recorder_stats, self._on_stats)
-        self._token = s.liveliness().declare_token(self.keys.recorder_alive)
+        s = self.open()
+        self.subscriber(self.keys.everything, self._take)
+        self.keep(s.liveliness().declare_subscriber(self.keys.everything, lambda x: self._take(x, "liveliness"),
+                                                    history=True))
+        self.hold_token()
         return self
 
     def run(self) -> None:
         while not self.stopped.wait(0.5):
             with self.lock:
                 self.writer.flush()
-
-    def entities(self) -> list:
-        return [self._token, self._stats, self._subs]
 
     def close(self) -> None:
         super().close()
@@ -79,45 +74,41 @@ class RecorderNode(bus.ServingNode):
         log.info("recorded %d samples to %s", self.writer.count, self.out)
 
 
-class ReplayNode(bus.ServingNode):
-    node_name = "replay"
+class ReplayNode(Node):
+    service = "replay"
 
     def __init__(self, config: Config, script: ReplayScript, lockstep: bool = False, speed: float = 1.0,
                  wait_for: list[str] = (), wait_s: float = 60.0):
-        super().__init__()
-        self.cfg = config
+        super().__init__(config, script.run_id)
         self.script = script
-        self.keys = bus.Keys(script.run_id)
         self.lockstep, self.speed = lockstep, speed
         self.wait_for = list(wait_for)
         self.wait_s = wait_s
         self.progress = threading.Condition(self.lock)
         self.published = self.acts = self.plans = 0
         self._pubs: dict[str, zenoh.Publisher] = {}
-        self._entities: list = []
         self.gone: set[str] = set()  # services waited for that have since finished or died
 
     # -- standing in ------------------------------------------------------------------------
 
     def start(self) -> "ReplayNode":
-        self.session = s = bus.open_session(self.cfg.bus)
+        self.open()
         k = self.keys
-        if "sim" in self.script.serve:
-            self._entities += [s.declare_queryable(k.sim_reset, lambda q: self._serve(q, self._on_reset)),
-                               s.declare_queryable(k.sim_act, lambda q: self._serve(q, self._on_act)),
-                               s.declare_queryable(k.sim_info, lambda q: self._serve(q, lambda _: self.script.info())),
-                               s.declare_queryable(k.sim_history, lambda q: self._serve(q, self._on_history)),
-                               s.declare_queryable(k.sim_stats, self._on_stats),
-                               s.liveliness().declare_token(k.sim_alive)]
-        if "advisors" in self.script.serve:
-            self._entities += [s.declare_queryable(k.advisors_advise, lambda q: self._serve(q, self._on_advise)),
-                               s.declare_queryable(k.advisors_stats, self._on_stats),
-                               s.liveliness().declare_token(k.advisors_alive)]
-        if "planner" in self.script.serve:
-            self._entities += [s.declare_queryable(k.planner_plan, lambda q: self._serve(q, self._on_plan)),
-                               s.declare_queryable(k.planner_learned, lambda q: self._serve(q, self._on_learned)),
-                               s.declare_queryable(k.planner_stats, self._on_stats),
-                               s.liveliness().declare_token(k.planner_alive)]
+        stand_in = {  # what each recorded service answers: (key, request type, handler)
+            "sim": [(k.sim_reset, ResetRequest, self._on_reset), (k.sim_act, ActRequest, self._on_act),
+                    (k.sim_info, None, lambda _: self.script.info()),
+                    (k.sim_history, HistoryRequest, self._on_history)],
+            "advisors": [(k.advisors_advise, AdviseRequest, self.script.advise)],
+            "planner": [(k.planner_plan, PlanRequest, self._on_plan),
+                        (k.planner_learned, SkeletonUpdate, lambda msg: PlanReply(ok=True,
+                                                                                  skeleton_version=msg.version))],
+        }
+        for service, served in stand_in.items():
+            if service in self.script.serve:
+                for key, request, handler in served:
+                    self.serves(key, request, handler, lambda why, key=key: _refusal(key, why), (Diverged,))
+                self.queryable(k.stats(service), self.on_stats)
+                self.hold_token(k.alive(service))
         return self
 
     def _publisher(self, key: str, encoding: str) -> zenoh.Publisher:
@@ -125,26 +116,13 @@ class ReplayNode(bus.ServingNode):
         if pub is None:
             enc = bus.MSGPACK if encoding == "msgpack" else zenoh.Encoding("application/json") \
                 if encoding == "json" else zenoh.Encoding.ZENOH_BYTES
-            pub = self.session.declare_publisher(key, encoding=enc, congestion_control=zenoh.CongestionControl.BLOCK)
+            pub = self.keep(self.session.declare_publisher(key, encoding=enc,
+                                                           congestion_control=zenoh.CongestionControl.BLOCK))
             self._pubs[key] = pub
         return pub
 
-    def _serve(self, query: zenoh.Query, handler) -> None:
-        with self.lock:
-            self.counters.count("received")
-            try:
-                msg = handler(query.payload.to_bytes() if query.payload is not None else b"")
-                self.counters.count("served")
-            except MessageError as exc:
-                self.counters.count("dropped", str(exc))
-                log.warning("dropped a malformed request on %s: %s", query.key_expr, exc)
-                msg = _refusal(str(query.key_expr), f"malformed request: {exc}")
-            except Diverged as exc:
-                self.counters.count("refused", str(exc))
-                log.error("%s", exc)
-                msg = _refusal(str(query.key_expr), str(exc))
-            self.progress.notify_all()
-        bus.reply(query, msg)
+    def answered(self) -> None:
+        self.progress.notify_all()
 
     def _emit_view(self, step: int):
         view = self.script.views[step]
@@ -153,38 +131,28 @@ class ReplayNode(bus.ServingNode):
         self.counters.step = max(self.counters.step, step)
         return SimReply(ok=True, view=view)
 
-    def _on_reset(self, payload: bytes):
-        decode(payload, ResetRequest)
+    def _on_reset(self, req: ResetRequest):
         self.script.reset()
         return self._emit_view(0)
 
-    def _on_act(self, payload: bytes):
-        req = decode(payload, ActRequest)
+    def _on_act(self, req: ActRequest):
         view = self.script.act(req.step, req.action)
         self.acts += 1
         return self._emit_view(view.step)
 
-    def _on_history(self, payload: bytes):
-        req = decode(payload, HistoryRequest)
+    def _on_history(self, req: HistoryRequest):
         return self.script.history(req.first_step, req.last_step)
 
-    def _on_plan(self, payload: bytes):
-        reply = self.script.plan(decode(payload, PlanRequest))
+    def _on_plan(self, req: PlanRequest):
+        reply = self.script.plan(req)
         self.plans += 1
         return reply
-
-    def _on_advise(self, payload: bytes):
-        return self.script.advise(decode(payload, AdviseRequest))
-
-    def _on_learned(self, payload: bytes):
-        msg = decode(payload, SkeletonUpdate)
-        return PlanReply(ok=True, skeleton_version=msg.version)
 
     # -- publishing the recording -------------------------------------------------------------
 
     def _stats_step(self, service: str) -> int:
         try:
-            reply = bus.request(self.session, f"{bus.PREFIX}/{self.keys.run_id}/{service}/stats", b"", 2.0)
+            reply = bus.request(self.session, self.keys.stats(service), b"", 2.0)
             return decode(reply, NodeStats).step
         except (bus.RequestTimeout, RuntimeError, MessageError):
             return -1
@@ -209,7 +177,7 @@ class ReplayNode(bus.ServingNode):
     def run(self) -> None:
         k = self.keys
         for service in self.wait_for:
-            key = f"{bus.PREFIX}/{k.run_id}/{service}/alive"
+            key = k.alive(service)
             if not bus.wait_for_liveliness(self.session, key, self.wait_s):
                 raise TimeoutError(f"replay: nothing alive on {key} after {self.wait_s:g} s")
 
@@ -218,8 +186,8 @@ class ReplayNode(bus.ServingNode):
                 (self.gone.add if sample.kind == zenoh.SampleKind.DELETE else self.gone.discard)(service)
             return on_token
 
-        self._entities += [self.session.liveliness().declare_subscriber(f"{bus.PREFIX}/{k.run_id}/{svc}/alive",
-                                                                         watch(svc)) for svc in self.wait_for]
+        for svc in self.wait_for:
+            self.keep(self.session.liveliness().declare_subscriber(k.alive(svc), watch(svc)))
         if self.wait_for:
             time.sleep(0.5)  # let the publisher learn of those services' subscriptions
         t_rec = t_wall = None
@@ -258,9 +226,6 @@ class ReplayNode(bus.ServingNode):
     def summary(self) -> dict:
         return {"run_id": self.keys.run_id, "published": self.published, "acts_served": self.acts,
                 "plans_served": self.plans, "divergences": list(self.script.divergences)}
-
-    def entities(self) -> list:
-        return [*self._entities, *self._pubs.values()]
 
 
 def _step_of(payload: bytes) -> int:

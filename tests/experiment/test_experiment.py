@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from services.cli import child_env
+from services.launch import child_env
 from services.experiment.report import paired_p, write_report
 
 pytestmark = pytest.mark.integration

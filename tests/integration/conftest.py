@@ -3,18 +3,18 @@
 
 import pytest
 
-from services.cli import free_port, spawn_service, stop_service
+from services.launch import free_port, spawn, stop
 from shared import bus
 from shared.config import Config
 
 
 class Service:
     def __init__(self, argv: list[str]):
-        self.proc = spawn_service(argv)
+        self.proc = spawn(argv)
         self.output = ""
 
     def stop(self) -> str:
-        self.output = stop_service(self.proc)
+        self.output = stop(self.proc)
         return self.output
 
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from services.cli import child_env, free_port, spawn_service, stop_service
+from services.launch import child_env, free_port, spawn, stop
 
 ROOT = Path(__file__).resolve().parents[2]
 COMPOSE = ROOT / "docker-compose.yml"
@@ -67,7 +67,7 @@ def test_compose_up_runs_exploration_and_a_task_and_every_service_exits_cleanly(
     services = spec["services"]
     assert services["zenoh"]["image"].startswith("eclipse/zenoh")
     endpoint = f"tcp/127.0.0.1:{free_port()}"
-    router = spawn_service(["router", "--listen", endpoint])
+    router = spawn(["router", "--listen", endpoint])
     targets = tmp_path / "two.conf"
     targets.write_text("6.21 3.1\n16.426 6.002\n")
     small = {"SEMAFORR_WORLD": "small-office", "SEMAFORR_TARGETS": str(targets), "SEMAFORR_MINUTES": "2"}
@@ -87,7 +87,7 @@ def test_compose_up_runs_exploration_and_a_task_and_every_service_exits_cleanly(
         for proc in started.values():
             if proc.poll() is None:
                 proc.kill()
-        stop_service(router)
+        stop(router)
     assert {n: p.returncode for n, p in started.items()} == {n: 0 for n in started}, outputs
     summary = json.loads((tmp_path / "explorer.json").read_text())
     assert summary["decisions"] > 20 and summary["skeleton"]["vertices"] > 0

@@ -7,7 +7,7 @@ import sys
 import pytest
 from rerun.chunk import RrdReader
 
-from services.cli import child_env
+from services.launch import child_env
 
 pytestmark = pytest.mark.integration
 

@@ -12,7 +12,7 @@ import pytest
 
 from services.advisors.base import action_set
 from services.arbiter.run import run_task
-from services.cli import child_env
+from services.launch import child_env
 from shared import bus
 from shared.config import Config
 from shared.messages import AdviseReply, AdviseRequest, NodeStats, Point, ResetRequest, SimReply, decode, encode

@@ -14,7 +14,7 @@ import time
 
 import pytest
 
-from services.cli import child_env, free_port, spawn_service, stop_service
+from services.launch import child_env, free_port, spawn, stop
 from shared.bag import bag_info, read_bag
 from shared import bus
 from shared.messages import DecisionRecord, SkeletonUpdate, View, decode
@@ -54,9 +54,9 @@ def test_a_recording_holds_every_published_key_of_the_run(recorded):
 
 def test_replayed_views_rebuild_the_same_skeleton_in_an_explorer_that_follows(recorded, tmp_path):
     ep = f"tcp/127.0.0.1:{free_port()}"
-    replay = spawn_service(["replay", str(recorded / "run.mcap"), "--only", "sim/world,sim/view", "--lockstep",
+    replay = spawn(["replay", str(recorded / "run.mcap"), "--only", "sim/world,sim/view", "--lockstep",
                             "--wait-for", "explorer,recorder", "--listen", ep])
-    rec = spawn_service(["record", "--run", "rec1", "--connect", ep, "--out", str(tmp_path / "follow.mcap")])
+    rec = spawn(["record", "--run", "rec1", "--connect", ep, "--out", str(tmp_path / "follow.mcap")])
     try:
         explorer = subprocess.run([sys.executable, "-m", "services.cli", "explorer", "--follow", "--exit", "--run",
                                    "rec1", "--connect", ep, "--minutes", MINUTES, "--json", str(tmp_path / "f.json")],
@@ -64,8 +64,8 @@ def test_replayed_views_rebuild_the_same_skeleton_in_an_explorer_that_follows(re
         assert explorer.returncode == 0, explorer.stderr[-3000:]
         replay.wait(60)
     finally:
-        replay_out = stop_service(replay)
-        stop_service(rec)
+        replay_out = stop(replay)
+        stop(rec)
     assert replay.returncode == 0, replay_out
     summary = json.loads((tmp_path / "f.json").read_text())
     assert summary["followed"] and summary["divergences"] == 0
@@ -82,11 +82,11 @@ def _arbiter_against_the_recording(recorded, tmp_path, serve: str, live_services
     """The arbiter (and `live_services`) live, the replay standing in for `serve`, a recorder on
     the replay's bus; (the replay's summary, the recorded result, the result again)."""
     ep = f"tcp/127.0.0.1:{free_port()}"
-    replay = spawn_service(["replay", str(recorded / "run.mcap"), "--serve", serve, "--only",
+    replay = spawn(["replay", str(recorded / "run.mcap"), "--serve", serve, "--only",
                             "sim/world,sim/view,explorer/skeleton", "--lockstep",
                             "--wait-for", ",".join([*live_services, "arbiter", "recorder"]), "--listen", ep])
-    others = [spawn_service(["record", "--run", "rec1", "--connect", ep, "--out", str(tmp_path / "again.mcap")])]
-    others += [spawn_service([name, "--run", "rec1", "--connect", ep]) for name in live_services]
+    others = [spawn(["record", "--run", "rec1", "--connect", ep, "--out", str(tmp_path / "again.mcap")])]
+    others += [spawn([name, "--run", "rec1", "--connect", ep]) for name in live_services]
     try:
         arbiter = subprocess.run([sys.executable, "-m", "services.cli", "arbiter", "small-office", "--targets",
                                   "task-1", "--run", "rec1", "--connect", ep, "--json", str(tmp_path / "a.json")],
@@ -94,9 +94,9 @@ def _arbiter_against_the_recording(recorded, tmp_path, serve: str, live_services
         assert arbiter.returncode == 0, arbiter.stderr[-3000:]
         replay.wait(60)
     finally:
-        replay_out = stop_service(replay)
+        replay_out = stop(replay)
         for proc in others:
-            stop_service(proc)
+            stop(proc)
     assert replay.returncode == 0, replay_out
     return (json.loads(replay_out.strip().splitlines()[-1]), json.loads((recorded / "run.json").read_text()),
             json.loads((tmp_path / "a.json").read_text()))
@@ -137,8 +137,8 @@ def test_a_recorder_killed_mid_run_leaves_a_file_the_tools_still_read(tmp_path, 
     from mcap.stream_reader import StreamReader
 
     ep = f"tcp/127.0.0.1:{free_port()}"
-    sim = spawn_service(["simulator", "--world", "small-office", "--run", "k1", "--listen", ep])
-    rec = spawn_service(["record", "--run", "k1", "--connect", ep, "--out", str(tmp_path / "k.mcap")])
+    sim = spawn(["simulator", "--world", "small-office", "--run", "k1", "--listen", ep])
+    rec = spawn(["record", "--run", "k1", "--connect", ep, "--out", str(tmp_path / "k.mcap")])
     try:
         assert bus.wait_for_liveliness(session_to(ep), bus.Keys("k1").recorder_alive, 30)
         time.sleep(0.5)
@@ -149,8 +149,8 @@ def test_a_recorder_killed_mid_run_leaves_a_file_the_tools_still_read(tmp_path, 
         rec.send_signal(signal.SIGKILL)
         rec.wait(10)
     finally:
-        stop_service(rec)
-        stop_service(sim)
+        stop(rec)
+        stop(sim)
     views = [s for s in read_bag(tmp_path / "k.mcap") if s.key.endswith("sim/view")]
     assert len(views) >= 300  # at most the last 64 kB chunk (~24 views) is lost
     steps = [decode(s.payload, View).step for s in views]

@@ -22,7 +22,7 @@ import pytest
 import yaml
 import zenoh
 
-from services.cli import child_env, free_port, spawn_service, stop_service
+from services.launch import child_env, free_port, spawn, stop
 from shared import bus, keys
 from shared.config import BusConfig
 from shared.security import SecurityError, access_control, apply_client, load_security
@@ -118,7 +118,7 @@ class Bus:
         self.sessions: list[zenoh.Session] = []
         done = write_router_config(security, endpoint)
         assert done.returncode == 0, done.stderr
-        self.router = spawn_service(["router", "--listen", endpoint, "--security", str(security)])
+        self.router = spawn(["router", "--listen", endpoint, "--security", str(security)])
 
     def key(self, name: str) -> str:
         return bus.Keys(self.run).key(name)
@@ -152,7 +152,7 @@ class Bus:
 
     def close(self) -> str:
         self.close_sessions()
-        return stop_service(self.router)
+        return stop(self.router)
 
 
 def running_router(security: Path, endpoint: str):

@@ -1,0 +1,178 @@
+"""`semaforr arbiter`, `semaforr run` and `semaforr bench decide`."""
+
+from __future__ import annotations
+
+import json
+import os
+import uuid
+from pathlib import Path
+
+from services import console
+
+
+def cmd_arbiter(args) -> int:
+    """The arbiter node alone: wait for the explorer's final skeleton (or reset, with --ablation),
+    then run the task against the running services; write the run's JSON."""
+    from shared import bus
+    from shared.logging import Recording, kept_path
+    from worlds import load_world, read_targets
+
+    from .journal import JournalError
+    from .node import ArbiterNode
+
+    cfg = console.config_of(args)
+    console.client_bus(cfg, args)
+    world = load_world(args.world, cfg.robot.radius_m)
+    targets = read_targets(world, args.targets or next(iter(world.targets), ""))
+    rec = Recording(args.run, rrd_path=kept_path(args.rrd) if args.resume else args.rrd,
+                    connect_url=args.rerun_connect or "")
+    rec.walls(world.segments)
+    rec.targets(world.targets)
+    bar = console.TargetBar(len(targets))
+    journal = args.journal or (f"{args.json}.journal" if args.json else "")
+    node = ArbiterNode(cfg, args.run, world, targets, seed=args.seed, ablation=args.ablation, recording=rec,
+                       progress=bar, journal=journal, resume=args.resume)
+    try:
+        node.start()
+        result = node.run(wait_s=args.wait)
+    except bus.ServiceGone as exc:
+        console.error("arbiter", exc)
+        return 3
+    except JournalError as exc:
+        console.error("arbiter", exc)
+        return 2
+    finally:
+        node.close()
+        rec.close()
+        bar.close()
+    if args.json:
+        Path(args.json).write_text(json.dumps(result, indent=1))
+    console.print_json(result, indent=None)
+    return 0
+
+
+def cmd_run(args) -> int:
+    from worlds import load_world, read_targets
+
+    from .run import run_task
+
+    cfg = console.config_of(args, explorer__minutes=args.explore_minutes)
+    world = load_world(args.world, cfg.robot.radius_m)
+    targets = read_targets(world, args.targets)
+    if args.transport == "zenoh":
+        from services import launch
+        from shared.logging import merge_rrd
+
+        plan = launch.Plan(args.world, args.targets, args.run or f"run-{uuid.uuid4().hex[:8]}",
+                           config_args=console.config_args(args) + _minutes(args.explore_minutes),
+                           seed=args.seed, ablation=args.ablation, rrd=bool(args.rrd), record=args.record,
+                           explorer_json=args.explorer_json)
+        if args.listen:
+            plan.endpoint = args.listen
+        result = launch.run_system(plan)
+        if args.rrd:
+            merge_rrd(plan.out, str(Path(args.rrd).resolve()))
+    else:
+        from shared.logging import Recording
+
+        bar = console.TargetBar(len(targets))
+        rec = Recording(args.run or "run", rrd_path=args.rrd) if args.rrd else None
+        if rec is not None:
+            rec.walls(world.segments)
+            rec.targets(world.targets)
+        try:
+            result = run_task(world, cfg, targets, seed=args.seed, ablation=args.ablation, progress=bar,
+                              recording=rec)
+        finally:
+            bar.close()
+            if rec is not None:
+                rec.close()
+    if args.reach:
+        from services.experiment.spl import Geodesics, score_run
+
+        # the physical ceiling: which targets the round body can reach at all on the true map
+        # (evaluation only; the robot never sees it), success over those, and SPL
+        score_run(result, Geodesics(world, cfg.robot.radius_m, cfg.navigation.reached_within_m, 0.02))
+    if args.json:
+        Path(args.json).write_text(json.dumps(result, indent=1))
+    console.print_json(result)
+    return 0
+
+
+def _minutes(minutes: float | None) -> list[str]:
+    """The exploration's length, for every service of a run (the journals' config digest sees it)."""
+    return ["--set", f"explorer.minutes={minutes}"] if minutes is not None else []
+
+
+def cmd_bench_decide(args) -> int:
+    """Decisions (advisors + arbiter) and a whole run, in one process and (with --zenoh) over Zenoh."""
+    from services import launch
+    from worlds import load_world, read_targets
+
+    from .run import run_task
+
+    cfg = console.config_of(args, explorer__minutes=args.minutes)
+    world = load_world(args.world, cfg.robot.radius_m)
+    spec = args.targets or next(iter(world.targets), "")
+    local = run_task(world, cfg, read_targets(world, spec), seed=args.seed)
+    keep = ("targets_total", "targets_reached", "wall_time_s", "decision_ms", "planning_time_s")
+    out = {"world": world.name, "targets": spec, "local": {k: local[k] for k in keep}}
+    if args.zenoh:
+        remote = launch.run_system(launch.Plan(args.world, spec, f"bench-{uuid.uuid4().hex[:8]}",
+                                               config_args=console.config_args(args) + _minutes(args.minutes),
+                                               seed=args.seed))
+        out["zenoh"] = {k: remote[k] for k in keep}
+        out["same_trajectory"] = remote["trajectory_sha256"] == local["trajectory_sha256"]
+        out["zenoh_overhead_ms_per_decision"] = {
+            "median": round(remote["decision_ms"]["median"] - local["decision_ms"]["median"], 3),
+            "p95": round(remote["decision_ms"]["p95"] - local["decision_ms"]["p95"], 3)}
+    print(json.dumps(out, indent=2))
+    return 0
+
+
+def add_commands(c) -> None:
+    from worlds import DEFAULT_WORLD
+
+    arb = c.service("arbiter", cmd_arbiter, "run the arbiter node: a task of targets against the running services")
+    arb.add_argument("world", nargs="?", default=os.environ.get("SEMAFORR_WORLD", DEFAULT_WORLD),
+                     help="the world (its target lists, and scoring coverage; never used to decide; env SEMAFORR_WORLD)")
+    arb.add_argument("--targets", default=os.environ.get("SEMAFORR_TARGETS", ""),
+                     help="a target list of the world or a target file (default: its first list; env SEMAFORR_TARGETS)")
+    arb.add_argument("--ablation", action="store_true", help="SemaFORR-A: no explorer; reset the simulator itself")
+    arb.add_argument("--seed", type=int, default=0)
+    arb.add_argument("--json", default="", help="write the run's JSON here")
+    arb.add_argument("--wait", type=float, default=60.0, help="seconds to wait for the other services")
+    arb.add_argument("--journal", default=os.environ.get("SEMAFORR_JOURNAL", ""),
+                     help="write the task's position here as it goes (default: the --json path + .journal; env "
+                          "SEMAFORR_JOURNAL)")
+    arb.add_argument("--resume", action="store_true", default=bool(os.environ.get("SEMAFORR_RESUME")),
+                     help="take up this run's task from its journal if travel had begun (a restarted arbiter; env "
+                          "SEMAFORR_RESUME)")
+
+    rn = c.command("run", cmd_run, "explore, then a task of targets (in one process or five)")
+    rn.add_argument("world")
+    rn.add_argument("--targets", required=True, help="a target list of the world (e.g. task-1) or a target file")
+    rn.add_argument("--explore-minutes", type=float, default=None)
+    rn.add_argument("--ablation", action="store_true", help="SemaFORR-A: no exploration, the model from travel only")
+    rn.add_argument("--seed", type=int, default=0)
+    rn.add_argument("--transport", choices=["local", "zenoh"], default="local",
+                    help="local: every core in this process; zenoh: the five services as processes over Zenoh")
+    rn.add_argument("--json", default="")
+    rn.add_argument("--rrd", default="", help="write a Rerun recording of the travel here (zenoh: merged from "
+                                              "every service, exploration included)")
+    rn.add_argument("--reach", action="store_true",
+                    help="also mark each target reachable or not for the body on the true map (2 cm; ~15 s on "
+                         "GCWorld) and give success over the reachable ones")
+    rn.add_argument("--run", default="", help="run id (default: a fresh one)")
+    rn.add_argument("--listen", default="", help="endpoint for the simulator (default: a free loopback port)")
+    rn.add_argument("--record", default="", help="record every sample on the bus to this MCAP file (zenoh transport)")
+    rn.add_argument("--explorer-json", default="", help="the explorer's summary (passage grid digest, skeleton) here "
+                                                       "(zenoh transport)")
+
+    bd = c.bench("decide", cmd_bench_decide,
+                 "decision time (advisors + arbiter) and a whole run's wall time; --zenoh: both wirings")
+    bd.add_argument("world")
+    bd.add_argument("--targets", default="", help="a target list or file (default: the world's first list)")
+    bd.add_argument("--minutes", type=float, default=None, help="simulated minutes of exploration (default 20)")
+    bd.add_argument("--seed", type=int, default=0)
+    bd.add_argument("--zenoh", action="store_true", help="also run the five services over Zenoh and compare")

@@ -1,0 +1,134 @@
+"""What every subcommand shares: the config from its flags, the bus flags, the flags of a
+service, running a node in this process until a signal, and progress bars.
+
+The subcommands live beside what they run (`services/<name>/commands.py`, `worlds/commands.py`,
+`services/commands.py` for the whole system); `services/cli.py` only gathers their parsers and
+dispatches. Nothing here decides anything.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sys
+
+from shared import bus
+from shared.config import Config, apply_overrides, load_config
+
+
+def config_of(args, **flags) -> Config:
+    """The config of `--config` and `--set`, then each flag given (`explorer__minutes=args.minutes`:
+    dots are written `__`) applied the way a `--set` is, so it is validated the same way."""
+    cfg = load_config(getattr(args, "config", None), getattr(args, "set", None) or [])
+    given = [f"{key.replace('__', '.')}={json.dumps(value)}" for key, value in flags.items() if value is not None]
+    return apply_overrides(cfg, given) if given else cfg
+
+
+def config_args(args) -> list[str]:
+    """The `--config` and `--set` flags again, for the services this command starts."""
+    extra = []
+    for item in getattr(args, "set", None) or []:
+        extra += ["--set", item]
+    if getattr(args, "config", None):
+        extra += ["--config", os.path.abspath(args.config)]
+    return extra
+
+
+def bus_flags(cfg: Config, args, serve: bool) -> None:
+    """Endpoint flags: `--listen EP` (a peer others connect to) or `--connect EP` (to a peer or router)."""
+    if getattr(args, "connect", None):
+        cfg.bus.connect = [args.connect]
+        cfg.bus.listen = []
+        if args.mode:
+            cfg.bus.mode = args.mode
+    elif serve:
+        cfg.bus.listen = [args.listen or bus.DEFAULT_ENDPOINT]
+        cfg.bus.mode = args.mode or "peer"
+
+
+def client_bus(cfg: Config, args) -> None:
+    """A service that joins a running system: connect to --connect (default the local simulator)."""
+    bus_flags(cfg, args, serve=False)
+    if not cfg.bus.connect:
+        cfg.bus.connect = [bus.DEFAULT_ENDPOINT]
+    cfg.bus.listen = []
+
+
+def add_service(sub, common, name: str, func, help_text: str, until_result: bool = False):
+    """A service's subcommand with the flags every service takes (each also from the environment,
+    which the compose file uses)."""
+    s = sub.add_parser(name, parents=[common], help=help_text)
+    env = os.environ.get
+    s.add_argument("--run", default=env("SEMAFORR_RUN", "default"),
+                   help="run id: keys live under semaforr/<run>/ (env SEMAFORR_RUN)")
+    s.add_argument("--listen", default=env("SEMAFORR_LISTEN", ""),
+                   help="endpoint to listen on as a peer (default tcp/127.0.0.1:7447; env SEMAFORR_LISTEN)")
+    s.add_argument("--connect", default=env("SEMAFORR_CONNECT", ""),
+                   help="endpoint of a router or peer to connect to instead (env SEMAFORR_CONNECT)")
+    s.add_argument("--mode", default=env("SEMAFORR_MODE", ""), choices=["", "peer", "client"],
+                   help="Zenoh mode (default: peer; client with --connect to a router; env SEMAFORR_MODE)")
+    s.add_argument("--rrd", default=env("SEMAFORR_RRD", ""), help="write a Rerun recording here (env SEMAFORR_RRD)")
+    s.add_argument("--rerun-connect", default="", help="stream to a Rerun viewer at this URL instead")
+    if until_result:
+        s.add_argument("--until-result", action="store_true", default=bool(env("SEMAFORR_UNTIL_RESULT")),
+                       help="exit once the arbiter publishes the run's result (env SEMAFORR_UNTIL_RESULT)")
+    s.set_defaults(func=func)
+    return s
+
+
+def serve(node, ready: str, until_result: str = "") -> int:
+    """Run a node until SIGTERM or SIGINT (or, with `until_result` = a run id, until that run's
+    result is published: compose's services end with the task), then close it (recordings get
+    their footer)."""
+    signal.signal(signal.SIGTERM, lambda *_: node.stop())
+    signal.signal(signal.SIGINT, lambda *_: node.stop())
+    node.start()
+    if until_result:
+        node.until_result = node.session.declare_subscriber(bus.Keys(until_result).arbiter_result,
+                                                            lambda _: node.stop())  # kept: dropped, it is gone
+    print(ready, flush=True)
+    try:
+        node.run()
+    finally:
+        node.close()
+    return getattr(node, "exit_code", 0)
+
+
+def error(command: str, exc) -> None:
+    print(f"semaforr {command}: error: {exc}", file=sys.stderr)
+
+
+def progress(it, unit: str):
+    """A progress bar on a terminal (tqdm), plain iteration elsewhere."""
+    from tqdm import tqdm
+
+    return tqdm(it, unit=unit, disable=not sys.stderr.isatty())
+
+
+def say(line: str) -> None:
+    """Progress as lines on stderr (long benchmarks)."""
+    print(line, file=sys.stderr, flush=True)
+
+
+class TargetBar:
+    """A progress bar over targets on a terminal (tqdm); silent elsewhere."""
+
+    def __init__(self, total: int):
+        self.bar = None
+        if sys.stderr.isatty():
+            from tqdm import tqdm
+            self.bar = tqdm(total=total, unit="target", desc="task")
+
+    def __call__(self, done: int, reached: int) -> None:
+        if self.bar is not None:
+            self.bar.update(1)
+            self.bar.set_postfix(reached=reached)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def print_json(result: dict, drop: tuple[str, ...] = ("per_target",), indent: int | None = 2) -> None:
+    print(json.dumps({k: v for k, v in result.items() if k not in drop}, indent=indent), flush=True)

@@ -1,0 +1,78 @@
+"""`semaforr experiment` and `semaforr report`."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from services import console
+
+
+def cmd_experiment(args) -> int:
+    """SemaFORR and SemaFORR-A on every task and repetition, `--jobs` runs at a time; resumable."""
+    from services.launch import child_env
+
+    from .report import write_report
+    from .runner import run_experiment
+
+    out = Path(args.out)
+    bar = None
+    if sys.stderr.isatty():
+        from tqdm import tqdm
+        bar = tqdm(unit="run", desc="experiment")
+
+    def progress(done: int, total: int, reached: int) -> None:
+        if bar is not None:
+            bar.total = total
+            bar.n = done
+            bar.set_postfix(reached=reached)
+            bar.refresh()
+
+    tasks = [t if not Path(t).exists() else str(Path(t).resolve()) for t in args.tasks]
+    geo = {}
+
+    def score(result: dict) -> None:  # the true map's ceiling, loaded once, when the first run is in
+        from worlds import load_world
+
+        from .spl import Geodesics, score_run
+
+        if not geo:
+            cfg = console.config_of(args)
+            geo["g"] = Geodesics(load_world(args.world, cfg.robot.radius_m), cfg.robot.radius_m,
+                                 cfg.navigation.reached_within_m)
+        score_run(result, geo["g"])
+
+    status = run_experiment(args.world, tasks, out, repeats=args.repeats, jobs=args.jobs, seed=args.seed,
+                            explore_minutes=args.explore_minutes, extra=console.config_args(args), env=child_env(),
+                            progress=progress, transport=args.transport, rrd=args.rrd, score=score)
+    if bar is not None:
+        bar.close()
+    report = write_report(out)
+    print(json.dumps({**status, **report}, indent=2))
+    return 1 if status["failed"] else 0
+
+
+def cmd_report(args) -> int:
+    from .report import write_report
+
+    print(json.dumps(write_report(Path(args.out)), indent=2))
+    return 0
+
+
+def add_commands(c) -> None:
+    xp = c.command("experiment", cmd_experiment,
+                   "SemaFORR and SemaFORR-A on every task and repetition, in parallel; resumable")
+    xp.add_argument("world")
+    xp.add_argument("--tasks", nargs="+", required=True, help="target lists of the world or target files")
+    xp.add_argument("--repeats", type=int, default=5)
+    xp.add_argument("--explore-minutes", type=float, default=None)
+    xp.add_argument("--jobs", type=int, default=2, help="runs at a time (each its own process)")
+    xp.add_argument("--seed", type=int, default=0, help="repetition r runs with seed + r")
+    xp.add_argument("--out", required=True, help="folder for runs/*.json, tables.md and CSV")
+    xp.add_argument("--transport", choices=["local", "zenoh"], default="local",
+                    help="local: the cores in worker processes (default); zenoh: each run the five services")
+    xp.add_argument("--rrd", action="store_true", help="also keep each run's Rerun recording (runs/NAME.rrd; large)")
+
+    rp = c.command("report", cmd_report, "rebuild an experiment's tables from its run files")
+    rp.add_argument("out")

@@ -1,0 +1,231 @@
+"""One way to start things: the table of services, how each starts, what it waits for.
+
+Every service runs as its own OS process, `python -m services.cli <service> ...`, a peer of the
+simulator's loopback endpoint (multicast scouting off). `SERVICES` says, for each, the command
+line it gets from a `Plan` (what the services of one run share: world, targets, run id,
+endpoint, config, seed, where files go) and the liveliness token it holds. A `System` starts
+them in `ORDER`, each once the tokens before it are up, so the advisors and the arbiter follow
+`sim/view` before the explorer's first action; `run_system` is a whole run.
+
+`semaforr up`, `semaforr run --transport zenoh`, `semaforr bench decide --zenoh`, `bench all`,
+`bench faults` and `bench fuzz` (`services.faults.Drill`), and the integration tests all start
+services through this module.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from shared import bus
+from shared.config import Config
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def loopback_endpoint() -> str:
+    return f"tcp/127.0.0.1:{free_port()}"
+
+
+def child_env(env: dict | None = None) -> dict:
+    """The environment for a child service: it imports the same code as this process."""
+    env = dict(os.environ if env is None else env)
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), *filter(None, [env.get("PYTHONPATH", "")])])
+    return env
+
+
+def spawn(argv: list[str], env: dict | None = None) -> subprocess.Popen:
+    """Start `semaforr <argv>` as a separate OS process with this interpreter. Its output goes
+    to an unnamed temporary file (`stop` returns it): a pipe nobody reads fills up and blocks a
+    chatty service (the arbiter printing a 41-target result did)."""
+    out = tempfile.TemporaryFile(mode="w+")
+    proc = subprocess.Popen([sys.executable, "-m", "services.cli", *argv], env=child_env(env),
+                            stdout=out, stderr=subprocess.STDOUT, text=True)
+    proc.log = out
+    return proc
+
+
+def stop(proc: subprocess.Popen, timeout_s: float = 10.0) -> str:
+    """SIGTERM (then SIGKILL after `timeout_s`); everything the process printed."""
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGTERM)
+        try:
+            proc.wait(timeout_s)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+    out = getattr(proc, "log", None)
+    if out is not None:
+        out.seek(0)
+        return out.read()
+    if proc.stdout is None or proc.stdout.closed:
+        return ""
+    return proc.stdout.read()
+
+
+def connect(endpoint: str, config: Config | None = None):
+    """A peer session of this process to a run's endpoint (to watch liveliness, ask for stats)."""
+    cfg = config or Config()
+    cfg.bus.mode, cfg.bus.listen, cfg.bus.connect = "peer", [], [endpoint]
+    return bus.open_session(cfg.bus)
+
+
+@dataclass
+class Plan:
+    """What the services of one run share."""
+
+    world: str
+    targets: str = ""
+    run_id: str = "run"
+    endpoint: str = field(default_factory=loopback_endpoint)
+    config_args: list[str] = field(default_factory=list)  # --config / --set, given to every service
+    seed: int = 0
+    ablation: bool = False  # SemaFORR-A: no explorer; the arbiter resets the simulator
+    minutes: float | None = None  # the explorer's --minutes
+    out: Path = field(default_factory=lambda: Path(tempfile.mkdtemp(prefix="semaforr-run-")))
+    rrd: bool = False  # each service writes out/<name>.rrd
+    record: str = ""  # a recorder writes every sample here (MCAP)
+    resume: bool = False  # every service that can takes up its state when restarted (faults, compose)
+    explorer_json: str = ""
+
+    @property
+    def result(self) -> Path:
+        return self.out / "result.json"
+
+    def common(self) -> list[str]:
+        return ["--run", self.run_id, "--connect", self.endpoint, *self.config_args]
+
+    def rrd_of(self, name: str) -> list[str]:
+        return ["--rrd", str(self.out / f"{name}.rrd")] if self.rrd else []
+
+    def resume_flags(self, *more: str) -> list[str]:
+        return ["--resume", *more] if self.resume else []
+
+
+@dataclass(frozen=True)
+class ServiceSpec:
+    name: str
+    token: str  # its liveliness token's service name (`sim` for the simulator), see shared.keys
+    argv: Callable[[Plan], list[str]]
+    wait_token: bool = True  # start the next service only once this one's token is up
+
+
+SERVICES: dict[str, ServiceSpec] = {s.name: s for s in (
+    ServiceSpec("simulator", "sim", lambda p: ["simulator", "--world", p.world, "--run", p.run_id,
+                                               "--listen", p.endpoint, *p.rrd_of("simulator"), *p.config_args]),
+    ServiceSpec("recorder", "recorder", lambda p: ["record", "--out", str(Path(p.record).resolve()), *p.common()]),
+    ServiceSpec("planner", "planner", lambda p: ["planner", *p.common()]),
+    ServiceSpec("advisors", "advisors", lambda p: ["advisors", *p.resume_flags("--journal",
+                                                                               str(p.out / "advisors.journal")),
+                                                   *p.common()]),
+    ServiceSpec("arbiter", "arbiter", lambda p: ["arbiter", p.world, "--targets", p.targets, "--seed", str(p.seed),
+                                                 "--json", str(p.result), *p.rrd_of("arbiter"),
+                                                 *(["--ablation"] if p.ablation else []), *p.resume_flags(),
+                                                 *p.common()]),
+    # The explorer's token comes only once it has seen the advisors' and the arbiter's (it waits
+    # for them: they learn from every view), so nothing waits on it here.
+    ServiceSpec("explorer", "explorer", lambda p: ["explorer", "--exit", "--wait-for", "advisors,arbiter",
+                                                   "--seed", str(p.seed), *p.resume_flags(), *p.rrd_of("explorer"),
+                                                   *(["--json", str(Path(p.explorer_json).resolve())]
+                                                     if p.explorer_json else []),
+                                                   *(["--minutes", f"{p.minutes:g}"] if p.minutes is not None
+                                                     else []), *p.common()], wait_token=False),
+)}
+ORDER = ("simulator", "recorder", "planner", "advisors", "arbiter", "explorer")
+# stopped last to first, but the recorder just before the simulator: everything is in, and its
+# footer is written before the simulator's views stop
+STOP_ORDER = ("explorer", "arbiter", "advisors", "planner", "recorder", "simulator")
+
+
+class System:
+    """The services of one plan as processes, and a session of this process that watches their
+    liveliness (`presence`)."""
+
+    def __init__(self, plan: Plan, names: tuple[str, ...] | None = None, up_timeout_s: float = 60.0):
+        self.plan = plan
+        wanted = names or tuple(n for n in ORDER if (n != "recorder" or plan.record)
+                                and (n != "explorer" or not plan.ablation))
+        self.names = [n for n in ORDER if n in wanted]
+        self.commands = {n: SERVICES[n].argv(plan) for n in self.names}  # a caller may adjust one
+        self.up_timeout_s = up_timeout_s
+        self.procs: dict[str, subprocess.Popen] = {}
+        self.outputs: dict[str, list[str]] = {}  # what each stopped process printed, oldest first
+        self.session = None
+        self.presence: bus.Presence | None = None
+
+    def start(self, hold: tuple[str, ...] = ()) -> "System":
+        """Start every service but those in `hold` (start them later with `start_service`)."""
+        self.plan.out.mkdir(parents=True, exist_ok=True)
+        for name in self.names:
+            if name not in hold:
+                self.start_service(name)
+        return self
+
+    def start_service(self, name: str) -> None:
+        self.procs[name] = spawn(self.commands[name])
+        if self.session is None:  # the simulator listens on the endpoint: connect once it is started
+            self.session = connect(self.plan.endpoint)
+            self.presence = bus.Presence(self.session, self.plan.run_id, [SERVICES[n].token for n in ORDER])
+        if SERVICES[name].wait_token:
+            self.wait_up(name)
+
+    def wait_up(self, name: str, timeout_s: float | None = None) -> None:
+        if not self.presence.wait(SERVICES[name].token, self.up_timeout_s if timeout_s is None else timeout_s):
+            raise RuntimeError(f"the {name} did not come up:\n{self.stop(name)}")
+
+    def wait(self, name: str, timeout_s: float) -> int:
+        """Wait for a service to exit by itself; its exit code."""
+        try:
+            return self.procs[name].wait(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            raise TimeoutError(f"the {name} did not finish within {timeout_s:g} s") from None
+
+    def stop(self, name: str) -> str:
+        proc = self.procs.get(name)
+        if proc is None:
+            return ""
+        out = stop(proc)
+        self.outputs.setdefault(name, []).append(out)
+        return out
+
+    def close(self) -> dict[str, str]:
+        outs = {name: self.stop(name) for name in STOP_ORDER if name in self.procs}
+        if self.presence is not None:
+            self.presence.undeclare()
+        if self.session is not None:
+            self.session.close()
+            self.session = None
+        return outs
+
+    def __enter__(self) -> "System":
+        return self.start()
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def run_system(plan: Plan, timeout_s: float = 3600.0) -> dict:
+    """All the plan's services as separate processes over Zenoh on loopback; the arbiter's JSON."""
+    system = System(plan)
+    try:
+        system.start()
+        code = system.wait("arbiter", timeout_s)
+        if code != 0:
+            raise RuntimeError(f"the arbiter exited with {code}:\n{system.stop('arbiter')}")
+        return json.loads(plan.result.read_text())
+    finally:
+        system.close()

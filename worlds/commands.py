@@ -1,0 +1,78 @@
+"""`semaforr world list|show|info|reach`."""
+
+from __future__ import annotations
+
+import json
+
+
+def _radius(args) -> float:
+    from shared.config import load_config
+
+    return load_config(args.config, args.set).robot.radius_m
+
+
+def cmd_world_list(args) -> int:
+    from . import DEFAULT_WORLD, builtin_names
+
+    for name in builtin_names():
+        print(name + ("  (default)" if name == DEFAULT_WORLD else ""))
+    return 0
+
+
+def cmd_world_show(args) -> int:
+    from . import load_world
+    from .render import render_png
+
+    render_png(load_world(args.world, _radius(args)), args.png)
+    print(f"wrote {args.png}")
+    return 0
+
+
+def cmd_world_info(args) -> int:
+    from . import load_world
+    from .render import world_info
+
+    info = world_info(load_world(args.world, _radius(args)))
+    if args.json:
+        print(json.dumps(info, indent=2))
+    else:
+        for key, value in info.items():
+            print(f"{key:>14}: {value}")
+    return 0
+
+
+def cmd_world_reach(args) -> int:
+    from shared.config import load_config
+
+    from . import load_world
+    from .reach import body_space, reachable
+
+    cfg = load_config(args.config, args.set)
+    world = load_world(args.world, cfg.robot.radius_m)
+    space = body_space(world, cfg.robot.radius_m, args.resolution)
+    within = cfg.navigation.reached_within_m if args.within is None else args.within
+    lists = {name: reachable(space, pts, within) for name, pts in world.targets.items()}
+    out = {"world": world.name, "body_width_m": cfg.robot.body_width_m, "resolution_m": args.resolution,
+           "within_m": within, "entries": sum(len(v) for v in lists.values()),
+           "reachable": sum(sum(v) for v in lists.values()),
+           "per_list": {k: {"entries": len(v), "reachable": sum(v),
+                            "unreachable": [list(world.targets[k][i]) for i, ok in enumerate(v) if not ok]}
+                        for k, v in lists.items()}}
+    print(json.dumps(out, indent=2))
+    return 0
+
+
+def add_commands(c) -> None:
+    world = c.command("world", None, "list, draw and describe worlds")
+    wsub = world.add_subparsers(dest="world_command", required=True)
+    c.command("list", cmd_world_list, "the built-in worlds", under=wsub)
+    ws = c.command("show", cmd_world_show, "draw a world with its start and targets", under=wsub)
+    ws.add_argument("world")
+    ws.add_argument("--png", required=True)
+    wi = c.command("info", cmd_world_info, "size, segments and free area", under=wsub)
+    wi.add_argument("world")
+    wi.add_argument("--json", action="store_true")
+    wr = c.command("reach", cmd_world_reach, "which targets the body can reach at all (true map)", under=wsub)
+    wr.add_argument("world")
+    wr.add_argument("--within", type=float, default=None, help="reach rule, metres (default navigation.reached_within_m)")
+    wr.add_argument("--resolution", type=float, default=0.02)
