@@ -199,3 +199,14 @@ def merge_rrd(parts, out: str) -> None:
                             capture_output=True, text=True)
     if merged.returncode != 0:
         raise RuntimeError(f"rerun rrd merge failed: {merged.stderr}")
+
+
+def print_figures(figures: dict, as_json: bool = False, width: int = 18) -> None:
+    """Figures on the terminal: `key: value` lines, or JSON."""
+    import json
+
+    if as_json:
+        print(json.dumps(figures, indent=2))
+        return
+    for key, value in figures.items():
+        print(f"{key:>{width}}: {value}")

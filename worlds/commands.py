@@ -32,12 +32,9 @@ def cmd_world_info(args) -> int:
     from . import load_world
     from .render import world_info
 
-    info = world_info(load_world(args.world, _radius(args)))
-    if args.json:
-        print(json.dumps(info, indent=2))
-    else:
-        for key, value in info.items():
-            print(f"{key:>14}: {value}")
+    from shared.logging import print_figures
+
+    print_figures(world_info(load_world(args.world, _radius(args))), args.json, width=14)
     return 0
 
 

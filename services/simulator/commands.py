@@ -63,12 +63,10 @@ def cmd_bench_sim(args) -> int:
     from .bench import bench_laser
 
     cfg = console.config_of(args)
-    result = bench_laser(args.world, cfg, scans=args.scans, reference_scans=args.reference_scans, seed=args.seed)
-    if args.json:
-        print(json.dumps(result, indent=2))
-    else:
-        for key, value in result.items():
-            print(f"{key:>18}: {value}")
+    from shared.logging import print_figures
+
+    print_figures(bench_laser(args.world, cfg, scans=args.scans, reference_scans=args.reference_scans,
+                              seed=args.seed), args.json, width=18)
     return 0
 
 
