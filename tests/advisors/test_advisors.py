@@ -11,8 +11,7 @@ from services.advisors.base import Situation, action_set, predict
 from services.simulator.core import Simulator
 from shared.config import Config
 from shared.messages import Action, Pose
-
-from ..simulator.conftest import box_world
+from tests.helpers.simulation import box_world
 
 CFG = Config()
 HALLWAY = box_world(30.0, 3.0)  # 30 m long, 3 m wide, walls all round

@@ -12,8 +12,7 @@ from services.advisors.sensed import SensedMap
 from services.simulator.core import Simulator
 from shared.config import Config
 from shared.messages import Pose
-
-from ..simulator.conftest import box_world, cluttered_world
+from tests.helpers.simulation import box_world, cluttered_world
 
 CFG = Config()
 # two rooms 10 x 6 m joined by a 1.2 m doorway in the wall at x = 10 (y from 2.4 to 3.6)

@@ -7,8 +7,7 @@ from services.arbiter.core import Arbiter, normalise
 from services.simulator.core import Simulator
 from shared.config import Config
 from shared.messages import Action, Pose
-
-from ..simulator.conftest import box_world
+from tests.helpers.simulation import box_world
 
 
 class Mandate(Advisor):

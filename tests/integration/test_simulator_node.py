@@ -9,11 +9,9 @@ from services.simulator.core import Simulator
 from shared import bus
 from shared.config import Config
 from shared.messages import Action, NodeStats, SimReply, View, decode
+from tests.helpers.simulation import cluttered_world, random_actions
 from worlds import load_world
 from worlds.native import save_native
-
-from ..simulator.conftest import cluttered_world
-from ..simulator.test_core import random_actions
 
 pytestmark = pytest.mark.integration
 

@@ -10,9 +10,8 @@ from services.planner.grid import GridPlanner
 from services.simulator.core import Simulator
 from shared.config import Config
 from shared.messages import EdgeMsg, Pose, RegionMsg, SkeletonUpdate
+from tests.helpers.simulation import box_world
 from worlds.model import StartPose, World
-
-from ..simulator.conftest import box_world
 
 
 def chain(n=4, spacing=3.0, radius=1.0, version=1, extra_edges=(), views=None, angle=(0.0, 0.0)):

@@ -6,9 +6,8 @@ from services.simulator.wanderer import Wanderer
 from shared.config import Config
 from shared.messages import Pose
 from shared.perception import free_distance, free_distance_reference, free_distances
+from tests.helpers.simulation import box_world, cluttered_world
 from worlds import load_world
-
-from ..simulator.conftest import box_world, cluttered_world
 
 
 def test_free_distance_matches_the_marching_reference_in_clutter():

@@ -1,23 +1,11 @@
 import math
 
-import numpy as np
 import pytest
 
 from services.simulator.core import ActionRefused, Simulator
 from shared.messages import Action, Pose
+from tests.helpers.simulation import box_world, cluttered_world, random_actions
 from worlds.raster import clearance
-
-from .conftest import box_world, cluttered_world
-
-
-def random_actions(n, seed=0):
-    rng = np.random.default_rng(seed)
-    kinds = ["forward"] * 5 + ["left", "right", "pause"]
-    out = []
-    for _ in range(n):
-        k = kinds[rng.integers(len(kinds))]
-        out.append(Action(k, 0 if k == "pause" else int(rng.integers(6 if k == "forward" else 4))))
-    return out
 
 
 def test_the_body_never_passes_through_a_wall(config):

@@ -1,8 +1,7 @@
 import numpy as np
 
 from services.simulator.laser import Laser, reference_scan
-
-from .conftest import box_world, cluttered_world
+from tests.helpers.simulation import box_world, cluttered_world
 
 
 def laser_for(world, config):

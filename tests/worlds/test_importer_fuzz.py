@@ -13,8 +13,7 @@ import numpy as np
 import pytest
 import yaml
 
-from tests.worlds.test_menge import scene, write_scene
-from tests.worlds.test_rosmap import FREE, write_map
+from tests.helpers.world_files import FREE, scene, write_map, write_scene
 from worlds import load_world
 from worlds.fuzz import FORMATS, fuzz_format, fuzz_importers, main, run_one, seed_inputs
 from worlds.menge import MAX_BEAMS, load_menge

@@ -1,4 +1,4 @@
-"""SemaFORR/Menge scene XML: small scenes written here, the way GCWorld's file is laid out."""
+"""SemaFORR/Menge scene XML: small scenes (tests.helpers.world_files), laid out the way GCWorld's file is."""
 
 from __future__ import annotations
 
@@ -7,65 +7,10 @@ import time
 import numpy as np
 import pytest
 
+from tests.helpers.world_files import GROUPS, OBSTACLES, PROFILES, scene, write_scene
 from worlds import load_world
 from worlds.menge import load_menge
 from worlds.model import WorldError
-
-PROFILES = """
-    <AgentProfile name="group1">
-        <Common max_angle_vel="360" r="0.1" class="1" start_angle="-1.91986" end_angle="1.9194"
-                increment="0.005817" range_max="25"/>
-    </AgentProfile>
-    <AgentProfile name="group2" inherits="group1">
-        <Common class="2" r="0.1"/>
-    </AgentProfile>
-"""
-
-GROUPS = """
-    <!--
-    <AgentGroup>
-        <ProfileSelector type="const" name="group1" />
-        <Generator type="explicit"><Agent p_x="99" p_y="99"/></Generator>
-    </AgentGroup>
-    -->
-    <AgentGroup>
-        <ProfileSelector type="const" name="group2" />
-        <StateSelector type="const" name="Walk1" />
-        <Generator type="explicit" displace_dist="u" displace_min="0.0" displace_max="0.1">
-            <Agent p_x="2" p_y="4"/>
-            <Agent p_x="8" p_y="4"/>
-        </Generator>
-    </AgentGroup>
-"""
-
-# A 10 m x 8 m room (one closed ring of 4 vertices), an inner wall given as a closed
-# two-vertex obstacle (GCWorld's style), an open L of 3 vertices, and a commented-out post.
-OBSTACLES = """
-<ObstacleSet type="explicit" class="1">
-    <Obstacle closed="1">
-        <Vertex p_x="0" p_y="0"/><Vertex p_x="10" p_y="0"/>
-        <Vertex p_x="10" p_y="8"/><Vertex p_x="0" p_y="8"/>
-    </Obstacle>
-    <Obstacle closed="1">
-        <Vertex p_x="5" p_y="0"/><Vertex p_x="5" p_y="3"/>
-    </Obstacle>
-    <!-- <Obstacle closed="1"><Vertex p_x="1" p_y="1"/><Vertex p_x="2" p_y="2"/></Obstacle> -->
-    <Obstacle>
-        <Vertex p_x="7" p_y="8"/><Vertex p_x="7" p_y="6"/><Vertex p_x="9" p_y="6"/>
-    </Obstacle>
-</ObstacleSet>
-"""
-
-
-def scene(profiles: str = PROFILES, groups: str = GROUPS, obstacles: str = OBSTACLES) -> str:
-    return f'<?xml version="1.0"?>\n<Experiment version="2.0">\n{profiles}{groups}{obstacles}</Experiment>\n'
-
-
-def write_scene(tmp_path, text: str | None = None, name: str = "tinyS.xml"):
-    path = tmp_path / name
-    path.write_text(scene() if text is None else text, encoding="utf-8")
-    return path
-
 
 def test_small_scene_loads_walls_start_laser_and_targets(tmp_path):
     path = write_scene(tmp_path)

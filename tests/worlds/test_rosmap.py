@@ -1,4 +1,4 @@
-"""ROS map_server maps: tiny PGM images written here, with the YAML beside them."""
+"""ROS map_server maps: tiny PGM images written by tests.helpers.world_files, with the YAML beside them."""
 
 from __future__ import annotations
 
@@ -9,25 +9,10 @@ import pytest
 import yaml
 from PIL import Image
 
+from tests.helpers.world_files import FREE, OCC, UNKNOWN, write_map
 from worlds import load_world
 from worlds.model import WorldError
 from worlds.rosmap import boundary_segments, load_rosmap
-
-FREE, OCC, UNKNOWN = 254, 0, 205  # the grey levels map_saver writes
-
-
-def write_map(tmp_path, pixels, name: str = "map", image_file: str | None = None, **fields):
-    """Write `pixels` (rows top to bottom, as in the image file) and a map YAML; returns its path."""
-    img_name = image_file or f"{name}.pgm"
-    Image.fromarray(np.asarray(pixels, dtype=np.uint8)).save(tmp_path / img_name)
-    doc = {"image": img_name, "resolution": 1.0, "origin": [0.0, 0.0, 0.0], "negate": 0,
-           "occupied_thresh": 0.65, "free_thresh": 0.196}
-    doc.update(fields)
-    doc = {k: v for k, v in doc.items() if v is not None}
-    path = tmp_path / f"{name}.yaml"
-    path.write_text(yaml.safe_dump(doc), encoding="utf-8")
-    return path
-
 
 def seg_set(world):
     return {tuple(round(float(v), 6) for v in row) for row in world.segments}
