@@ -29,6 +29,11 @@ import yaml
 from .model import AREA_KINDS, Area, StartPose, World, WorldError, bounds_of, check_extent, clean_segments, shown
 
 FORMAT_VERSION = 1
+# Collections inside collections a YAML file read here may hold (a native world needs 5: the
+# document, walls, polygons, a ring, a point). Checked before loading, because past it the loaders
+# disagree: libyaml 0.2.5 and later refuses more than 1000 flow levels, older libyaml loads any
+# depth, and the pure-Python loader runs out of Python stack after a few hundred.
+MAX_NESTING = 64
 
 try:  # the C loader is ~10x faster on worlds of thousands of segments
     _Loader = yaml.CSafeLoader
@@ -107,11 +112,41 @@ def _yaml_problem(exc: yaml.YAMLError) -> str:
     return "not valid YAML: " + " ".join(str(exc).split())
 
 
+def _first_too_deep(text: str, loader: type) -> str | None:
+    depth = 0
+    for event in yaml.parse(text, Loader=loader):
+        if isinstance(event, yaml.CollectionStartEvent):
+            depth += 1
+            if depth > MAX_NESTING:
+                mark = event.start_mark
+                return (f"not usable YAML at line {mark.line + 1}, column {mark.column + 1}: "
+                        f"collections nested more than {MAX_NESTING} deep")
+        elif isinstance(event, yaml.CollectionEndEvent):
+            depth -= 1
+    return None
+
+
+def _nested_too_deep(text: str) -> str | None:
+    """Where collections first nest deeper than MAX_NESTING, as an error's problem; None if they
+    do not. The same answer whichever PyYAML build is installed: the event stream is read
+    without recursion, and only up to there. libyaml's scanner reads a line of brackets ahead
+    of its events, so past its own limit it refuses before an event says where ours was
+    crossed; the pure-Python parser, which has no limit, then says where."""
+    try:
+        return _first_too_deep(text, _Loader)
+    except yaml.MarkedYAMLError as exc:
+        if exc.problem != "exceeded maximum nesting depth":  # libyaml's words (0.2.5 and later)
+            raise
+        return _first_too_deep(text, yaml.SafeLoader)
+
+
 def read_yaml(path: str) -> Any:
     """A YAML file's document; a missing, unreadable or malformed file is a WorldError naming it."""
     try:
         with open(path, encoding="utf-8") as fh:
-            return yaml.load(fh, Loader=_Loader)
+            text = fh.read()
+        too_deep = _nested_too_deep(text)
+        doc = None if too_deep else yaml.load(text, Loader=_Loader)
     except FileNotFoundError:
         raise WorldError(path, "<file>", "no such file") from None
     except OSError as exc:
@@ -125,6 +160,9 @@ def read_yaml(path: str) -> Any:
         raise WorldError(path, "<yaml>", f"not valid YAML: {str(exc).split('; use sys.')[0]}") from None
     except RecursionError:
         raise WorldError(path, "<yaml>", "not usable YAML: collections nested too deeply") from None
+    if too_deep:
+        raise WorldError(path, "<yaml>", too_deep)
+    return doc
 
 
 def load_areas(path: str | Path) -> tuple[Area, ...]:

@@ -14,7 +14,7 @@ import pytest
 import yaml
 
 from tests.helpers.world_files import FREE, scene, write_map, write_scene
-from worlds import load_world
+from worlds import load_world, native
 from worlds.fuzz import FORMATS, fuzz_format, fuzz_importers, main, run_one, seed_inputs
 from worlds.menge import MAX_BEAMS, load_menge
 from worlds.model import MAX_EXTENT_M, WorldError
@@ -97,11 +97,35 @@ def test_a_native_world_that_is_not_utf8_says_so(tmp_path):
     assert "not UTF-8 text (byte" in err.problem
 
 
-def test_a_native_value_nested_too_deep_to_print_names_the_field(tmp_path):
-    deep = "[" * 3000 + "]" * 3000
-    err = refused(write_world(tmp_path, TINY_WORLD.replace("[0, 0, 8, 0]", f"[{deep}, 0, 8, 0]")))
+# Every YAML loader PyYAML may have been built with: libyaml's (new or old) and pure Python.
+LOADERS = [pytest.param(yaml.SafeLoader, id="python")] + (
+    [pytest.param(yaml.CSafeLoader, id="libyaml")] if hasattr(yaml, "CSafeLoader") else [])
+
+
+def nested_value_world(levels: int) -> str:
+    """TINY_WORLD with the first segment's x0 a list nested `levels` deep: the file's collections
+    then nest levels + 4 deep (document, walls, segments, the segment)."""
+    return TINY_WORLD.replace("[0, 0, 8, 0]", f"[{'[' * levels}{']' * levels}, 0, 8, 0]")
+
+
+@pytest.mark.parametrize("loader", LOADERS)
+def test_a_native_value_nested_too_deep_to_print_names_the_field(tmp_path, monkeypatch, loader):
+    monkeypatch.setattr(native, "_Loader", loader)
+    err = refused(write_world(tmp_path, nested_value_world(native.MAX_NESTING - 4)))
     assert err.field == "walls.segments[0][0]"
     assert err.problem == "expected a number, got [[[[...]]]]"
+
+
+@pytest.mark.parametrize("levels", [native.MAX_NESTING - 3, 3000])
+@pytest.mark.parametrize("loader", LOADERS)
+def test_a_native_world_nested_deeper_than_the_limit_is_one_line_with_its_line_and_column(
+        tmp_path, monkeypatch, loader, levels):
+    monkeypatch.setattr(native, "_Loader", loader)  # libyaml alone would refuse 1000 levels, and Python 300
+    err = refused(write_world(tmp_path, nested_value_world(levels)))
+    column = len("  segments: [[") + native.MAX_NESTING - 4 + 1
+    assert err.field == "<yaml>"
+    assert err.problem == (f"not usable YAML at line 4, column {column}: "
+                           f"collections nested more than {native.MAX_NESTING} deep")
 
 
 def test_an_area_name_that_is_a_list_names_the_field(tmp_path):
