@@ -7,10 +7,8 @@ import subprocess
 import sys
 import time
 
-import numpy as np
 import pytest
 
-from services.advisors.base import action_set
 from services.arbiter.run import run_task
 from services.cli import child_env
 from shared import bus
@@ -110,18 +108,15 @@ def test_a_malformed_advise_request_is_counted_and_the_advisors_keep_serving(end
         reply = decode(bus.request(s, keys.advisors_advise, garbage, 10.0), AdviseReply)
         assert not reply.ok and "malformed" in reply.error
     view = decode(bus.request(s, keys.sim_reset, encode(ResetRequest(run)), 10.0), SimReply).view
-    target = Point(view.pose.x + 5.0, view.pose.y)
+    target = Point(view.pose.x + 5.0, view.pose.y)  # 5 m straight down the empty corridor
     reply = decode(bus.request(s, keys.advisors_advise, encode(AdviseRequest(run, view.step, target)), 10.0),
                    AdviseReply)
     assert reply.ok and reply.step == view.step
-    tier1 = Config().advisors.tier1
-    names = [r.advisor for r in reply.rulings]
-    assert names == tier1[:len(names)]  # in order, up to the rule that decides
-    if reply.rulings[-1].mandate is not None and len(names) < len(tier1):
-        assert reply.comments == []  # a tier-1 mandate settles it: no vote needed
-    else:
-        assert [c.advisor for c in reply.comments] == Config().advisors.tier3
-        n = len(action_set(Config()))
-        assert all(len(np.frombuffer(c.values, dtype="<f8")) == n for c in reply.comments)  # one per action
+    # The target is in sight and in reach, so Victory (second in tier 1, after Unwedge, which
+    # has nothing to say at the start) mandates a step toward it: that settles the decision,
+    # so the later rules are not consulted and no tier-3 advisor is asked to vote.
+    assert [(r.advisor, r.mandate is not None) for r in reply.rulings] == [("Unwedge", False), ("Victory", True)]
+    assert reply.rulings[-1].mandate.kind == "forward"
+    assert reply.comments == []
     stats = decode(bus.request(s, keys.advisors_stats, b"", 10.0), NodeStats)
     assert stats.dropped == 4 and stats.served == 1
