@@ -10,7 +10,7 @@ import time
 import pytest
 
 from services.arbiter.run import run_task
-from services.launch import child_env
+from services.launch import child_env, spawn, stop
 from shared import bus
 from shared.config import Config
 from shared.messages import AdviseReply, AdviseRequest, NodeStats, Point, ResetRequest, SimReply, decode, encode
@@ -44,47 +44,32 @@ def test_five_services_over_zenoh_reach_a_short_task_along_the_same_trajectory_a
         assert remote[key] == local[key], key
 
 
-def _spawn(*argv):
-    return subprocess.Popen([sys.executable, "-m", "services.cli", *argv], env=child_env(),
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-
-
-def _stop(proc):
-    if proc.poll() is None:
-        proc.terminate()
-        try:
-            proc.wait(10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-    return proc.stdout.read() if proc.stdout else ""
-
-
 def test_the_arbiter_pauses_while_the_advisors_are_gone_and_the_task_still_ends(tmp_path, endpoint, session_to):
     targets = tmp_path / "three.conf"
     targets.write_text(THREE)
     run = "no-advisors"
     common = ["--run", run, "--connect", endpoint, "--set", "navigation.actions_per_target=60"]
-    procs = [_spawn("simulator", "--world", "small-office", "--run", run, "--listen", endpoint)]
+    procs = [spawn(["simulator", "--world", "small-office", "--run", run, "--listen", endpoint])]
     try:
         s = session_to(endpoint)
         keys = bus.Keys(run)
         assert bus.wait_for_liveliness(s, keys.sim_alive, 60)
-        procs.append(_spawn("planner", *common))
-        advisors = _spawn("advisors", *common)
+        procs.append(spawn(["planner", *common]))
+        advisors = spawn(["advisors", *common])
         procs.append(advisors)
         assert bus.wait_for_liveliness(s, keys.advisors_alive, 60)
         seen = []
         sub = s.declare_subscriber(keys.arbiter_decision, lambda sample: seen.append(1))
-        arbiter = _spawn("arbiter", "small-office", "--targets", str(targets), "--ablation",
-                         "--json", str(tmp_path / "r.json"), *common)
+        arbiter = spawn(["arbiter", "small-office", "--targets", str(targets), "--ablation",
+                        "--json", str(tmp_path / "r.json"), *common])
         procs.append(arbiter)
         deadline = time.monotonic() + 60
         while len(seen) < 10 and time.monotonic() < deadline:
             time.sleep(0.05)
-        assert len(seen) >= 10, _stop(arbiter)
+        assert len(seen) >= 10, stop(arbiter)
         advisors.send_signal(signal.SIGKILL)
         arbiter.wait(timeout=120)  # bounded: without advice every decision is a pause that costs an action
-        assert arbiter.returncode == 0, _stop(arbiter)
+        assert arbiter.returncode == 0, stop(arbiter)
         sub.undeclare()
         result = json.loads((tmp_path / "r.json").read_text())
         assert result["targets_total"] == 3
@@ -92,7 +77,7 @@ def test_the_arbiter_pauses_while_the_advisors_are_gone_and_the_task_still_ends(
         assert all(t["actions"] <= 60 for t in result["per_target"])
     finally:
         for p in reversed(procs):
-            _stop(p)
+            stop(p)
 
 
 def test_a_malformed_advise_request_is_counted_and_the_advisors_keep_serving(endpoint, session_to, start_service):
