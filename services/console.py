@@ -14,7 +14,7 @@ import signal
 import sys
 
 from shared import bus
-from shared.config import Config, apply_overrides, load_config
+from shared.config import Config, apply_overrides, load_config, validate
 
 
 def config_of(args, **flags) -> Config:
@@ -45,6 +45,7 @@ def bus_flags(cfg: Config, args, serve: bool) -> None:
     elif serve:
         cfg.bus.listen = [args.listen or bus.DEFAULT_ENDPOINT]
         cfg.bus.mode = args.mode or "peer"
+    validate(cfg)
 
 
 def client_bus(cfg: Config, args) -> None:
@@ -53,6 +54,7 @@ def client_bus(cfg: Config, args) -> None:
     if not cfg.bus.connect:
         cfg.bus.connect = [bus.DEFAULT_ENDPOINT]
     cfg.bus.listen = []
+    validate(cfg)
 
 
 def add_service(sub, common, name: str, func, help_text: str, until_result: bool = False):
