@@ -2,13 +2,34 @@
 
 Sections of the paper are cited in each field's doc ("V: 660 beams"). A config loads from YAML
 (`load_config(path)`), and any field can be overridden from the command line as
-`--set section.field=value` (`apply_overrides`). Unknown keys and wrong types are refused with
-a message naming the key.
+`--set section.field=value` (`apply_overrides`) or from code (`override`). Every field
+declares its type and what it allows next to it (`doc(text, default=..., lo=..., hi=...,
+choices=...)`, see `shared.params`), and `validate` checks every one of them, the advisors' own
+parameters included, after a file loads and after every change. A refusal is a `ConfigError`
+whose message is one line naming the field, e.g. `explorer.cell_m: must be > 0, got 0`.
+
+The advisors the panel runs are entries, not parallel lists (IV: tier 1 in order, tier 3 with
+weights)::
+
+    advisors:
+      tier1: [Unwedge, {name: Victory, params: {within_m: 25}}, ...]
+      tier3: [{name: Greedy, weight: 1.0}, {name: Wall, class: my_pkg.wall:WallFollower}, ...]
+
+An entry is an advisor's registered name, or a mapping: `name` (its id in rulings, comments
+and `--set`), `class` (a registered advisor or an import path `module:Class`; default: the
+name), `weight` (tier 3 only; default 1) and `params` (the advisor's own parameters). A mapping
+in place of the list changes the entries it names and appends the others, so
+`--set advisors.tier3.Greedy.weight=2` or
+`--set advisors.tier1.FindAWay.params.replan_decisions=20` changes one entry: the keys are the
+ones `semaforr config` prints.
 """
 
 from __future__ import annotations
 
+import copy
 import dataclasses
+import hashlib
+import json
 import math
 import typing
 from dataclasses import dataclass, field
@@ -17,15 +38,19 @@ from typing import Any
 
 import yaml
 
+from .params import Allowed, ConfigError, coerce, doc, merge, rows, check_fields
 
-def doc(text: str, **kw):
-    """A config field with its documentation (and paper section) attached."""
-    return field(metadata={"doc": text}, **kw)
+__all__ = ["Config", "ConfigError", "AdvisorEntry", "doc", "load_config", "apply_overrides", "override",
+           "validate", "describe", "settings", "decision_digest", "from_dict"]
 
 
 @dataclass
 class RobotConfig:
-    body_width_m: float = doc("V: Freight's body is 0.8 m wide; simulated as a disc of this diameter", default=0.8)
+    body_width_m: float = doc("V: Freight's body is 0.8 m wide; simulated as a disc of this diameter", lo=0,
+                              lo_open=True, default=0.8)
+    move_margin_m: float = doc("a forward move is chosen (and predicted) to end this far short of where the body "
+                               "would touch a hit point of the view (the laser sees points, not surfaces)",
+                               lo=0, default=0.05)
 
     @property
     def radius_m(self) -> float:
@@ -34,66 +59,62 @@ class RobotConfig:
 
 @dataclass
 class LaserConfig:
-    beams: int = doc("V: 660 distances per view", default=660)
-    angle_increment_rad: float = doc("V: every 1/3 degree", default=math.radians(1.0 / 3.0))
-    range_min_m: float = doc("LaserScan range_min; readings are never below it", default=0.0)
-    range_max_m: float = doc("V: distances within 25 m; beams with no return report range_max", default=25.0)
-    views_per_s: float = doc("V: fifteen views per second; the shortest action lasts one view period", default=15.0)
-    range_noise_m: float = doc("std of Gaussian range noise (seeded); 0 = exact, as in the paper", default=0.0)
+    beams: int = doc("V: 660 distances per view", lo=1, default=660)
+    angle_increment_rad: float = doc("V: every 1/3 degree", lo=0, lo_open=True, hi=2 * math.pi, default=math.radians(1.0 / 3.0))
+    range_min_m: float = doc("LaserScan range_min; readings are never below it", lo=0, default=0.0)
+    range_max_m: float = doc("V: distances within 25 m; beams with no return report range_max", lo=0, lo_open=True, default=25.0)
+    views_per_s: float = doc("V: fifteen views per second; the shortest action lasts one view period", lo=0, lo_open=True, default=15.0)
+    range_noise_m: float = doc("std of Gaussian range noise (seeded); 0 = exact, as in the paper", lo=0, default=0.0)
 
     @property
     def angle_min_rad(self) -> float:
         """Beams are centred on the heading: 660 beams x 1/3 degree span the paper's 220 degrees."""
         return -(self.beams - 1) / 2 * self.angle_increment_rad
 
-    @property
-    def angle_max_rad(self) -> float:
-        return self.angle_min_rad + (self.beams - 1) * self.angle_increment_rad
-
 
 @dataclass
 class ActionConfig:
     forward_m: list[float] = doc("III-A: six forward lengths (authors' code: 0.1 to 3.2 m)",
-                                 default_factory=lambda: [0.1, 0.2, 0.4, 0.8, 1.6, 3.2])
+                                 lo=0, lo_open=True, min_items=1, default_factory=lambda: [0.1, 0.2, 0.4, 0.8, 1.6, 3.2])
     rotate_rad: list[float] = doc("III-A: four rotation sizes each way; ours: 5, 15, 45 and 90 degrees",
-                                  default_factory=lambda: [math.radians(d) for d in (5.0, 15.0, 45.0, 90.0)])
+                                  lo=0, lo_open=True, hi=math.pi, min_items=1, default_factory=lambda: [math.radians(d) for d in (5.0, 15.0, 45.0, 90.0)])
 
 
 @dataclass
 class SimConfig:
     linear_speed_m_s: float = doc("forward speed; the paper's tasks averaged ~0.8 m/s with turns included, "
-                                  "so straight moves run at 1.0 m/s", default=1.0)
-    angular_speed_rad_s: float = doc("rotation speed in place (90 degrees take ~1.6 s)", default=1.0)
-    motion_noise: float = doc("std of forward-length noise as a fraction of the move (seeded); 0 = exact", default=0.0)
-    turn_noise_rad: float = doc("std of heading noise per action, radians (seeded); 0 = exact", default=0.0)
-    contact_gap_m: float = doc("a move that would collide stops this far short of contact", default=0.001)
+                                  "so straight moves run at 1.0 m/s", lo=0, lo_open=True, default=1.0)
+    angular_speed_rad_s: float = doc("rotation speed in place (90 degrees take ~1.6 s)", lo=0, lo_open=True, default=1.0)
+    motion_noise: float = doc("std of forward-length noise as a fraction of the move (seeded); 0 = exact", lo=0, default=0.0)
+    turn_noise_rad: float = doc("std of heading noise per action, radians (seeded); 0 = exact", lo=0, default=0.0)
+    contact_gap_m: float = doc("a move that would collide stops this far short of contact", lo=0, default=0.001)
 
 
 @dataclass
 class ExplorerConfig:
-    move_m: float = doc("V: moves of 0.8 m during exploration, to match Freight's size", default=0.8)
-    obstruction_margin_m: float = doc("V: Freight moves away from any obstruction within 0.15 m", default=0.15)
-    stretch_min_m: float = doc("III-A / V: a stretch is at least d = 7 m long", default=7.0)
+    move_m: float = doc("V: moves of 0.8 m during exploration, to match Freight's size", lo=0, lo_open=True, default=0.8)
+    obstruction_margin_m: float = doc("V: Freight moves away from any obstruction within 0.15 m", lo=0, default=0.15)
+    stretch_min_m: float = doc("III-A / V: a stretch is at least d = 7 m long", lo=0, lo_open=True, default=7.0)
     orientation_window: int = doc("III-B / V: passage orientation averaged over the last 40 decision points",
-                                  default=40)
-    decisions_per_candidate: int = doc("V: at most 750 decisions per candidate", default=750)
-    minutes: float = doc("V: exploration is limited to 20 minutes (simulated time)", default=20.0)
+                                  lo=1, default=40)
+    decisions_per_candidate: int = doc("V: at most 750 decisions per candidate", lo=1, default=750)
+    minutes: float = doc("V: exploration is limited to 20 minutes (simulated time)", lo=0, lo_open=True, default=20.0)
     # Table 1 sectors (the paper names them; the angles are ours, after the authors' code bundles)
     front_half_angle_rad: float = doc("Table 1: 'in front' = beams within +-45 degrees of the heading",
-                                      default=math.radians(45.0))
-    side_angle_rad: float = doc("Table 1: 'left' / 'right' sectors centred at +-90 degrees", default=math.pi / 2)
+                                      lo=0, lo_open=True, hi=math.pi, default=math.radians(45.0))
+    side_angle_rad: float = doc("Table 1: 'left' / 'right' sectors centred at +-90 degrees", lo=0, hi=math.pi, default=math.pi / 2)
     side_half_angle_rad: float = doc("Table 1: half-width of the left/right sectors (41 beams in the authors' "
-                                     "code)", default=math.radians(20.0 / 3.0))
+                                     "code)", lo=0, lo_open=True, hi=math.pi, default=math.radians(20.0 / 3.0))
     # III-A: stretches and candidates
     stretch_probe_step_rad: float = doc("III-A: stretches are sought along headings this far apart", 
-                                        default=math.radians(2.0))
+                                        lo=0, lo_open=True, hi=math.pi, default=math.radians(2.0))
     stretch_offsets_m: list[float] = doc("III-A: stretches are also sought from points this far to either side of "
                                          "the robot (a narrow side hallway between two decision points)",
-                                         default_factory=lambda: [0.2, 0.4])
+                                         lo=0, lo_open=True, default_factory=lambda: [0.2, 0.4])
     stretch_probe_margin_m: float = doc("III-A: a stretch must be free for the body plus this margin each side",
-                                        default=0.05)
+                                        lo=0, default=0.05)
     front_factor: float = doc("III-A: a candidate goes to the front of the list when its average length "
-                              "exceeds this many d (2d)", default=2.0)
+                              "exceeds this many d (2d)", lo=0, lo_open=True, default=2.0)
     nearest_front: bool = doc("III-C (ours): among the candidates at the front of the list, take the one nearest "
                               "through the passage network first (the paper takes the top one)", default=True)
     link_stretches: bool = doc("III-A (ours): a stretch whose start and end lie on two different passages but "
@@ -101,98 +122,173 @@ class ExplorerConfig:
                                default=True)
     longer_not_similar: bool = doc("III-A (ours): a stretch more than d longer than a similar one still "
                                    "qualifies (a hallway first glimpsed short is seen whole later)", default=True)
-    similar_within_m: float = doc("III-A: two stretches are similar when within 1 m ...", default=1.0)
+    similar_within_m: float = doc("III-A: two stretches are similar when within 1 m ...", lo=0, default=1.0)
     similar_overlap: float = doc("III-A: ... with an Allen-relation overlap of at least 1/3 of their mean length",
-                                 default=1.0 / 3.0)
+                                 lo=0, hi=1, default=1.0 / 3.0)
     # III-B: pursuing a candidate
-    end_within_m: float = doc("III-B: a passage ends within 0.5 m of its stretch's end", default=0.5)
-    end_ahead_m: float = doc("III-B: ... or with only 0.1 m directly in front", default=0.1)
+    end_within_m: float = doc("III-B: a passage ends within 0.5 m of its stretch's end", lo=0, lo_open=True, default=0.5)
+    end_ahead_m: float = doc("III-B: ... or with only 0.1 m directly in front", lo=0, default=0.1)
     hard_turn_rad: float = doc("III-B: a turn of more than 45 degrees off the passage's average orientation "
-                               "ends it", default=math.radians(45.0))
+                               "ends it", lo=0, lo_open=True, hi=math.pi, default=math.radians(45.0))
     widening_factor: float = doc("III-B: a passage ends when length + max distance ahead < 1.5 x the average "
-                                 "maximum width", default=1.5)
+                                 "maximum width", lo=0, lo_open=True, default=1.5)
     widening_after: int = doc("III-B: the widening test starts after this many decision points of a passage "
-                              "(a passage that begins at a junction sees both side hallways at once)", default=8)
+                              "(a passage that begins at a junction sees both side hallways at once)", lo=0, default=8)
     continuation_rad: float = doc("III-B: stretches within this angle of a passage's orientation continue it "
                                   "(the passage may curve or run past the laser's range)",
-                                  default=math.radians(30.0))
+                                  lo=0, hi=math.pi, default=math.radians(30.0))
     aim_tolerance_rad: float = doc("III-B: heading error tolerated before turning back toward the stretch",
-                                   default=math.radians(8.0))
+                                   lo=0, hi=math.pi, default=math.radians(8.0))
     # III-B: occupancy mapping and the passage grid
-    cell_m: float = doc("III-B: passage grid cells are 1 m x 1 m", default=1.0)
+    cell_m: float = doc("III-B: passage grid cells are 1 m x 1 m", lo=0, lo_open=True, default=1.0)
     unobstructed_ratio: float = doc("III-B: a cell is unobstructed when hits / (hits + passes) <= 0.5",
-                                    default=0.5)
-    adjacent_m: float = doc("III-B: cells join the passage only within 2 m, immediately left or right", default=2.0)
-    obstructed_within_m: float = doc("III-B: obstructed cells within 4 m are labelled obstructed", default=4.0)
+                                    lo=0, hi=1, default=0.5)
+    adjacent_m: float = doc("III-B: cells join the passage only within 2 m, immediately left or right", lo=0, default=2.0)
+    obstructed_within_m: float = doc("III-B: obstructed cells within 4 m are labelled obstructed", lo=0, default=4.0)
     # III-C: travel between candidates
-    near_start_m: float = doc("III-C: a candidate's start within 1 m is approached directly ...", default=1.0)
-    start_within_m: float = doc("III-C: ... to within 0.5 m", default=0.5)
+    near_start_m: float = doc("III-C: a candidate's start within 1 m is approached directly ...", lo=0, default=1.0)
+    start_within_m: float = doc("III-C: ... to within 0.5 m", lo=0, lo_open=True, default=0.5)
     waypoint_within_m: float = doc("III-C: a travel waypoint counts as reached within this distance",
-                                   default=0.4)
+                                   lo=0, lo_open=True, default=0.4)
     travel_move_m: float = doc("III-C: longest forward move when travelling along known passages (ours: "
-                               "the path is known, so it need not creep at 0.8 m)", default=1.6)
+                               "the path is known, so it need not creep at 0.8 m)", lo=0, lo_open=True, default=1.6)
     travel_decisions: int = doc("III-C: bound on decisions spent travelling to one candidate's start",
-                                default=400)
-    travel_patience: int = doc("III-C: travel gives up after this many steps without getting closer", default=40)
+                                lo=1, default=400)
+    travel_patience: int = doc("III-C: travel gives up after this many steps without getting closer", lo=1, default=40)
     last_attempts: int = doc("III-C: when the list empties, trips to the farthest labelled cell to look again",
-                             default=1)
+                             lo=0, default=1)
     # III-C: the skeleton
     region_min_radius_m: float = doc("III-C: smallest region kept (a circle around a decision point)",
-                                     default=0.5)
-    region_max_radius_m: float = doc("III-C: regions are capped at this radius", default=6.0)
+                                     lo=0, lo_open=True, default=0.5)
+    region_max_radius_m: float = doc("III-C: regions are capped at this radius", lo=0, lo_open=True, default=6.0)
     room_rules: str = doc("III-A: room classifier rules file ('' = the one shipped with the package)", default="")
 
 
 @dataclass
 class PlannerConfig:
     score_distance_weight: float = doc("IV: with no region containing or seeing a point, the region with the "
-                                       "highest s = -5 x distance + degree is the plan's endpoint", default=5.0)
+                                       "highest s = -5 x distance + degree is the plan's endpoint", lo=0, default=5.0)
     grid_resolution_m: float = doc("IV (baseline): cell size of the metric-map A* on the true occupancy grid",
-                                   default=0.2)
+                                   lo=0, lo_open=True, default=0.2)
+
+
+# IV: the default panel, in the authors' order; every tier-3 weight 1 as in their code
+TIER1 = ["Unwedge", "Victory", "AvoidObstacles", "NotOpposite", "Enforcer", "FindAWay", "GetOut"]
+TIER3 = ["Greedy", "ElbowRoom", "BigStep", "Explorer", "GoAround", "RegionLeaver", "Enter"]
+ENTRY_KEYS = ("name", "class", "weight", "params")
+WEIGHT = Allowed(lo=0)
+
+
+@dataclass
+class AdvisorEntry:
+    """One advisor the panel runs: its id, the advisor class it runs, its weight (tier 3; None
+    in tier 1) and its own parameters (an instance of the class's `Params`)."""
+
+    name: str
+    cls: str
+    weight: float | None
+    params: Any
+
+
+def _advisor_class(spec: str, where: str):
+    # the advisors declare their parameters with shared.params, so this import has no cycle
+    from services.advisors.registry import advisor_class
+
+    return advisor_class(spec, where)
+
+
+def _update_entry(entry: AdvisorEntry, tier: int, change: Any, where: str) -> None:
+    if not isinstance(change, dict):
+        raise ConfigError(f"{where}: expected a mapping of class, weight and params, got {change!r}")
+    for key in change:
+        if key not in ENTRY_KEYS[1:]:
+            raise ConfigError(f"{where}.{key}: unknown key of an advisor entry (known: {', '.join(ENTRY_KEYS)})")
+    if "class" in change:
+        entry.cls = coerce(f"{where}.class", str, change["class"])
+    cls = _advisor_class(entry.cls, where)
+    if cls.tier != tier:
+        raise ConfigError(f"{where}: {entry.cls} is a tier-{cls.tier} advisor, not tier {tier}")
+    if type(entry.params) is not cls.Params:
+        entry.params = cls.Params()
+    if "weight" in change:
+        if tier == 1:
+            raise ConfigError(f"{where}.weight: a tier-1 advisor has no weight (only tier-3 advisors vote)")
+        entry.weight = coerce(f"{where}.weight", float, change["weight"])
+    if "params" in change:
+        merge(entry.params, change["params"], f"{where}.params.")
+
+
+def _entry(tier: int, data: Any, where: str) -> AdvisorEntry:
+    if isinstance(data, str):
+        data = {"name": data}
+    if not isinstance(data, dict) or not isinstance(data.get("name"), str) or not data["name"]:
+        raise ConfigError(f"{where}: expected an advisor's name or a mapping with a name (and class, weight, "
+                          f"params), got {data!r}")
+    name = data["name"]
+    entry = AdvisorEntry(name, name, 1.0 if tier == 3 else None, None)
+    _update_entry(entry, tier, {k: v for k, v in data.items() if k != "name"}, f"{where.rsplit('[', 1)[0]}.{name}")
+    return entry
+
+
+def _entries(tier: int, current: list[AdvisorEntry], value: Any, where: str) -> list[AdvisorEntry]:
+    """A list replaces the entries; a mapping {name: change} changes those named and appends the others."""
+    if isinstance(value, list):
+        return [_entry(tier, item, f"{where}[{k}]") for k, item in enumerate(value)]
+    if not isinstance(value, dict):
+        raise ConfigError(f"{where}: expected a list of advisors (names or mappings with a name), got {value!r}")
+    out = list(current)
+    for name, change in value.items():
+        entry = next((e for e in out if e.name == name), None)
+        if entry is None:
+            entry = AdvisorEntry(str(name), str(name), 1.0 if tier == 3 else None, None)
+            out.append(entry)
+        _update_entry(entry, tier, change, f"{where}.{name}")
+    return out
+
+
+def _tier_field(text: str, tier: int, names: list[str]):
+    return field(default_factory=lambda: _entries(tier, [], list(names), f"advisors.tier{tier}"),
+                 metadata={"doc": text, "allowed": Allowed(), "tier": tier})
 
 
 @dataclass
 class AdvisorsConfig:
-    tier1: list[str] = doc("IV / FORR tier 1, consulted in this order (the first surviving mandate decides)",
-                           default_factory=lambda: ["Unwedge", "Victory", "AvoidObstacles", "NotOpposite",
-                                                    "Enforcer", "FindAWay", "GetOut"])
-    tier3: list[str] = doc("IV / FORR tier 3 voters (commonsense and model-based)",
-                           default_factory=lambda: ["Greedy", "ElbowRoom", "BigStep", "Explorer", "GoAround",
-                                                    "RegionLeaver", "Enter"])
-    weights: list[float] = doc("weight of each tier-3 voter, in the order of tier3 (authors' code: all 1)",
-                               default_factory=lambda: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0])
-    victory_within_m: float = doc("Victory: the target is 'in sight and reachable' within this distance",
-                                  default=25.0)
-    waypoint_visited_m: float = doc("Enforcer: a waypoint counts as visited within this distance", default=0.75)
-    confined_decisions: int = doc("GetOut: confined when the last this-many positions stay within 1 m",
-                                  default=10)
-    replan_decisions: int = doc("FindAWay: recompute the route through the sensed map at least this often "
-                                "(decisions)", default=40)
-    sensed_cell_m: float = doc("FindAWay: cell size of the robot's own occupancy grid", default=0.1)
-    sensed_clearance_m: float = doc("FindAWay: routes keep the body's centre this far from every hit cell",
-                                    default=0.3)
+    tier1: list[AdvisorEntry] = _tier_field("IV / FORR tier 1, consulted in this order (the first surviving "
+                                            "mandate decides): advisor names or {name, class, params}", 1, TIER1)
+    tier3: list[AdvisorEntry] = _tier_field("IV / FORR tier 3 voters (commonsense and model-based): advisor names "
+                                            "or {name, class, weight, params}; weight 1 unless given (authors' "
+                                            "code: all 1)", 3, TIER3)
+    waypoint_visited_m: float = doc("Enforcer, FindAWay and the arbiter: a waypoint of the plan counts as visited "
+                                    "within this distance", lo=0, lo_open=True, default=0.75)
+    recent_positions: int = doc("each decision's request carries the robot's last this-many positions (Explorer's "
+                                "memory), or more when an advisor looks further back (GetOut's "
+                                "confined_decisions)", lo=1, default=30)
+    sensed_cell_m: float = doc("the panel's sensed map (the robot's own occupancy grid, FindAWay routes through "
+                               "it): cell size", lo=0, lo_open=True, default=0.1)
+    sensed_clearance_m: float = doc("the sensed map's routes keep the body's centre this far from every hit cell",
+                                    lo=0, default=0.3)
 
 
 @dataclass
 class NavigationConfig:
-    actions_per_target: int = doc("V: a target fails if not reached within 750 actions", default=750)
+    actions_per_target: int = doc("V: a target fails if not reached within 750 actions", lo=1, default=750)
     reached_within_m: float = doc("a target counts as reached within this distance (authors' code: 1 m)",
-                                  default=1.0)
+                                  lo=0, lo_open=True, default=1.0)
 
 
 @dataclass
 class BusConfig:
     mode: str = doc("Zenoh session mode: 'peer' (embedded default, loopback) or 'client' (to a router, compose)",
-                    default="peer")
+                    choices=("peer", "client", "router"), default="peer")
     listen: list[str] = doc("endpoints this session listens on (peer mode)", default_factory=list)
     connect: list[str] = doc("endpoints this session connects to (the router in client mode)",
                              default_factory=list)
     multicast_scouting: bool = doc("off by default: multicast finds strangers on the LAN", default=False)
-    request_timeout_s: float = doc("how long a lock-step request waits for its reply", default=10.0)
-    connect_timeout_s: float = doc("how long a client keeps trying to reach its router", default=30.0)
+    request_timeout_s: float = doc("how long a lock-step request waits for its reply", lo=0, lo_open=True, default=10.0)
+    connect_timeout_s: float = doc("how long a client keeps trying to reach its router", lo=0, lo_open=True, default=30.0)
     rejoin_timeout_s: float = doc("how long a service waits for a lost peer (its liveliness token gone) to come "
                                   "back before it gives up: a lost simulator ends the run with an error, lost "
-                                  "advisors or planner mean deciding without them", default=30.0)
+                                  "advisors or planner mean deciding without them", lo=0, default=30.0)
     security: str = doc("security YAML: usernames, passwords, TLS and the router's access control "
                         "(docs/SECURITY.md); needs mode client and bus.service; '' = none", default="")
     service: str = doc("the service this session authenticates as under bus.security (simulator, explorer, "
@@ -204,7 +300,7 @@ class LogConfig:
     rrd: str = doc("Rerun recording file written by default ('' = none)", default="")
     connect: str = doc("stream to a Rerun viewer at this URL instead, e.g. rerun+http://127.0.0.1:9876/proxy",
                        default="")
-    scan_every: int = doc("log every n-th scan to Rerun (scans dominate the recording's size)", default=1)
+    scan_every: int = doc("log every n-th scan to Rerun (scans dominate the recording's size)", lo=1, default=1)
 
 
 @dataclass
@@ -220,75 +316,65 @@ class Config:
     bus: BusConfig = field(default_factory=BusConfig)
     log: LogConfig = field(default_factory=LogConfig)
 
-    def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+
+# settings the advisors' entries took over, so that an old config file says where they went
+MOVED = {"weights": "advisors.tier3.<name>.weight", "victory_within_m": "advisors.tier1.Victory.params.within_m",
+         "confined_decisions": "advisors.tier1.GetOut.params.confined_decisions",
+         "replan_decisions": "advisors.tier1.FindAWay.params.replan_decisions"}
 
 
-class ConfigError(ValueError):
-    pass
+def _special(obj: Any, key: str, current: Any, value: Any, where: str) -> bool:
+    """The advisor lists are entries (see the module's doc), not plain fields."""
+    if isinstance(obj, AdvisorsConfig) and key in MOVED:
+        raise ConfigError(f"{where}: no longer a setting: each advisor entry has its own, now {MOVED[key]}")
+    if isinstance(obj, AdvisorsConfig) and key in ("tier1", "tier3"):
+        setattr(obj, key, _entries(int(key[-1]), current, value, where))
+        return True
+    return False
 
 
-def _coerce(where: str, tp: Any, value: Any) -> Any:
-    origin = typing.get_origin(tp)
-    if origin is list:
-        (item,) = typing.get_args(tp)
-        if not isinstance(value, list):
-            raise ConfigError(f"{where}: expected a list, got {value!r}")
-        return [_coerce(f"{where}[{k}]", item, v) for k, v in enumerate(value)]
-    if tp is bool:
-        if isinstance(value, bool):
-            return value
-        raise ConfigError(f"{where}: expected true or false, got {value!r}")
-    if tp is int:
-        if isinstance(value, int) and not isinstance(value, bool):
-            return value
-        raise ConfigError(f"{where}: expected an integer, got {value!r}")
-    if tp is float:
-        if isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value):
-            return float(value)
-        raise ConfigError(f"{where}: expected a finite number, got {value!r}")
-    if tp is str:
-        if isinstance(value, str):
-            return value
-        raise ConfigError(f"{where}: expected a string, got {value!r}")
-    raise ConfigError(f"{where}: unsupported type {tp!r}")  # pragma: no cover
+def _check(obj: Any, prefix: str) -> None:
+    check_fields(obj, prefix)
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        if dataclasses.is_dataclass(value):
+            _check(value, f"{prefix}{f.name}.")
 
 
-def _merge(obj: Any, data: dict, prefix: str) -> None:
-    hints = typing.get_type_hints(type(obj))
-    names = {f.name for f in dataclasses.fields(obj)}
-    for key, value in data.items():
-        where = f"{prefix}{key}"
-        if key not in names:
-            raise ConfigError(f"{where}: unknown setting (known: {', '.join(sorted(names))})")
-        current = getattr(obj, key)
-        if dataclasses.is_dataclass(current):
-            if not isinstance(value, dict):
-                raise ConfigError(f"{where}: expected a mapping, got {value!r}")
-            _merge(current, value, where + ".")
-        else:
-            setattr(obj, key, _coerce(where, hints[key], value))
+def _check_advisors(a: AdvisorsConfig) -> None:
+    seen: dict[str, str] = {}
+    for tier, entries in ((1, a.tier1), (3, a.tier3)):
+        for e in entries:
+            where = f"advisors.tier{tier}.{e.name}"
+            if e.name in seen:
+                raise ConfigError(f"{where}: the name is listed twice ({seen[e.name]} too); give one entry another "
+                                  "name (the same class may run under two names)")
+            seen[e.name] = f"advisors.tier{tier}"
+            cls = _advisor_class(e.cls, where)
+            if cls.tier != tier:
+                raise ConfigError(f"{where}: {e.cls} is a tier-{cls.tier} advisor, not tier {tier}")
+            if type(e.params) is not cls.Params:
+                raise ConfigError(f"{where}.params: expected {cls.__name__}.Params, got {type(e.params).__name__}")
+            if tier == 3:
+                if (why := WEIGHT.problem(e.weight)) is not None:
+                    raise ConfigError(f"{where}.weight: {why}")
+            elif e.weight is not None:
+                raise ConfigError(f"{where}.weight: a tier-1 advisor has no weight (only tier-3 advisors vote)")
+            _check(e.params, f"{where}.params.")
 
 
 def validate(cfg: Config) -> Config:
+    """Every field against what it allows (its type, range or choices), then what holds between
+    fields; the first problem is raised as a one-line ConfigError."""
+    _check(cfg, "")
+    _check_advisors(cfg.advisors)
+    laser = cfg.laser
     checks = [
-        (cfg.robot.body_width_m > 0, "robot.body_width_m must be > 0"),
-        (cfg.laser.beams >= 1, "laser.beams must be >= 1"),
-        (cfg.laser.angle_increment_rad > 0, "laser.angle_increment_rad must be > 0"),
-        (cfg.laser.beams * cfg.laser.angle_increment_rad <= 2 * math.pi + 1e-9,
-         "laser.beams x angle_increment_rad exceeds a full turn"),
-        (0 <= cfg.laser.range_min_m < cfg.laser.range_max_m, "need 0 <= laser.range_min_m < laser.range_max_m"),
-        (cfg.laser.views_per_s > 0, "laser.views_per_s must be > 0"),
-        (len(cfg.actions.forward_m) >= 1 and all(v > 0 for v in cfg.actions.forward_m),
-         "actions.forward_m must be a non-empty list of positive lengths"),
-        (len(cfg.actions.rotate_rad) >= 1 and all(0 < v <= math.pi for v in cfg.actions.rotate_rad),
-         "actions.rotate_rad must be a non-empty list of angles in (0, pi]"),
-        (cfg.sim.linear_speed_m_s > 0 and cfg.sim.angular_speed_rad_s > 0, "sim speeds must be > 0"),
-        (min(cfg.sim.motion_noise, cfg.sim.turn_noise_rad, cfg.laser.range_noise_m) >= 0, "noise must be >= 0"),
-        (cfg.bus.mode in ("peer", "client", "router"), "bus.mode must be peer, client or router"),
-        (cfg.bus.request_timeout_s > 0, "bus.request_timeout_s must be > 0"),
-        (cfg.log.scan_every >= 1, "log.scan_every must be >= 1"),
-        (len(cfg.advisors.weights) == len(cfg.advisors.tier3), "advisors.weights needs one weight per tier3 advisor"),
+        (laser.beams * laser.angle_increment_rad <= 2 * math.pi + 1e-9,
+         f"laser.beams x laser.angle_increment_rad: must be <= 2 pi (a full turn), got "
+         f"{laser.beams} x {laser.angle_increment_rad:g}"),
+        (laser.range_min_m < laser.range_max_m,
+         f"laser.range_min_m: must be < laser.range_max_m ({laser.range_max_m:g}), got {laser.range_min_m:g}"),
     ]
     for ok, message in checks:
         if not ok:
@@ -299,9 +385,7 @@ def validate(cfg: Config) -> Config:
 def from_dict(data: dict | None) -> Config:
     cfg = Config()
     if data:
-        if not isinstance(data, dict):
-            raise ConfigError(f"expected a mapping at the top level, got {type(data).__name__}")
-        _merge(cfg, data, "")
+        merge(cfg, data, "", _special)
     return validate(cfg)
 
 
@@ -313,8 +397,10 @@ def load_config(path: str | Path | None = None, overrides: list[str] | None = No
                 data = yaml.safe_load(fh) or {}
         except FileNotFoundError:
             raise ConfigError(f"{path}: no such config file") from None
+        except IsADirectoryError:
+            raise ConfigError(f"{path}: a directory, not a config file") from None
         except yaml.YAMLError as exc:
-            raise ConfigError(f"{path}: not valid YAML: {exc}") from None
+            raise ConfigError(f"{path}: not valid YAML: {_one_line(exc)}") from None
         try:
             cfg = from_dict(data)
         except ConfigError as exc:
@@ -325,45 +411,107 @@ def load_config(path: str | Path | None = None, overrides: list[str] | None = No
     return validate(cfg)
 
 
+def _one_line(exc: Exception) -> str:
+    return " ".join(str(exc).split())
+
+
+def _set(cfg: Config, key: str, value: Any) -> None:
+    nested: Any = value
+    for part in reversed(key.strip().split(".")):
+        if not part:
+            raise ConfigError(f"{key!r}: expected section.field")
+        nested = {part: nested}
+    merge(cfg, nested, "", _special)
+
+
+def _commit(cfg: Config, change: typing.Callable[[Config], None]) -> Config:
+    """Make `change` on a copy, validate it, and only then take it into `cfg`: a refused change
+    leaves `cfg` as it was."""
+    trial = copy.deepcopy(cfg)
+    change(trial)
+    validate(trial)
+    for f in dataclasses.fields(cfg):
+        setattr(cfg, f.name, getattr(trial, f.name))
+    return cfg
+
+
 def apply_overrides(cfg: Config, overrides: list[str]) -> Config:
-    """Apply `section.field=value` strings; the value is parsed as YAML (numbers, lists, bools)."""
-    for item in overrides:
-        if "=" not in item:
-            raise ConfigError(f"--set {item!r}: expected section.field=value")
-        key, raw = item.split("=", 1)
-        parts = key.strip().split(".")
-        try:
-            value = yaml.safe_load(raw)
-        except yaml.YAMLError as exc:
-            raise ConfigError(f"--set {item!r}: value is not valid YAML: {exc}") from None
-        nested: Any = value
-        for part in reversed(parts):
-            nested = {part: nested}
-        try:
-            _merge(cfg, nested, "")
-        except ConfigError as exc:
-            raise ConfigError(f"--set {item!r}: {exc}") from None
-    return validate(cfg)
+    """Apply `section.field=value` strings; the value is parsed as YAML (numbers, lists, bools).
+    All or none: `cfg` is changed only when the result is valid."""
+    def change(trial: Config) -> None:
+        for item in overrides:
+            if "=" not in item:
+                raise ConfigError(f"--set {item!r}: expected section.field=value")
+            key, raw = item.split("=", 1)
+            try:
+                value = yaml.safe_load(raw)
+            except yaml.YAMLError as exc:
+                raise ConfigError(f"--set {item!r}: value is not valid YAML: {_one_line(exc)}") from None
+            try:
+                _set(trial, key, value)
+            except ConfigError as exc:
+                raise ConfigError(f"--set {item!r}: {exc}") from None
+
+    return _commit(cfg, change)
+
+
+def override(cfg: Config, key: str, value: Any, flag: str = "") -> Config:
+    """Change one setting from code (a command-line flag such as --minutes) the way `--set` does:
+    merged by its dotted key and validated; `cfg` is left as it was when the value is refused.
+    `flag` names the flag in the error."""
+    try:
+        return _commit(cfg, lambda trial: _set(trial, key, value))
+    except ConfigError as exc:
+        raise ConfigError(f"{flag} {value!r}: {exc}" if flag else str(exc)) from None
+
+
+def settings(cfg: Config | None = None) -> list[tuple[str, Any, str, Allowed, Any]]:
+    """(key, value, doc, allowed, type) for every setting, the advisors' entries and parameters
+    included, keyed the way `--set` takes them."""
+    cfg = cfg or Config()
+    out = []
+    for section in dataclasses.fields(cfg):
+        sub = getattr(cfg, section.name)
+        hints = typing.get_type_hints(type(sub))
+        for f in dataclasses.fields(sub):
+            key, value = f"{section.name}.{f.name}", getattr(sub, f.name)
+            if "tier" in f.metadata:
+                out.append((key, [e.name for e in value], f.metadata["doc"], f.metadata["allowed"], hints[f.name]))
+                for e in value:
+                    out += _entry_settings(f"{key}.{e.name}", e)
+            else:
+                out.append((key, value, f.metadata.get("doc", ""), f.metadata.get("allowed", Allowed()),
+                            hints[f.name]))
+    return out
+
+
+def _entry_settings(key: str, e: AdvisorEntry) -> list:
+    out = [(f"{key}.class", e.cls, "the advisor this entry runs: a registered name or an import path module:Class",
+            Allowed(), str)]
+    if e.weight is not None:
+        out.append((f"{key}.weight", e.weight, "the weight of this advisor's vote", WEIGHT, float))
+    for k, value, f in rows(e.params, f"{key}.params."):
+        owner = _owner_of(e.params, k[len(key) + len(".params."):])
+        out.append((k, value, f.metadata.get("doc", ""), f.metadata.get("allowed", Allowed()),
+                    typing.get_type_hints(owner)[f.name]))
+    return out
+
+
+def _owner_of(params: Any, dotted: str) -> type:
+    obj = params
+    for part in dotted.split(".")[:-1]:
+        obj = getattr(obj, part)
+    return type(obj)
 
 
 def describe(cfg: Config | None = None) -> list[tuple[str, Any, str]]:
-    """(key, value, doc) for every field: `semaforr config` prints this."""
-    cfg = cfg or Config()
-    rows = []
-    for section in dataclasses.fields(cfg):
-        sub = getattr(cfg, section.name)
-        for f in dataclasses.fields(sub):
-            rows.append((f"{section.name}.{f.name}", getattr(sub, f.name), f.metadata.get("doc", "")))
-    return rows
+    """(key, value, doc) for every setting: `semaforr config` prints this."""
+    return [(key, value, text) for key, value, text, _, _ in settings(cfg)]
 
 
 def decision_digest(cfg: Config) -> str:
     """A digest of every parameter that shapes decisions (all but `bus` and `log`, which differ
     between the processes of one run): a journal resumes only under the config it was written
     under."""
-    import hashlib
-    import json
-    from dataclasses import asdict
-
-    body = {k: v for k, v in asdict(cfg).items() if k not in ("bus", "log")}
+    body = {k: v for k, v in dataclasses.asdict(cfg).items() if k not in ("bus", "log")}
     return hashlib.sha256(json.dumps(body, sort_keys=True, default=str).encode()).hexdigest()[:16]

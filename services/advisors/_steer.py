@@ -14,8 +14,6 @@ from shared.perception import free_distances
 
 from .base import Outcome, Situation
 
-REACH_SLACK_M = 0.3  # a point is reachable when the body's free run gets this close to it
-
 
 def wrap(a: float) -> float:
     return (a + math.pi) % (2.0 * math.pi) - math.pi
@@ -33,7 +31,7 @@ def in_field(s: Situation, direction: float) -> bool:
 
 def free_toward(s: Situation, directions) -> np.ndarray:
     """How far the body can travel in each robot-frame direction, from this view alone."""
-    return free_distances(s.view, s.config.robot.radius_m, np.asarray(directions, dtype=np.float64))
+    return free_distances(s.view, s.body.radius_m, np.asarray(directions, dtype=np.float64))
 
 
 def outcome_of(s: Situation, action: Action) -> Outcome:
@@ -48,15 +46,15 @@ def outcomes_for(s: Situation, actions: list[Action]) -> list[Outcome]:
 def turn_angle(s: Situation, action: Action) -> float:
     """Signed rotation of a turn (left positive); 0 for forward moves and pause."""
     if action.kind == "left":
-        return s.config.actions.rotate_rad[action.size]
+        return s.body.rotate_rad[action.size]
     if action.kind == "right":
-        return -s.config.actions.rotate_rad[action.size]
+        return -s.body.rotate_rad[action.size]
     return 0.0
 
 
-def visible(s: Situation, point: tuple[float, float]) -> tuple[bool, float, float]:
+def visible(s: Situation, point: tuple[float, float], slack_m: float) -> tuple[bool, float, float]:
     """(in sight and reachable, bearing, distance): the point lies within the laser's arc and the
-    body's free run toward it reaches it (less REACH_SLACK_M)."""
+    body's free run toward it reaches it (less `slack_m`)."""
     p = s.pose
     dist = math.hypot(point[0] - p.x, point[1] - p.y)
     b = bearing(p.x, p.y, p.theta, point)
@@ -64,20 +62,20 @@ def visible(s: Situation, point: tuple[float, float]) -> tuple[bool, float, floa
         return True, 0.0, 0.0
     if not in_field(s, b):
         return False, b, dist
-    return bool(free_toward(s, [b])[0] >= dist - REACH_SLACK_M), b, dist
+    return bool(free_toward(s, [b])[0] >= dist - slack_m), b, dist
 
 
 def head_for(s: Situation, b: float, dist: float) -> tuple[Action | None, str]:
     """The action that best heads for a point at bearing `b`, `dist` away: the rotation that most
     reduces a bearing error above half the smallest rotation, else the longest unblocked forward
     move that does not overshoot (the shortest unblocked one when every move would)."""
-    half = min(s.config.actions.rotate_rad) / 2.0
+    half = min(s.body.rotate_rad) / 2.0
     if abs(b) > half:
         turns = [a for a in s.actions if a.kind in ("left", "right")]
         if turns:
             best = min(turns, key=lambda a: abs(wrap(b - turn_angle(s, a))))
             return best, f"turn {math.degrees(b):+.0f} deg off"
-    forwards = [(s.config.actions.forward_m[a.size], a) for a in s.actions
+    forwards = [(s.body.forward_m[a.size], a) for a in s.actions
                 if a.kind == "forward" and not outcome_of(s, a).blocked]
     if not forwards:
         return None, "no unblocked forward move"

@@ -13,24 +13,30 @@ the view showed room (the simulator stops a move 1 mm short of contact).
 
 from __future__ import annotations
 
-from .base import Advisor, Ruling, Situation, register
-from ._steer import free_toward, in_field, turn_angle
+from dataclasses import dataclass
 
-LOOK_AHEAD_M = 0.1
-STUCK_M = 0.05  # a collided move shorter than this got nowhere
+from shared.params import doc
+
+from .base import Rule, Ruling, Situation
+from .registry import register
+from ._steer import free_toward, in_field, turn_angle
 
 
 @register("AvoidObstacles")
-class AvoidObstacles(Advisor):
-    tier = 1
+class AvoidObstacles(Rule):
+    @dataclass
+    class Params:
+        look_ahead_m: float = doc("a turn is vetoed when the body would have less than this ahead afterwards",
+                                  lo=0, default=0.1)
+        stuck_m: float = doc("a collided forward move that moved the robot less than this got nowhere", lo=0,
+                             default=0.05)
 
-    @staticmethod
-    def _stuck(s: Situation) -> bool:
+    def _stuck(self, s: Situation) -> bool:
         """Whether the last move left the robot (about) where it was."""
         if len(s.recent) < 2:
             return True
         (x0, y0), (x1, y1) = s.recent[-2], s.recent[-1]
-        return (x1 - x0) ** 2 + (y1 - y0) ** 2 < STUCK_M ** 2
+        return (x1 - x0) ** 2 + (y1 - y0) ** 2 < self.params.stuck_m ** 2
 
     def rule(self, s: Situation) -> Ruling:
         vetoes = {a for a, o in zip(s.actions, s.outcomes) if a.kind == "forward" and o.blocked}
@@ -40,8 +46,8 @@ class AvoidObstacles(Advisor):
         turns = [a for a in s.actions if a.kind in ("left", "right") and in_field(s, turn_angle(s, a))]
         if turns:
             room = free_toward(s, [0.0] + [turn_angle(s, a) for a in turns])
-            if room[0] < LOOK_AHEAD_M:
+            if room[0] < self.params.look_ahead_m:
                 turns, room = [], room[:1]
             room = room[1:]
-            vetoes |= {a for a, r in zip(turns, room) if r < LOOK_AHEAD_M}
+            vetoes |= {a for a, r in zip(turns, room) if r < self.params.look_ahead_m}
         return Ruling(vetoes=frozenset(vetoes), reason=f"{len(vetoes)} moves into obstructions" if vetoes else "")

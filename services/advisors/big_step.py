@@ -7,18 +7,24 @@ waiting (without it, pause ties the turns on most voters and an unchanged view r
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from .base import Advisor, Situation, register
-from ._steer import outcomes_for
+from shared.params import doc
 
-PAUSE_SCORE = -0.01  # below any turn (0) and any forward move
+from .base import Situation, Voter
+from .registry import register
+from ._steer import outcomes_for
 
 
 @register("BigStep")
-class BigStep(Advisor):
-    tier = 3
+class BigStep(Voter):
+    @dataclass
+    class Params:
+        pause_score: float = doc("what pause scores: below any turn (0) and any forward move, so that a turn is "
+                                 "preferred to waiting", hi=0, hi_open=True, default=-0.01)
 
     def comment(self, s: Situation, actions) -> np.ndarray:
-        return np.array([PAUSE_SCORE if a.kind == "pause" else o.moved_m
+        return np.array([self.params.pause_score if a.kind == "pause" else o.moved_m
                          for a, o in zip(actions, outcomes_for(s, actions))], dtype=np.float64)

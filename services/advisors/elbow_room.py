@@ -9,14 +9,13 @@ import numpy as np
 
 from shared.perception import scan_points
 
-from .base import Advisor, Situation, register
+from .base import Situation, Voter
+from .registry import register
 from ._steer import outcomes_for
 
 
 @register("ElbowRoom")
-class ElbowRoom(Advisor):
-    tier = 3
-
+class ElbowRoom(Voter):
     def comment(self, s: Situation, actions) -> np.ndarray:
         pts = scan_points(s.view)
         if len(pts) == 0:

@@ -8,27 +8,33 @@ that stops at each of them travels in 0.8 m steps.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
-from .base import Advisor, Ruling, Situation, register
+from shared.params import doc
+
+from .base import Rule, Ruling, Situation
+from .registry import register
 from ._steer import head_for, visible
-
-SKIP_AHEAD = 8  # how many waypoints past the next one may be headed for directly
 
 
 @register("Enforcer")
-class Enforcer(Advisor):
-    tier = 1
+class Enforcer(Rule):
+    @dataclass
+    class Params:
+        skip_ahead: int = doc("how many waypoints past the next one may be headed for directly", lo=0, default=8)
+        reach_slack_m: float = doc("a waypoint is in sight and reachable when the body's free run toward it gets "
+                                   "this close to it", lo=0, default=0.3)
 
     def rule(self, s: Situation) -> Ruling:
-        p, within = s.pose, s.config.advisors.waypoint_visited_m
+        p, within = s.pose, s.waypoint_visited_m
         k = max(0, s.next_waypoint)
         while k < len(s.waypoints) and math.hypot(s.waypoints[k][0] - p.x, s.waypoints[k][1] - p.y) <= within:
             k += 1
         if k >= len(s.waypoints):
             return Ruling()
         # the farthest of the next few waypoints in sight (a plan's waypoints lie about 1 m apart)
-        for j in range(min(len(s.waypoints), k + SKIP_AHEAD) - 1, k - 1, -1):
-            seen, b, dist = visible(s, s.waypoints[j])
+        for j in range(min(len(s.waypoints), k + self.params.skip_ahead) - 1, k - 1, -1):
+            seen, b, dist = visible(s, s.waypoints[j], self.params.reach_slack_m)
             if seen:
                 action, why = head_for(s, b, dist)
                 if action is not None:

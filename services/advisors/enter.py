@@ -8,19 +8,24 @@ a turn or pause also scores for facing the centre. Otherwise no opinion (all 0).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
-from .base import Advisor, Situation, register
+from shared.params import doc
+
+from .base import Situation, Voter
+from .registry import register
 from ._regions import holding
 from ._steer import bearing, outcomes_for
 
-FACING_WEIGHT = 0.5
-
 
 @register("Enter")
-class Enter(Advisor):
-    tier = 3
+class Enter(Voter):
+    @dataclass
+    class Params:
+        facing_weight: float = doc("facing the region's centre: score (metres) per radian of bearing error, for a turn "
+                                   "or pause", lo=0, default=0.5)
 
     def comment(self, s: Situation, actions) -> np.ndarray:
         theirs = holding(s.regions, *s.target)
@@ -33,6 +38,6 @@ class Enter(Advisor):
             d = math.hypot(o.x - cx, o.y - cy)
             score = -d - max(0.0, d - radius)
             if a.kind != "forward":
-                score -= FACING_WEIGHT * abs(bearing(o.x, o.y, o.theta, (cx, cy)))
+                score -= self.params.facing_weight * abs(bearing(o.x, o.y, o.theta, (cx, cy)))
             out.append(score)
         return np.array(out, dtype=np.float64)

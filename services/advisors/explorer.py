@@ -4,14 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import Advisor, Situation, register
+from .base import Situation, Voter
+from .registry import register
 from ._steer import outcomes_for
 
 
 @register("Explorer")
-class Explorer(Advisor):
-    tier = 3
-
+class Explorer(Voter):
     def comment(self, s: Situation, actions) -> np.ndarray:
         if not s.recent:
             return np.zeros(len(actions))

@@ -23,27 +23,19 @@ what the robot saw and did, so runs repeat exactly.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
-from .base import Advisor, Ruling, Situation, register
+from shared.params import doc
+
+from .base import Rule, Ruling, Situation
+from .registry import register
 from ._steer import bearing, free_toward, in_field, turn_angle
-
-GAIN_M = 0.05  # an action must bring the robot at least this much closer (cost to go)
-TURN_COST = 0.05  # per radian, so that of two equally good ends the straighter wins
-PROBE_M = 0.6  # how far down the way the spot that is too tight is marked
-BLOCK_RADIUS_M = 0.2
-CYCLE_DECISIONS = 20  # a pose seen three times within this many decisions is a cycle
-FRESH_HITS_DECISIONS = 4  # walls newly seen across the way ahead recompute the field at most this often
-WIDE_MARGIN_M = 20.0  # the second window's margin, before the whole map
-WHOLE_EVERY = 100  # decisions between whole-map searches for one goal
-BIG_FIELD_CELLS = 150_000  # a field this large is checked for walls ahead four times less often
-AHEAD_CHECK_M = 3.0  # how far down the way newly seen walls are looked for
-
 
 def goal_of(s: Situation) -> tuple[tuple[float, float], str]:
     """The first unvisited waypoint (as Enforcer counts them), else the target."""
-    p, within = s.pose, s.config.advisors.waypoint_visited_m
+    p, within = s.pose, s.waypoint_visited_m
     k = max(0, s.next_waypoint)
     while k < len(s.waypoints) and math.hypot(s.waypoints[k][0] - p.x, s.waypoints[k][1] - p.y) <= within:
         k += 1
@@ -53,11 +45,33 @@ def goal_of(s: Situation) -> tuple[tuple[float, float], str]:
 
 
 @register("FindAWay")
-class FindAWay(Advisor):
-    tier = 1
+class FindAWay(Rule):
+    @dataclass
+    class Params:
+        replan_decisions: int = doc("recompute the way through the sensed map at least this often (decisions); "
+                                    "also how long a goal with no way to it waits before it is looked for again",
+                                    lo=1, default=40)
+        gain_m: float = doc("an action must bring the robot at least this much closer (cost to go, metres)", lo=0,
+                            default=0.05)
+        turn_cost: float = doc("cost to go added per radian turned, so that of two equally good ends the straighter "
+                               "wins (metres per radian)", lo=0, default=0.05)
+        probe_m: float = doc("how far down the way the spot that is too tight is marked", lo=0, default=0.6)
+        block_radius_m: float = doc("radius of the spot marked too tight in the sensed map", lo=0, lo_open=True,
+                                    default=0.2)
+        cycle_decisions: int = doc("a pose seen three times within this many decisions is a cycle", lo=1,
+                                   default=20)
+        fresh_hits_decisions: int = doc("walls newly seen across the way ahead recompute the way at most this "
+                                        "often (decisions; four times less often for a big field)", lo=1,
+                                        default=4)
+        wide_margin_m: float = doc("the second search window's margin around both ends, before the whole map",
+                                   lo=0, lo_open=True, default=20.0)
+        whole_every: int = doc("decisions between whole-map searches for one goal (they are the costly ones)",
+                               lo=1, default=100)
+        big_field_cells: int = doc("a field of this many cells is a big one", lo=1, default=150_000)
+        ahead_check_m: float = doc("how far down the way newly seen walls are looked for", lo=0, default=3.0)
 
-    def __init__(self, config):
-        super().__init__(config)
+    def __init__(self, params=None):
+        super().__init__(params)
         self.field = None
         self.goal: tuple[float, float] | None = None
         self.planned_step = -(10 ** 9)
@@ -71,14 +85,14 @@ class FindAWay(Advisor):
     def _refresh(self, s: Situation, goal) -> None:
         p, step, sensed = s.pose, s.view.step, s.sensed
         age = step - self.planned_step
-        stale = (self.stale or goal != self.goal or age < 0 or age >= self.config.advisors.replan_decisions
+        stale = (self.stale or goal != self.goal or age < 0 or age >= self.params.replan_decisions
                  or sensed.blocks != self.blocks)  # a spot marked too tight since (here or by Unwedge)
         if not stale and self.field is not None and not self.field.covers(p.x, p.y, 2.0):
             stale = True
-        big = self.field is not None and self.field.dist.size > BIG_FIELD_CELLS
-        if not stale and self.field is not None and age >= FRESH_HITS_DECISIONS * (4 if big else 1):
+        big = self.field is not None and self.field.dist.size > self.params.big_field_cells
+        if not stale and self.field is not None and age >= self.params.fresh_hits_decisions * (4 if big else 1):
             # walls seen since may close the way just ahead (a way through unseen space often is)
-            way = self.field.downhill((p.x, p.y), limit=int(AHEAD_CHECK_M / sensed.cell))
+            way = self.field.downhill((p.x, p.y), limit=int(self.params.ahead_check_m / sensed.cell))
             stale = not sensed.clear_along(way[3:])
         if stale:
             self.blocks = sensed.blocks
@@ -87,16 +101,16 @@ class FindAWay(Advisor):
 
     def _search(self, s: Situation, goal, old):
         """The cost field toward `goal`: in the window around both ends, then a wider one, then
-        (at most once every WHOLE_EVERY decisions for a goal, it is the costly one) the whole map.
+        (at most once every `whole_every` decisions for a goal, it is the costly one) the whole map.
         Between whole-map searches an earlier field for the same goal is kept."""
         p, step, sensed = s.pose, s.view.step, s.sensed
-        within = 0.8 * self.config.navigation.reached_within_m if goal == tuple(s.target) else 0.5
+        within = 0.8 * s.reached_within_m if goal == tuple(s.target) else 0.5
         field = sensed.cost_to_go((p.x, p.y), goal, within)
         if field is None:
-            field = sensed.cost_to_go((p.x, p.y), goal, within, margin_m=WIDE_MARGIN_M)
+            field = sensed.cost_to_go((p.x, p.y), goal, within, margin_m=self.params.wide_margin_m)
         if field is not None:
             return field
-        if step - self.whole_at.get(goal, -(10 ** 9)) < WHOLE_EVERY:
+        if step - self.whole_at.get(goal, -(10 ** 9)) < self.params.whole_every:
             return old
         self.whole_at[goal] = step
         field = sensed.cost_to_go((p.x, p.y), goal, within, whole=True)
@@ -108,12 +122,12 @@ class FindAWay(Advisor):
         return field
 
     def _cycling(self, s: Situation) -> bool:
-        """Whether this pose already recurred twice in the last CYCLE_DECISIONS decisions."""
+        """Whether this pose already recurred twice in the last `cycle_decisions` decisions."""
         p = s.pose
         key = (round(p.x * 100), round(p.y * 100), round(p.theta * 100))
         self.history.append(key)
         self.poses[key] = self.poses.get(key, 0) + 1
-        if len(self.history) > CYCLE_DECISIONS:
+        if len(self.history) > self.params.cycle_decisions:
             old = self.history.pop(0)
             self.poses[old] -= 1
             if not self.poses[old]:
@@ -122,9 +136,9 @@ class FindAWay(Advisor):
 
     def _block_ahead(self, s: Situation, field) -> None:
         p = s.pose
-        way = field.downhill((p.x, p.y), limit=int(PROBE_M / s.sensed.cell) + 2)
+        way = field.downhill((p.x, p.y), limit=int(self.params.probe_m / s.sensed.cell) + 2)
         if way:
-            s.sensed.block(way[-1][0], way[-1][1], BLOCK_RADIUS_M)
+            s.sensed.block(way[-1][0], way[-1][1], self.params.block_radius_m)
         self.stale = True
         self.history.clear()
         self.poses.clear()
@@ -145,18 +159,18 @@ class FindAWay(Advisor):
         if self._cycling(s):
             self._block_ahead(s, field)
             return Ruling(reason=f"going round in circles on the way to {what}: marked the spot, routing around")
-        lengths = np.asarray(s.config.actions.forward_m, dtype=np.float64)
-        best, best_value, best_end = None, here - GAIN_M, None
+        lengths = np.asarray(s.body.forward_m, dtype=np.float64)
+        best, best_value, best_end = None, here - self.params.gain_m, None
         turns = [a for a in s.actions if a.kind in ("left", "right")]
         headings = [0.0] + [turn_angle(s, a) for a in turns]
         seen = [h for h in headings if in_field(s, h)]
         room = dict(zip(seen, free_toward(s, seen))) if seen else {}
         for a in s.actions:
             if a.kind == "forward":
-                rel, along = 0.0, [min(lengths[a.size], max(0.0, room.get(0.0, 0.0) - 0.05))]
+                rel, along = 0.0, [min(lengths[a.size], max(0.0, room.get(0.0, 0.0) - s.body.move_margin_m))]
             elif a.kind in ("left", "right") and turn_angle(s, a) in room:
                 rel = turn_angle(s, a)
-                along = np.minimum(lengths, max(0.0, room[rel] - 0.05))
+                along = np.minimum(lengths, max(0.0, room[rel] - s.body.move_margin_m))
             else:
                 continue
             along = np.asarray(along, dtype=np.float64)
@@ -164,7 +178,7 @@ class FindAWay(Advisor):
                 continue
             th = p.theta + rel
             xs, ys = p.x + along * math.cos(th), p.y + along * math.sin(th)
-            values = field.at(xs, ys) + TURN_COST * abs(rel)
+            values = field.at(xs, ys) + self.params.turn_cost * abs(rel)
             k = int(np.argmin(values))
             if values[k] < best_value - 1e-9:
                 best, best_value, best_end = a, float(values[k]), (float(xs[k]), float(ys[k]))
@@ -174,7 +188,7 @@ class FindAWay(Advisor):
         if committed and (best is None or best.kind != "forward"):
             # the last decision turned to go this way: go, if the view lets the body gain at all
             fwd = [a for a in s.actions if a.kind == "forward"]
-            ends = [(a, min(lengths[a.size], max(0.0, room.get(0.0, 0.0) - 0.05))) for a in fwd]
+            ends = [(a, min(lengths[a.size], max(0.0, room.get(0.0, 0.0) - s.body.move_margin_m))) for a in fwd]
             gains = [(float(field.at(p.x + d * math.cos(p.theta), p.y + d * math.sin(p.theta))[0]), a)
                      for a, d in ends if d > 1e-3]
             if gains and min(gains, key=lambda g: g[0])[0] < here - 1e-9:
@@ -186,7 +200,7 @@ class FindAWay(Advisor):
             return Ruling(mandate=best, reason=f"way to {what}: {here:.1f} -> {best_value:.1f} to go, "
                                                 f"via ({best_end[0]:.1f}, {best_end[1]:.1f})")
         # nothing gains: the way is too tight for the body just ahead, or lies behind the robot
-        way = field.downhill((p.x, p.y), limit=int(PROBE_M / s.sensed.cell) + 2)
+        way = field.downhill((p.x, p.y), limit=int(self.params.probe_m / s.sensed.cell) + 2)
         if not way:  # a field kept from elsewhere does not reach the robot: look again next time
             self.stale = True
             return Ruling(reason=f"the way to {what} does not start here")
@@ -194,7 +208,7 @@ class FindAWay(Advisor):
         if len(way) > 2 and in_field(s, b):
             self._block_ahead(s, field)
             return Ruling(reason=f"the way to {what} is too tight for the body here: marked, routing around")
-        if abs(b) > min(s.config.actions.rotate_rad):
+        if abs(b) > min(s.body.rotate_rad):
             turn = min(turns, key=lambda a: (abs(bearing(0.0, 0.0, turn_angle(s, a), (math.cos(b), math.sin(b)))),
                                              a.kind, a.size))
             return Ruling(mandate=turn, reason=f"turn to the way to {what} ({math.degrees(b):+.0f} deg)")

@@ -10,26 +10,36 @@ degrees to look elsewhere.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
-from .base import Advisor, Ruling, Situation, register
-from ._steer import free_toward, in_field, outcome_of, turn_angle
+from shared.params import doc
 
-CONFINED_M = 1.0
-OPEN_M = 0.5  # a direction with less free distance than this is not a way out
+from .base import Rule, Ruling, Situation
+from .registry import register
+from ._steer import free_toward, in_field, outcome_of, turn_angle
 
 
 @register("GetOut")
-class GetOut(Advisor):
-    tier = 1
+class GetOut(Rule):
+    @dataclass
+    class Params:
+        confined_decisions: int = doc("confined when the last this-many positions stay within confined_m of their "
+                                      "mean (0 = never)", lo=0, default=10)
+        confined_m: float = doc("... within this distance", lo=0, default=1.0)
+        open_m: float = doc("a direction with less free distance than this is not a way out", lo=0, default=0.5)
+
+    @classmethod
+    def recent_needed(cls, params) -> int:
+        return params.confined_decisions
 
     def confined(self, s: Situation) -> bool:
-        n = s.config.advisors.confined_decisions
+        n = self.params.confined_decisions
         if n <= 0 or len(s.recent) < n:
             return False
         pts = np.asarray(s.recent[-n:], dtype=np.float64)
-        return bool((np.hypot(*(pts - pts.mean(axis=0)).T) <= CONFINED_M).all())
+        return bool((np.hypot(*(pts - pts.mean(axis=0)).T) <= self.params.confined_m).all())
 
     def rule(self, s: Situation) -> Ruling:
         if not self.confined(s):
@@ -40,10 +50,10 @@ class GetOut(Advisor):
         ahead, turned = float(room[0]), room[1:]
         best = int(np.argmax(turned)) if len(seen) else -1
         forwards = [a for a in s.actions if a.kind == "forward" and outcome_of(s, a).moved_m > 0.0]
-        if ahead >= OPEN_M and (best < 0 or ahead >= turned[best]) and forwards:
+        if ahead >= self.params.open_m and (best < 0 or ahead >= turned[best]) and forwards:
             action = max(forwards, key=lambda a: outcome_of(s, a).moved_m)
             return Ruling(mandate=action, reason=f"confined: open ahead ({ahead:.1f} m)")
-        if best >= 0 and turned[best] >= OPEN_M:
+        if best >= 0 and turned[best] >= self.params.open_m:
             return Ruling(mandate=seen[best], reason=f"confined: turn toward {turned[best]:.1f} m of room")
         if not turns:
             return Ruling()

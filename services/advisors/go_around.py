@@ -7,21 +7,27 @@ blocked the advisor has no opinion (all 0).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from .base import Advisor, Situation, register
-from ._steer import free_toward, in_field, turn_angle
+from shared.params import doc
 
-BLOCKED_M = 0.5
+from .base import Situation, Voter
+from .registry import register
+from ._steer import free_toward, in_field, turn_angle
 
 
 @register("GoAround")
-class GoAround(Advisor):
-    tier = 3
+class GoAround(Voter):
+    @dataclass
+    class Params:
+        blocked_m: float = doc("blocked: the body has less than this free distance ahead", lo=0, lo_open=True,
+                               default=0.5)
 
     def comment(self, s: Situation, actions) -> np.ndarray:
         out = np.zeros(len(actions))
-        if float(free_toward(s, [0.0])[0]) >= BLOCKED_M:
+        if float(free_toward(s, [0.0])[0]) >= self.params.blocked_m:
             return out
         turns = [k for k, a in enumerate(actions) if a.kind in ("left", "right")
                  and in_field(s, turn_angle(s, a))]

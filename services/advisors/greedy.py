@@ -3,18 +3,23 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
-from .base import Advisor, Situation, register
-from ._steer import bearing, outcomes_for
+from shared.params import doc
 
-FACING_WEIGHT = 0.5  # metres per radian of bearing error, for actions that do not move
+from .base import Situation, Voter
+from .registry import register
+from ._steer import bearing, outcomes_for
 
 
 @register("Greedy")
-class Greedy(Advisor):
-    tier = 3
+class Greedy(Voter):
+    @dataclass
+    class Params:
+        facing_weight: float = doc("facing the target: score (metres) per radian of bearing error, for a turn "
+                                   "or pause", lo=0, default=0.5)
 
     def comment(self, s: Situation, actions) -> np.ndarray:
         tx, ty = s.target
@@ -22,6 +27,6 @@ class Greedy(Advisor):
         for a, o in zip(actions, outcomes_for(s, actions)):
             score = -math.hypot(tx - o.x, ty - o.y)
             if a.kind != "forward":
-                score -= FACING_WEIGHT * abs(bearing(o.x, o.y, o.theta, s.target))
+                score -= self.params.facing_weight * abs(bearing(o.x, o.y, o.theta, s.target))
             out.append(score)
         return np.array(out, dtype=np.float64)

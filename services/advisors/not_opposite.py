@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-from .base import Advisor, Ruling, Situation, register
+from .base import Rule, Ruling, Situation
+from .registry import register
 
 OPPOSITE = {"left": "right", "right": "left"}
 
 
 @register("NotOpposite")
-class NotOpposite(Advisor):
-    tier = 1
-
+class NotOpposite(Rule):
     def rule(self, s: Situation) -> Ruling:
         if s.previous is None or s.previous.kind not in OPPOSITE:
             return Ruling()

@@ -10,11 +10,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from shared.config import Config
+from shared.config import AdvisorEntry, Config, validate
 from shared.messages import Action, AdviseReply, AdviseRequest, CommentMsg, RulingMsg, View
 
-from . import load_advisors
-from .base import Ruling, Situation, action_set, predict
+from .base import Advisor, Body, Ruling, Situation, action_set, predict
+from .registry import advisor_class
 from .sensed import SensedMap
 
 
@@ -23,21 +23,56 @@ def sensed_map(config: Config, bounds) -> SensedMap:
     return SensedMap(bounds, a.sensed_cell_m, clearance_m=a.sensed_clearance_m)
 
 
+def body_of(config: Config) -> Body:
+    return Body(config.robot.radius_m, tuple(config.actions.forward_m), tuple(config.actions.rotate_rad),
+                config.robot.move_margin_m)
+
+
+def situation(view: View, target: tuple[float, float], config: Config, actions: list[Action] | None = None,
+              **kw) -> Situation:
+    """The situation of `view` with every action of the config predicted (`kw`: the rest)."""
+    body = body_of(config)
+    actions = action_set(body) if actions is None else actions
+    return Situation(view, target, body, actions, predict(view, actions, body), config.navigation.reached_within_m,
+                     config.advisors.waypoint_visited_m, **kw)
+
+
 def situation_for(req: AdviseRequest, view: View, config: Config, actions: list[Action],
                   sensed: SensedMap | None) -> Situation:
     regions = np.frombuffer(req.regions, dtype="<f8").reshape(-1, 3) if req.regions else np.zeros((0, 3))
-    return Situation(view=view, target=(req.target.x, req.target.y), config=config, actions=actions,
-                     outcomes=predict(view, actions, config),
+    return situation(view, (req.target.x, req.target.y), config, actions,
                      waypoints=[(w.x, w.y) for w in req.waypoints], next_waypoint=req.next_waypoint,
                      previous=view.action, recent=[(q.x, q.y) for q in req.recent], regions=regions,
                      step_in_task=req.step_in_task, sensed=sensed)
+
+
+def build(entry: AdvisorEntry, where: str = "advisor") -> Advisor:
+    """The advisor a config entry names, with its parameters, answering to the entry's name."""
+    advisor = advisor_class(entry.cls, where)(entry.params)
+    advisor.name = entry.name
+    return advisor
+
+
+def load_advisors(config: Config) -> tuple[list[Advisor], list[tuple[Advisor, float]]]:
+    """(tier-1 advisors in config order, [(tier-3 advisor, weight)]); a ConfigError names any
+    entry that cannot be built."""
+    a = validate(config).advisors
+    return ([build(e, f"advisors.tier1.{e.name}") for e in a.tier1],
+            [(build(e, f"advisors.tier3.{e.name}"), float(e.weight)) for e in a.tier3])
+
+
+def recent_needed(config: Config) -> int:
+    """How many recent positions each decision's request carries: `advisors.recent_positions`,
+    or more when an advisor the config lists looks further back."""
+    a = config.advisors
+    return max([a.recent_positions] + [advisor_class(e.cls).recent_needed(e.params) for e in a.tier1 + a.tier3])
 
 
 class Panel:
     def __init__(self, config: Config, bounds, sensed: SensedMap | None = None):
         self.cfg = config
         self.tier1, self.tier3 = load_advisors(config)
-        self.actions = action_set(config)
+        self.actions = action_set(config.actions)
         self.sensed = sensed if sensed is not None else sensed_map(config, bounds)
 
     def observe(self, view: View) -> None:
@@ -71,6 +106,6 @@ def rulings_of(reply: AdviseReply) -> list[tuple[str, Ruling]]:
 def comments_of(reply: AdviseReply, config: Config) -> list[tuple[float, np.ndarray]]:
     """(weight, strengths) per tier-3 advisor the config names; advisors missing from the reply
     are left out (the arbiter decides with what it has)."""
-    weights = dict(zip(config.advisors.tier3, config.advisors.weights))
+    weights = {e.name: e.weight for e in config.advisors.tier3}
     return [(float(weights[c.advisor]), np.frombuffer(c.values, dtype="<f8")) for c in reply.comments
             if c.advisor in weights]

@@ -8,19 +8,24 @@ turn or pause also scores for facing away from that centre. Otherwise no opinion
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
-from .base import Advisor, Situation, register
+from shared.params import doc
+
+from .base import Situation, Voter
+from .registry import register
 from ._regions import holding
 from ._steer import bearing, outcomes_for
 
-FACING_WEIGHT = 0.5
-
 
 @register("RegionLeaver")
-class RegionLeaver(Advisor):
-    tier = 3
+class RegionLeaver(Voter):
+    @dataclass
+    class Params:
+        facing_weight: float = doc("facing away from the centre: score (metres) per radian of bearing error, for a turn "
+                                   "or pause", lo=0, default=0.5)
 
     def comment(self, s: Situation, actions) -> np.ndarray:
         p = s.pose
@@ -34,6 +39,6 @@ class RegionLeaver(Advisor):
             score = d
             if a.kind != "forward" and d > 1e-6:  # face away from the centre: toward the point beyond us
                 away = (2 * o.x - cx, 2 * o.y - cy)
-                score -= FACING_WEIGHT * abs(bearing(o.x, o.y, o.theta, away))
+                score -= self.params.facing_weight * abs(bearing(o.x, o.y, o.theta, away))
             out.append(score)
         return np.array(out, dtype=np.float64)

@@ -1,12 +1,12 @@
 """Unwedge (tier 1): a robot that has not moved for its last decisions backs out the way it came.
 
-Wedged: the last `WEDGED_DECISIONS` positions of this target all lie within `STILL_M` of the
+Wedged: the last `wedged_decisions` positions of this target all lie within `still_m` of the
 current one. That happens when the body stands pressed against a wall in a pocket about as
 wide as itself: every forward move is short of the 5 cm margin the outcome prediction keeps,
 every turn but the smallest leaves less than AvoidObstacles' 0.1 m ahead, and the robot turns
 back and forth by 5 degrees for the rest of its target (GCWorld list 3, seed 1, SemaFORR-A).
 
-The way out is where the body just was: the newest recent position at least `OUT_M` away (the
+The way out is where the body just was: the newest recent position at least `out_m` away (the
 body fitted there). Unwedge turns toward it (the rotation that best reduces the bearing error;
 a turn in place cannot collide) and, facing it, moves forward by the longest move that fits
 the free room by 1 cm and does not overshoot it. With no such position in memory (or no room
@@ -21,69 +21,83 @@ only speaks when every other rule has already left the robot standing still.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
-from .base import Advisor, Ruling, Situation, register
+from shared.params import doc
+
+from .base import Rule, Ruling, Situation
+from .registry import register
 from ._steer import bearing, free_toward, in_field, turn_angle, wrap
 
-WEDGED_DECISIONS = 10
-STILL_M = 0.02
-OUT_M = 0.45
-FIT_M = 0.01
-TIGHT_M = 0.05  # the radius marked as too tight around where the robot got wedged (ways then keep
-MARK_AWAY_M = 0.38  # the body's centre 0.35 m from it, with FindAWay's 0.3 m clearance), once out this far
-
-
 @register("Unwedge")
-class Unwedge(Advisor):
-    tier = 1
+class Unwedge(Rule):
+    @dataclass
+    class Params:
+        wedged_decisions: int = doc("wedged: the last this-many positions of this target ...", lo=1, default=10)
+        still_m: float = doc("... all lie within this distance of the current one", lo=0, default=0.02)
+        out_m: float = doc("the way out is the newest recent position at least this far away", lo=0, lo_open=True,
+                           default=0.45)
+        fit_m: float = doc("its moves must fit the free room ahead by this margin (AvoidObstacles and the "
+                           "outcome prediction keep more)", lo=0, default=0.01)
+        tight_m: float = doc("the radius marked as too tight around where the robot got wedged (FindAWay's ways "
+                             "then keep the body's centre 0.35 m from it, with the sensed map's 0.3 m clearance)",
+                             lo=0, lo_open=True, default=0.05)
+        mark_away_m: float = doc("... marked once the robot is this far from it (not around the robot itself)", lo=0,
+                                 default=0.38)
+        away_turn_rad: float = doc("after a move that collided in place, only turns at least this large are "
+                                   "considered (not straight ahead again, nor a sliver off it)", lo=0,
+                                   hi=math.pi, default=math.radians(40))
 
-    def __init__(self, config):
-        super().__init__(config)
+    @classmethod
+    def recent_needed(cls, params) -> int:
+        return params.wedged_decisions
+
+    def __init__(self, params=None):
+        super().__init__(params)
         self.pending: tuple[float, float] | None = None  # where it got wedged, to mark once out
         self.facing_out: tuple[float, float] | None = None  # the way out the last move headed for
         self.no_way_out: set[tuple[float, float]] = set()  # ways out whose move collided in place
 
-    @staticmethod
-    def wedged(s: Situation) -> bool:
-        if s.step_in_task < WEDGED_DECISIONS or len(s.recent) < WEDGED_DECISIONS:
+    def wedged(self, s: Situation) -> bool:
+        n = self.params.wedged_decisions
+        if s.step_in_task < n or len(s.recent) < n:
             return False
         p = s.pose
-        pts = np.asarray(s.recent[-WEDGED_DECISIONS:], dtype=np.float64)
-        return bool((np.hypot(pts[:, 0] - p.x, pts[:, 1] - p.y) <= STILL_M).all())
+        pts = np.asarray(s.recent[-n:], dtype=np.float64)
+        return bool((np.hypot(pts[:, 0] - p.x, pts[:, 1] - p.y) <= self.params.still_m).all())
 
-    @staticmethod
-    def way_out(s: Situation) -> tuple[float, float] | None:
+    def way_out(self, s: Situation) -> tuple[float, float] | None:
         p = s.pose
         for x, y in reversed(s.recent):
-            if math.hypot(x - p.x, y - p.y) >= OUT_M:
+            if math.hypot(x - p.x, y - p.y) >= self.params.out_m:
                 return x, y
         return None
 
     def _forward(self, s: Situation, limit: float) -> Ruling | None:
-        """The longest forward move that fits the room ahead by FIT_M and stays within `limit`;
+        """The longest forward move that fits the room ahead by `fit_m` and stays within `limit`;
         none when a forward move from here just collided without getting anywhere (the laser
         sees hit points, not surfaces: a wall grazed edge-on stops the body where it showed room)."""
         prev = s.previous
         if s.view.collided and prev is not None and prev.kind == "forward":
             return None
         room = float(free_toward(s, [0.0])[0])
-        sizes = [(s.config.actions.forward_m[a.size], a) for a in s.actions if a.kind == "forward"]
-        fits = [(m, a) for m, a in sizes if m + FIT_M <= room and m <= limit + 1e-9]
+        sizes = [(s.body.forward_m[a.size], a) for a in s.actions if a.kind == "forward"]
+        fits = [(m, a) for m, a in sizes if m + self.params.fit_m <= room and m <= limit + 1e-9]
         if not fits:
             return None
         length, action = max(fits, key=lambda ma: ma[0])
         return Ruling(mandate=action, reason=f"wedged: back out {length:g} m ({room:.2f} m of room)")
 
     def rule(self, s: Situation) -> Ruling:
-        p = s.pose
-        if self.pending is not None and math.hypot(p.x - self.pending[0], p.y - self.pending[1]) > MARK_AWAY_M:
+        p, pending = s.pose, self.pending
+        if pending is not None and math.hypot(p.x - pending[0], p.y - pending[1]) > self.params.mark_away_m:
             # out of the place it got wedged in: mark it as a tight spot in the sensed map (once
             # the robot is clear of it, so that no way is closed around the robot itself), and
             # FindAWay's ways go around it instead of leading the robot back in
             if s.sensed is not None:
-                s.sensed.block(self.pending[0], self.pending[1], TIGHT_M)
+                s.sensed.block(self.pending[0], self.pending[1], self.params.tight_m)
             self.pending = None
         if not self.wedged(s):
             return Ruling()
@@ -99,7 +113,7 @@ class Unwedge(Advisor):
         if out is not None and turns:
             p = s.pose
             b = bearing(p.x, p.y, p.theta, out)
-            half = min(s.config.actions.rotate_rad) / 2.0
+            half = min(s.body.rotate_rad) / 2.0
             if abs(b) <= half and in_field(s, b):
                 move = self._forward(s, math.hypot(out[0] - p.x, out[1] - p.y))
                 if move is not None:
@@ -115,11 +129,11 @@ class Unwedge(Advisor):
             return Ruling()
         seen = [a for a in turns if in_field(s, turn_angle(s, a))]
         if bumped:  # not straight ahead again, nor a sliver off it: that is where the body just stopped
-            seen = [a for a in seen if abs(turn_angle(s, a)) >= math.radians(40)]
+            seen = [a for a in seen if abs(turn_angle(s, a)) >= self.params.away_turn_rad]
         if seen:  # the turn that faces the most room, if a move would fit there
             room = free_toward(s, [turn_angle(s, a) for a in seen])
             k = int(np.argmax(room))
-            if room[k] >= min(s.config.actions.forward_m) + FIT_M:
+            if room[k] >= min(s.body.forward_m) + self.params.fit_m:
                 return Ruling(mandate=seen[k], reason=f"wedged: turn toward {room[k]:.2f} m of room")
         quarter = max((a for a in turns if a.kind == "left"), key=lambda a: turn_angle(s, a), default=turns[0])
         return Ruling(mandate=quarter, reason="wedged, no room in view: turn to look elsewhere")

@@ -2,18 +2,28 @@
 
 from __future__ import annotations
 
-from .base import Advisor, Ruling, Situation, register
+from dataclasses import dataclass
+
+from shared.params import doc
+
+from .base import Rule, Ruling, Situation
+from .registry import register
 from ._steer import head_for, visible
 
 
 @register("Victory")
-class Victory(Advisor):
-    tier = 1
+class Victory(Rule):
+    @dataclass
+    class Params:
+        within_m: float = doc("the target is 'in sight and reachable' within this distance", lo=0, lo_open=True,
+                              default=25.0)
+        reach_slack_m: float = doc("in sight and reachable: the body's free run toward the target gets this close "
+                                   "to it", lo=0, default=0.3)
 
     def rule(self, s: Situation) -> Ruling:
-        if s.target_distance() > s.config.advisors.victory_within_m:
+        if s.target_distance() > self.params.within_m:
             return Ruling()
-        seen, b, dist = visible(s, s.target)
+        seen, b, dist = visible(s, s.target, self.params.reach_slack_m)
         if not seen:
             return Ruling()
         action, why = head_for(s, b, dist)

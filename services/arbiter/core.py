@@ -48,7 +48,7 @@ class Arbiter:
         see the same decisions however they are wired (in this process or as a service)."""
         rulings = [(adv.name, adv.rule(s)) for adv in tier1]
         comments = [(weight, np.asarray(adv.comment(s, s.actions), dtype=np.float64)) for adv, weight in tier3]
-        return self.resolve(s.actions, rulings, comments, len(s.config.actions.rotate_rad) - 1)
+        return self.resolve(s.actions, rulings, comments, len(s.body.rotate_rad) - 1)
 
     def resolve(self, actions: list[Action], rulings: list[tuple[str, Ruling]],
                 comments: list[tuple[float, np.ndarray]], big_turn: int) -> Decision:

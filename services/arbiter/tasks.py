@@ -25,7 +25,7 @@ import numpy as np
 from typing import Callable
 
 from services.advisors.base import action_set
-from services.advisors.panel import comments_of, rulings_of
+from services.advisors.panel import comments_of, recent_needed, rulings_of
 from services.advisors.sensed import SensedMap
 from services.arbiter.core import Arbiter, Decision
 from services.explorer.skeleton import Edge, Region, Skeleton, build_skeleton, grow_regions
@@ -79,7 +79,7 @@ class Navigator:
         self.run_id = run_id
         self.arbiter = Arbiter(seed)
         self.planner = planner if planner is not None else SkeletonPlanner(config.planner)
-        self.actions = action_set(config)
+        self.actions = action_set(config.actions)
         self.skeleton, self.views = skeleton_from_update(skeleton) if skeleton is not None else (Skeleton(), {})
         self.regions: list[Region] = list(self.skeleton.regions)
         self.path: list[tuple[float, float]] = list(path or [])
@@ -239,7 +239,7 @@ class Navigator:
                 self.next_waypoint += 1
 
     def _request(self, view: View) -> AdviseRequest:
-        recent = self.path[-max(30, self.cfg.advisors.confined_decisions):]
+        recent = self.path[-recent_needed(self.cfg):]
         regions = np.array([[r.x, r.y, r.radius] for r in self.regions], dtype="<f8").reshape(-1, 3)
         return AdviseRequest(self.run_id, view.step, Point(*self._record.target),
                              [Point(x, y) for x, y in (self.plan.waypoints if self.plan else [])],

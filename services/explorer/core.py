@@ -331,7 +331,7 @@ class HLCExplorer:
         return Action("left" if err > 0 else "right", size)
 
     def _forward(self, want_m: float, direction: float = 0.0) -> Action | None:
-        room = free_distance(self._view, self.radius, direction) - 0.05
+        room = free_distance(self._view, self.radius, direction) - self.cfg.robot.move_margin_m
         limit = min(want_m, room)
         sizes = self.cfg.actions.forward_m
         fits = [k for k, d in enumerate(sizes) if d <= limit + 1e-9]
@@ -435,13 +435,14 @@ class HLCExplorer:
         want = min(max_step, dist)
         bearing = wrap(math.atan2(target[1] - p.y, target[0] - p.x) - p.theta)
         smallest = self.cfg.actions.forward_m[0]
+        margin = self.cfg.robot.move_margin_m
         if abs(bearing) <= abs(self._view.angle_min) and \
-                free_distance(self._view, self.radius, bearing) - 0.05 >= min(want, 0.8 * self.x.move_m):
+                free_distance(self._view, self.radius, bearing) - margin >= min(want, 0.8 * self.x.move_m):
             heading, step_len, kind = bearing, want, "straight"
         else:
             lim = abs(self._view.angle_min)
             headings = np.arange(-lim, lim + 1e-9, math.radians(5.0))
-            free = free_distances(self._view, self.radius, headings) - 0.05
+            free = free_distances(self._view, self.radius, headings) - margin
             step = np.minimum(want, free)
             ok = step >= smallest - 1e-9
             if not ok.any():

@@ -20,6 +20,7 @@ class Wanderer:
         self.forward = config.actions.forward_m
         self.rotations = config.actions.rotate_rad
         self.radius = config.robot.radius_m + slack_m
+        self.margin = config.robot.move_margin_m
         self.open_m = open_m
         self.curiosity = curiosity
         self.rng = np.random.default_rng(seed)
@@ -31,7 +32,7 @@ class Wanderer:
         curious = self.rng.random() < self.curiosity
         if free[0] >= self.open_m and not curious:
             self.last_turn = ""
-            fits = [i for i, d in enumerate(self.forward) if d <= free[0] - 0.05]
+            fits = [i for i, d in enumerate(self.forward) if d <= free[0] - self.margin]
             return Action("forward", fits[-1])
         # score each turn by its free distance, a little noise breaks ties the same way per seed
         n = len(self.rotations)

@@ -6,10 +6,11 @@ import math
 import numpy as np
 import pytest
 
-from services.advisors import REGISTRY, load_advisors
-from services.advisors.base import Situation, action_set, predict
+from services.advisors.base import Situation
+from services.advisors.panel import load_advisors, situation as situation_of
+from services.advisors.registry import advisor_class
 from services.simulator.core import Simulator
-from shared.config import Config
+from shared.config import Config, ConfigError, apply_overrides
 from shared.messages import Action, Pose
 
 from ..simulator.conftest import box_world
@@ -24,13 +25,11 @@ _SIMS: dict[int, Simulator] = {}
 def situation(world, x, y, theta, target=(25.0, 1.5), **kw) -> Situation:
     sim = _SIMS.setdefault(id(world), Simulator(world, CFG))
     view = sim.reset("t", Pose(x, y, theta))
-    actions = action_set(CFG)
-    return Situation(view=view, target=target, config=CFG, actions=actions,
-                     outcomes=predict(view, actions, CFG), **kw)
+    return situation_of(view, target, CFG, **kw)
 
 
 def advisor(name):
-    return REGISTRY[name](CFG)
+    return advisor_class(name)()
 
 
 def comments(name, s):
@@ -236,7 +235,7 @@ def test_enter_heads_into_the_region_holding_the_target():
 def test_tier_three_advisors_comment_on_the_surviving_actions_only():
     s = situation(HALLWAY, 10.0, 1.5, 0.0, recent=[(9.0, 1.5)], regions=np.array([[10.0, 1.5, 2.0]]))
     survivors = [F[5], L[3], PAUSE]
-    for name in CFG.advisors.tier3:
+    for name in (e.name for e in CFG.advisors.tier3):
         out = advisor(name).comment(s, survivors)
         assert out.shape == (3,) and np.isfinite(out).all(), name
 
@@ -246,20 +245,17 @@ def test_tier_three_advisors_comment_on_the_surviving_actions_only():
 def test_the_default_config_loads_every_named_advisor():
     tier1, tier3 = load_advisors(Config())
     assert [a.name for a in tier1] == ["Unwedge", "Victory", "AvoidObstacles", "NotOpposite", "Enforcer", "FindAWay", "GetOut"]
-    assert [(a.name, w) for a, w in tier3] == [(n, 1.0) for n in Config().advisors.tier3]
+    assert [(a.name, w) for a, w in tier3] == [("Greedy", 1.0), ("ElbowRoom", 1.0), ("BigStep", 1.0),
+                                               ("Explorer", 1.0), ("GoAround", 1.0), ("RegionLeaver", 1.0),
+                                               ("Enter", 1.0)]
     assert all(a.tier == 1 for a in tier1) and all(a.tier == 3 for a, _ in tier3)
 
 
-def test_load_advisors_refuses_an_unknown_name():
-    cfg = Config()
-    cfg.advisors.tier3 = ["Greedy", "Wanderlust"]
-    cfg.advisors.weights = [1.0, 1.0]
-    with pytest.raises(ValueError, match="Wanderlust"):
-        load_advisors(cfg)
-    cfg = Config()
-    cfg.advisors.tier1 = ["Greedy"]
-    with pytest.raises(ValueError, match="tier-3"):
-        load_advisors(cfg)
+def test_the_config_refuses_an_unknown_advisor_or_one_in_the_wrong_tier():
+    with pytest.raises(ConfigError, match="advisors.tier3.Wanderlust: unknown advisor 'Wanderlust'"):
+        apply_overrides(Config(), ["advisors.tier3=[Greedy, Wanderlust]"])
+    with pytest.raises(ConfigError, match="advisors.tier1.Greedy: Greedy is a tier-3 advisor"):
+        apply_overrides(Config(), ["advisors.tier1=[Greedy]"])
 
 
 def test_unwedge_does_not_repeat_a_back_out_move_that_collided_in_place():

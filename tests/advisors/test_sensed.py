@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 
-from services.advisors.base import Situation, action_set, predict
 from services.advisors.find_a_way import FindAWay
+from services.advisors.panel import situation
 from services.advisors.sensed import SensedMap
 from services.simulator.core import Simulator
 from shared.config import Config
@@ -65,10 +65,8 @@ def test_find_a_way_turns_toward_the_doorway_for_a_target_in_the_next_room():
     sim = Simulator(TWO_ROOMS, CFG)
     view = sim.reset("t", Pose(7.0, 1.0, 0.0))  # facing the wall beside the door
     m.observe(view)
-    actions = action_set(CFG)
-    s = Situation(view=view, target=(15.0, 1.0), config=CFG, actions=actions, outcomes=predict(view, actions, CFG),
-                  sensed=m)
-    ruling = FindAWay(CFG).rule(s)
+    s = situation(view, (15.0, 1.0), CFG, sensed=m)
+    ruling = FindAWay().rule(s)
     assert ruling.mandate is not None and ruling.mandate.kind in ("left", "forward")  # the door is up and left
     assert "the target" in ruling.reason
 

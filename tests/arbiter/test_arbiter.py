@@ -2,7 +2,8 @@
 
 import numpy as np
 
-from services.advisors.base import Advisor, Ruling, Situation, action_set, predict
+from services.advisors.base import Rule, Ruling, Situation, Voter
+from services.advisors.panel import situation as situation_of
 from services.arbiter.core import Arbiter, normalise
 from services.simulator.core import Simulator
 from shared.config import Config
@@ -11,20 +12,18 @@ from shared.messages import Action, Pose
 from ..simulator.conftest import box_world
 
 
-class Mandate(Advisor):
-    tier = 1
-
+class Mandate(Rule):
     def __init__(self, config, action, vetoes=()):
-        super().__init__(config)
+        super().__init__()
         self.action, self.vetoes = action, frozenset(vetoes)
 
     def rule(self, s):
         return Ruling(self.action, self.vetoes, "because")
 
 
-class Vote(Advisor):
+class Vote(Voter):
     def __init__(self, config, scores):
-        super().__init__(config)
+        super().__init__()
         self.scores = scores
 
     def comment(self, s, actions):
@@ -34,8 +33,7 @@ class Vote(Advisor):
 def situation() -> Situation:
     cfg = Config()
     view = Simulator(box_world(), cfg).reset("t", Pose(5.0, 1.5, 0.0))
-    actions = action_set(cfg)
-    return Situation(view, (20.0, 1.5), cfg, actions, predict(view, actions, cfg))
+    return situation_of(view, (20.0, 1.5), cfg)
 
 
 def test_the_first_surviving_mandate_decides():

@@ -114,14 +114,14 @@ def test_a_malformed_advise_request_is_counted_and_the_advisors_keep_serving(end
     reply = decode(bus.request(s, keys.advisors_advise, encode(AdviseRequest(run, view.step, target)), 10.0),
                    AdviseReply)
     assert reply.ok and reply.step == view.step
-    tier1 = Config().advisors.tier1
+    tier1 = [e.name for e in Config().advisors.tier1]
     names = [r.advisor for r in reply.rulings]
     assert names == tier1[:len(names)]  # in order, up to the rule that decides
     if reply.rulings[-1].mandate is not None and len(names) < len(tier1):
         assert reply.comments == []  # a tier-1 mandate settles it: no vote needed
     else:
-        assert [c.advisor for c in reply.comments] == Config().advisors.tier3
-        n = len(action_set(Config()))
+        assert [c.advisor for c in reply.comments] == [e.name for e in Config().advisors.tier3]
+        n = len(action_set(Config().actions))
         assert all(len(np.frombuffer(c.values, dtype="<f8")) == n for c in reply.comments)  # one per action
     stats = decode(bus.request(s, keys.advisors_stats, b"", 10.0), NodeStats)
     assert stats.dropped == 4 and stats.served == 1

@@ -44,5 +44,5 @@ def test_a_wrong_type_override_is_refused():
 
 
 def test_an_impossible_value_is_refused():
-    with pytest.raises(ConfigError, match="range_min_m < laser.range_max_m"):
-        apply_overrides(Config(), ["laser.range_max_m=0"])
+    with pytest.raises(ConfigError, match=r"laser\.range_min_m: must be < laser\.range_max_m \(10\), got 12"):
+        apply_overrides(Config(), ["laser.range_max_m=10", "laser.range_min_m=12"])
