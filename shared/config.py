@@ -3,7 +3,7 @@
 Sections of the paper are cited in each field's doc ("V: 660 beams"). A config loads from YAML
 (`load_config(path)`), and any field can be overridden from the command line as
 `--set section.field=value` (`apply_overrides`) or from code (`override`). Every field
-declares its type and what it allows next to it (`doc(text, default=..., lo=..., hi=...,
+declares its type and what it allows next to it (`doc(text, default=..., ge=..., le=...,
 choices=...)`, see `shared.params`), and `validate` checks every one of them, the advisors' own
 parameters included, after a file loads and after every change. A refusal is a `ConfigError`
 whose message is one line naming the field, e.g. `explorer.cell_m: must be > 0, got 0`.
@@ -46,11 +46,11 @@ __all__ = ["Config", "ConfigError", "AdvisorEntry", "doc", "load_config", "apply
 
 @dataclass
 class RobotConfig:
-    body_width_m: float = doc("V: Freight's body is 0.8 m wide; simulated as a disc of this diameter", lo=0,
-                              lo_open=True, default=0.8)
+    body_width_m: float = doc("V: Freight's body is 0.8 m wide; simulated as a disc of this diameter", gt=0,
+                              default=0.8)
     move_margin_m: float = doc("a forward move is chosen (and predicted) to end this far short of where the body "
                                "would touch a hit point of the view (the laser sees points, not surfaces)",
-                               lo=0, default=0.05)
+                               ge=0, default=0.05)
 
     @property
     def radius_m(self) -> float:
@@ -59,12 +59,13 @@ class RobotConfig:
 
 @dataclass
 class LaserConfig:
-    beams: int = doc("V: 660 distances per view", lo=1, default=660)
-    angle_increment_rad: float = doc("V: every 1/3 degree", lo=0, lo_open=True, hi=2 * math.pi, default=math.radians(1.0 / 3.0))
-    range_min_m: float = doc("LaserScan range_min; readings are never below it", lo=0, default=0.0)
-    range_max_m: float = doc("V: distances within 25 m; beams with no return report range_max", lo=0, lo_open=True, default=25.0)
-    views_per_s: float = doc("V: fifteen views per second; the shortest action lasts one view period", lo=0, lo_open=True, default=15.0)
-    range_noise_m: float = doc("std of Gaussian range noise (seeded); 0 = exact, as in the paper", lo=0, default=0.0)
+    beams: int = doc("V: 660 distances per view", ge=1, default=660)
+    angle_increment_rad: float = doc("V: every 1/3 degree", gt=0, le=2 * math.pi, default=math.radians(1.0 / 3.0))
+    range_min_m: float = doc("LaserScan range_min; readings are never below it", ge=0, default=0.0)
+    range_max_m: float = doc("V: distances within 25 m; beams with no return report range_max", gt=0, default=25.0)
+    views_per_s: float = doc("V: fifteen views per second; the shortest action lasts one view period",
+                             gt=0, default=15.0)
+    range_noise_m: float = doc("std of Gaussian range noise (seeded); 0 = exact, as in the paper", ge=0, default=0.0)
 
     @property
     def angle_min_rad(self) -> float:
@@ -75,46 +76,49 @@ class LaserConfig:
 @dataclass
 class ActionConfig:
     forward_m: list[float] = doc("III-A: six forward lengths (authors' code: 0.1 to 3.2 m)",
-                                 lo=0, lo_open=True, min_items=1, default_factory=lambda: [0.1, 0.2, 0.4, 0.8, 1.6, 3.2])
+                                 gt=0, min_items=1, default_factory=lambda: [0.1, 0.2, 0.4, 0.8, 1.6, 3.2])
     rotate_rad: list[float] = doc("III-A: four rotation sizes each way; ours: 5, 15, 45 and 90 degrees",
-                                  lo=0, lo_open=True, hi=math.pi, min_items=1, default_factory=lambda: [math.radians(d) for d in (5.0, 15.0, 45.0, 90.0)])
+                                  gt=0, le=math.pi, min_items=1,
+                                  default_factory=lambda: [math.radians(d) for d in (5.0, 15.0, 45.0, 90.0)])
 
 
 @dataclass
 class SimConfig:
     linear_speed_m_s: float = doc("forward speed; the paper's tasks averaged ~0.8 m/s with turns included, "
-                                  "so straight moves run at 1.0 m/s", lo=0, lo_open=True, default=1.0)
-    angular_speed_rad_s: float = doc("rotation speed in place (90 degrees take ~1.6 s)", lo=0, lo_open=True, default=1.0)
-    motion_noise: float = doc("std of forward-length noise as a fraction of the move (seeded); 0 = exact", lo=0, default=0.0)
-    turn_noise_rad: float = doc("std of heading noise per action, radians (seeded); 0 = exact", lo=0, default=0.0)
-    contact_gap_m: float = doc("a move that would collide stops this far short of contact", lo=0, default=0.001)
+                                  "so straight moves run at 1.0 m/s", gt=0, default=1.0)
+    angular_speed_rad_s: float = doc("rotation speed in place (90 degrees take ~1.6 s)", gt=0, default=1.0)
+    motion_noise: float = doc("std of forward-length noise as a fraction of the move (seeded); 0 = exact",
+                              ge=0, default=0.0)
+    turn_noise_rad: float = doc("std of heading noise per action, radians (seeded); 0 = exact", ge=0, default=0.0)
+    contact_gap_m: float = doc("a move that would collide stops this far short of contact", ge=0, default=0.001)
 
 
 @dataclass
 class ExplorerConfig:
-    move_m: float = doc("V: moves of 0.8 m during exploration, to match Freight's size", lo=0, lo_open=True, default=0.8)
-    obstruction_margin_m: float = doc("V: Freight moves away from any obstruction within 0.15 m", lo=0, default=0.15)
-    stretch_min_m: float = doc("III-A / V: a stretch is at least d = 7 m long", lo=0, lo_open=True, default=7.0)
+    move_m: float = doc("V: moves of 0.8 m during exploration, to match Freight's size", gt=0, default=0.8)
+    obstruction_margin_m: float = doc("V: Freight moves away from any obstruction within 0.15 m", ge=0, default=0.15)
+    stretch_min_m: float = doc("III-A / V: a stretch is at least d = 7 m long", gt=0, default=7.0)
     orientation_window: int = doc("III-B / V: passage orientation averaged over the last 40 decision points",
-                                  lo=1, default=40)
-    decisions_per_candidate: int = doc("V: at most 750 decisions per candidate", lo=1, default=750)
-    minutes: float = doc("V: exploration is limited to 20 minutes (simulated time)", lo=0, lo_open=True, default=20.0)
+                                  ge=1, default=40)
+    decisions_per_candidate: int = doc("V: at most 750 decisions per candidate", ge=1, default=750)
+    minutes: float = doc("V: exploration is limited to 20 minutes (simulated time)", gt=0, default=20.0)
     # Table 1 sectors (the paper names them; the angles are ours, after the authors' code bundles)
     front_half_angle_rad: float = doc("Table 1: 'in front' = beams within +-45 degrees of the heading",
-                                      lo=0, lo_open=True, hi=math.pi, default=math.radians(45.0))
-    side_angle_rad: float = doc("Table 1: 'left' / 'right' sectors centred at +-90 degrees", lo=0, hi=math.pi, default=math.pi / 2)
+                                      gt=0, le=math.pi, default=math.radians(45.0))
+    side_angle_rad: float = doc("Table 1: 'left' / 'right' sectors centred at +-90 degrees",
+                                ge=0, le=math.pi, default=math.pi / 2)
     side_half_angle_rad: float = doc("Table 1: half-width of the left/right sectors (41 beams in the authors' "
-                                     "code)", lo=0, lo_open=True, hi=math.pi, default=math.radians(20.0 / 3.0))
+                                     "code)", gt=0, le=math.pi, default=math.radians(20.0 / 3.0))
     # III-A: stretches and candidates
     stretch_probe_step_rad: float = doc("III-A: stretches are sought along headings this far apart", 
-                                        lo=0, lo_open=True, hi=math.pi, default=math.radians(2.0))
+                                        gt=0, le=math.pi, default=math.radians(2.0))
     stretch_offsets_m: list[float] = doc("III-A: stretches are also sought from points this far to either side of "
                                          "the robot (a narrow side hallway between two decision points)",
-                                         lo=0, lo_open=True, default_factory=lambda: [0.2, 0.4])
+                                         gt=0, default_factory=lambda: [0.2, 0.4])
     stretch_probe_margin_m: float = doc("III-A: a stretch must be free for the body plus this margin each side",
-                                        lo=0, default=0.05)
+                                        ge=0, default=0.05)
     front_factor: float = doc("III-A: a candidate goes to the front of the list when its average length "
-                              "exceeds this many d (2d)", lo=0, lo_open=True, default=2.0)
+                              "exceeds this many d (2d)", gt=0, default=2.0)
     nearest_front: bool = doc("III-C (ours): among the candidates at the front of the list, take the one nearest "
                               "through the passage network first (the paper takes the top one)", default=True)
     link_stretches: bool = doc("III-A (ours): a stretch whose start and end lie on two different passages but "
@@ -122,54 +126,55 @@ class ExplorerConfig:
                                default=True)
     longer_not_similar: bool = doc("III-A (ours): a stretch more than d longer than a similar one still "
                                    "qualifies (a hallway first glimpsed short is seen whole later)", default=True)
-    similar_within_m: float = doc("III-A: two stretches are similar when within 1 m ...", lo=0, default=1.0)
+    similar_within_m: float = doc("III-A: two stretches are similar when within 1 m ...", ge=0, default=1.0)
     similar_overlap: float = doc("III-A: ... with an Allen-relation overlap of at least 1/3 of their mean length",
-                                 lo=0, hi=1, default=1.0 / 3.0)
+                                 ge=0, le=1, default=1.0 / 3.0)
     # III-B: pursuing a candidate
-    end_within_m: float = doc("III-B: a passage ends within 0.5 m of its stretch's end", lo=0, lo_open=True, default=0.5)
-    end_ahead_m: float = doc("III-B: ... or with only 0.1 m directly in front", lo=0, default=0.1)
+    end_within_m: float = doc("III-B: a passage ends within 0.5 m of its stretch's end", gt=0, default=0.5)
+    end_ahead_m: float = doc("III-B: ... or with only 0.1 m directly in front", ge=0, default=0.1)
     hard_turn_rad: float = doc("III-B: a turn of more than 45 degrees off the passage's average orientation "
-                               "ends it", lo=0, lo_open=True, hi=math.pi, default=math.radians(45.0))
+                               "ends it", gt=0, le=math.pi, default=math.radians(45.0))
     widening_factor: float = doc("III-B: a passage ends when length + max distance ahead < 1.5 x the average "
-                                 "maximum width", lo=0, lo_open=True, default=1.5)
+                                 "maximum width", gt=0, default=1.5)
     widening_after: int = doc("III-B: the widening test starts after this many decision points of a passage "
-                              "(a passage that begins at a junction sees both side hallways at once)", lo=0, default=8)
+                              "(a passage that begins at a junction sees both side hallways at once)", ge=0, default=8)
     continuation_rad: float = doc("III-B: stretches within this angle of a passage's orientation continue it "
                                   "(the passage may curve or run past the laser's range)",
-                                  lo=0, hi=math.pi, default=math.radians(30.0))
+                                  ge=0, le=math.pi, default=math.radians(30.0))
     aim_tolerance_rad: float = doc("III-B: heading error tolerated before turning back toward the stretch",
-                                   lo=0, hi=math.pi, default=math.radians(8.0))
+                                   ge=0, le=math.pi, default=math.radians(8.0))
     # III-B: occupancy mapping and the passage grid
-    cell_m: float = doc("III-B: passage grid cells are 1 m x 1 m", lo=0, lo_open=True, default=1.0)
+    cell_m: float = doc("III-B: passage grid cells are 1 m x 1 m", gt=0, default=1.0)
     unobstructed_ratio: float = doc("III-B: a cell is unobstructed when hits / (hits + passes) <= 0.5",
-                                    lo=0, hi=1, default=0.5)
-    adjacent_m: float = doc("III-B: cells join the passage only within 2 m, immediately left or right", lo=0, default=2.0)
-    obstructed_within_m: float = doc("III-B: obstructed cells within 4 m are labelled obstructed", lo=0, default=4.0)
+                                    ge=0, le=1, default=0.5)
+    adjacent_m: float = doc("III-B: cells join the passage only within 2 m, immediately left or right",
+                            ge=0, default=2.0)
+    obstructed_within_m: float = doc("III-B: obstructed cells within 4 m are labelled obstructed", ge=0, default=4.0)
     # III-C: travel between candidates
-    near_start_m: float = doc("III-C: a candidate's start within 1 m is approached directly ...", lo=0, default=1.0)
-    start_within_m: float = doc("III-C: ... to within 0.5 m", lo=0, lo_open=True, default=0.5)
+    near_start_m: float = doc("III-C: a candidate's start within 1 m is approached directly ...", ge=0, default=1.0)
+    start_within_m: float = doc("III-C: ... to within 0.5 m", gt=0, default=0.5)
     waypoint_within_m: float = doc("III-C: a travel waypoint counts as reached within this distance",
-                                   lo=0, lo_open=True, default=0.4)
+                                   gt=0, default=0.4)
     travel_move_m: float = doc("III-C: longest forward move when travelling along known passages (ours: "
-                               "the path is known, so it need not creep at 0.8 m)", lo=0, lo_open=True, default=1.6)
+                               "the path is known, so it need not creep at 0.8 m)", gt=0, default=1.6)
     travel_decisions: int = doc("III-C: bound on decisions spent travelling to one candidate's start",
-                                lo=1, default=400)
-    travel_patience: int = doc("III-C: travel gives up after this many steps without getting closer", lo=1, default=40)
+                                ge=1, default=400)
+    travel_patience: int = doc("III-C: travel gives up after this many steps without getting closer", ge=1, default=40)
     last_attempts: int = doc("III-C: when the list empties, trips to the farthest labelled cell to look again",
-                             lo=0, default=1)
+                             ge=0, default=1)
     # III-C: the skeleton
     region_min_radius_m: float = doc("III-C: smallest region kept (a circle around a decision point)",
-                                     lo=0, lo_open=True, default=0.5)
-    region_max_radius_m: float = doc("III-C: regions are capped at this radius", lo=0, lo_open=True, default=6.0)
+                                     gt=0, default=0.5)
+    region_max_radius_m: float = doc("III-C: regions are capped at this radius", gt=0, default=6.0)
     room_rules: str = doc("III-A: room classifier rules file ('' = the one shipped with the package)", default="")
 
 
 @dataclass
 class PlannerConfig:
     score_distance_weight: float = doc("IV: with no region containing or seeing a point, the region with the "
-                                       "highest s = -5 x distance + degree is the plan's endpoint", lo=0, default=5.0)
+                                       "highest s = -5 x distance + degree is the plan's endpoint", ge=0, default=5.0)
     grid_resolution_m: float = doc("IV (baseline): cell size of the metric-map A* on the true occupancy grid",
-                                   lo=0, lo_open=True, default=0.2)
+                                   gt=0, default=0.2)
 
 
 # IV: the default panel, in the authors' order; every tier-3 weight 1 as in their code
@@ -259,21 +264,21 @@ class AdvisorsConfig:
                                             "or {name, class, weight, params}; weight 1 unless given (authors' "
                                             "code: all 1)", 3, TIER3)
     waypoint_visited_m: float = doc("Enforcer, FindAWay and the arbiter: a waypoint of the plan counts as visited "
-                                    "within this distance", lo=0, lo_open=True, default=0.75)
+                                    "within this distance", gt=0, default=0.75)
     recent_positions: int = doc("each decision's request carries the robot's last this-many positions (Explorer's "
                                 "memory), or more when an advisor looks further back (GetOut's "
-                                "confined_decisions)", lo=1, default=30)
+                                "confined_decisions)", ge=1, default=30)
     sensed_cell_m: float = doc("the panel's sensed map (the robot's own occupancy grid, FindAWay routes through "
-                               "it): cell size", lo=0, lo_open=True, default=0.1)
+                               "it): cell size", gt=0, default=0.1)
     sensed_clearance_m: float = doc("the sensed map's routes keep the body's centre this far from every hit cell",
-                                    lo=0, default=0.3)
+                                    ge=0, default=0.3)
 
 
 @dataclass
 class NavigationConfig:
-    actions_per_target: int = doc("V: a target fails if not reached within 750 actions", lo=1, default=750)
+    actions_per_target: int = doc("V: a target fails if not reached within 750 actions", ge=1, default=750)
     reached_within_m: float = doc("a target counts as reached within this distance (authors' code: 1 m)",
-                                  lo=0, lo_open=True, default=1.0)
+                                  gt=0, default=1.0)
 
 
 @dataclass
@@ -284,11 +289,11 @@ class BusConfig:
     connect: list[str] = doc("endpoints this session connects to (the router in client mode)",
                              default_factory=list)
     multicast_scouting: bool = doc("off by default: multicast finds strangers on the LAN", default=False)
-    request_timeout_s: float = doc("how long a lock-step request waits for its reply", lo=0, lo_open=True, default=10.0)
-    connect_timeout_s: float = doc("how long a client keeps trying to reach its router", lo=0, lo_open=True, default=30.0)
+    request_timeout_s: float = doc("how long a lock-step request waits for its reply", gt=0, default=10.0)
+    connect_timeout_s: float = doc("how long a client keeps trying to reach its router", gt=0, default=30.0)
     rejoin_timeout_s: float = doc("how long a service waits for a lost peer (its liveliness token gone) to come "
                                   "back before it gives up: a lost simulator ends the run with an error, lost "
-                                  "advisors or planner mean deciding without them", lo=0, default=30.0)
+                                  "advisors or planner mean deciding without them", ge=0, default=30.0)
     security: str = doc("security YAML: usernames, passwords, TLS and the router's access control "
                         "(docs/SECURITY.md); needs mode client and bus.service; '' = none", default="")
     service: str = doc("the service this session authenticates as under bus.security (simulator, explorer, "
@@ -300,7 +305,7 @@ class LogConfig:
     rrd: str = doc("Rerun recording file written by default ('' = none)", default="")
     connect: str = doc("stream to a Rerun viewer at this URL instead, e.g. rerun+http://127.0.0.1:9876/proxy",
                        default="")
-    scan_every: int = doc("log every n-th scan to Rerun (scans dominate the recording's size)", lo=1, default=1)
+    scan_every: int = doc("log every n-th scan to Rerun (scans dominate the recording's size)", ge=1, default=1)
 
 
 @dataclass

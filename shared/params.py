@@ -1,7 +1,7 @@
 """Declared parameters: a dataclass field with its documentation, its type and what it allows.
 
 The config's sections and every advisor's own parameters are dataclasses of such fields
-(`doc(text, default=..., lo=..., hi=..., choices=...)`). One generic walk reads a mapping into
+(`doc(text, default=..., gt=0, le=..., choices=...)`). One generic walk reads a mapping into
 them (`merge`, refusing unknown keys and wrong types) and one checks every field against its
 declared range (`check`). Every refusal is a `ConfigError` whose message is one line: the
 field's dotted key, what it allows and the value given, e.g.
@@ -39,7 +39,8 @@ class Allowed:
     def problem(self, value: Any) -> str | None:
         """Why `value` (one item) is not allowed, or None."""
         if self.choices is not None and value not in self.choices:
-            return f"must be one of {', '.join(str(c) if c != '' else repr(c) for c in self.choices)}, got {show(value)}"
+            allowed = ", ".join(str(c) if c != "" else repr(c) for c in self.choices)
+            return f"must be one of {allowed}, got {show(value)}"
         low = self.lo is not None and (value <= self.lo if self.lo_open else value < self.lo)
         high = self.hi is not None and (value >= self.hi if self.hi_open else value > self.hi)
         if low or high:
@@ -67,12 +68,14 @@ def show(value: Any) -> str:
     return repr(value)
 
 
-def doc(text: str, *, lo: float | None = None, hi: float | None = None, lo_open: bool = False,
-        hi_open: bool = False, choices: tuple | None = None, min_items: int = 0, **kw):
-    """A field with its documentation (and paper section) and what it allows: `lo`/`hi` bound a
-    number (or each number of a list; `lo_open`/`hi_open` leave the bound itself out), `choices`
-    lists the allowed values, `min_items` a list's least length."""
-    allowed = Allowed(lo, hi, lo_open, hi_open, tuple(choices) if choices is not None else None, min_items)
+def doc(text: str, *, gt: float | None = None, ge: float | None = None, lt: float | None = None,
+        le: float | None = None, choices: tuple | None = None, min_items: int = 0, **kw):
+    """A field with its documentation (and paper section) and what it allows: `gt`/`ge` (greater
+    than, or equal) and `lt`/`le` bound a number, or each number of a list; `choices` lists the
+    allowed values; `min_items` is a list's least length. The rest (`default=...`) is
+    `dataclasses.field`'s."""
+    allowed = Allowed(gt if gt is not None else ge, lt if lt is not None else le, gt is not None, lt is not None,
+                      tuple(choices) if choices is not None else None, min_items)
     return field(metadata={"doc": text, "allowed": allowed}, **kw)
 
 

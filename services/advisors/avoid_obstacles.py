@@ -27,8 +27,8 @@ class AvoidObstacles(Rule):
     @dataclass
     class Params:
         look_ahead_m: float = doc("a turn is vetoed when the body would have less than this ahead afterwards",
-                                  lo=0, default=0.1)
-        stuck_m: float = doc("a collided forward move that moved the robot less than this got nowhere", lo=0,
+                                  ge=0, default=0.1)
+        stuck_m: float = doc("a collided forward move that moved the robot less than this got nowhere", ge=0,
                              default=0.05)
 
     def _stuck(self, s: Situation) -> bool:

@@ -23,7 +23,7 @@ class BigStep(Voter):
     @dataclass
     class Params:
         pause_score: float = doc("what pause scores: below any turn (0) and any forward move, so that a turn is "
-                                 "preferred to waiting", hi=0, hi_open=True, default=-0.01)
+                                 "preferred to waiting", lt=0, default=-0.01)
 
     def comment(self, s: Situation, actions) -> np.ndarray:
         return np.array([self.params.pause_score if a.kind == "pause" else o.moved_m

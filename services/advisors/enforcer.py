@@ -21,9 +21,9 @@ from ._steer import head_for, visible
 class Enforcer(Rule):
     @dataclass
     class Params:
-        skip_ahead: int = doc("how many waypoints past the next one may be headed for directly", lo=0, default=8)
+        skip_ahead: int = doc("how many waypoints past the next one may be headed for directly", ge=0, default=8)
         reach_slack_m: float = doc("a waypoint is in sight and reachable when the body's free run toward it gets "
-                                   "this close to it", lo=0, default=0.3)
+                                   "this close to it", ge=0, default=0.3)
 
     def rule(self, s: Situation) -> Ruling:
         p, within = s.pose, s.waypoint_visited_m

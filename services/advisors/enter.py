@@ -24,8 +24,8 @@ from ._steer import bearing, outcomes_for
 class Enter(Voter):
     @dataclass
     class Params:
-        facing_weight: float = doc("facing the region's centre: score (metres) per radian of bearing error, for a turn "
-                                   "or pause", lo=0, default=0.5)
+        facing_weight: float = doc("a turn or pause scores for facing the region's centre: metres per radian of "
+                                   "bearing error", ge=0, default=0.5)
 
     def comment(self, s: Situation, actions) -> np.ndarray:
         theirs = holding(s.regions, *s.target)

@@ -50,25 +50,25 @@ class FindAWay(Rule):
     class Params:
         replan_decisions: int = doc("recompute the way through the sensed map at least this often (decisions); "
                                     "also how long a goal with no way to it waits before it is looked for again",
-                                    lo=1, default=40)
-        gain_m: float = doc("an action must bring the robot at least this much closer (cost to go, metres)", lo=0,
+                                    ge=1, default=40)
+        gain_m: float = doc("an action must bring the robot at least this much closer (cost to go, metres)", ge=0,
                             default=0.05)
         turn_cost: float = doc("cost to go added per radian turned, so that of two equally good ends the straighter "
-                               "wins (metres per radian)", lo=0, default=0.05)
-        probe_m: float = doc("how far down the way the spot that is too tight is marked", lo=0, default=0.6)
-        block_radius_m: float = doc("radius of the spot marked too tight in the sensed map", lo=0, lo_open=True,
+                               "wins (metres per radian)", ge=0, default=0.05)
+        probe_m: float = doc("how far down the way the spot that is too tight is marked", ge=0, default=0.6)
+        block_radius_m: float = doc("radius of the spot marked too tight in the sensed map", gt=0,
                                     default=0.2)
-        cycle_decisions: int = doc("a pose seen three times within this many decisions is a cycle", lo=1,
+        cycle_decisions: int = doc("a pose seen three times within this many decisions is a cycle", ge=1,
                                    default=20)
         fresh_hits_decisions: int = doc("walls newly seen across the way ahead recompute the way at most this "
-                                        "often (decisions; four times less often for a big field)", lo=1,
+                                        "often (decisions; four times less often for a big field)", ge=1,
                                         default=4)
         wide_margin_m: float = doc("the second search window's margin around both ends, before the whole map",
-                                   lo=0, lo_open=True, default=20.0)
+                                   gt=0, default=20.0)
         whole_every: int = doc("decisions between whole-map searches for one goal (they are the costly ones)",
-                               lo=1, default=100)
-        big_field_cells: int = doc("a field of this many cells is a big one", lo=1, default=150_000)
-        ahead_check_m: float = doc("how far down the way newly seen walls are looked for", lo=0, default=3.0)
+                               ge=1, default=100)
+        big_field_cells: int = doc("a field of this many cells is a big one", ge=1, default=150_000)
+        ahead_check_m: float = doc("how far down the way newly seen walls are looked for", ge=0, default=3.0)
 
     def __init__(self, params=None):
         super().__init__(params)

@@ -26,9 +26,9 @@ class GetOut(Rule):
     @dataclass
     class Params:
         confined_decisions: int = doc("confined when the last this-many positions stay within confined_m of their "
-                                      "mean (0 = never)", lo=0, default=10)
-        confined_m: float = doc("... within this distance", lo=0, default=1.0)
-        open_m: float = doc("a direction with less free distance than this is not a way out", lo=0, default=0.5)
+                                      "mean (0 = never)", ge=0, default=10)
+        confined_m: float = doc("... within this distance", ge=0, default=1.0)
+        open_m: float = doc("a direction with less free distance than this is not a way out", ge=0, default=0.5)
 
     @classmethod
     def recent_needed(cls, params) -> int:

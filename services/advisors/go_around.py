@@ -22,7 +22,7 @@ from ._steer import free_toward, in_field, turn_angle
 class GoAround(Voter):
     @dataclass
     class Params:
-        blocked_m: float = doc("blocked: the body has less than this free distance ahead", lo=0, lo_open=True,
+        blocked_m: float = doc("blocked: the body has less than this free distance ahead", gt=0,
                                default=0.5)
 
     def comment(self, s: Situation, actions) -> np.ndarray:

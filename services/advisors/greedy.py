@@ -18,8 +18,8 @@ from ._steer import bearing, outcomes_for
 class Greedy(Voter):
     @dataclass
     class Params:
-        facing_weight: float = doc("facing the target: score (metres) per radian of bearing error, for a turn "
-                                   "or pause", lo=0, default=0.5)
+        facing_weight: float = doc("a turn or pause scores for facing the target: metres per radian of "
+                                   "bearing error", ge=0, default=0.5)
 
     def comment(self, s: Situation, actions) -> np.ndarray:
         tx, ty = s.target

@@ -35,20 +35,20 @@ from ._steer import bearing, free_toward, in_field, turn_angle, wrap
 class Unwedge(Rule):
     @dataclass
     class Params:
-        wedged_decisions: int = doc("wedged: the last this-many positions of this target ...", lo=1, default=10)
-        still_m: float = doc("... all lie within this distance of the current one", lo=0, default=0.02)
-        out_m: float = doc("the way out is the newest recent position at least this far away", lo=0, lo_open=True,
+        wedged_decisions: int = doc("wedged: the last this-many positions of this target ...", ge=1, default=10)
+        still_m: float = doc("... all lie within this distance of the current one", ge=0, default=0.02)
+        out_m: float = doc("the way out is the newest recent position at least this far away", gt=0,
                            default=0.45)
         fit_m: float = doc("its moves must fit the free room ahead by this margin (AvoidObstacles and the "
-                           "outcome prediction keep more)", lo=0, default=0.01)
+                           "outcome prediction keep more)", ge=0, default=0.01)
         tight_m: float = doc("the radius marked as too tight around where the robot got wedged (FindAWay's ways "
                              "then keep the body's centre 0.35 m from it, with the sensed map's 0.3 m clearance)",
-                             lo=0, lo_open=True, default=0.05)
-        mark_away_m: float = doc("... marked once the robot is this far from it (not around the robot itself)", lo=0,
+                             gt=0, default=0.05)
+        mark_away_m: float = doc("... marked once the robot is this far from it (not around the robot itself)", ge=0,
                                  default=0.38)
         away_turn_rad: float = doc("after a move that collided in place, only turns at least this large are "
-                                   "considered (not straight ahead again, nor a sliver off it)", lo=0,
-                                   hi=math.pi, default=math.radians(40))
+                                   "considered (not straight ahead again, nor a sliver off it)", ge=0,
+                                   le=math.pi, default=math.radians(40))
 
     @classmethod
     def recent_needed(cls, params) -> int:

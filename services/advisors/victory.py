@@ -15,10 +15,10 @@ from ._steer import head_for, visible
 class Victory(Rule):
     @dataclass
     class Params:
-        within_m: float = doc("the target is 'in sight and reachable' within this distance", lo=0, lo_open=True,
+        within_m: float = doc("the target is 'in sight and reachable' within this distance", gt=0,
                               default=25.0)
         reach_slack_m: float = doc("in sight and reachable: the body's free run toward the target gets this close "
-                                   "to it", lo=0, default=0.3)
+                                   "to it", ge=0, default=0.3)
 
     def rule(self, s: Situation) -> Ruling:
         if s.target_distance() > self.params.within_m:
