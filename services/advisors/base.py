@@ -57,6 +57,9 @@ class Outcome:
 
 @dataclass
 class Situation:
+    """One decision as the advisors see it: the view and what the arbiter knows beyond it, the
+    robot's body and each candidate action's predicted outcome."""
+
     view: View
     target: tuple[float, float]
     body: Body
@@ -91,7 +94,7 @@ class Ruling:
 class Advisor(ABC):
     """What every advisor has: its name (the config entry's), its tier and its parameters."""
 
-    name: ClassVar[str] = ""  # the registered name; an instance carries its config entry's name
+    name: str = ""  # the registered name; an instance answers to its config entry's name
     tier: ClassVar[int] = 0
     Params: ClassVar[type] = NoParams
 
