@@ -29,7 +29,7 @@ def cmd_up(args) -> int:
     from shared.logging import merge_rrd
     from worlds import load_world
 
-    cfg = console.config_of(args, explorer__minutes=args.minutes)
+    cfg = console.config_of(args, ("--minutes", "explorer.minutes", args.minutes))
     world = load_world(args.world, cfg.robot.radius_m)
     targets = args.targets or next(iter(world.targets), "")
     if not targets:
@@ -94,7 +94,7 @@ def cmd_bench_all(args) -> int:
 
     from .bench_all import bench_all, table
 
-    cfg = console.config_of(args, explorer__minutes=args.minutes)
+    cfg = console.config_of(args, ("--minutes", "explorer.minutes", args.minutes))
     world = load_world(args.world, cfg.robot.radius_m)
     out = bench_all(args.world, args.targets or next(iter(world.targets), ""), cfg, seed=args.seed,
                     zenoh=not args.no_zenoh, progress=console.say, env=child_env(),

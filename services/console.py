@@ -14,15 +14,18 @@ import signal
 import sys
 
 from shared import bus
-from shared.config import Config, apply_overrides, load_config, validate
+from shared.config import Config, load_config, override, validate
 
 
-def config_of(args, **flags) -> Config:
-    """The config of `--config` and `--set`, then each flag given (`explorer__minutes=args.minutes`:
-    dots are written `__`) applied the way a `--set` is, so it is validated the same way."""
+def config_of(args, *flags: tuple[str, str, object]) -> Config:
+    """The config of `--config` and `--set`, then each command-line flag that sets a parameter,
+    given as (flag, key, value) and applied when the value is not None: validated the way a
+    `--set` is, and named in the error (`--minutes -1: explorer.minutes: must be >= 0, got -1`)."""
     cfg = load_config(getattr(args, "config", None), getattr(args, "set", None) or [])
-    given = [f"{key.replace('__', '.')}={json.dumps(value)}" for key, value in flags.items() if value is not None]
-    return apply_overrides(cfg, given) if given else cfg
+    for flag, key, value in flags:
+        if value is not None:
+            override(cfg, key, value, flag=flag)
+    return cfg
 
 
 def config_args(args) -> list[str]:

@@ -56,7 +56,7 @@ def cmd_run(args) -> int:
 
     from .run import run_task
 
-    cfg = console.config_of(args, explorer__minutes=args.explore_minutes)
+    cfg = console.config_of(args, ("--explore-minutes", "explorer.minutes", args.explore_minutes))
     world = load_world(args.world, cfg.robot.radius_m)
     targets = read_targets(world, args.targets)
     if args.transport == "zenoh":
@@ -111,7 +111,7 @@ def cmd_bench_decide(args) -> int:
 
     from .run import run_task
 
-    cfg = console.config_of(args, explorer__minutes=args.minutes)
+    cfg = console.config_of(args, ("--minutes", "explorer.minutes", args.minutes))
     world = load_world(args.world, cfg.robot.radius_m)
     spec = args.targets or next(iter(world.targets), "")
     local = run_task(world, cfg, read_targets(world, spec), seed=args.seed)

@@ -27,7 +27,7 @@ def cmd_explore(args) -> int:
     from .node import ExplorerNode
     from .run import grid_digest, result_json, run_exploration
 
-    cfg = console.config_of(args, explorer__minutes=args.minutes)
+    cfg = console.config_of(args, ("--minutes", "explorer.minutes", args.minutes))
     world = load_world(args.world, cfg.robot.radius_m)
     areas = load_areas(args.truth) if args.truth else None
     run_id = args.run or f"explore-{uuid.uuid4().hex[:8]}"
@@ -70,7 +70,7 @@ def cmd_explorer(args) -> int:
 
     from .node import ExplorerNode
 
-    cfg = console.config_of(args, explorer__minutes=args.minutes)
+    cfg = console.config_of(args, ("--minutes", "explorer.minutes", args.minutes))
     console.client_bus(cfg, args)
     rec = Recording(args.run, rrd_path=kept_path(args.rrd) if args.resume else args.rrd,
                     connect_url=args.rerun_connect or "")
@@ -102,7 +102,7 @@ def cmd_explorer(args) -> int:
 def cmd_bench_explore(args) -> int:
     from .bench import bench_explore
 
-    cfg = console.config_of(args, explorer__minutes=args.minutes)
+    cfg = console.config_of(args, ("--minutes", "explorer.minutes", args.minutes))
     seeds = list(range(args.seeds))
     generate = [int(v) for v in args.generate.split(",")] if args.generate else None
     options = json.loads(args.generate_options) if args.generate_options else None

@@ -28,7 +28,7 @@ def cmd_explain(args) -> int:
     from .core import SkeletonPlanner
     from .explain import directions
 
-    cfg = console.config_of(args, explorer__minutes=args.minutes)
+    cfg = console.config_of(args, ("--minutes", "explorer.minutes", args.minutes))
     world = load_world(args.world, cfg.robot.radius_m)
     try:
         start, goal = (tuple(float(v) for v in s.split(",")) for s in (args.from_, args.to))
@@ -58,7 +58,7 @@ def cmd_explain(args) -> int:
 def cmd_bench_plan(args) -> int:
     from .bench import bench_plan
 
-    cfg = console.config_of(args, explorer__minutes=args.minutes)
+    cfg = console.config_of(args, ("--minutes", "explorer.minutes", args.minutes))
     print(json.dumps(bench_plan(args.world, cfg, queries=args.queries, seed=args.seed), indent=2))
     return 0
 
