@@ -30,6 +30,7 @@ import numpy as np
 
 from shared.messages import Action, View
 from shared.params import NoParams
+from shared.spatial import SpatialModel
 from shared.perception import free_distances
 
 
@@ -74,6 +75,7 @@ class Situation:
     regions: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # skeleton (x, y, radius)
     step_in_task: int = 0
     sensed: object | None = None  # the robot's own occupancy (`SensedMap`), when the navigator keeps one
+    model: SpatialModel | None = None  # exits, doors, trails and conveyors learned in travel (shared.spatial)
 
     @property
     def pose(self):

@@ -12,6 +12,7 @@ import numpy as np
 
 from shared.config import AdvisorEntry, Config, validate
 from shared.messages import Action, AdviseReply, AdviseRequest, CommentMsg, RulingMsg, View
+from shared.spatial import SpatialModel
 
 from .base import Advisor, Body, Ruling, Situation, action_set, predict
 from .registry import advisor_class
@@ -38,12 +39,12 @@ def situation(view: View, target: tuple[float, float], config: Config, actions: 
 
 
 def situation_for(req: AdviseRequest, view: View, config: Config, actions: list[Action],
-                  sensed: SensedMap | None) -> Situation:
+                  sensed: SensedMap | None, model: SpatialModel | None = None) -> Situation:
     regions = np.frombuffer(req.regions, dtype="<f8").reshape(-1, 3) if req.regions else np.zeros((0, 3))
     return situation(view, (req.target.x, req.target.y), config, actions,
                      waypoints=[(w.x, w.y) for w in req.waypoints], next_waypoint=req.next_waypoint,
                      previous=view.action, recent=[(q.x, q.y) for q in req.recent], regions=regions,
-                     step_in_task=req.step_in_task, sensed=sensed)
+                     step_in_task=req.step_in_task, sensed=sensed, model=model)
 
 
 def build(entry: AdvisorEntry, where: str = "advisor") -> Advisor:
@@ -74,6 +75,7 @@ class Panel:
         self.tier1, self.tier3 = load_advisors(config)
         self.actions = action_set(config.actions)
         self.sensed = sensed if sensed is not None else sensed_map(config, bounds)
+        self.model: SpatialModel | None = None  # what travel has taught (exits, doors, trails, conveyors)
 
     def observe(self, view: View) -> None:
         """Learn from a view (every view, in order; a repeated one changes nothing)."""
@@ -86,7 +88,7 @@ class Panel:
         spares the costly ones (FindAWay's searches) on the decisions a cheaper rule settles.
         Both wirings ask this panel, so both consult the same advisors on the same decisions."""
         self.observe(view)
-        s = situation_for(req, view, self.cfg, self.actions, self.sensed)
+        s = situation_for(req, view, self.cfg, self.actions, self.sensed, self.model)
         rulings, vetoed = [], set()
         for adv in self.tier1:
             r = adv.rule(s)

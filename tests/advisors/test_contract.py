@@ -17,7 +17,7 @@ from shared.messages import AdviseRequest, Point, Pose
 from tests.fixtures.my_advisors import WallFollower
 from worlds import load_world
 
-from ..simulator.conftest import box_world
+from tests.helpers.simulation import box_world
 
 WALL = "tests.fixtures.my_advisors:WallFollower"
 

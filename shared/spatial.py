@@ -1,0 +1,105 @@
+"""The spatial model SemaFORR learns in travel, beside the skeleton: exits, doors, trails and
+conveyors (paper IV: "SemaFORR continues to modify its skeleton after exploration, when it
+visits targets"; the pieces are the authors' code's, see the README).
+
+- `Exit`: where the robot's path crossed a region's boundary on its way out, and the region it
+  went to next.
+- `Door`: neighbouring exits of one region, grouped: one way out of it.
+- `Trail`: one target's path, cleaned to markers that each see the next.
+- `Conveyors`: a grid of about 2 m counting how often trails cross each cell.
+
+This module holds the model's data and what the advisors ask of it. It does no I/O. Indices of
+regions are indices into the skeleton's region list of the same version.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Exit:
+    """Where a path left region `region`: the point on its circle, and the region it entered
+    next (-1: none before the path ended)."""
+
+    x: float
+    y: float
+    region: int
+    to: int = -1
+
+
+@dataclass(frozen=True)
+class Door:
+    """Neighbouring exits of one region, grouped: the arc of the circle they span, as its centre
+    point, its width along the circle, and the exits in it (indices into `SpatialModel.exits`)."""
+
+    region: int
+    x: float
+    y: float
+    width_m: float
+    exits: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class Trail:
+    """One target's path, cleaned to markers that each see the next (first: where the target
+    began; last: where it ended)."""
+
+    target: tuple[float, float]
+    markers: tuple[tuple[float, float], ...]
+
+
+@dataclass
+class Conveyors:
+    """How often trails cross each cell of a grid over the footprint (`counts[i, j]`: cell i
+    along x, j along y)."""
+
+    x0: float
+    y0: float
+    cell_m: float
+    counts: np.ndarray  # (nx, ny) integers
+
+    def cell(self, x: float, y: float) -> tuple[int, int] | None:
+        i, j = int(math.floor((x - self.x0) / self.cell_m)), int(math.floor((y - self.y0) / self.cell_m))
+        if 0 <= i < self.counts.shape[0] and 0 <= j < self.counts.shape[1]:
+            return i, j
+        return None
+
+    def at(self, x: float, y: float) -> int:
+        """Trail crossings of the cell holding (x, y); 0 outside the grid."""
+        c = self.cell(x, y)
+        return int(self.counts[c]) if c is not None else 0
+
+    def strength(self, x: float, y: float) -> float:
+        """`at(x, y)` over the busiest cell's count: 0 (never crossed) to 1."""
+        top = int(self.counts.max()) if self.counts.size else 0
+        return self.at(x, y) / top if top > 0 else 0.0
+
+
+@dataclass
+class SpatialModel:
+    """Everything learned in travel beyond the skeleton's regions and edges."""
+
+    version: int = 0
+    exits: list[Exit] = field(default_factory=list)
+    doors: list[Door] = field(default_factory=list)
+    trails: list[Trail] = field(default_factory=list)
+    conveyors: Conveyors | None = None
+
+    def exits_of(self, region: int) -> list[Exit]:
+        return [e for e in self.exits if e.region == region]
+
+    def doors_of(self, region: int) -> list[Door]:
+        return [d for d in self.doors if d.region == region]
+
+    def leads_to(self, region: int) -> set[int]:
+        """The regions the robot has gone to from `region` (through its exits)."""
+        return {e.to for e in self.exits if e.region == region and e.to >= 0}
+
+    def dead_end(self, region: int) -> bool:
+        """A region the robot has left only toward one place (the way it came): a dead end, as far
+        as travel knows. A region never left is not called one."""
+        return len(self.exits_of(region)) > 0 and len(self.leads_to(region)) <= 1
