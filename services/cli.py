@@ -63,6 +63,8 @@ def build_parser() -> argparse.ArgumentParser:
     common.add_argument("--config", help="YAML file of parameters (see `semaforr config`)")
     common.add_argument("--set", action="append", metavar="KEY=VALUE",
                         help="override one parameter, e.g. --set laser.beams=360 (repeatable)")
+    common.add_argument("--profile", help="a shipped preset under the config: paper (the paper's SemaFORR) or "
+                                          "default (ours); see `semaforr config --profile paper`")
     common.add_argument("-v", "--verbose", action="store_true")
 
     # The top level takes --config and --set too, under their own names: a subcommand's parser
@@ -71,6 +73,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config", dest="config_before", default=None, metavar="FILE", help="YAML file of parameters")
     p.add_argument("--set", dest="set_before", action="append", metavar="KEY=VALUE", default=[],
                    help="override one parameter (repeatable; also after the subcommand)")
+    p.add_argument("--profile", dest="profile_before", default=None, metavar="NAME", help="paper or default")
     p.add_argument("-v", "--verbose", dest="verbose_before", action="store_true")
     sub = p.add_subparsers(dest="command", required=True)
     commands = Commands(sub, common)
@@ -88,6 +91,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.config_before and getattr(args, "config", None) and args.config_before != args.config:
         parser.error("--config is given twice (before and after the subcommand)")
     args.config = getattr(args, "config", None) or args.config_before
+    args.profile = getattr(args, "profile", None) or args.profile_before
     args.set = [*args.set_before, *(getattr(args, "set", None) or [])]
     args.verbose = getattr(args, "verbose", False) or args.verbose_before
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO,

@@ -21,7 +21,7 @@ def config_of(args, *flags: tuple[str, str, object]) -> Config:
     """The config of `--config` and `--set`, then each command-line flag that sets a parameter,
     given as (flag, key, value) and applied when the value is not None: validated the way a
     `--set` is, and named in the error (`--minutes -1: explorer.minutes: must be >= 0, got -1`)."""
-    cfg = load_config(getattr(args, "config", None), getattr(args, "set", None) or [])
+    cfg = load_config(getattr(args, "config", None), getattr(args, "set", None) or [], getattr(args, "profile", None))
     for flag, key, value in flags:
         if value is not None:
             override(cfg, key, value, flag=flag)
@@ -30,7 +30,7 @@ def config_of(args, *flags: tuple[str, str, object]) -> Config:
 
 def config_args(args) -> list[str]:
     """The `--config` and `--set` flags again, for the services this command starts."""
-    extra = []
+    extra = ["--profile", args.profile] if getattr(args, "profile", None) else []
     for item in getattr(args, "set", None) or []:
         extra += ["--set", item]
     if getattr(args, "config", None):

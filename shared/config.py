@@ -268,6 +268,9 @@ class AdvisorsConfig:
     recent_positions: int = doc("each decision's request carries the robot's last this-many positions (Explorer's "
                                 "memory), or more when an advisor looks further back (GetOut's "
                                 "confined_decisions)", ge=1, default=30)
+    sensed_map: bool = doc("ours: the robot keeps its own occupancy grid of what its laser has seen (FindAWay "
+                           "routes through it; a target it shows walled off is given up early); the paper's "
+                           "SemaFORR keeps no metric map", default=True)
     sensed_cell_m: float = doc("the panel's sensed map (the robot's own occupancy grid, FindAWay routes through "
                                "it): cell size", gt=0, default=0.1)
     sensed_clearance_m: float = doc("the sensed map's routes keep the body's centre this far from every hit cell",
@@ -373,6 +376,11 @@ def validate(cfg: Config) -> Config:
     fields; the first problem is raised as a one-line ConfigError."""
     _check(cfg, "")
     _check_advisors(cfg.advisors)
+    if not cfg.advisors.sensed_map:
+        for e in cfg.advisors.tier1 + cfg.advisors.tier3:
+            if e.cls == "FindAWay":
+                raise ConfigError(f"advisors.{'tier1' if e in cfg.advisors.tier1 else 'tier3'}.{e.name}: FindAWay "
+                                  f"routes through the sensed map, and advisors.sensed_map is false")
     laser = cfg.laser
     checks = [
         (laser.beams * laser.angle_increment_rad <= 2 * math.pi + 1e-9,
@@ -394,24 +402,48 @@ def from_dict(data: dict | None) -> Config:
     return validate(cfg)
 
 
-def load_config(path: str | Path | None = None, overrides: list[str] | None = None) -> Config:
-    data: dict = {}
+PROFILES_DIR = Path(__file__).resolve().parent / "profiles"
+
+
+def profile_names() -> list[str]:
+    """The shipped presets (`--profile NAME`): `paper` (the paper's SemaFORR) and `default` (ours)."""
+    return sorted(p.stem for p in PROFILES_DIR.glob("*.yaml"))
+
+
+def _read_yaml(path: str | Path, what: str) -> dict:
+    try:
+        with open(path, encoding="utf-8") as fh:
+            data = yaml.safe_load(fh) or {}
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such {what}") from None
+    except IsADirectoryError:
+        raise ConfigError(f"{path}: a directory, not a {what}") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path}: not valid YAML: {_one_line(exc)}") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: expected a mapping at the top level, got {type(data).__name__}")
+    return data
+
+
+def load_config(path: str | Path | None = None, overrides: list[str] | None = None,
+                profile: str | None = None) -> Config:
+    """The defaults, then the `profile` preset (shared/profiles/NAME.yaml), then the YAML file at
+    `path`, then each `section.field=value` override; validated after each layer."""
+    cfg = Config()
+    layers = []
+    if profile:
+        if profile not in profile_names():
+            raise ConfigError(f"--profile {profile!r}: not a profile (known: {', '.join(profile_names())})")
+        layers.append(PROFILES_DIR / f"{profile}.yaml")
     if path:
+        layers.append(path)
+    for layer in layers:
+        data = _read_yaml(layer, "config file" if layer == path else "profile")
         try:
-            with open(path, encoding="utf-8") as fh:
-                data = yaml.safe_load(fh) or {}
-        except FileNotFoundError:
-            raise ConfigError(f"{path}: no such config file") from None
-        except IsADirectoryError:
-            raise ConfigError(f"{path}: a directory, not a config file") from None
-        except yaml.YAMLError as exc:
-            raise ConfigError(f"{path}: not valid YAML: {_one_line(exc)}") from None
-        try:
-            cfg = from_dict(data)
+            merge(cfg, data, "", _special)
+            validate(cfg)
         except ConfigError as exc:
-            raise ConfigError(f"{path}: {exc}") from None
-    else:
-        cfg = Config()
+            raise ConfigError(f"{layer}: {exc}") from None
     apply_overrides(cfg, overrides or [])
     return validate(cfg)
 

@@ -8,7 +8,7 @@ import json
 def _radius(args) -> float:
     from shared.config import load_config
 
-    return load_config(args.config, args.set).robot.radius_m
+    return load_config(args.config, args.set, args.profile).robot.radius_m
 
 
 def cmd_world_list(args) -> int:
@@ -44,7 +44,7 @@ def cmd_world_reach(args) -> int:
     from . import load_world
     from .reach import body_space, reachable
 
-    cfg = load_config(args.config, args.set)
+    cfg = load_config(args.config, args.set, args.profile)
     world = load_world(args.world, cfg.robot.radius_m)
     space = body_space(world, cfg.robot.radius_m, args.resolution)
     within = cfg.navigation.reached_within_m if args.within is None else args.within

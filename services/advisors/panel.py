@@ -19,9 +19,10 @@ from .registry import advisor_class
 from .sensed import SensedMap
 
 
-def sensed_map(config: Config, bounds) -> SensedMap:
+def sensed_map(config: Config, bounds) -> SensedMap | None:
+    """The robot's own occupancy grid, or None where the config keeps none (the paper's profile)."""
     a = config.advisors
-    return SensedMap(bounds, a.sensed_cell_m, clearance_m=a.sensed_clearance_m)
+    return SensedMap(bounds, a.sensed_cell_m, clearance_m=a.sensed_clearance_m) if a.sensed_map else None
 
 
 def body_of(config: Config) -> Body:
@@ -79,7 +80,8 @@ class Panel:
 
     def observe(self, view: View) -> None:
         """Learn from a view (every view, in order; a repeated one changes nothing)."""
-        self.sensed.observe(view)
+        if self.sensed is not None:
+            self.sensed.observe(view)
 
     def advise(self, req: AdviseRequest, view: View) -> AdviseReply:
         """The tier-1 rulings in the configured order up to the first mandate that the vetoes so

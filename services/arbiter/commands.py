@@ -45,6 +45,7 @@ def cmd_arbiter(args) -> int:
         node.close()
         rec.close()
         bar.close()
+    result["profile"] = args.profile or "default"
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=1))
     console.print_json(result, indent=None)
@@ -87,6 +88,7 @@ def cmd_run(args) -> int:
             bar.close()
             if rec is not None:
                 rec.close()
+    result["profile"] = args.profile or "default"
     if args.reach:
         from services.experiment.spl import Geodesics, score_run
 

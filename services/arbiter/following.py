@@ -26,7 +26,8 @@ class Followed:
 
     def take(self, view) -> None:
         self.path.append((view.pose.x, view.pose.y))
-        self.sensed.observe(view)
+        if self.sensed is not None:  # None: the config keeps no sensed map (advisors.sensed_map)
+            self.sensed.observe(view)
         self.last = view
 
     def rebuild(self, history: list) -> None:

@@ -43,16 +43,20 @@ class Resume:
     plan: dict | None = None  # the current target's plan, as made when it began
     planned: bool = False  # the target record kept its plan (None: there was no plan)
     current_tiers: dict[int, int] = field(default_factory=dict)  # the current target's decisions by tier
-    decisions: list[tuple[int, int, str]] = field(default_factory=list)  # the last two: (step, tier, rng after)
+    current_credits: dict[str, int] = field(default_factory=dict)  # ... and the advisors they credit
+    # the last two decisions: (step, tier, rng after, credits)
+    decisions: list[tuple[int, int, str, tuple[str, ...]]] = field(default_factory=list)
 
     def settle(self, newest_step: int) -> str:
         """The arbiter's random state to go on with, given the episode's newest view. A decision
         journaled at that very view was never acted on: it is made again, so it is taken back
         (its tier uncounted, the state before it restored)."""
         if self.decisions and self.decisions[-1][0] == newest_step:
-            _, tier, _ = self.decisions.pop()
+            _, tier, _, credits = self.decisions.pop()
             for counts in (self.tiers, self.current_tiers):
                 counts[tier] -= 1
+            for c in credits:
+                self.current_credits[c] -= 1
         return self.decisions[-1][2] if self.decisions else ""
 
 
@@ -96,12 +100,16 @@ def read_journal(path: str | Path, run_id: str, episode: str, config: str = "") 
             resume.plan = rec.get("plan") if isinstance(rec.get("plan"), dict) else None
             resume.planned = "plan" in rec
             resume.current_tiers = {}
+            resume.current_credits = {}
         elif kind == "decision":
             tier = _need(path, k, rec, "tier", int)
             resume.tiers[tier] = resume.tiers.get(tier, 0) + 1
             resume.current_tiers[tier] = resume.current_tiers.get(tier, 0) + 1
             resume.last_step = _need(path, k, rec, "step", int)
-            resume.decisions = [*resume.decisions[-1:], (resume.last_step, tier, str(rec.get("rng", "")))]
+            credits = tuple(str(c) for c in rec.get("credits", []))
+            for c in credits:
+                resume.current_credits[c] = resume.current_credits.get(c, 0) + 1
+            resume.decisions = [*resume.decisions[-1:], (resume.last_step, tier, str(rec.get("rng", "")), credits)]
         elif kind == "done":
             resume.done.append(_need(path, k, rec, "record", dict))
             resume.current = None
@@ -169,7 +177,8 @@ def take_up(nav, where: Resume, history: list, targets: list) -> tuple[int, bool
         first = history[0].step
         nav.resume(targets[start_index], history[began_at - first], history[began_at - first + 1:],
                    plan=plan_from(where.plan), planned=where.planned,
-                   tiers={t: n for t, n in where.current_tiers.items() if n})
+                   tiers={t: n for t, n in where.current_tiers.items() if n},
+                   credits={c: n for c, n in where.current_credits.items() if n})
         begun = True
     initial = (where.begin["coverage_initial"], where.begin["model_initial"])
     resumed = {"at_step": last.step, "target_index": start_index, "targets_done_before": len(where.done),

@@ -297,7 +297,7 @@ class ArbiterNode(Node):
                                                       d.reason)))
             if note is not None:  # with the random state after it: a resumed task ties as this one would
                 note("decision", step=view.step, index=index, tier=d.tier, advisor=d.advisor, action=str(d.action),
-                     rng=json.dumps(nav.arbiter.rng.bit_generator.state))
+                     credits=list(nav.last_credits), rng=json.dumps(nav.arbiter.rng.bit_generator.state))
             show(index, view, d)
 
         try:

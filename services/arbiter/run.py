@@ -209,6 +209,18 @@ def travel(world: World, cfg: Config, nav: Navigator, view, targets, act, explor
     return result
 
 
+def credits_by_kind(records) -> dict:
+    """`mandates_won` (tier-1 advisor: mandates that decided) and `votes_won` (tier-3 advisor:
+    votes whose winner was its favourite) over every target."""
+    out = {"mandates_won": {}, "votes_won": {}}
+    for r in records:
+        for credit, n in r.credits.items():
+            kind, name = credit.split(":", 1)
+            table = out["mandates_won" if kind == "mandate" else "votes_won"]
+            table[name] = table.get(name, 0) + n
+    return {k: dict(sorted(v.items())) for k, v in out.items()}
+
+
 def result_of(world: World, nav: Navigator, explore, coverage_initial, t_wall, seed, ablation) -> dict:
     records = nav.records
     reached = sum(r.reached for r in records)
@@ -223,6 +235,7 @@ def result_of(world: World, nav: Navigator, explore, coverage_initial, t_wall, s
         "coverage_initial": round(coverage_initial, 4), "coverage_final": round(coverage_of(world, nav.skeleton), 4),
         "heuristic_fraction": round(nav.decisions_by_tier.get(3, 0) / max(1, decisions), 4),
         "decisions_by_tier": {str(k): v for k, v in sorted(nav.decisions_by_tier.items())},
+        **credits_by_kind(records),
         "decisions_without_advice": nav.missing_advice,
         "planning_time_s": round(sum(nav.plan_s) / max(1, len(nav.plan_s)), 6),
         "plan_ms": timing_ms(nav.plan_s), "skeleton_update_ms": timing_ms(nav.update_s),

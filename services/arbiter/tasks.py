@@ -53,6 +53,9 @@ class TargetRecord:
     heading: float = 0.0  # the robot's heading at the start
     tiers: dict[int, int] = field(default_factory=dict)
     collisions: int = 0
+    # which advisor decided: "mandate:<tier-1 advisor>" for each mandate it won, "vote:<tier-3 advisor>"
+    # for each vote whose winner was that voter's own favourite among the surviving actions
+    credits: dict[str, int] = field(default_factory=dict)
 
 
 def skeleton_from_update(msg: SkeletonUpdate) -> tuple[Skeleton, dict[int, tuple[float, np.ndarray]]]:
@@ -64,6 +67,26 @@ def skeleton_from_update(msg: SkeletonUpdate) -> tuple[Skeleton, dict[int, tuple
 
 
 Advise = Callable[[AdviseRequest, View], "AdviseReply | None"]
+
+
+def credits_of(decision: Decision, actions: list[Action], reply: AdviseReply | None) -> list[str]:
+    """Which advisors a decision credits: the tier-1 advisor whose mandate won ("mandate:NAME"),
+    or each tier-3 voter whose own favourite among the surviving actions is the one the vote
+    chose ("vote:NAME"; a voter that rated every survivor alike favours none). What a researcher
+    reads to see which advisors carry a navigator."""
+    if decision.tier == 1:
+        return [f"mandate:{decision.advisor}"]
+    if decision.tier != 3 or reply is None:
+        return []
+    vetoed = set(decision.vetoed)
+    keep = [k for k, a in enumerate(actions) if a not in vetoed]
+    chosen = keep.index(actions.index(decision.action))
+    out = []
+    for c in reply.comments:
+        v = np.frombuffer(c.values, dtype="<f8")[keep]
+        if v.max() - v.min() > 1e-12 and v[chosen] >= v.max() - 1e-12:
+            out.append(f"vote:{c.advisor}")
+    return out
 
 
 class Navigator:
@@ -99,6 +122,7 @@ class Navigator:
         self._travel: list[tuple[float, float, float, int]] = []  # this target's decision points
         self.decisions_by_tier: dict[int, int] = {}
         self.last_decision: Decision | None = None
+        self.last_credits: list[str] = []  # which advisors the last decision credits (`credits_of`)
 
     # -- the model --------------------------------------------------------------------------------
 
@@ -153,7 +177,8 @@ class Navigator:
         return self.plan
 
     def resume(self, target: tuple[float, float], began: View, since: list[View], plan: Plan | None = None,
-               planned: bool = False, tiers: dict[int, int] | None = None) -> Plan | None:
+               planned: bool = False, tiers: dict[int, int] | None = None,
+               credits: dict[str, int] | None = None) -> Plan | None:
         """Take up a target begun at view `began` (a restarted arbiter): `since` are the views
         after it, up to the robot's current one. The actions, distance, collisions, decision
         points and waypoints passed come from those views; the plan is the one made at `began`
@@ -165,6 +190,7 @@ class Navigator:
             self.begin(target, current)
         rec = self._record
         rec.tiers = dict(tiers or {})
+        rec.credits = dict(credits or {})
         for v in [began, *since][:-1]:  # each view decided on so far (the current one is next)
             self._pass_waypoints(v.pose)
         prev = began
@@ -204,8 +230,11 @@ class Navigator:
                                             len(self.cfg.actions.rotate_rad) - 1)
         self.decision_s.append(time.perf_counter() - t0)
         self.last_decision = decision
+        self.last_credits = credits_of(decision, self.actions, reply)
         rec.actions += 1
         rec.tiers[decision.tier] = rec.tiers.get(decision.tier, 0) + 1
+        for c in self.last_credits:
+            rec.credits[c] = rec.credits.get(c, 0) + 1
         self.decisions_by_tier[decision.tier] = self.decisions_by_tier.get(decision.tier, 0) + 1
         return decision.action
 

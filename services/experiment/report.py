@@ -112,16 +112,69 @@ def _cell(m: float, s: float, bold: bool) -> str:
     return f"**{text}**" if bold else text
 
 
+def profiles(runs: list[dict]) -> str:
+    """The profile(s) the runs were made under (`--profile`; runs from before profiles: default)."""
+    return ", ".join(sorted({r.get("profile", "default") for r in runs}))
+
+
+def advisor_rows(runs: list[dict]) -> list[dict]:
+    """Which advisor decided: per advisor, the mandates it won (tier 1) or the votes whose winner
+    was its own favourite (tier 3), as a mean per run and as a share of the navigator's
+    decisions of that tier, for each navigator."""
+    rows = {}
+    for kind, tier, label in (("mandates_won", "1", "mandates won"), ("votes_won", "3", "votes won")):
+        for r in runs:
+            for name in r.get(kind, {}):
+                rows.setdefault((tier, name), {"advisor": name, "tier": int(tier), "what": label})
+    out = []
+    for (tier, name), row in sorted(rows.items()):
+        kind = "mandates_won" if tier == "1" else "votes_won"
+        for nav in NAMES:
+            mine = [r for r in runs if r["navigator"] == nav and kind in r]
+            won = [r[kind].get(name, 0) for r in mine]
+            decided = sum(r["decisions_by_tier"].get(tier, 0) for r in mine)
+            row[nav] = (float(np.mean(won)) if won else math.nan, 100.0 * sum(won) / decided if decided else math.nan)
+        out.append(row)
+    for tier, label in (("0", "no advice, or no action survived: pause or escape"),):
+        row = {"advisor": "(fallback)", "tier": 0, "what": label}
+        for nav in NAMES:
+            mine = [r for r in runs if r["navigator"] == nav]
+            total = sum(sum(r["decisions_by_tier"].values()) for r in mine)
+            n = [r["decisions_by_tier"].get(tier, 0) for r in mine]
+            row[nav] = (float(np.mean(n)) if n else math.nan, 100.0 * sum(n) / total if total else math.nan)
+        out.append(row)
+    return out
+
+
+def advisor_markdown(runs: list[dict]) -> list[str]:
+    rows = advisor_rows(runs)
+    if not any(r["tier"] for r in rows):
+        return []
+    lines = [f"## Which advisor decided (profile {profiles(runs)})", "",
+             "Tier 1: the mandates each rule won (they decided). Tier 3: the votes whose winner was that voter's "
+             "own favourite among the surviving actions (several voters can share one vote). Mean per run, and "
+             "the share of the navigator's decisions of that tier.", "",
+             "| advisor | tier | SemaFORR-A per run | SemaFORR-A share | SemaFORR per run | SemaFORR share |",
+             "|---|---|---|---|---|---|"]
+    for r in rows:
+        cells = []
+        for nav in ("semaforr-a", "semaforr"):
+            mean, share = r[nav]
+            cells += ["-" if math.isnan(mean) else f"{mean:,.1f}", "-" if math.isnan(share) else f"{share:.1f}%"]
+        lines.append(f"| {r['advisor']} | {r['tier']} | " + " | ".join(cells) + " |")
+    return lines + [""]
+
+
 def markdown(world: str, runs: list[dict], tables: dict[str, list[dict]]) -> str:
     n = {nav: sum(r["navigator"] == nav for r in runs) for nav in NAMES}
-    lines = [f"# {world}: SemaFORR and SemaFORR-A", "",
+    lines = [f"# {world}: SemaFORR and SemaFORR-A (profile {profiles(runs)})", "",
              f"Runs: {n['semaforr']} SemaFORR, {n['semaforr-a']} SemaFORR-A. Mean ± standard deviation over runs. "
              f"Bold: the better navigator where the Wilcoxon signed-rank test on runs paired by task and "
              f"repetition gives p < {ALPHA} (paired, because both navigators meet the same targets with the "
              f"same seed; signed-rank, because 25 runs with stranded outliers are not normal). The paper's "
              f"columns are its GCWorld figures ({SOURCE}).", ""]
     for title, rows in tables.items():
-        lines += [f"## {title}", "", "| figure | SemaFORR-A | SemaFORR | p | paper SemaFORR-A | paper SemaFORR |",
+        lines += [f"## {title} (profile {profiles(runs)})", "", "| figure | SemaFORR-A | SemaFORR | p | paper SemaFORR-A | paper SemaFORR |",
                   "|---|---|---|---|---|---|"]
         for row in rows:
             (ma, sa, _), (mb, sb, _) = row["semaforr-a"], row["semaforr"]
@@ -135,7 +188,7 @@ def markdown(world: str, runs: list[dict], tables: dict[str, list[dict]]) -> str
                          f"| {'-' if math.isnan(p) else f'{p:.3g}'} | {'-' if math.isnan(pa) else f'{pa:,.2f}'} "
                          f"| {'-' if math.isnan(pb) else f'{pb:,.2f}'} |")
         lines.append("")
-    return "\n".join(lines)
+    return "\n".join(lines + advisor_markdown(runs))
 
 
 def write_report(out_dir: Path) -> dict:
@@ -158,7 +211,14 @@ def write_report(out_dir: Path) -> dict:
                 (ma, sa, na), (mb, sb, nb) = row["semaforr-a"], row["semaforr"]
                 w.writerow([row["figure"], f"{ma:.4f}", f"{sa:.4f}", f"{mb:.4f}", f"{sb:.4f}", min(na, nb),
                             f"{row['p']:.6g}", row["paper semaforr-a"], row["paper semaforr"]])
-    return {"world": world, "runs": len(runs), "tables": [str(out_dir / "tables.md")],
+    with open(out_dir / "advisors.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["profile", "advisor", "tier", "what", "semaforr_a_per_run", "semaforr_a_share_pct",
+                    "semaforr_per_run", "semaforr_share_pct"])
+        for r in advisor_rows(runs):
+            w.writerow([profiles(runs), r["advisor"], r["tier"], r["what"], *(f"{v:.4f}" for v in r["semaforr-a"]),
+                        *(f"{v:.4f}" for v in r["semaforr"])])
+    return {"world": world, "profile": profiles(runs), "runs": len(runs), "tables": [str(out_dir / "tables.md")],
             "figures": [str(p) for p in write_figures(out_dir, world, runs)]}
 
 

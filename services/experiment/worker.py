@@ -26,6 +26,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("world")
     ap.add_argument("--config")
     ap.add_argument("--set", action="append", default=[])
+    ap.add_argument("--profile")
     ap.add_argument("--explore-minutes", type=float)
     args = ap.parse_args(argv)
 
@@ -33,7 +34,7 @@ def main(argv: list[str] | None = None) -> int:
     from shared.config import apply_overrides, load_config
     from worlds import load_world, read_targets
 
-    cfg = load_config(args.config, args.set)
+    cfg = load_config(args.config, args.set, args.profile)
     if args.explore_minutes is not None:
         apply_overrides(cfg, [f"explorer.minutes={args.explore_minutes}"])
     world = load_world(args.world, cfg.robot.radius_m)
@@ -52,6 +53,7 @@ def main(argv: list[str] | None = None) -> int:
                     kept[seed] = explore(world, cfg, seed, False)
                 explored = kept[seed]
             result = run_task(world, cfg, targets, seed=seed, ablation=ablation, explored=explored)
+            result["profile"] = args.profile or "default"
             Path(job["out"]).write_text(json.dumps(result, indent=1))
             reply = {"name": job["name"], "ok": True}
         except Exception as exc:  # a run that fails is reported, and the worker takes the next one

@@ -1,0 +1,48 @@
+"""The shipped presets: `--profile paper` (the paper's SemaFORR) and `--profile default` (ours)."""
+
+import pytest
+
+from services.cli import main
+from shared.config import Config, ConfigError, decision_digest, load_config, profile_names
+
+
+def test_the_shipped_profiles_are_paper_and_default():
+    assert profile_names() == ["default", "paper"]
+
+
+def test_the_default_profile_is_the_built_in_defaults_written_out():
+    assert decision_digest(load_config(profile="default")) == decision_digest(Config())
+
+
+def test_the_paper_profile_keeps_no_sensed_map_and_none_of_our_rescues():
+    cfg = load_config(profile="paper")
+    names = [e.cls for e in cfg.advisors.tier1 + cfg.advisors.tier3]
+    assert not cfg.advisors.sensed_map
+    assert "FindAWay" not in names and "Unwedge" not in names
+    assert [e.cls for e in cfg.advisors.tier1][:4] == ["Victory", "AvoidObstacles", "NotOpposite", "Enforcer"]
+    assert all(e.weight == 1.0 for e in cfg.advisors.tier3)
+    assert cfg.robot.body_width_m == 0.8 and cfg.laser.beams == 660 and cfg.laser.range_max_m == 25.0
+
+
+def test_a_set_after_a_profile_changes_it():
+    cfg = load_config(overrides=["robot.body_width_m=0.2"], profile="paper")
+    assert cfg.robot.body_width_m == 0.2 and not cfg.advisors.sensed_map
+
+
+def test_find_a_way_without_a_sensed_map_is_refused_in_one_line():
+    with pytest.raises(ConfigError, match="advisors.tier1.FindAWay: FindAWay routes through the sensed map"):
+        load_config(overrides=["advisors.sensed_map=false"])
+
+
+@pytest.mark.parametrize("argv", [["config", "--profile", "nope"], ["--profile", "nope", "config"]])
+def test_an_unknown_profile_is_one_line_naming_the_known_ones(argv, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["semaforr: error: --profile 'nope': not a profile (known: default, paper)"]
+
+
+def test_config_prints_the_paper_profile(capsys):
+    assert main(["config", "--profile", "paper"]) == 0
+    out = capsys.readouterr().out
+    assert "advisors.sensed_map = False" in out
+    assert "advisors.tier1.FindAWay" not in out and "advisors.tier1.Victory.class" in out
