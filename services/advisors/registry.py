@@ -14,6 +14,7 @@ method fails here, naming the class, not at run time. Errors are one-line `Confi
 
 from __future__ import annotations
 
+import functools
 import importlib
 import importlib.metadata
 import inspect
@@ -75,8 +76,15 @@ def _scan() -> None:
             importlib.import_module(f"{__package__}.{module.name}")
 
 
+@functools.lru_cache(maxsize=1)
+def _installed_entry_points() -> tuple:
+    return tuple(importlib.metadata.entry_points(group=ENTRY_POINTS))
+
+
 def _entry_points():
-    return importlib.metadata.entry_points(group=ENTRY_POINTS)
+    """The installed `semaforr.advisors` entry points, read once per process (reading package
+    metadata costs milliseconds, and advisor classes are looked up at every decision's request)."""
+    return _installed_entry_points()
 
 
 def _entry_point(name: str):

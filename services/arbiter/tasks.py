@@ -122,6 +122,7 @@ class Navigator:
         self._travel: list[tuple[float, float, float, int]] = []  # this target's decision points
         self.decisions_by_tier: dict[int, int] = {}
         self.last_decision: Decision | None = None
+        self.recent_positions = recent_needed(config)  # how many positions each request carries
         self.last_credits: list[str] = []  # which advisors the last decision credits (`credits_of`)
 
     # -- the model --------------------------------------------------------------------------------
@@ -268,7 +269,7 @@ class Navigator:
                 self.next_waypoint += 1
 
     def _request(self, view: View) -> AdviseRequest:
-        recent = self.path[-recent_needed(self.cfg):]
+        recent = self.path[-self.recent_positions:]
         regions = np.array([[r.x, r.y, r.radius] for r in self.regions], dtype="<f8").reshape(-1, 3)
         return AdviseRequest(self.run_id, view.step, Point(*self._record.target),
                              [Point(x, y) for x, y in (self.plan.waypoints if self.plan else [])],
