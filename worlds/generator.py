@@ -37,6 +37,8 @@ import numpy as np
 from scipy import ndimage
 from scipy.spatial import cKDTree
 
+from shared.geometry import cell_centre
+
 from .model import Area, StartPose, World, clean_segments
 from .raster import reachable_free
 
@@ -1117,8 +1119,8 @@ def truth_grid(world: World, cell_m: float = 1.0) -> tuple[np.ndarray, tuple[flo
     xmin, ymin, xmax, ymax = world.bounds
     nx = max(1, int(math.ceil((xmax - xmin) / cell_m - 1e-9)))
     ny = max(1, int(math.ceil((ymax - ymin) / cell_m - 1e-9)))
-    cx = xmin + (np.arange(nx) + 0.5) * cell_m
-    cy = ymin + (np.arange(ny) + 0.5) * cell_m
+    cx = cell_centre(xmin, np.arange(nx), cell_m)
+    cy = cell_centre(ymin, np.arange(ny), cell_m)
     labels = np.zeros((ny, nx), dtype=np.int8)
     for kind, value in (("room", TRUTH_ROOM), ("hallway", TRUTH_HALLWAY), ("doorway", TRUTH_DOORWAY)):
         for a in world.areas:

@@ -16,6 +16,8 @@ import numpy as np
 from scipy import ndimage
 from scipy.spatial import cKDTree
 
+from shared.geometry import cell_centre
+
 from .model import World
 from .raster import wall_cells
 
@@ -57,7 +59,7 @@ def body_space(world: World, radius: float, resolution: float = 0.02) -> BodySpa
     border = ~ok & (clear >= radius - resolution)
     rows, cols = np.nonzero(border)
     if rows.size:
-        pts = np.stack([ox + (cols + 0.5) * resolution, oy + (rows + 0.5) * resolution], 1)
+        pts = np.stack([cell_centre(ox, cols, resolution), cell_centre(oy, rows, resolution)], 1)
         exact, _ = cKDTree(_wall_samples(world, 0.005)).query(pts)
         ok[rows, cols] = exact >= radius
     labels, _ = ndimage.label(ok, structure=np.ones((3, 3), dtype=bool))
@@ -67,7 +69,7 @@ def body_space(world: World, radius: float, resolution: float = 0.02) -> BodySpa
     else:
         mask = labels == labels[r, c]
         ys, xs = np.nonzero(mask)
-        centres = np.stack([ox + (xs + 0.5) * resolution, oy + (ys + 0.5) * resolution], 1)
+        centres = np.stack([cell_centre(ox, xs, resolution), cell_centre(oy, ys, resolution)], 1)
     return BodySpace(centres, cKDTree(centres) if len(centres) else None, mask, (float(ox), float(oy)), resolution)
 
 

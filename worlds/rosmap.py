@@ -39,6 +39,8 @@ from typing import Any
 import numpy as np
 from scipy import ndimage
 
+from shared.geometry import cell_centre
+
 from .model import StartPose, World, WorldError, check_extent, shown
 from .native import _number, read_yaml
 
@@ -219,7 +221,7 @@ def parse_rosmap(doc: Any, path: str | Path) -> World:
         start = StartPose(sx, sy, sth)
     else:
         row, col = choose_start(free)
-        sx, sy = to_world(np.array([(col + 0.5) * res]), np.array([(row + 0.5) * res]))
+        sx, sy = to_world(np.array([cell_centre(0.0, col, res)]), np.array([cell_centre(0.0, row, res)]))
         start = StartPose(float(sx[0]), float(sy[0]), float(yaw))
 
     return World(name=name, segments=segments, start=start, bounds=bounds, source=p)

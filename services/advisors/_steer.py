@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 
+from shared.geometry import wrap_angle
 from shared.messages import Action
 from shared.perception import free_distances
 
@@ -17,13 +18,9 @@ from .base import Outcome, Situation
 REACH_SLACK_M = 0.3  # a point is reachable when the body's free run gets this close to it
 
 
-def wrap(a: float) -> float:
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
-
-
 def bearing(x: float, y: float, theta: float, point: tuple[float, float]) -> float:
     """Angle of `point` seen from (x, y) facing `theta`, in (-pi, pi]."""
-    return wrap(math.atan2(point[1] - y, point[0] - x) - theta)
+    return wrap_angle(math.atan2(point[1] - y, point[0] - x) - theta)
 
 
 def in_field(s: Situation, direction: float) -> bool:
@@ -75,7 +72,7 @@ def head_for(s: Situation, b: float, dist: float) -> tuple[Action | None, str]:
     if abs(b) > half:
         turns = [a for a in s.actions if a.kind in ("left", "right")]
         if turns:
-            best = min(turns, key=lambda a: abs(wrap(b - turn_angle(s, a))))
+            best = min(turns, key=lambda a: abs(wrap_angle(b - turn_angle(s, a))))
             return best, f"turn {math.degrees(b):+.0f} deg off"
     forwards = [(s.config.actions.forward_m[a.size], a) for a in s.actions
                 if a.kind == "forward" and not outcome_of(s, a).blocked]

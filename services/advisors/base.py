@@ -23,6 +23,7 @@ from typing import Callable, ClassVar
 import numpy as np
 
 from shared.config import Config
+from shared.geometry import wrap_angle
 from shared.messages import Action, View
 from shared.perception import free_distances
 
@@ -118,7 +119,7 @@ def predict(view: View, actions: list[Action], config: Config) -> list[Outcome]:
                                moved, moved < want))
         elif a.kind in ("left", "right"):
             sign = 1.0 if a.kind == "left" else -1.0
-            th = (p.theta + sign * config.actions.rotate_rad[a.size] + math.pi) % (2 * math.pi) - math.pi
+            th = wrap_angle(p.theta + sign * config.actions.rotate_rad[a.size])
             out.append(Outcome(p.x, p.y, th, 0.0, False))
         else:
             out.append(Outcome(p.x, p.y, p.theta, 0.0, False))

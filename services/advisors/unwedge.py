@@ -24,8 +24,10 @@ import math
 
 import numpy as np
 
+from shared.geometry import wrap_angle
+
 from .base import Advisor, Ruling, Situation, register
-from ._steer import bearing, free_toward, in_field, turn_angle, wrap
+from ._steer import bearing, free_toward, in_field, turn_angle
 
 WEDGED_DECISIONS = 10
 STILL_M = 0.02
@@ -106,7 +108,7 @@ class Unwedge(Advisor):
                     self.facing_out = out
                     return move
             else:
-                turn = min(turns, key=lambda a: abs(wrap(b - turn_angle(s, a))))
+                turn = min(turns, key=lambda a: abs(wrap_angle(b - turn_angle(s, a))))
                 return Ruling(mandate=turn, reason=f"wedged: turn {math.degrees(b):+.0f} deg toward where it came from")
         move = self._forward(s, math.inf)
         if move is not None:

@@ -18,6 +18,7 @@ import numpy as np
 from scipy.sparse.csgraph import dijkstra
 
 from services.advisors.sensed import grid_graph
+from shared.geometry import cell_centre, cell_index
 from worlds.model import World
 from worlds.reach import body_space, reachable
 
@@ -40,7 +41,7 @@ class Geodesics:
 
     def _cell(self, x: float, y: float) -> tuple[int, int]:
         ox, oy = self.space.origin
-        return int(math.floor((y - oy) / self.cell)), int(math.floor((x - ox) / self.cell))
+        return cell_index(oy, y, self.cell), cell_index(ox, x, self.cell)
 
     def field(self, target: tuple[float, float]) -> np.ndarray:
         """Shortest way (m) from every 10 cm cell to within the success radius of `target`."""
@@ -54,7 +55,7 @@ class Geodesics:
             if r0 < r1 and c0 < c1:
                 ys, xs = np.mgrid[r0:r1, c0:c1]
                 ox, oy = self.space.origin
-                cx, cy = ox + (xs + 0.5) * self.cell, oy + (ys + 0.5) * self.cell
+                cx, cy = cell_centre(ox, xs, self.cell), cell_centre(oy, ys, self.cell)
                 near = (np.hypot(cx - key[0], cy - key[1]) <= self.within) & self.open[r0:r1, c0:c1]
                 goals = (ys * w + xs)[near]
             if len(goals) == 0 or self.graph is None:

@@ -23,6 +23,7 @@ from typing import Generator
 import numpy as np
 
 from shared.config import Config
+from shared.geometry import wrap_angle
 from shared.messages import Action, View
 from shared.perception import free_distance, free_distances
 
@@ -30,7 +31,7 @@ from .features import sector_masks, view_features
 from .grid import OBSTRUCTED, PassageGrid, PassageNetwork, occupancy_counts, unobstructed
 from .rooms import RoomClassifier
 from .skeleton import Region, Skeleton, build_skeleton, grow_regions
-from .stretches import Candidate, Stretch, find_stretches, similar, wrap
+from .stretches import Candidate, Stretch, find_stretches, similar
 
 Plan = Generator[Action, View, None]
 
@@ -163,7 +164,7 @@ class HLCExplorer:
         self._stretches = find_stretches(view, self.radius, self.x)
         if self._stretches and not self.rooms.is_room(self.points[-1].features):
             for s in self._stretches:
-                if self.current_passage and abs(wrap(s.direction - self._passage_heading)) < self.x.continuation_rad:
+                if self.current_passage and abs(wrap_angle(s.direction - self._passage_heading)) < self.x.continuation_rad:
                     continue  # the passage being explored, seen further on: _extend follows it
                 self._offer(Candidate(s, p, view.step, tuple(self.points[-1].features)))
 
@@ -320,7 +321,7 @@ class HLCExplorer:
     def _orient(self, direction: float) -> Plan:
         self.phase = "orient"
         for _ in range(16):
-            err = wrap(direction - self._view.pose.theta)
+            err = wrap_angle(direction - self._view.pose.theta)
             if abs(err) <= self.x.aim_tolerance_rad:
                 return
             yield self._turn(err)
@@ -377,7 +378,7 @@ class HLCExplorer:
                 self._close_passage("decision limit")
                 return
             bearing = math.atan2(end[1] - p.y, end[0] - p.x)
-            if avoiding and abs(wrap(bearing - p.theta)) <= self.x.aim_tolerance_rad:
+            if avoiding and abs(wrap_angle(bearing - p.theta)) <= self.x.aim_tolerance_rad:
                 avoiding = False  # back on course after going around something
             if not avoiding:  # a detour around a post is not a turn into another passage
                 orientations.append(p.theta)
@@ -389,7 +390,7 @@ class HLCExplorer:
                 self._close_passage("end")
                 return
             if (not avoiding and len(orientations) > 1
-                    and abs(wrap(p.theta - mean_heading)) > self.x.hard_turn_rad):
+                    and abs(wrap_angle(p.theta - mean_heading)) > self.x.hard_turn_rad):
                 self._close_passage("hard turn")
                 return
             feats = self.points[-1].features
@@ -402,7 +403,7 @@ class HLCExplorer:
                 self._close_passage("widening")
                 return
             bearing = math.atan2(end[1] - p.y, end[0] - p.x)
-            err = wrap(bearing - p.theta)
+            err = wrap_angle(bearing - p.theta)
             left, right = self._side_clearances()
             action = None
             if not sidestep and min(left, right) < self.x.obstruction_margin_m:
@@ -433,7 +434,7 @@ class HLCExplorer:
         p = self._view.pose
         dist = math.hypot(target[0] - p.x, target[1] - p.y)
         want = min(max_step, dist)
-        bearing = wrap(math.atan2(target[1] - p.y, target[0] - p.x) - p.theta)
+        bearing = wrap_angle(math.atan2(target[1] - p.y, target[0] - p.x) - p.theta)
         smallest = self.cfg.actions.forward_m[0]
         if abs(bearing) <= abs(self._view.angle_min) and \
                 free_distance(self._view, self.radius, bearing) - 0.05 >= min(want, 0.8 * self.x.move_m):
@@ -454,9 +455,9 @@ class HLCExplorer:
             score = np.where(ok, score + 0.5 * near, np.inf)
             k = int(np.argmin(score))
             heading, step_len, kind = float(headings[k]), float(step[k]), "detour"
-        goal = wrap(p.theta + heading)
+        goal = wrap_angle(p.theta + heading)
         for _ in range(4):
-            err = wrap(goal - self._view.pose.theta)
+            err = wrap_angle(goal - self._view.pose.theta)
             if abs(err) <= self.x.aim_tolerance_rad / 2:
                 break
             yield self._turn(err)
@@ -464,7 +465,7 @@ class HLCExplorer:
         if action is None:
             # turns come in fixed sizes: the robot may face a degree or two off `goal`, into what
             # blocks it (a body grazing a jog's corner); the smallest turn toward `goal` clears it
-            err = wrap(goal - self._view.pose.theta)
+            err = wrap_angle(goal - self._view.pose.theta)
             yield Action("left" if err >= 0 else "right", 0)
             action = self._forward(step_len) or self._forward(smallest)
             if action is None:
@@ -479,7 +480,7 @@ class HLCExplorer:
         best = end
         best_along = (end[0] - self._view.pose.x) * ux + (end[1] - self._view.pose.y) * uy
         for s in self._stretches:
-            if abs(wrap(s.direction - heading)) > self.x.continuation_rad:
+            if abs(wrap_angle(s.direction - heading)) > self.x.continuation_rad:
                 continue
             ex, ey = s.end
             along = (ex - self._view.pose.x) * ux + (ey - self._view.pose.y) * uy
@@ -569,7 +570,7 @@ class HLCExplorer:
                 i = j  # passed a later waypoint: skip everything before it
             j = max(j, i, self._lookahead(waypoints, i))  # only ever moves on: no dithering
             target = waypoints[j]
-            err = wrap(math.atan2(target[1] - p.y, target[0] - p.x) - p.theta)
+            err = wrap_angle(math.atan2(target[1] - p.y, target[0] - p.x) - p.theta)
             budget -= 1
             if abs(err) > self.x.aim_tolerance_rad:
                 yield self._turn(err)
@@ -604,7 +605,7 @@ class HLCExplorer:
         rel = pts - [p.x, p.y]
         dist = np.hypot(rel[:, 0], rel[:, 1])
         bearings = np.arctan2(rel[:, 1], rel[:, 0]) - p.theta
-        bearings = (bearings + np.pi) % (2 * np.pi) - np.pi
+        bearings = wrap_angle(bearings)
         in_view = np.abs(bearings) <= abs(self._view.angle_min)
         clear = in_view & (free_distances(self._view, self.radius, bearings) >= dist)
         if not clear[0]:

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from shared.geometry import cell_centre, cell_index
 from worlds.model import World
 from worlds.raster import reachable_free
 
@@ -29,8 +30,8 @@ def free_cells(world: World, grid: PassageGrid) -> np.ndarray:
     fine = 0.1
     free, (ox, oy) = reachable_free(world, fine)
     ys, xs = np.nonzero(free)
-    cx = np.floor((ox + (xs + 0.5) * fine - grid.x0) / grid.cell).astype(int)
-    cy = np.floor((oy + (ys + 0.5) * fine - grid.y0) / grid.cell).astype(int)
+    cx = cell_index(grid.x0, cell_centre(ox, xs, fine), grid.cell)
+    cy = cell_index(grid.y0, cell_centre(oy, ys, fine), grid.cell)
     ok = (cx >= 0) & (cx < grid.nx) & (cy >= 0) & (cy < grid.ny)
     counts = np.zeros((grid.nx, grid.ny))
     np.add.at(counts, (cx[ok], cy[ok]), 1)
@@ -39,7 +40,7 @@ def free_cells(world: World, grid: PassageGrid) -> np.ndarray:
 
 def cell_centres(grid: PassageGrid) -> tuple[np.ndarray, np.ndarray]:
     i, j = np.meshgrid(np.arange(grid.nx), np.arange(grid.ny), indexing="ij")
-    return grid.x0 + (i + 0.5) * grid.cell, grid.y0 + (j + 0.5) * grid.cell
+    return cell_centre(grid.x0, i, grid.cell), cell_centre(grid.y0, j, grid.cell)
 
 
 def model_cells(skeleton: Skeleton, grid: PassageGrid, centres_only: bool = False) -> np.ndarray:
@@ -68,8 +69,8 @@ def truth_cells(areas, grid: PassageGrid, kind: str, names: set[str] | None = No
 
 def _cells_overlapping(grid: PassageGrid, x0: float, y0: float, x1: float, y1: float) -> np.ndarray:
     eps = 1e-9
-    i0, i1 = int(np.floor((x0 - grid.x0) / grid.cell)), int(np.floor((x1 - grid.x0 - eps) / grid.cell))
-    j0, j1 = int(np.floor((y0 - grid.y0) / grid.cell)), int(np.floor((y1 - grid.y0 - eps) / grid.cell))
+    i0, i1 = cell_index(grid.x0, x0, grid.cell), int(np.floor((x1 - grid.x0 - eps) / grid.cell))
+    j0, j1 = cell_index(grid.y0, y0, grid.cell), int(np.floor((y1 - grid.y0 - eps) / grid.cell))
     i0, j0 = max(i0, 0), max(j0, 0)
     return grid.labels[i0:max(i0, i1 + 1), j0:max(j0, j1 + 1)]
 

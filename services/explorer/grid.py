@@ -16,6 +16,8 @@ import math
 import networkx as nx
 import numpy as np
 
+from shared.geometry import cell_centre, cell_index
+
 UNLABELLED = 0
 OBSTRUCTED = -1
 
@@ -29,13 +31,18 @@ class PassageGrid:
         self.labels = np.zeros((self.nx, self.ny), dtype=np.int32)  # indexed [i, j] = [x, y]
 
     def cell_of(self, x: float, y: float) -> tuple[int, int]:
-        return int(math.floor((x - self.x0) / self.cell)), int(math.floor((y - self.y0) / self.cell))
+        return cell_index(self.x0, x, self.cell), cell_index(self.y0, y, self.cell)
 
     def inside(self, c: tuple[int, int]) -> bool:
         return 0 <= c[0] < self.nx and 0 <= c[1] < self.ny
 
     def centre(self, c: tuple[int, int]) -> tuple[float, float]:
-        return self.x0 + (c[0] + 0.5) * self.cell, self.y0 + (c[1] + 0.5) * self.cell
+        return cell_centre(self.x0, c[0], self.cell), cell_centre(self.y0, c[1], self.cell)
+
+    def centres(self, cells: np.ndarray) -> np.ndarray:
+        """(N, 2) x, y of the centres of cells given as rows (i, j, ...)."""
+        cells = np.asarray(cells).reshape(len(cells), -1)
+        return np.stack([cell_centre(self.x0, cells[:, 0], self.cell), cell_centre(self.y0, cells[:, 1], self.cell)], 1)
 
     def label(self, c: tuple[int, int]) -> int:
         return int(self.labels[c]) if self.inside(c) else OBSTRUCTED
@@ -87,11 +94,11 @@ def occupancy_counts(x: float, y: float, theta: float, ranges: np.ndarray, angle
     mid = 0.5 * (t0 + t1)
     beam = np.broadcast_to(np.arange(len(r))[:, None], mid.shape)[piece]
     mid = mid[piece]
-    ci = np.floor((x + mid * c[beam] - grid.x0) / grid.cell).astype(np.int64)
-    cj = np.floor((y + mid * s[beam] - grid.y0) / grid.cell).astype(np.int64)
+    ci = cell_index(grid.x0, x + mid * c[beam], grid.cell)
+    cj = cell_index(grid.y0, y + mid * s[beam], grid.cell)
     returned = r[beam] < range_max
-    end_i = np.floor((x + r[beam] * c[beam] - grid.x0) / grid.cell).astype(np.int64)
-    end_j = np.floor((y + r[beam] * s[beam] - grid.y0) / grid.cell).astype(np.int64)
+    end_i = cell_index(grid.x0, x + r[beam] * c[beam], grid.cell)
+    end_j = cell_index(grid.y0, y + r[beam] * s[beam], grid.cell)
     hit = returned & (ci == end_i) & (cj == end_j)
     key = (ci + 1) * (grid.ny + 3) + (cj + 1)
     uniq, inv = np.unique(key, return_inverse=True)

@@ -67,10 +67,10 @@ class ExplorerLog:
     def model(self, core: HLCExplorer) -> None:
         g = core.grid
         cells = g.passage_cells()
-        centres = np.stack([g.x0 + (cells[:, 0] + 0.5) * g.cell, g.y0 + (cells[:, 1] + 0.5) * g.cell], 1)
+        centres = g.centres(cells)
         colours = np.array([passage_colour(int(k)) for k in cells[:, 2]]).reshape(-1, 4)
         obs = g.obstructed_cells()
-        obs_c = np.stack([g.x0 + (obs[:, 0] + 0.5) * g.cell, g.y0 + (obs[:, 1] + 0.5) * g.cell], 1)
+        obs_c = g.centres(obs)
         self.rec.passage_grid(centres, colours, obs_c, g.cell)
         current = core.passages.get(core.current_passage)
         self.rec.stretches(CANDIDATE, [(current.candidate.stretch.start, current.candidate.stretch.end)]

@@ -65,10 +65,8 @@ def result_json(world: World, explorer: HLCExplorer, last: View, wall_time_s: fl
                 for k, v in score(world, explorer.grid, sk, np.asarray(explorer.path),
                                                      explorer.x.stretch_min_m, areas).items()})
     g = explorer.grid
-    out["passage_cells"] = [[round(g.x0 + (i + 0.5) * g.cell, 2), round(g.y0 + (j + 0.5) * g.cell, 2), int(k)]
-                            for i, j, k in g.passage_cells()]
-    out["obstructed_cells"] = [[round(g.x0 + (i + 0.5) * g.cell, 2), round(g.y0 + (j + 0.5) * g.cell, 2)]
-                               for i, j in g.obstructed_cells()]
+    out["passage_cells"] = [[*(round(v, 2) for v in g.centre((i, j))), int(k)] for i, j, k in g.passage_cells()]
+    out["obstructed_cells"] = [[round(v, 2) for v in g.centre((i, j))] for i, j in g.obstructed_cells()]
     out["regions"] = [[round(r.x, 3), round(r.y, 3), round(r.radius, 3)] for r in sk.regions]
     out["edges"] = [[e.a, e.b, round(e.distance, 3)] for e in sk.edges.values()]
     out["passage_log"] = [{"passage": p.number, "length_m": round(p.length_m, 2), "decisions": len(p.steps),

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from shared.config import ExplorerConfig
+from shared.geometry import wrap_angle
 from shared.messages import Pose, View
 from shared.perception import free_distances, free_distances_offsets, scan_points
 
@@ -122,17 +123,13 @@ def find_stretches(view: View, radius: float, cfg: ExplorerConfig) -> list[Stret
             width = _width_along(shifted, heading, 0.25 * length, 0.75 * length, cap=view.range_max)
             start = (p.x + ox * math.cos(p.theta) - oy * math.sin(p.theta),
                      p.y + ox * math.sin(p.theta) + oy * math.cos(p.theta))
-            stretch = Stretch(start=start, direction=wrap(p.theta + heading), length=length, width=width,
+            stretch = Stretch(start=start, direction=wrap_angle(p.theta + heading), length=length, width=width,
                               average_length=_mean_range_about(view, heading))
             # keep one stretch per hallway: an offset probe of a stretch already found adds nothing
             if not any(similar(stretch, f, 1.0, 1.0 / 3.0) for f in found):
                 found.append(stretch)
     found.sort(key=lambda s: -s.length)
     return found
-
-
-def wrap(a: float) -> float:
-    return (a + math.pi) % (2 * math.pi) - math.pi
 
 
 # -- Allen's interval relations ----------------------------------------------------------------

@@ -17,6 +17,7 @@ import networkx as nx
 import numpy as np
 
 from shared.config import PlannerConfig
+from shared.geometry import wrap_angle
 from shared.messages import SkeletonUpdate
 
 
@@ -73,7 +74,7 @@ class SkeletonModel:
             return []
         dx, dy = p[0] - self.centres[:, 0], p[1] - self.centres[:, 1]
         dist = np.hypot(dx, dy)
-        rel = (np.arctan2(dy, dx) - self.thetas + np.pi) % (2 * np.pi) - np.pi
+        rel = wrap_angle(np.arctan2(dy, dx) - self.thetas)
         beam = np.rint((rel - self.angle_min) / self.angle_increment).astype(np.int64)
         n = views.shape[1]
         ok = self.has_view & (beam >= 0) & (beam < n)

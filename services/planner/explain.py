@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import math
 
+from shared.geometry import wrap_angle
+
 STRAIGHT_DEG = 20.0
 SLIGHT_DEG = 45.0
 MIN_LEG_M = 2.0  # shorter steps between waypoints are folded into the next stretch
@@ -38,7 +40,7 @@ def directions(waypoints: list[tuple[float, float]], heading: float | None = Non
     for a, b in zip(pts, pts[1:]):
         h = math.atan2(b[1] - a[1], b[0] - a[0])
         name = passage_of((a[0] + b[0]) / 2, (a[1] + b[1]) / 2) if passage_of else None
-        if legs and abs(math.degrees(_wrap(h - legs[-1][0]))) < STRAIGHT_DEG and legs[-1][2] == name:
+        if legs and abs(math.degrees(wrap_angle(h - legs[-1][0]))) < STRAIGHT_DEG and legs[-1][2] == name:
             ph, pl, pn = legs[-1]
             legs[-1] = (math.atan2(math.sin(ph) * pl + math.sin(h) * math.dist(a, b),
                                    math.cos(ph) * pl + math.cos(h) * math.dist(a, b)), pl + math.dist(a, b), pn)
@@ -48,14 +50,10 @@ def directions(waypoints: list[tuple[float, float]], heading: float | None = Non
     for k, (h, length, name) in enumerate(legs):
         where = f" along passage {name}" if name is not None else ""
         if k == 0:
-            if heading is not None and abs(math.degrees(_wrap(h - heading))) >= STRAIGHT_DEG:
-                out.append(f"{_turn(math.degrees(_wrap(h - heading))).capitalize()}.")
+            if heading is not None and abs(math.degrees(wrap_angle(h - heading))) >= STRAIGHT_DEG:
+                out.append(f"{_turn(math.degrees(wrap_angle(h - heading))).capitalize()}.")
             out.append(f"Go {length:.0f} m{where}.")
         else:
-            out.append(f"{_turn(math.degrees(_wrap(h - legs[k - 1][0]))).capitalize()} and go {length:.0f} m{where}.")
+            out.append(f"{_turn(math.degrees(wrap_angle(h - legs[k - 1][0]))).capitalize()} and go {length:.0f} m{where}.")
     out.append("You have arrived.")
     return out
-
-
-def _wrap(a: float) -> float:
-    return (a + math.pi) % (2 * math.pi) - math.pi

@@ -13,6 +13,7 @@ import math
 
 from scipy import ndimage
 
+from shared.geometry import cell_centre
 from worlds.model import World
 from worlds.raster import reachable_free, wall_cells
 
@@ -37,7 +38,7 @@ class GridPlanner:
         return int((p[1] - self.origin[1]) / self.res), int((p[0] - self.origin[0]) / self.res)
 
     def centre(self, c: tuple[int, int]) -> tuple[float, float]:
-        return self.origin[0] + (c[1] + 0.5) * self.res, self.origin[1] + (c[0] + 0.5) * self.res
+        return cell_centre(self.origin[0], c[1], self.res), cell_centre(self.origin[1], c[0], self.res)
 
     def _nearest_free(self, c: tuple[int, int], reach: int = 10) -> tuple[int, int] | None:
         ny, nx_ = self.free.shape

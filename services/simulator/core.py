@@ -17,6 +17,7 @@ import numpy as np
 import pymunk
 
 from shared.config import Config
+from shared.geometry import wrap_angle
 from shared.messages import Action, Pose, View
 from worlds.model import World
 
@@ -25,14 +26,6 @@ from .laser import Laser
 
 class ActionRefused(ValueError):
     """An action the simulator will not execute (outside the action set, wrong step, no reset)."""
-
-
-def wrap_angle(a: float) -> float:
-    """Angle in (-pi, pi]."""
-    a = math.fmod(a + math.pi, 2.0 * math.pi)
-    if a <= 0.0:
-        a += 2.0 * math.pi
-    return a - math.pi
 
 
 @dataclass(frozen=True)

@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from shared.geometry import wrap_angle
+
 TWO_PI = 2.0 * np.pi
 _EPS_BEAM = 1e-9  # widen each segment's beam run by this fraction of a beam: a ray through a
 #                   shared vertex hits one of the two pieces, never slips between them
@@ -50,8 +52,8 @@ class Laser:
         qx, qy = self.ax[near] - x, self.ay[near] - y
         a0 = np.arctan2(qy, qx)
         a1 = np.arctan2(self.by[near] - y, self.bx[near] - x)
-        span = (a1 - a0 + np.pi) % TWO_PI - np.pi  # signed sweep from endpoint A to B
-        lo = (np.where(span >= 0, a0, a1) - theta + np.pi) % TWO_PI - np.pi  # relative, [-pi, pi)
+        span = wrap_angle(a1 - a0)  # signed sweep from endpoint A to B
+        lo = wrap_angle(np.where(span >= 0, a0, a1) - theta)  # relative, [-pi, pi)
         hi = lo + np.abs(span)
         wraps = np.flatnonzero(hi > np.pi)  # the run crosses the bearing pi (behind the robot)
         if wraps.size:
