@@ -661,7 +661,7 @@ def cmd_experiment(args) -> int:
 
 def cmd_explain(args) -> int:
     """Explore, plan from --from to --to on the skeleton, and say the plan as directions."""
-    from services.explorer.node import skeleton_message
+    from services.explorer.core import skeleton_message
     from services.explorer.run import run_exploration
     from services.planner.core import SkeletonPlanner
     from services.planner.explain import directions

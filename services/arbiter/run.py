@@ -14,10 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from services.advisors.panel import Panel
-from services.explorer.core import HLCExplorer
+from services.explorer.core import HLCExplorer, skeleton_message
 from services.explorer.evaluate import free_cells, model_cells
 from services.explorer.grid import PassageGrid
-from services.explorer.node import skeleton_message
 from services.planner.core import SkeletonPlanner
 from services.planner.explain import directions
 from services.simulator.client import LocalSim

@@ -28,10 +28,10 @@ from services.advisors.base import action_set
 from services.advisors.panel import comments_of, rulings_of
 from services.advisors.sensed import SensedMap
 from services.arbiter.core import Arbiter, Decision
-from services.explorer.skeleton import Edge, Region, Skeleton, build_skeleton, grow_regions
+from services.explorer.skeleton import Region, Skeleton, build_skeleton, from_message, grow_regions, to_message
 from services.planner.core import Plan, SkeletonPlanner
 from shared.config import Config
-from shared.messages import Action, AdviseReply, AdviseRequest, EdgeMsg, Point, RegionMsg, SkeletonUpdate, View
+from shared.messages import Action, AdviseReply, AdviseRequest, Point, SkeletonUpdate, View
 
 
 ENCLOSED_EVERY = 50  # how often (actions) a target is checked for being walled off in the sensed map
@@ -57,10 +57,8 @@ class TargetRecord:
 
 def skeleton_from_update(msg: SkeletonUpdate) -> tuple[Skeleton, dict[int, tuple[float, np.ndarray]]]:
     """The skeleton a message carries, and the view of each region (by the step it was built around)."""
-    regions = [Region(r.x, r.y, r.radius, r.passage, r.step) for r in msg.regions]
-    edges = {(e.a, e.b): Edge(e.a, e.b, e.distance, (e.ax, e.ay), (e.bx, e.by)) for e in msg.edges}
-    views = {r.step: (r.theta, np.frombuffer(r.ranges, dtype="<f4").copy()) for r in msg.regions if r.ranges}
-    return Skeleton(regions=regions, edges=edges, version=msg.version), views
+    skeleton, views = from_message(msg)
+    return skeleton, {r.step: v for r, v in zip(skeleton.regions, views) if v is not None}
 
 
 Advise = Callable[[AdviseRequest, View], "AdviseReply | None"]
@@ -103,17 +101,7 @@ class Navigator:
     # -- the model --------------------------------------------------------------------------------
 
     def skeleton_update(self, run_id: str = "") -> SkeletonUpdate:
-        sk = self.skeleton
-        regions = []
-        for r in sk.regions:
-            theta, ranges = self.views.get(r.step, (0.0, None))
-            regions.append(RegionMsg(r.x, r.y, r.radius, r.passage, theta,
-                                     ranges.astype("<f4").tobytes() if ranges is not None else b"", r.step))
-        laser = self.laser
-        return SkeletonUpdate(run_id or self.run_id, sk.version, 0, 0.0, regions,
-                              [EdgeMsg(e.a, e.b, e.distance, *e.endpoint_a, *e.endpoint_b) for e in sk.edges.values()],
-                              False, laser.angle_min if laser else 0.0, laser.angle_increment if laser else 0.0,
-                              laser.range_max if laser else 0.0)
+        return to_message(self.skeleton, run_id or self.run_id, self.views.get, laser=self.laser)
 
     def learn(self) -> None:
         """IV: the travel's decision points become regions; edges come from the whole trajectory."""

@@ -24,13 +24,13 @@ import numpy as np
 
 from shared.config import Config
 from shared.geometry import wrap_angle
-from shared.messages import Action, View
+from shared.messages import Action, SkeletonUpdate, View
 from shared.perception import free_distance, free_distances
 
 from .features import sector_masks, view_features
 from .grid import OBSTRUCTED, PassageGrid, PassageNetwork, occupancy_counts, unobstructed
 from .rooms import RoomClassifier
-from .skeleton import Region, Skeleton, build_skeleton, grow_regions
+from .skeleton import Region, RegionView, Skeleton, build_skeleton, grow_regions, to_message
 from .stretches import Candidate, Stretch, find_stretches, similar
 
 Plan = Generator[Action, View, None]
@@ -61,6 +61,13 @@ class PassageRecord:
 def circular_mean(angles) -> float:
     a = np.asarray(angles, dtype=np.float64)
     return float(math.atan2(np.sin(a).sum(), np.cos(a).sum()))
+
+
+def skeleton_message(run_id: str, sk: Skeleton, step: int, sim_time_s: float, final: bool = False,
+                     explorer: HLCExplorer | None = None, laser=None) -> SkeletonUpdate:
+    """A skeleton version as a message; with the explorer, each region carries the view at its centre."""
+    return to_message(sk, run_id, explorer.region_view if explorer is not None else None, step=step,
+                      sim_time_s=sim_time_s, final=final, laser=laser)
 
 
 class HLCExplorer:
@@ -126,6 +133,11 @@ class HLCExplorer:
         """The decision point recorded at view `step` (the view a region was built around)."""
         k = step - self.points[0].step if self.points else -1
         return self.points[k] if 0 <= k < len(self.points) and self.points[k].step == step else None
+
+    def region_view(self, step: int) -> RegionView | None:
+        """The view (heading, ranges) of the decision point at view `step`, for `to_message`."""
+        d = self.view_of(step)
+        return None if d is None else (d.theta, d.ranges)
 
     def drain_skeleton_updates(self) -> list[Skeleton]:
         out, self.skeleton_updates = self.skeleton_updates, []

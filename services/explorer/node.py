@@ -16,31 +16,12 @@ import zenoh
 
 from shared import bus
 from shared.logging import CANDIDATE, CANDIDATES, EXPLORER_EVENTS, Recording
-from shared.messages import Action, EdgeMsg, RegionMsg, SkeletonUpdate, View, encode
+from shared.messages import Action, SkeletonUpdate, View, encode
 
 from .core import HLCExplorer
 from .figures import passage_colour
-from .skeleton import Skeleton
 
 log = logging.getLogger("semaforr.explorer")
-
-
-def skeleton_message(run_id: str, sk: Skeleton, step: int, sim_time_s: float, final: bool = False,
-                     explorer: HLCExplorer | None = None, laser=None) -> SkeletonUpdate:
-    """The skeleton as a message; with the explorer, each region carries the view at its centre."""
-    def region(r):
-        d = explorer.view_of(r.step) if explorer is not None else None
-        if d is None:
-            return RegionMsg(r.x, r.y, r.radius, r.passage, step=r.step)
-        return RegionMsg(r.x, r.y, r.radius, r.passage, d.theta, d.ranges.astype("<f4").tobytes(), r.step)
-
-    return SkeletonUpdate(
-        run_id=run_id, version=sk.version, step=step, sim_time_s=sim_time_s, final=final,
-        regions=[region(r) for r in sk.regions],
-        edges=[EdgeMsg(e.a, e.b, e.distance, *e.endpoint_a, *e.endpoint_b) for e in sk.edges.values()],
-        angle_min=float(laser.angle_min) if laser is not None else 0.0,
-        angle_increment=float(laser.angle_increment) if laser is not None else 0.0,
-        range_max=float(laser.range_max) if laser is not None else 0.0)
 
 
 class ExplorerLog:

@@ -14,7 +14,7 @@ import numpy as np
 from shared.messages import Action, Pose, View
 from worlds.model import World
 
-from .core import HLCExplorer
+from .core import HLCExplorer, skeleton_message
 from .evaluate import score
 
 
@@ -89,7 +89,7 @@ def run_exploration(sim, cfg, run_id: str, seed: int = 0, recording=None, publis
 
     Returns (explorer, last view, wall seconds).
     """
-    from .node import ExplorerLog, skeleton_message
+    from .node import ExplorerLog
 
     info = sim.info()
     core = HLCExplorer(info.bounds, cfg)

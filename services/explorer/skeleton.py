@@ -5,16 +5,22 @@ decision points of its exploration, each as large as that view's nearest obstruc
 An edge joins two regions when the robot moved directly from one to the other without passing
 through a third; its label is the shortest such transition: the distance travelled between the
 two circumferences and the two *endpoints* where the robot crossed them.
+
+`to_message` and `from_message` are the skeleton's one codec to and from `SkeletonUpdate`:
+every service that sends or takes a skeleton goes through them.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Callable
 
 import networkx as nx
 import numpy as np
 from scipy.spatial import cKDTree
+
+from shared.messages import EdgeMsg, RegionMsg, SkeletonUpdate
 
 
 @dataclass(frozen=True)
@@ -52,14 +58,18 @@ class Skeleton:
             g.add_edge(a, b, distance=e.distance)
         return g
 
-    def region_at(self, x: float, y: float) -> int | None:
-        for k, r in enumerate(self.regions):
-            if r.contains(x, y):
-                return k
+    def region_at(self, x: float, y: float, explored: bool = False) -> Region | None:
+        """The first region, in the skeleton's order, whose circle holds (x, y) (its border
+        included); with `explored`, only regions an exploration made (passage > 0), so regions
+        learned during travel (passage 0) are passed over. None when no such region holds it.
+        Regions do not overlap, so "first" only decides a point where two circles touch."""
+        for r in self.regions:
+            if (r.passage > 0 or not explored) and r.contains(x, y):
+                return r
         return None
 
     def centres(self) -> np.ndarray:
-        return np.array([[r.x, r.y, r.radius] for r in self.regions]).reshape(-1, 3)
+        return np.array([[r.x, r.y, r.radius] for r in self.regions], dtype=np.float64).reshape(-1, 3)
 
 
 def grow_regions(regions: list[Region], points: np.ndarray, passage: int, min_radius: float,
@@ -178,3 +188,39 @@ def build_skeleton(previous: Skeleton | None, regions: list[Region], path: np.nd
     if previous is None or previous.regions != regions or previous.edges != edges:
         version += 1
     return Skeleton(regions=regions, edges=edges, version=version)
+
+
+# -- the codec: a skeleton to and from its message ------------------------------------------------
+
+RegionView = tuple[float, np.ndarray]  # the view a region was built around: heading (rad), float32 ranges
+
+
+def to_message(skeleton: Skeleton, run_id: str, views: Callable[[int], RegionView | None] | None = None, *,
+               step: int = 0, sim_time_s: float = 0.0, final: bool = False, laser=None) -> SkeletonUpdate:
+    """The skeleton as a `SkeletonUpdate`. `views(step)` gives the view at the decision point a
+    region was built around (None: the region travels without one); `laser` (anything with
+    `angle_min`, `angle_increment` and `range_max`, e.g. a `View`) says how those views' beams
+    are laid out; `step` and `sim_time_s` date the update."""
+    regions = []
+    for r in skeleton.regions:
+        view = views(r.step) if views is not None else None
+        if view is None:
+            regions.append(RegionMsg(r.x, r.y, r.radius, r.passage, step=r.step))
+        else:
+            theta, ranges = view
+            regions.append(RegionMsg(r.x, r.y, r.radius, r.passage, theta, ranges.astype("<f4").tobytes(), r.step))
+    return SkeletonUpdate(
+        run_id=run_id, version=skeleton.version, step=step, sim_time_s=sim_time_s, final=final, regions=regions,
+        edges=[EdgeMsg(e.a, e.b, e.distance, *e.endpoint_a, *e.endpoint_b) for e in skeleton.edges.values()],
+        angle_min=float(laser.angle_min) if laser is not None else 0.0,
+        angle_increment=float(laser.angle_increment) if laser is not None else 0.0,
+        range_max=float(laser.range_max) if laser is not None else 0.0)
+
+
+def from_message(msg: SkeletonUpdate) -> tuple[Skeleton, list[RegionView | None]]:
+    """The skeleton a message carries, and each region's view (None for a region sent without
+    one), in the order of the regions. The ranges are copies: the skeleton outlives the payload."""
+    regions = [Region(r.x, r.y, r.radius, r.passage, r.step) for r in msg.regions]
+    edges = {(e.a, e.b): Edge(e.a, e.b, e.distance, (e.ax, e.ay), (e.bx, e.by)) for e in msg.edges}
+    views = [(r.theta, np.frombuffer(r.ranges, dtype="<f4").copy()) if r.ranges else None for r in msg.regions]
+    return Skeleton(regions=regions, edges=edges, version=msg.version), views

@@ -11,7 +11,7 @@ import time
 
 import numpy as np
 
-from services.explorer.node import skeleton_message
+from services.explorer.core import skeleton_message
 from services.explorer.run import run_exploration
 from services.simulator.bench import sample_free_poses
 from services.simulator.client import LocalSim

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import networkx as nx
 import numpy as np
 
+from services.explorer.skeleton import from_message
 from shared.config import PlannerConfig
 from shared.geometry import wrap_angle
 from shared.messages import SkeletonUpdate
@@ -46,17 +47,18 @@ class SkeletonModel:
 
     @classmethod
     def from_update(cls, msg: SkeletonUpdate) -> "SkeletonModel":
-        centres = np.array([[r.x, r.y, r.radius] for r in msg.regions], dtype=np.float64).reshape(-1, 3)
-        ranges = [np.frombuffer(r.ranges, dtype="<f4") if r.ranges else None for r in msg.regions]
+        skeleton, views = from_message(msg)
+        centres = skeleton.centres()
         edges = {}
         g = nx.Graph()
         g.add_nodes_from(range(len(centres)))
-        for e in msg.edges:
-            edges[(e.a, e.b)] = (e.distance, (e.ax, e.ay), (e.bx, e.by))
+        for (a, b), e in skeleton.edges.items():
+            edges[(a, b)] = (e.distance, e.endpoint_a, e.endpoint_b)
             # through the regions: centre -> endpoint -> transition -> endpoint -> centre
-            cost = centres[e.a, 2] + e.distance + centres[e.b, 2]
-            g.add_edge(e.a, e.b, cost=cost)
-        return cls(msg.version, centres, np.array([r.theta for r in msg.regions]), ranges,
+            cost = centres[a, 2] + e.distance + centres[b, 2]
+            g.add_edge(a, b, cost=cost)
+        thetas = np.array([v[0] if v is not None else 0.0 for v in views])  # a region without a view is never seen
+        return cls(msg.version, centres, thetas, [v[1] if v is not None else None for v in views],
                    msg.angle_min, msg.angle_increment, edges, g)
 
     def containing(self, p: tuple[float, float]) -> int | None:

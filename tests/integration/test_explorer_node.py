@@ -5,7 +5,7 @@ import threading
 
 import pytest
 
-from services.explorer.node import skeleton_message
+from services.explorer.core import skeleton_message
 from services.explorer.run import run_exploration
 from services.simulator.client import LocalSim
 from services.simulator.core import Simulator
