@@ -10,7 +10,6 @@ that is not bad input, and sending it would be a different test).
 
 from __future__ import annotations
 
-import dataclasses
 import random
 from typing import Iterator
 
@@ -156,8 +155,3 @@ def garbage(msg, n: int, seed: int = 0) -> list[tuple[str, bytes]]:
         except MessageError:
             out.append((kind, payload))
     return out
-
-
-def template(cls):
-    """A valid message of `cls` to mutate (`dataclasses.replace` it for other values)."""
-    return dataclasses.replace(cls) if dataclasses.is_dataclass(cls) and not isinstance(cls, type) else cls

@@ -111,10 +111,6 @@ class World:
     def height_m(self) -> float:
         return self.bounds[3] - self.bounds[1]
 
-    def with_start(self, start: StartPose) -> "World":
-        return World(self.name, self.segments, start, self.bounds, self.targets,
-                     self.areas, self.laser, self.source)
-
 
 def bounds_of(segments: np.ndarray, margin: float = 0.0) -> tuple[float, float, float, float]:
     xs = np.concatenate([segments[:, 0], segments[:, 2]])

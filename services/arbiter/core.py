@@ -1,8 +1,10 @@
-"""The voting arbiter (FORR, IV). Pure: a situation and the advisors in, one decision out.
+"""The voting arbiter (FORR, IV). Pure: the advisors' rulings and comments in, one decision out.
 
-Tier 1 decides if it can: advisors are consulted in order, their vetoes accumulate, and the
-first mandate not vetoed is the decision. Otherwise every tier-3 advisor comments on every
-surviving action; each advisor's comments are normalised to [0, 10] (its lowest to 0, its
+The panel (`services/advisors/panel.py`) gathers the advice: the tier-1 rulings in order up to
+the first mandate the vetoes so far leave standing, else every ruling and every tier-3 comment.
+Tier 1 decides if it can: the rulings are taken in order, their vetoes accumulate, and the
+first mandate not vetoed is the decision. Otherwise the tier-3 comments on the surviving
+actions decide; each advisor's comments are normalised to [0, 10] (its lowest to 0, its
 highest to 10, all-equal to 0), weighted, summed, and the highest total wins; ties are broken
 by a seeded generator, so the same seed makes the same choices. With no surviving move (nothing,
 or only the pause, survived) the robot pauses, and escapes if it is still stuck on the next
@@ -15,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from services.advisors.base import Advisor, Ruling, Situation
+from services.advisors.base import Ruling
 from shared.messages import Action
 
 
@@ -41,14 +43,6 @@ class Arbiter:
     def __init__(self, seed: int = 0):
         self.rng = np.random.default_rng(seed)
         self.stuck = 0  # consecutive decisions with no surviving action
-
-    def decide(self, s: Situation, tier1: list[Advisor], tier3: list[tuple[Advisor, float]]) -> Decision:
-        """Consult every advisor on this situation, then resolve. Every tier-1 advisor rules and
-        every tier-3 advisor comments on every action, each decision, so advisors that keep state
-        see the same decisions however they are wired (in this process or as a service)."""
-        rulings = [(adv.name, adv.rule(s)) for adv in tier1]
-        comments = [(weight, np.asarray(adv.comment(s, s.actions), dtype=np.float64)) for adv, weight in tier3]
-        return self.resolve(s.actions, rulings, comments, len(s.config.actions.rotate_rad) - 1)
 
     def resolve(self, actions: list[Action], rulings: list[tuple[str, Ruling]],
                 comments: list[tuple[float, np.ndarray]], big_turn: int) -> Decision:

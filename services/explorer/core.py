@@ -103,7 +103,6 @@ class HLCExplorer:
         self._plan: Plan | None = None
         rot = np.asarray(config.actions.rotate_rad)
         self._big_turn = int(np.argmin(np.abs(rot - math.radians(45))))
-        self._small_turn = int(np.argmin(np.abs(rot - math.radians(15))))
 
     # -- the lock-step interface --------------------------------------------------------------
 

@@ -1,85 +1,115 @@
-"""The arbiter's tiers, normalisation and seeded tie-breaking, with stand-in advisors."""
+"""The arbiter's tiers, normalisation and seeded tie-breaking, with stand-in advisors.
+
+Each decision goes the way a run's does: the panel gathers the stand-ins' rulings and comments
+(`Panel.advise`), and the navigator hands them to the arbiter (`Navigator.decide`, which calls
+`Arbiter.resolve`).
+"""
 
 import numpy as np
 
-from services.advisors.base import Advisor, Ruling, Situation, action_set, predict
-from services.arbiter.core import Arbiter, normalise
+from services.advisors.base import Advisor, Ruling
+from services.advisors.panel import Panel
+from services.arbiter.core import Decision, normalise
+from services.arbiter.tasks import Navigator
 from services.simulator.core import Simulator
 from shared.config import Config
-from shared.messages import Action, Pose
+from shared.messages import Action, Pose, View
 
 from ..simulator.conftest import box_world
+
+TARGET = (20.0, 1.5)
 
 
 class Mandate(Advisor):
     tier = 1
 
-    def __init__(self, config, action, vetoes=()):
+    def __init__(self, config, action, vetoes=(), name="mandate"):
         super().__init__(config)
-        self.action, self.vetoes = action, frozenset(vetoes)
+        self.action, self.vetoes, self.name = action, frozenset(vetoes), name
+        self.consulted = 0
 
     def rule(self, s):
+        self.consulted += 1
         return Ruling(self.action, self.vetoes, "because")
 
 
 class Vote(Advisor):
-    def __init__(self, config, scores):
+    def __init__(self, config, scores, name="vote"):
         super().__init__(config)
-        self.scores = scores
+        self.scores, self.name = scores, name
 
     def comment(self, s, actions):
         return np.array([self.scores.get(a, 0.0) for a in actions])
 
 
-def situation() -> Situation:
+def navigator(tier1=(), tier3=(), seed: int = 0) -> tuple[Navigator, View]:
+    """A navigator at (5, 1.5) in a box, heading for TARGET, advised by the stand-ins only."""
     cfg = Config()
-    view = Simulator(box_world(), cfg).reset("t", Pose(5.0, 1.5, 0.0))
-    actions = action_set(cfg)
-    return Situation(view, (20.0, 1.5), cfg, actions, predict(view, actions, cfg))
+    world = box_world()
+    panel = Panel(cfg, world.bounds)
+    panel.tier1, panel.tier3 = list(tier1), list(tier3)
+    # the arbiter weighs the comments of the voters the config names (the stand-ins are not registered)
+    cfg.advisors.tier3, cfg.advisors.weights = [a.name for a, _ in tier3], [w for _, w in tier3]
+    nav = Navigator(cfg, panel.advise, seed=seed)
+    view = Simulator(world, cfg).reset("t", Pose(5.0, 1.5, 0.0))
+    nav.begin(TARGET, view)
+    return nav, view
 
 
-def test_the_first_surviving_mandate_decides():
-    s, cfg = situation(), Config()
+def decide(wired: tuple[Navigator, View]) -> Decision:
+    nav, view = wired
+    nav.decide(view)
+    return nav.last_decision
+
+
+def actions() -> list[Action]:
+    return navigator()[0].actions
+
+
+def test_the_first_surviving_mandate_decides_and_later_rules_are_not_consulted():
+    cfg = Config()
     fwd, left = Action("forward", 2), Action("left", 1)
-    vetoer = Mandate(cfg, None, vetoes=[fwd])
-    d = Arbiter().decide(s, [vetoer, Mandate(cfg, fwd), Mandate(cfg, left)], [])
-    assert d.tier == 1 and d.action == left  # forward was vetoed first, so the next mandate wins
+    vetoer, forward, turn = Mandate(cfg, None, vetoes=[fwd], name="a"), Mandate(cfg, fwd, name="b"), \
+        Mandate(cfg, left, name="c")
+    after = Mandate(cfg, Action("right", 0), name="d")
+    d = decide(navigator([vetoer, forward, turn, after]))
+    assert d.tier == 1 and d.action == left and d.advisor == "c"  # forward was vetoed first, so the next mandate wins
+    assert after.consulted == 0  # the panel stops at the mandate that decides
 
 
 def test_votes_are_normalised_per_advisor_and_weighted():
     assert np.allclose(normalise(np.array([2.0, 4.0, 3.0])), [0.0, 10.0, 5.0])
     assert np.allclose(normalise(np.array([7.0, 7.0])), [0.0, 0.0])
-    s, cfg = situation(), Config()
+    cfg = Config()
     a, b = Action("forward", 0), Action("forward", 1)
-    big = Vote(cfg, {a: 1000.0, b: 0.0})  # scale does not matter after normalising ...
-    small = Vote(cfg, {a: 0.0, b: 0.001})
-    d = Arbiter().decide(s, [], [(big, 1.0), (small, 3.0)])  # ... weights do
+    big = Vote(cfg, {a: 1000.0, b: 0.0}, name="big")  # scale does not matter after normalising ...
+    small = Vote(cfg, {a: 0.0, b: 0.001}, name="small")
+    d = decide(navigator(tier3=[(big, 1.0), (small, 3.0)]))  # ... weights do
     assert d.tier == 3 and d.action == b
 
 
 def test_ties_break_the_same_way_for_the_same_seed():
-    s, cfg = situation(), Config()
+    cfg = Config()
     flat = Vote(cfg, {})
-    picks = [Arbiter(seed=5).decide(s, [], [(flat, 1.0)]).action for _ in range(3)]
+    picks = [decide(navigator(tier3=[(flat, 1.0)], seed=5)).action for _ in range(3)]
     assert picks[0] == picks[1] == picks[2]
-    others = {Arbiter(seed=k).decide(s, [], [(flat, 1.0)]).action for k in range(12)}
+    others = {decide(navigator(tier3=[(flat, 1.0)], seed=k)).action for k in range(12)}
     assert len(others) > 1  # the seed really does choose
 
 
 def test_no_surviving_action_pauses_then_escapes():
-    s, cfg = situation(), Config()
-    everything = Mandate(cfg, None, vetoes=s.actions)
-    arb = Arbiter()
-    first = arb.decide(s, [everything], [])
-    second = arb.decide(s, [everything], [])
+    cfg = Config()
+    everything = Mandate(cfg, None, vetoes=actions())
+    nav = navigator([everything])
+    first, second = decide(nav), decide(nav)
     assert first.tier == 0 and first.action == Action("pause", 0)
     assert second.tier == 0 and second.action.kind == "left"
 
 
 def test_a_robot_left_only_the_pause_escapes_instead_of_pausing_forever():
-    s, cfg = situation(), Config()
-    all_moves = Mandate(cfg, None, vetoes=[a for a in s.actions if a.kind != "pause"])
-    arb = Arbiter()
-    decisions = [arb.decide(s, [all_moves], []) for _ in range(3)]
+    cfg = Config()
+    all_moves = Mandate(cfg, None, vetoes=[a for a in actions() if a.kind != "pause"])
+    nav = navigator([all_moves])
+    decisions = [decide(nav) for _ in range(3)]
     assert decisions[0].action == Action("pause", 0)
     assert all(d.tier == 0 and d.action.kind == "left" for d in decisions[1:])
