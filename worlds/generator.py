@@ -18,8 +18,9 @@ How a floor is made:
    millimetre jitter and occasional centimetre steps, as real CAD walls come.
 4. Posts go into some hallways and the large rooms: squares, or 24-48-sided round pillars.
 5. The floor is checked for the body: from the start, with the body's radius, every room and
-   every target must be reachable and the building must not leak. Failing rooms get another
-   door; a floor that still fails is redrawn from the same random stream.
+   every target must be reachable (`worlds.reach.body_space`, the same test `semaforr world
+   reach` makes) and the building must not leak. Failing rooms get another door; a floor that
+   still fails is redrawn from the same random stream.
 
 Everything random comes from one `numpy.random.default_rng(seed)`, so a seed is a floor.
 Ground truth (hallway, room and doorway rectangles) is returned in `World.areas`;
@@ -40,7 +41,8 @@ from scipy.spatial import cKDTree
 from shared.geometry import cell_centre
 
 from .model import Area, StartPose, World, clean_segments
-from .raster import reachable_free
+from .raster import leaks, wall_samples
+from .reach import BodySpace, body_space
 
 HALL0 = 1_000_000  # labels >= HALL0 are hallways, 1.. are rooms, 0 is solid (closet, core)
 OUT = -1           # outside the building
@@ -85,7 +87,7 @@ class OfficeOptions:
     room_target_share: float = 0.8
     target_clearance_m: float = 0.5
     body_radius_m: float = 0.4     # Freight's 0.8 m body
-    check_resolution_m: float = 0.1
+    check_resolution_m: float = 0.1  # the grid the floor is checked on for leaks
 
 
 def _r(v: float) -> float:
@@ -794,16 +796,6 @@ def _post(rng, x: float, y: float, size: float, round_: bool, opt: OfficeOptions
     return np.column_stack([px[:-1], py[:-1], px[1:], py[1:]])
 
 
-def _samples(segs: np.ndarray, step: float) -> np.ndarray:
-    length = np.hypot(segs[:, 2] - segs[:, 0], segs[:, 3] - segs[:, 1])
-    n = np.maximum(2, np.ceil(length / step).astype(np.int64) + 1)
-    idx = np.repeat(np.arange(len(segs)), n)
-    off = np.concatenate([[0], np.cumsum(n)[:-1]])
-    t = (np.arange(idx.size) - off[idx]) / (n[idx] - 1)
-    return np.column_stack([segs[idx, 0] + t * (segs[idx, 2] - segs[idx, 0]),
-                            segs[idx, 1] + t * (segs[idx, 3] - segs[idx, 1])])
-
-
 def clearance_many(segments: np.ndarray, pts: np.ndarray) -> np.ndarray:
     """Exact distance from each point to the nearest wall segment, metres."""
     pts = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
@@ -841,7 +833,7 @@ def _start_pose(rng, plan: _Plan) -> StartPose:
 
 def _posts(rng, plan: _Plan, g: _Grid, walls: np.ndarray, doors: list[_Door], start: StartPose,
            large: set[int], n_hall: int, opt: OfficeOptions) -> list[np.ndarray]:
-    tree = cKDTree(_samples(walls, 0.05))
+    tree = cKDTree(wall_samples(walls, 0.05))
     door_xy = np.array([d.centre for d in doors]).reshape(-1, 2)
     placed: list[tuple[float, float]] = []
     posts = []
@@ -911,48 +903,7 @@ def _posts(rng, plan: _Plan, g: _Grid, walls: np.ndarray, doors: list[_Door], st
     return posts
 
 
-@dataclass
-class _Reach:
-    mask: np.ndarray  # cells the body's centre can reach from the start
-    origin: tuple[float, float]
-    res: float
-
-    def at(self, x: float, y: float) -> bool:
-        i, j = int((x - self.origin[0]) / self.res), int((y - self.origin[1]) / self.res)
-        return 0 <= j < self.mask.shape[0] and 0 <= i < self.mask.shape[1] and bool(self.mask[j, i])
-
-    def near(self, x: float, y: float, radius: float) -> bool:
-        r = int(math.ceil(radius / self.res))
-        i, j = int((x - self.origin[0]) / self.res), int((y - self.origin[1]) / self.res)
-        sub = self.mask[max(0, j - r):j + r + 1, max(0, i - r):i + r + 1]
-        return bool(sub.any())
-
-
-def body_reach(world: World, body_radius: float = 0.4, resolution: float = 0.1) -> _Reach | None:
-    """Cells the body's centre reaches from the start, or None if the floor leaks outside.
-
-    Flood fill on `reachable_free`, keeping cells whose centre is at least
-    `body_radius - resolution / 2` from every wall: the body's centre may sit anywhere in
-    its cell, and this keeps a 0.85 m door open on a 0.1 m grid for a 0.8 m body.
-    """
-    free, origin = reachable_free(world, resolution)
-    if not free.any() or free[0].any() or free[-1].any() or free[:, 0].any() or free[:, -1].any():
-        return None
-    jj, ii = np.nonzero(free)
-    pts = np.column_stack([origin[0] + (ii + 0.5) * resolution, origin[1] + (jj + 0.5) * resolution])
-    tree = cKDTree(_samples(world.segments, 0.01))
-    d, _ = tree.query(pts, distance_upper_bound=body_radius + 0.1)
-    ok = np.zeros_like(free)
-    ok[jj, ii] = d >= body_radius - resolution / 2
-    labels, _ = ndimage.label(ok)
-    i = int((world.start.x - origin[0]) / resolution)
-    j = int((world.start.y - origin[1]) / resolution)
-    if labels[j, i] == 0:
-        return _Reach(np.zeros_like(ok), origin, resolution)
-    return _Reach(labels == labels[j, i], origin, resolution)
-
-
-def _targets(rng, world: World, reach: _Reach, room_rects: list[list[Rect]], hall_rects: list[Rect],
+def _targets(rng, world: World, reach: BodySpace, room_rects: list[list[Rect]], hall_rects: list[Rect],
              n_lists: int, n_per: int, opt: OfficeOptions) -> dict[str, list[tuple[float, float]]]:
     out = {}
     cm = opt.target_clearance_m
@@ -1001,8 +952,10 @@ def _realise(rng, plan: _Plan, opt: OfficeOptions, name: str, source: str,
         # Millimetres, as the native file keeps them, so the checked floor is the saved one.
         segs = clean_segments(np.round(np.vstack([walls] + posts), 3))
         world = World(name, segs, start, (0.0, 0.0, float(W), float(H)), source=source)
-        reach = body_reach(world, opt.body_radius_m, opt.check_resolution_m)
-        if reach is None or not reach.mask.any():
+        if leaks(world, opt.check_resolution_m):
+            return None
+        reach = body_space(world, opt.body_radius_m)
+        if not reach.mask.any():
             return None
         rooms = [int(r) for r in np.unique(g.lab[(g.lab > 0) & (g.lab < HALL0)])]
         rects = {r: _decompose(g.lab == r, g) for r in rooms}

@@ -12,6 +12,17 @@ from scipy import ndimage
 from .model import World
 
 
+def wall_samples(segments: np.ndarray, step: float) -> np.ndarray:
+    """(N, 2) points along every wall segment, both ends included, at most `step` apart."""
+    seg = segments
+    length = np.hypot(seg[:, 2] - seg[:, 0], seg[:, 3] - seg[:, 1])
+    n = np.maximum(2, np.ceil(length / step).astype(np.int64) + 1)
+    idx = np.repeat(np.arange(len(seg)), n)
+    offsets = np.concatenate([[0], np.cumsum(n)[:-1]])
+    t = (np.arange(idx.size) - offsets[idx]) / (n[idx] - 1)
+    return np.stack([seg[idx, 0] + t * (seg[idx, 2] - seg[idx, 0]), seg[idx, 1] + t * (seg[idx, 3] - seg[idx, 1])], 1)
+
+
 def wall_cells(world: World, resolution: float) -> tuple[np.ndarray, tuple[float, float]]:
     """Boolean grid (rows = y, cols = x) of cells any wall segment passes through.
 
@@ -22,14 +33,7 @@ def wall_cells(world: World, resolution: float) -> tuple[np.ndarray, tuple[float
     nx = int(np.ceil((xmax - xmin) / resolution)) + 1
     ny = int(np.ceil((ymax - ymin) / resolution)) + 1
     grid = np.zeros((ny, nx), dtype=bool)
-    seg = world.segments
-    length = np.hypot(seg[:, 2] - seg[:, 0], seg[:, 3] - seg[:, 1])
-    n = np.maximum(2, np.ceil(length / (resolution / 4)).astype(np.int64) + 1)
-    idx = np.repeat(np.arange(len(seg)), n)
-    offsets = np.concatenate([[0], np.cumsum(n)[:-1]])
-    t = (np.arange(idx.size) - offsets[idx]) / (n[idx] - 1)
-    x = seg[idx, 0] + t * (seg[idx, 2] - seg[idx, 0])
-    y = seg[idx, 1] + t * (seg[idx, 3] - seg[idx, 1])
+    x, y = wall_samples(world.segments, resolution / 4).T
     cx = np.clip(((x - xmin) / resolution).astype(np.int64), 0, nx - 1)
     cy = np.clip(((y - ymin) / resolution).astype(np.int64), 0, ny - 1)
     grid[cy, cx] = True
@@ -47,6 +51,13 @@ def reachable_free(world: World, resolution: float = 0.1) -> tuple[np.ndarray, t
     free = labels == labels[cy, cx]
     # A start outside every enclosure floods out to the bounding box: that is not a floor.
     return free, origin
+
+
+def leaks(world: World, resolution: float = 0.1) -> bool:
+    """Whether the free space around the start is not a floor: there is none, or it reaches the
+    edge of the footprint (the walls do not enclose the start)."""
+    free, _ = reachable_free(world, resolution)
+    return not free.any() or free[0].any() or free[-1].any() or free[:, 0].any() or free[:, -1].any()
 
 
 def free_area_m2(world: World, resolution: float = 0.1) -> float:

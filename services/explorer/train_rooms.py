@@ -51,8 +51,9 @@ from sklearn.tree import DecisionTreeClassifier
 from services.simulator.core import Simulator
 from shared.config import Config
 from shared.messages import Pose
-from worlds.generator import (TRUTH_DOORWAY, TRUTH_HALLWAY, TRUTH_NONE, TRUTH_ROOM, body_reach, clearance_many,
+from worlds.generator import (TRUTH_DOORWAY, TRUTH_HALLWAY, TRUTH_NONE, TRUTH_ROOM, clearance_many,
                               generate_office, truth_grid)
+from worlds.reach import body_space
 
 from .features import FEATURE_NAMES, view_features
 from .rooms import Condition, RoomClassifier, RoomRule, rules_document
@@ -119,8 +120,8 @@ def floor_views(floor: Floor, n: int, seed: int, cfg: Config) -> Views:
     """`n` views from poses the body can occupy on one floor, headings uniform, seeded."""
     world = generate_office(floor.seed, floor.width_m, floor.height_m, **floor.options)
     radius = cfg.robot.radius_m
-    reach = body_reach(world, radius, 0.1)
-    if reach is None or not reach.mask.any():
+    reach = body_space(world, radius)
+    if not reach.mask.any():
         raise RuntimeError(f"floor {floor.seed}: no space the body reaches")
     jj, ii = np.nonzero(reach.mask)
     labels, (tx, ty) = truth_grid(world, 0.1)
@@ -129,10 +130,10 @@ def floor_views(floor: Floor, n: int, seed: int, cfg: Config) -> Views:
     poses = np.empty((0, 3))
     while len(poses) < n:
         k = rng.integers(len(jj), size=2 * n)
-        x = reach.origin[0] + (ii[k] + rng.random(k.size)) * reach.res
-        y = reach.origin[1] + (jj[k] + rng.random(k.size)) * reach.res
+        x = reach.origin[0] + (ii[k] + rng.random(k.size)) * reach.resolution
+        y = reach.origin[1] + (jj[k] + rng.random(k.size)) * reach.resolution
         th = rng.uniform(-np.pi, np.pi, k.size)
-        # The reach grid keeps cells within half a cell of the body's radius: check exactly.
+        # The body space holds cells whose centre clears the radius, not every point in them: check exactly.
         ok = clearance_many(world.segments, np.column_stack([x, y])) >= radius + 1e-6
         poses = np.vstack([poses, np.column_stack([x, y, th])[ok]])
     poses = poses[:n]

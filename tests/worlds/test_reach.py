@@ -15,3 +15,16 @@ def test_a_doorway_narrower_than_the_body_keeps_the_far_room_out_of_reach():
     assert reachable(body_space(rooms(0.85), 0.4), far) == [True]   # 2.5 cm to spare each side
     assert reachable(body_space(rooms(0.78), 0.4), far) == [False]  # 1 cm too narrow
     assert reachable(body_space(rooms(0.85), 0.4), [(-5.0, 5.0)]) == [False]  # outside the walls
+
+
+def test_near_finds_what_a_search_over_every_reachable_centre_finds():
+    segs = [[0, 0, 8, 0], [8, 0, 8, 6], [8, 6, 0, 6], [0, 6, 0, 0], [4, 0, 4, 2.5], [4, 3.5, 4, 6], [2, 2, 2.6, 2.6]]
+    space = body_space(World("box", np.array(segs, float), StartPose(1, 1, 0), (0, 0, 8, 6)), 0.4, 0.05)
+    rows, cols = np.nonzero(space.mask)
+    centres = np.stack([space.origin[0] + (cols + 0.5) * 0.05, space.origin[1] + (rows + 0.5) * 0.05], 1)
+    rng = np.random.default_rng(2)
+    for x, y, within in zip(rng.uniform(-1, 9, 300), rng.uniform(-1, 7, 300), rng.uniform(0.0, 1.5, 300)):
+        slow = bool((np.hypot(centres[:, 0] - x, centres[:, 1] - y) <= within).any())
+        assert space.near(x, y, within) == slow, (x, y, within)
+        assert reachable(space, [(x, y)], within) == [slow]
+    assert space.at(1.0, 1.0) and not space.at(0.1, 0.1) and not space.at(-3.0, 1.0)
