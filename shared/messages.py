@@ -35,6 +35,22 @@ class MessageError(ValueError):
         super().__init__(f"{kind}.{field_name}: {problem}" if field_name else f"{kind}: {problem}")
 
 
+def _at_least(kind: str, name: str, value: int | float, low: int | float) -> None:
+    if value < low:
+        raise MessageError(kind, name, f"must be >= {low}, got {value}")
+
+
+def _whole(kind: str, where: str, raw: bytes, size: int, what: str) -> None:
+    """`raw` must hold whole items of `size` bytes (`what` names them in the error)."""
+    if len(raw) % size:
+        raise MessageError(kind, where, f"{len(raw)} bytes is not {what}")
+
+
+def _finite(kind: str, where: str, raw: bytes, dtype: str) -> None:
+    if raw and not np.isfinite(np.frombuffer(raw, dtype=dtype)).all():
+        raise MessageError(kind, where, "contains NaN or infinite values")
+
+
 ACTION_KINDS = ("forward", "left", "right", "pause")
 
 
@@ -100,17 +116,14 @@ class View:
         return self.angle_min + self.angle_increment * np.arange(self.beams)
 
     def check(self) -> None:
-        if self.step < 0:
-            raise MessageError(self.KIND, "step", f"must be >= 0, got {self.step}")
-        if self.sim_time_s < 0:
-            raise MessageError(self.KIND, "sim_time_s", f"must be >= 0, got {self.sim_time_s}")
+        _at_least(self.KIND, "step", self.step, 0)
+        _at_least(self.KIND, "sim_time_s", self.sim_time_s, 0)
         if self.angle_increment <= 0:
             raise MessageError(self.KIND, "angle_increment", f"must be > 0, got {self.angle_increment}")
         if not 0 <= self.range_min < self.range_max:
             raise MessageError(self.KIND, "range_max", f"need 0 <= range_min < range_max, got "
                                f"{self.range_min}, {self.range_max}")
-        if len(self.ranges) % 4:
-            raise MessageError(self.KIND, "ranges", f"{len(self.ranges)} bytes is not a whole number of float32")
+        _whole(self.KIND, "ranges", self.ranges, 4, "a whole number of float32")
         n = self.beams
         if n == 0 or n > MAX_BEAMS:
             raise MessageError(self.KIND, "ranges", f"{n} beams (expected 1..{MAX_BEAMS})")
@@ -118,10 +131,8 @@ class View:
         if expected != n:
             raise MessageError(self.KIND, "ranges", f"{n} beams, but angle_min/angle_max/angle_increment "
                                f"describe {expected}")
-        r = self.ranges_array()
-        if not np.isfinite(r).all():
-            raise MessageError(self.KIND, "ranges", "contains NaN or infinite values")
-        if (r < 0).any():
+        _finite(self.KIND, "ranges", self.ranges, "<f4")
+        if (self.ranges_array() < 0).any():
             raise MessageError(self.KIND, "ranges", "contains negative ranges")
 
 
@@ -148,8 +159,7 @@ class ActRequest:
     action: Action
 
     def check(self) -> None:
-        if self.step < 0:
-            raise MessageError(self.KIND, "step", f"must be >= 0, got {self.step}")
+        _at_least(self.KIND, "step", self.step, 0)
 
 
 @dataclass(frozen=True)
@@ -255,10 +265,11 @@ class SkeletonUpdate:
         for k, r in enumerate(self.regions):
             if r.radius <= 0:
                 raise MessageError(self.KIND, f"regions[{k}].radius", f"must be > 0, got {r.radius}")
-            if len(r.ranges) % 4 or len(r.ranges) > 4 * MAX_BEAMS:
-                raise MessageError(self.KIND, f"regions[{k}].ranges", f"{len(r.ranges)} bytes is not a float32 scan")
-            if r.ranges and not np.isfinite(np.frombuffer(r.ranges, dtype="<f4")).all():
-                raise MessageError(self.KIND, f"regions[{k}].ranges", "contains NaN or infinite values")
+            where = f"regions[{k}].ranges"
+            _whole(self.KIND, where, r.ranges, 4, "a float32 scan")
+            if len(r.ranges) > 4 * MAX_BEAMS:
+                raise MessageError(self.KIND, where, f"{len(r.ranges)} bytes is not a float32 scan")
+            _finite(self.KIND, where, r.ranges, "<f4")
 
 
 @dataclass(frozen=True)
@@ -322,10 +333,8 @@ class AdviseRequest:
     def check(self) -> None:
         if self.step < 0 or self.next_waypoint < 0 or self.step_in_task < 0:
             raise MessageError(self.KIND, "step", "step, next_waypoint and step_in_task must be >= 0")
-        if len(self.regions) % 24:
-            raise MessageError(self.KIND, "regions", f"{len(self.regions)} bytes is not (x, y, radius) float64 triples")
-        if self.regions and not np.isfinite(np.frombuffer(self.regions, dtype="<f8")).all():
-            raise MessageError(self.KIND, "regions", "contains NaN or infinite values")
+        _whole(self.KIND, "regions", self.regions, 24, "(x, y, radius) float64 triples")
+        _finite(self.KIND, "regions", self.regions, "<f8")
 
 
 @dataclass(frozen=True)
@@ -360,10 +369,8 @@ class AdviseReply:
 
     def check(self) -> None:
         for k, c in enumerate(self.comments):
-            if len(c.values) % 8:
-                raise MessageError(self.KIND, f"comments[{k}].values", f"{len(c.values)} bytes is not float64s")
-            if c.values and not np.isfinite(np.frombuffer(c.values, dtype="<f8")).all():
-                raise MessageError(self.KIND, f"comments[{k}].values", "contains NaN or infinite values")
+            _whole(self.KIND, f"comments[{k}].values", c.values, 8, "float64s")
+            _finite(self.KIND, f"comments[{k}].values", c.values, "<f8")
 
 
 @dataclass(frozen=True)
@@ -404,10 +411,8 @@ class HistoryRequest:
     last_step: int = -1
 
     def check(self) -> None:
-        if self.first_step < 0:
-            raise MessageError(self.KIND, "first_step", f"must be >= 0, got {self.first_step}")
-        if self.last_step < -1:
-            raise MessageError(self.KIND, "last_step", f"must be >= -1, got {self.last_step}")
+        _at_least(self.KIND, "first_step", self.first_step, 0)
+        _at_least(self.KIND, "last_step", self.last_step, -1)
 
 
 @dataclass(frozen=True)
