@@ -19,7 +19,7 @@ REACH_SLACK_M = 0.3  # a point is reachable when the body's free run gets this c
 
 
 def bearing(x: float, y: float, theta: float, point: tuple[float, float]) -> float:
-    """Angle of `point` seen from (x, y) facing `theta`, in (-pi, pi]."""
+    """Angle of `point` seen from (x, y) facing `theta`, in [-pi, pi) (`wrap_angle`)."""
     return wrap_angle(math.atan2(point[1] - y, point[0] - x) - theta)
 
 
