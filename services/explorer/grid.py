@@ -40,8 +40,9 @@ class PassageGrid:
         return cell_centre(self.x0, c[0], self.cell), cell_centre(self.y0, c[1], self.cell)
 
     def centres(self, cells: np.ndarray) -> np.ndarray:
-        """(N, 2) x, y of the centres of cells given as rows (i, j, ...)."""
-        cells = np.asarray(cells).reshape(len(cells), -1)
+        """(N, 2) x, y of the centres of cells given as rows (i, j, ...), as `passage_cells` and
+        `obstructed_cells` give them (none: (0, 2))."""
+        cells = np.asarray(cells)
         return np.stack([cell_centre(self.x0, cells[:, 0], self.cell), cell_centre(self.y0, cells[:, 1], self.cell)], 1)
 
     def label(self, c: tuple[int, int]) -> int:

@@ -202,3 +202,11 @@ def test_grow_regions_never_makes_overlapping_regions():
     # a decision point already inside a region adds none
     inside = np.array([[regions[0].x, regions[0].y, 5.0]])
     assert grow_regions(regions, inside, 4, 0.5, 3.0) == regions
+
+
+def test_cell_centres_of_an_empty_grid_are_an_empty_list_of_points():
+    grid = PassageGrid((0.0, 0.0, 5.0, 4.0))
+    assert grid.centres(grid.passage_cells()).shape == (0, 2)  # the first views of a run label nothing yet
+    grid.labels[2, 3], grid.labels[0, 1] = 4, -1
+    assert grid.centres(grid.passage_cells()).tolist() == [[2.5, 3.5]]
+    assert grid.centres(grid.obstructed_cells()).tolist() == [[0.5, 1.5]]
