@@ -410,7 +410,7 @@ def profile_names() -> list[str]:
     return sorted(p.stem for p in PROFILES_DIR.glob("*.yaml"))
 
 
-def _read_yaml(path: str | Path, what: str) -> dict:
+def _read_yaml(path: str | Path, what: str):
     try:
         with open(path, encoding="utf-8") as fh:
             data = yaml.safe_load(fh) or {}
@@ -420,8 +420,6 @@ def _read_yaml(path: str | Path, what: str) -> dict:
         raise ConfigError(f"{path}: a directory, not a {what}") from None
     except yaml.YAMLError as exc:
         raise ConfigError(f"{path}: not valid YAML: {_one_line(exc)}") from None
-    if not isinstance(data, dict):
-        raise ConfigError(f"{path}: expected a mapping at the top level, got {type(data).__name__}")
     return data
 
 

@@ -28,6 +28,8 @@ from typing import ClassVar
 
 import numpy as np
 
+
+from shared.geometry import wrap_angle
 from shared.messages import Action, View
 from shared.params import NoParams
 from shared.spatial import SpatialModel
@@ -153,7 +155,7 @@ def predict(view: View, actions: list[Action], body: Body) -> list[Outcome]:
                                moved, moved < want))
         elif a.kind in ("left", "right"):
             sign = 1.0 if a.kind == "left" else -1.0
-            th = (p.theta + sign * body.rotate_rad[a.size] + math.pi) % (2 * math.pi) - math.pi
+            th = wrap_angle(p.theta + sign * body.rotate_rad[a.size])
             out.append(Outcome(p.x, p.y, th, 0.0, False))
         else:
             out.append(Outcome(p.x, p.y, p.theta, 0.0, False))

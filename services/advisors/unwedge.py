@@ -25,11 +25,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from shared.geometry import wrap_angle
 from shared.params import doc
 
 from .base import Rule, Ruling, Situation
 from .registry import register
-from ._steer import bearing, free_toward, in_field, turn_angle, wrap
+from ._steer import bearing, free_toward, in_field, turn_angle
 
 @register("Unwedge")
 class Unwedge(Rule):
@@ -120,7 +121,7 @@ class Unwedge(Rule):
                     self.facing_out = out
                     return move
             else:
-                turn = min(turns, key=lambda a: abs(wrap(b - turn_angle(s, a))))
+                turn = min(turns, key=lambda a: abs(wrap_angle(b - turn_angle(s, a))))
                 return Ruling(mandate=turn, reason=f"wedged: turn {math.degrees(b):+.0f} deg toward where it came from")
         move = self._forward(s, math.inf)
         if move is not None:

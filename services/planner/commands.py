@@ -19,7 +19,7 @@ def cmd_planner(args) -> int:
 
 def cmd_explain(args) -> int:
     """Explore, plan from --from to --to on the skeleton, and say the plan as directions."""
-    from services.explorer.node import skeleton_message
+    from services.explorer.core import skeleton_message
     from services.explorer.run import run_exploration
     from services.simulator.client import LocalSim
     from services.simulator.core import Simulator
@@ -44,11 +44,9 @@ def cmd_explain(args) -> int:
     if plan is None:
         print("No plan: the skeleton does not connect these two points.")
         return 1
-    sk = core.skeleton
-
     def passage_of(x: float, y: float):
-        k = sk.region_at(x, y)
-        return sk.regions[k].passage if k is not None and sk.regions[k].passage > 0 else None
+        r = core.skeleton.region_at(x, y, explored=True)
+        return r.passage if r is not None else None
 
     for line in directions([start, *plan.waypoints, goal], None, passage_of):
         print(line)
