@@ -52,6 +52,16 @@ def turn_angle(s: Situation, action: Action) -> float:
     return 0.0
 
 
+def next_unvisited(s: Situation) -> int:
+    """Index of the plan's first waypoint from `next_waypoint` on that the robot is not standing
+    at (within `waypoint_visited_m` counts as visited); len(waypoints) when none is left."""
+    p, k = s.pose, max(0, s.next_waypoint)
+    while k < len(s.waypoints) and math.hypot(s.waypoints[k][0] - p.x,
+                                              s.waypoints[k][1] - p.y) <= s.waypoint_visited_m:
+        k += 1
+    return k
+
+
 def visible(s: Situation, point: tuple[float, float], slack_m: float) -> tuple[bool, float, float]:
     """(in sight and reachable, bearing, distance): the point lies within the laser's arc and the
     body's free run toward it reaches it (less `slack_m`)."""
@@ -82,3 +92,24 @@ def head_for(s: Situation, b: float, dist: float) -> tuple[Action | None, str]:
     fitting = [fa for fa in forwards if fa[0] <= dist + 1e-9]
     length, action = max(fitting, key=lambda fa: fa[0]) if fitting else min(forwards, key=lambda fa: fa[0])
     return action, f"{length:g} m toward it, {dist:.2f} m away"
+
+
+def visible_points(s: Situation, points: np.ndarray, slack_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """`visible` for many points at once: (in sight and reachable, bearings, distances). The
+    beam nearest each point's bearing is checked first: a beam that stops short of the point
+    stops the body short of it too, so only the points it passes cost a free-run query."""
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    p, v = s.pose, s.view
+    dx, dy = pts[:, 0] - p.x, pts[:, 1] - p.y
+    dist = np.hypot(dx, dy)
+    b = (np.arctan2(dy, dx) - p.theta + np.pi) % (2.0 * np.pi) - np.pi
+    seen = (b >= v.angle_min - 1e-9) & (b <= v.angle_max + 1e-9)
+    ranges = v.ranges_array()
+    if len(ranges):
+        beam = np.clip(np.rint((b - v.angle_min) / v.angle_increment).astype(int), 0, len(ranges) - 1)
+        seen &= ranges[beam] >= dist - slack_m
+    if seen.any():
+        k = np.flatnonzero(seen)
+        seen[k] = free_toward(s, b[k]) >= dist[k] - slack_m
+    seen |= dist < 1e-9
+    return seen, b, dist

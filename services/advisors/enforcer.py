@@ -7,14 +7,13 @@ that stops at each of them travels in 0.8 m steps.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from shared.params import doc
 
 from .base import Rule, Ruling, Situation
 from .registry import register
-from ._steer import head_for, visible
+from ._steer import head_for, next_unvisited, visible
 
 
 @register("Enforcer")
@@ -26,10 +25,7 @@ class Enforcer(Rule):
                                    "this close to it", ge=0, default=0.3)
 
     def rule(self, s: Situation) -> Ruling:
-        p, within = s.pose, s.waypoint_visited_m
-        k = max(0, s.next_waypoint)
-        while k < len(s.waypoints) and math.hypot(s.waypoints[k][0] - p.x, s.waypoints[k][1] - p.y) <= within:
-            k += 1
+        k = next_unvisited(s)
         if k >= len(s.waypoints):
             return Ruling()
         # the farthest of the next few waypoints in sight (a plan's waypoints lie about 1 m apart)

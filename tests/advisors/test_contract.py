@@ -99,7 +99,10 @@ def test_the_registry_refuses_a_name_twice(own_registry):
 def test_every_builtin_is_found_without_a_list_of_imports():
     assert registry.builtin_names() == sorted(["Unwedge", "Victory", "AvoidObstacles", "NotOpposite", "Enforcer",
                                                "FindAWay", "GetOut", "Greedy", "ElbowRoom", "BigStep", "Explorer",
-                                               "GoAround", "RegionLeaver", "Enter"])
+                                               "GoAround", "RegionLeaver", "Enter", "BehindYou", "Doorway",
+                                               "UnlikelyField", "UnlikelyFieldRotation", "ConveyLinear",
+                                               "ConveyRotation", "TrailerLinear", "TrailerRotation", "LeastAngle",
+                                               "LeastAngleRotation"])
 
 
 def test_one_class_runs_twice_under_two_names_with_parameters_of_its_own():

@@ -1,0 +1,98 @@
+"""The linear and rotation forms of a tier-3 advisor (the authors' catalogue: "each has a linear
+and a rotation form"), shared by UnlikelyField, Convey, Trailer and LeastAngle.
+
+A `TwoForms` voter judges only the actions of its form: the linear form forward moves, the
+rotation form turns. It scores those (`judge`) and gives every other action the *minimum* of
+its scores: its neutral comment.
+
+Why the minimum. The arbiter normalises each advisor's comments over the surviving actions, its
+lowest to 0 and its highest to 10. An action given the judged minimum normalises to 0, exactly
+what the authors' arbiter gives an action an advisor did not comment on, and the actions the
+advisor does not judge all get the same value, so it never moves the vote among them. The mean
+would also leave them tied, but it would rank them above the forward moves it likes least: a
+linear form would argue "turn rather than make this move", a judgement of turns it does not
+make. With the minimum a form only ever argues for the actions it judges, and the two forms of
+one advisor, run together with equal weights, push equally hard (10 for the best move, 10 for
+the best turn). When a form has no opinion (no model, nothing relevant in it) every action gets
+the same comment, which normalises to 0: no influence.
+
+Where an action leaves the robot, for a form to judge:
+- linear: the forward move's predicted outcome (`Situation.outcomes`, clipped at what the view
+  shows ahead);
+- rotation: the new heading, and the point the body could reach along it, up to a look-ahead
+  (the authors' code predicts a turn as "turn, then look ahead up to 1.6 m"). A heading outside
+  the laser's arc shows nothing: its point is the robot's own position.
+"""
+
+from __future__ import annotations
+
+from abc import abstractmethod
+from typing import ClassVar
+
+import numpy as np
+
+from shared.messages import Action
+
+from .base import Situation, Voter
+from ._steer import bearing, free_toward, in_field, outcomes_for, turn_angle
+
+LINEAR, ROTATION = "linear", "rotation"
+
+
+def judged_by(form: str, action: Action) -> bool:
+    return action.kind == "forward" if form == LINEAR else action.kind in ("left", "right")
+
+
+class TwoForms(Voter):
+    """A tier-3 voter in one of its two forms (`form`, set by each registered subclass)."""
+
+    form: ClassVar[str] = LINEAR
+
+    def comment(self, s: Situation, actions) -> np.ndarray:
+        out = np.zeros(len(actions))
+        mine = [k for k, a in enumerate(actions) if judged_by(self.form, a)]
+        if not mine:
+            return out
+        scores = self.judge(s, [actions[k] for k in mine])
+        if scores is None:
+            return out
+        scores = np.asarray(scores, dtype=np.float64)
+        out[:] = float(scores.min())  # neutral: see the module's docstring
+        out[mine] = scores
+        return out
+
+    @abstractmethod
+    def judge(self, s: Situation, actions: list[Action]) -> np.ndarray | None:
+        """One score per action of this form (all forward moves, or all turns), higher better;
+        None when the advisor has no opinion in this situation."""
+
+
+def turn_runs(s: Situation, actions: list[Action], look_ahead_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """(new headings, free runs): each turn's heading in the world frame, and how far the body
+    could travel along it in this view, capped at `look_ahead_m` (0 outside the laser's arc)."""
+    angles = np.array([turn_angle(s, a) for a in actions], dtype=np.float64)
+    run = np.zeros(len(actions))
+    seen = np.array([in_field(s, float(t)) for t in angles], dtype=bool)
+    if seen.any():
+        run[seen] = np.minimum(free_toward(s, angles[seen]), look_ahead_m)
+    return s.pose.theta + angles, run
+
+
+def ends(s: Situation, actions: list[Action], form: str, look_ahead_m: float) -> np.ndarray:
+    """(n, 2) where each action of the form leaves the robot: a forward move's predicted
+    outcome, or a turn's look-ahead point (`turn_runs`)."""
+    if form == LINEAR:
+        return np.array([(o.x, o.y) for o in outcomes_for(s, actions)], dtype=np.float64).reshape(-1, 2)
+    heading, run = turn_runs(s, actions, look_ahead_m)
+    p = s.pose
+    return np.stack([p.x + run * np.cos(heading), p.y + run * np.sin(heading)], axis=1)
+
+
+def toward(s: Situation, actions: list[Action], form: str, point: tuple[float, float]) -> np.ndarray:
+    """How well each action heads for `point`: a forward move scores minus its outcome's
+    distance from it, a turn minus the new heading's bearing error to it (radians)."""
+    if form == LINEAR:
+        e = ends(s, actions, form, 0.0)
+        return -np.hypot(e[:, 0] - point[0], e[:, 1] - point[1])
+    p = s.pose
+    return -np.array([abs(bearing(p.x, p.y, p.theta + turn_angle(s, a), point)) for a in actions])
