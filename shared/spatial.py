@@ -78,6 +78,16 @@ class Conveyors:
         top = int(self.counts.max()) if self.counts.size else 0
         return self.at(x, y) / top if top > 0 else 0.0
 
+    def strengths(self, xs, ys) -> np.ndarray:
+        """`strength` of many points at once (the advisors ask it of every action's end)."""
+        xs, ys = np.asarray(xs, dtype=np.float64), np.asarray(ys, dtype=np.float64)
+        top = int(self.counts.max()) if self.counts.size else 0
+        if top <= 0:
+            return np.zeros(np.broadcast(xs, ys).shape)
+        i, j = np.floor((xs - self.x0) / self.cell_m).astype(int), np.floor((ys - self.y0) / self.cell_m).astype(int)
+        inside = (i >= 0) & (i < self.counts.shape[0]) & (j >= 0) & (j < self.counts.shape[1])
+        return np.where(inside, self.counts[np.where(inside, i, 0), np.where(inside, j, 0)], 0) / top
+
 
 @dataclass
 class SpatialModel:

@@ -94,10 +94,12 @@ def head_for(s: Situation, b: float, dist: float) -> tuple[Action | None, str]:
     return action, f"{length:g} m toward it, {dist:.2f} m away"
 
 
-def visible_points(s: Situation, points: np.ndarray, slack_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def visible_points(s: Situation, points: np.ndarray, slack_m: float,
+                   beams_only: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """`visible` for many points at once: (in sight and reachable, bearings, distances). The
     beam nearest each point's bearing is checked first: a beam that stops short of the point
-    stops the body short of it too, so only the points it passes cost a free-run query."""
+    stops the body short of it too, so only the points it passes cost a free-run query (and
+    with `beams_only`, none does: in sight of the laser, the body's clearance not asked)."""
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
     p, v = s.pose, s.view
     dx, dy = pts[:, 0] - p.x, pts[:, 1] - p.y
@@ -108,7 +110,7 @@ def visible_points(s: Situation, points: np.ndarray, slack_m: float) -> tuple[np
     if len(ranges):
         beam = np.clip(np.rint((b - v.angle_min) / v.angle_increment).astype(int), 0, len(ranges) - 1)
         seen &= ranges[beam] >= dist - slack_m
-    if seen.any():
+    if seen.any() and not beams_only:
         k = np.flatnonzero(seen)
         seen[k] = free_toward(s, b[k]) >= dist[k] - slack_m
     seen |= dist < 1e-9

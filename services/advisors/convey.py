@@ -37,14 +37,18 @@ class _Convey(TwoForms):
         if conveyors is None or not conveyors.counts.size or int(conveyors.counts.max()) <= 0:
             return None
         if self.form == LINEAR:
-            return np.array([conveyors.strength(x, y) for x, y in ends(s, actions, LINEAR, 0.0)])
+            e = ends(s, actions, LINEAR, 0.0)
+            return conveyors.strengths(e[:, 0], e[:, 1])
         p, step = s.pose, conveyors.cell_m / 2.0
         heading, run = turn_runs(s, actions, self.params.look_ahead_m)
-        out = []
-        for h, d in zip(heading, run):
-            along = np.arange(step, d + 1e-9, step) if d >= step else np.zeros(1)
-            out.append(np.mean([conveyors.strength(p.x + u * np.cos(h), p.y + u * np.sin(h)) for u in along]))
-        return np.array(out)
+        # samples every half cell along each heading; a turn's samples beyond its free run are left out
+        along = step * np.arange(1, max(1, int(self.params.look_ahead_m / step + 1e-9)) + 1)
+        use = along[None, :] <= run[:, None] + 1e-9
+        got = conveyors.strengths(p.x + along[None, :] * np.cos(heading)[:, None],
+                                  p.y + along[None, :] * np.sin(heading)[:, None])
+        here = conveyors.strengths(p.x, p.y)
+        n = use.sum(axis=1)
+        return np.where(n > 0, (got * use).sum(axis=1) / np.maximum(n, 1), here)
 
 
 @register("ConveyLinear")

@@ -44,8 +44,9 @@ class Doorway(Rule):
                               default=2.5)
         ahead_rad: float = doc("... and within this angle of the heading", gt=0, le=math.pi / 2,
                                default=math.radians(30.0))
-        beyond_m: float = doc("a straight run passes the door when it reaches this far past the door's line", ge=0,
-                              default=0.5)
+        beyond_m: float = doc("a straight run passes the door when it reaches this far past the door's line (a "
+                              "learned door lies on its region's circle, where paths left it; the opening itself is "
+                              "often a little farther)", ge=0, default=1.0)
         shift_m: float = doc("the sides compared: the body's straight run from this far to the left and to the "
                              "right", gt=0, default=0.2)
         max_turn_rad: float = doc("reposition by a turn of at most this size", gt=0, le=math.pi,

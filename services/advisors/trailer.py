@@ -32,6 +32,9 @@ from ._model import markers
 from ._steer import visible_points
 
 
+_LAST: list = []  # [view, model, the rest it was asked about, the marker]: the decision asked last
+
+
 class _Trailer(TwoForms):
     @dataclass
     class Params:
@@ -42,26 +45,48 @@ class _Trailer(TwoForms):
                                    ge=0, default=0.3)
 
     def marker(self, s) -> tuple[float, float] | None:
-        """The marker to head for, or None."""
+        """The marker to head for, or None (both forms ask it of the same decision: kept once)."""
         if s.model is None or not s.model.trails:
             return None
+        key = (s.target, s.model.version, len(s.model.trails), s.body.radius_m, self.params)
+        if _LAST and _LAST[0] is s.view and _LAST[1] is s.model and _LAST[2] == key:
+            return _LAST[3]
+        found = self._marker(s)
+        _LAST[:] = [s.view, s.model, key, found]
+        return found
+
+    def _marker(self, s) -> tuple[float, float] | None:
         pts, trail, index = markers(s.model)
-        p, tx, ty = s.pose, *s.target
-        near = np.flatnonzero((np.abs(pts[:, 0] - p.x) <= self.params.within_m)
-                              & (np.abs(pts[:, 1] - p.y) <= self.params.within_m))
+        p, (tx, ty), prm = s.pose, s.target, self.params
+        dist = np.hypot(pts[:, 0] - p.x, pts[:, 1] - p.y)
+        near = np.flatnonzero((dist >= prm.min_distance_m) & (dist <= prm.within_m))
         if not len(near):
             return None
-        seen, _, dist = visible_points(s, pts[near], self.params.reach_slack_m)
-        ok = seen & (dist >= self.params.min_distance_m) & (dist <= self.params.within_m)
-        best, best_gap = None, math.hypot(tx - p.x, ty - p.y)  # it must lead nearer the target than here
-        for t in np.unique(trail[near[ok]]):
+        # each trail's markers in sight of the laser, farthest along first (toward the target's end)
+        beam, _, _ = visible_points(s, pts[near], prm.reach_slack_m, beams_only=True)
+        queue = {}
+        for k in near[beam]:
+            queue.setdefault(int(trail[k]), []).append(int(k))
+        for t, ks in queue.items():
             ms = s.model.trails[t].markers
-            ahead = 1 if math.hypot(ms[-1][0] - tx, ms[-1][1] - ty) <= math.hypot(ms[0][0] - tx, ms[0][1] - ty) else -1
-            mine = near[ok][trail[near[ok]] == t]
-            x, y = pts[mine[np.argmax(ahead * index[mine])]]
-            gap = math.hypot(x - tx, y - ty)
+            ahead = math.hypot(ms[-1][0] - tx, ms[-1][1] - ty) <= math.hypot(ms[0][0] - tx, ms[0][1] - ty)
+            ks.sort(key=lambda k: index[k], reverse=ahead)
+        # the body's clearance, asked of one candidate per trail at a time (the first usually passes)
+        chosen = {}
+        while queue:
+            heads = np.array([ks[0] for ks in queue.values()])
+            seen, _, _ = visible_points(s, pts[heads], prm.reach_slack_m)
+            for (t, ks), k, ok in zip(list(queue.items()), heads, seen):
+                if ok:
+                    chosen[t] = k
+                ks.pop(0)
+                if ok or not ks:
+                    del queue[t]
+        best, best_gap = None, math.hypot(tx - p.x, ty - p.y)  # it must lead nearer the target than here
+        for t, k in sorted(chosen.items()):
+            gap = math.hypot(pts[k, 0] - tx, pts[k, 1] - ty)
             if gap < best_gap:
-                best, best_gap = (float(x), float(y)), gap
+                best, best_gap = (float(pts[k, 0]), float(pts[k, 1])), gap
         return best
 
     def judge(self, s, actions):
