@@ -6,9 +6,11 @@ rotation form turns. It scores those (`judge`) and gives every other action the 
 its scores: its neutral comment.
 
 Why the minimum. The arbiter normalises each advisor's comments over the surviving actions, its
-lowest to 0 and its highest to 10. An action given the judged minimum normalises to 0, exactly
-what the authors' arbiter gives an action an advisor did not comment on, and the actions the
-advisor does not judge all get the same value, so it never moves the vote among them. The mean
+lowest to 0 and its highest to 10. An action given the judged minimum normalises to 0 (also
+when the judged action it likes least was vetoed: the rest then sit below every surviving one),
+which is what an action gets in FORR's sum from an advisor that did not comment on it, and the
+actions the advisor does not judge all get the same value, so it never moves the vote among
+them. The mean
 would also leave them tied, but it would rank them above the forward moves it likes least: a
 linear form would argue "turn rather than make this move", a judgement of turns it does not
 make. With the minimum a form only ever argues for the actions it judges, and the two forms of

@@ -27,11 +27,6 @@ from ._forms import LINEAR, ROTATION, TwoForms, ends, turn_runs
 
 
 class _Convey(TwoForms):
-    @dataclass
-    class Params:
-        look_ahead_m: float = doc("rotation form: a turn is judged along the body's free run in its new heading, "
-                                  "up to this far", gt=0, default=4.0)
-
     def judge(self, s, actions):
         conveyors = s.model.conveyors if s.model is not None else None
         if conveyors is None or not conveyors.counts.size or int(conveyors.counts.max()) <= 0:
@@ -59,3 +54,8 @@ class ConveyLinear(_Convey):
 @register("ConveyRotation")
 class ConveyRotation(_Convey):
     form = ROTATION
+
+    @dataclass
+    class Params:
+        look_ahead_m: float = doc("a turn is judged along the body's free run in its new heading, up to this far",
+                                  gt=0, default=4.0)

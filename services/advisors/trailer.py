@@ -71,16 +71,16 @@ class _Trailer(TwoForms):
             ms = s.model.trails[t].markers
             ahead = math.hypot(ms[-1][0] - tx, ms[-1][1] - ty) <= math.hypot(ms[0][0] - tx, ms[0][1] - ty)
             ks.sort(key=lambda k: index[k], reverse=ahead)
-        # the body's clearance, asked of one candidate per trail at a time (the first usually passes)
+        # the body's clearance, asked of one candidate per trail at a time: the first usually passes,
+        # so this is one query, rarely two or three
         chosen = {}
         while queue:
-            heads = np.array([ks[0] for ks in queue.values()])
-            seen, _, _ = visible_points(s, pts[heads], prm.reach_slack_m)
-            for (t, ks), k, ok in zip(list(queue.items()), heads, seen):
+            heads = [(t, ks.pop(0)) for t, ks in queue.items()]
+            seen, _, _ = visible_points(s, pts[[k for _, k in heads]], prm.reach_slack_m)
+            for (t, k), ok in zip(heads, seen):
                 if ok:
                     chosen[t] = k
-                ks.pop(0)
-                if ok or not ks:
+                if ok or not queue[t]:
                     del queue[t]
         best, best_gap = None, math.hypot(tx - p.x, ty - p.y)  # it must lead nearer the target than here
         for t, k in sorted(chosen.items()):

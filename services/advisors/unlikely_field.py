@@ -34,8 +34,6 @@ class _UnlikelyField(TwoForms):
         margin_m: float = doc("a dead end repels from this far outside its circle", ge=0, default=1.0)
         avoid_weight: float = doc("metres of target distance a metre of depth in a dead end costs", ge=0,
                                   default=2.0)
-        look_ahead_m: float = doc("rotation form: a turn is judged at the body's free run along the new heading, "
-                                  "up to this far (authors' code: 1.6 m)", gt=0, default=1.6)
 
     def judge(self, s, actions):
         if s.model is None or len(s.regions) == 0:
@@ -45,7 +43,7 @@ class _UnlikelyField(TwoForms):
         dead = sorted(i for i in dead_ends(s.model) - theirs if 0 <= i < len(regions))
         if not dead:
             return None
-        e = ends(s, actions, self.form, self.params.look_ahead_m)
+        e = ends(s, actions, self.form, self.params.look_ahead_m if self.form == ROTATION else 0.0)
         pts = np.vstack([e, [[s.pose.x, s.pose.y]]])
         r = regions[dead]
         depth = r[:, 2][None, :] + self.params.margin_m - np.hypot(pts[:, None, 0] - r[None, :, 0],
@@ -65,3 +63,8 @@ class UnlikelyField(_UnlikelyField):
 @register("UnlikelyFieldRotation")
 class UnlikelyFieldRotation(_UnlikelyField):
     form = ROTATION
+
+    @dataclass
+    class Params(_UnlikelyField.Params):
+        look_ahead_m: float = doc("a turn is judged at the body's free run along its new heading, up to this far "
+                                  "(authors' code: 1.6 m)", gt=0, default=1.6)
