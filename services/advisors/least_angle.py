@@ -20,12 +20,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from shared.geometry import wrap_angle
 from shared.params import doc
 
 from .registry import register
 from ._forms import LINEAR, ROTATION, TwoForms, toward
 from ._regions import holding
-from ._steer import wrap
 
 
 class _LeastAngle(TwoForms):
@@ -48,7 +48,7 @@ class _LeastAngle(TwoForms):
         if not ways:
             return None
         goal = math.atan2(s.target[1] - p.y, s.target[0] - p.x)
-        return min(ways, key=lambda w: abs(wrap(math.atan2(w[1] - p.y, w[0] - p.x) - goal)))
+        return min(ways, key=lambda w: abs(wrap_angle(math.atan2(w[1] - p.y, w[0] - p.x) - goal)))
 
     def judge(self, s, actions):
         way = self.way_out(s)
