@@ -282,6 +282,20 @@ class NavigationConfig:
     actions_per_target: int = doc("V: a target fails if not reached within 750 actions", ge=1, default=750)
     reached_within_m: float = doc("a target counts as reached within this distance (authors' code: 1 m)",
                                   gt=0, default=1.0)
+    # the spatial model learned in travel (IV; the pieces are the authors' code's: services/arbiter/learning.py)
+    door_gap_m: float = doc("doors: exits of one region no more than this far apart along its circle are one door "
+                            "(ours: about the 0.8 m body of V plus a margin)", gt=0, default=1.0)
+    trail_margin_m: float = doc("trails: a marker sees the next when every beam across the body's width (robot."
+                                "radius_m either side of the line) reaches this far beyond it (ours: 0, the beam "
+                                "just reaches)", ge=0, default=0.0)
+    conveyor_cell_m: float = doc("conveyors: the grid over the footprint counting trail crossings (authors' code: "
+                                 "2 m cells)", gt=0, default=2.0)
+    merge_regions: bool = doc("IV, authors' code: once a target is done, regions that overlap are merged, each "
+                              "group kept as its largest. Off by default: it changes the skeleton; our regions "
+                              "never overlap (grow_regions shrinks each new one to its gap), so on, it merges "
+                              "only regions within navigation.merge_within_m of each other", default=False)
+    merge_within_m: float = doc("merged regions: circles closer than this count as overlapping (0: only true "
+                                "overlaps, which grow_regions never makes)", ge=0, default=0.0)
 
 
 @dataclass

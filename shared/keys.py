@@ -15,9 +15,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .messages import (ActRequest, AdviseReply, AdviseRequest, DecisionRecord, History, HistoryRequest, NodeStats,
-                       PlanRecord, PlanReply, PlanRequest, ResetRequest, SimReply, SkeletonRequest, SkeletonUpdate,
-                       View, WorldInfo)
+from .messages import (ActRequest, AdviseReply, AdviseRequest, DecisionRecord, History, HistoryRequest, ModelReply,
+                       NodeStats, PlanRecord, PlanReply, PlanRequest, ResetRequest, SimReply, SkeletonRequest,
+                       SkeletonUpdate, SpatialModelUpdate, View, WorldInfo)
 
 PREFIX = "semaforr"
 
@@ -80,7 +80,11 @@ TABLE: tuple[Key, ...] = (
     _k("advisors_stats", QUERYABLE, "advisors", reply=NodeStats),
     _k("advisors_alive", LIVELINESS, "advisors", note="token while the advisors serve"),
     _k("advisors_advice", PUBLISHER, "advisors", AdviseReply, note="every answer given, so a recording holds them"),
+    _k("advisors_learned", QUERYABLE, "advisors", SpatialModelUpdate, ModelReply,
+       note="the spatial model learned in travel, before the next advice -> ok, the version now held"),
     _k("arbiter_decision", PUBLISHER, "arbiter", DecisionRecord, note="every decision: tier, advisor, why"),
+    _k("arbiter_model", PUBLISHER, "arbiter", SpatialModelUpdate,
+       note="every version of the spatial model learned in travel (exits, doors, trails, conveyors)"),
     _k("arbiter_result", PUBLISHER, "arbiter", note="the run's JSON result (UTF-8), once at the end"),
     _k("arbiter_alive", LIVELINESS, "arbiter", note="token while the arbiter runs a task"),
     _k("arbiter_stats", QUERYABLE, "arbiter", reply=NodeStats),

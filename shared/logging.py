@@ -17,6 +17,10 @@ Layout (all in metres, world frame, y up):
 | `model/candidates`     | LineStrips2D   | the candidate list's stretches         |
 | `model/regions`        | Points2D       | skeleton regions (disc radius = region) |
 | `model/edges`          | LineStrips2D   | skeleton edges through their endpoints |
+| `model/exits`          | Points2D       | exits learned in travel (on region circles) |
+| `model/doors`          | Points2D       | doors: grouped exits (radius = half the arc) |
+| `model/trails`         | LineStrips2D   | each target's trail through its markers |
+| `model/conveyors`      | Boxes2D        | conveyor cells crossed by trails (alpha = count) |
 | `explorer/events`      | TextLog        | passages begun and ended, travel       |
 | `plan/waypoints`       | LineStrips2D   | the current target's plan (waypoints)  |
 | `plan/target`          | Points2D       | the current target                     |
@@ -48,6 +52,10 @@ CANDIDATE = "model/candidate"
 CANDIDATES = "model/candidates"
 REGIONS = "model/regions"
 EDGES = "model/edges"
+EXITS = "model/exits"
+DOORS = "model/doors"
+TRAILS = "model/trails"
+CONVEYORS = "model/conveyors"
 EXPLORER_EVENTS = "explorer/events"
 PLAN = "plan/waypoints"
 TARGET = "plan/target"
@@ -146,6 +154,28 @@ class Recording:
         r = np.asarray(regions, np.float32).reshape(-1, 3)
         self.rec.log(REGIONS, rr.Points2D(r[:, :2], radii=r[:, 2], colors=[(20, 160, 60, 90)]))
         self.rec.log(EDGES, rr.LineStrips2D(edges, colors=[(230, 120, 0)], radii=[0.06]))
+
+    def spatial_model(self, model) -> None:
+        """The spatial model learned in travel (`shared.spatial.SpatialModel`): exits, doors (a disc
+        as wide as the door), trails through their markers, and the conveyor cells trails crossed,
+        the busier the more opaque."""
+        if self.rec is None:
+            return
+        ex = np.array([[e.x, e.y] for e in model.exits], np.float32).reshape(-1, 2)
+        self.rec.log(EXITS, rr.Points2D(ex, radii=[0.12], colors=[(220, 40, 40)]))
+        dr = np.array([[d.x, d.y, max(0.15, d.width_m / 2)] for d in model.doors], np.float32).reshape(-1, 3)
+        self.rec.log(DOORS, rr.Points2D(dr[:, :2], radii=dr[:, 2], colors=[(240, 160, 0, 140)]))
+        self.rec.log(TRAILS, rr.LineStrips2D([np.asarray(t.markers, np.float32).reshape(-1, 2) for t in model.trails
+                                              if len(t.markers) >= 2], colors=[(120, 60, 200)], radii=[0.05]))
+        c = model.conveyors
+        if c is not None and c.counts.size and c.counts.max() > 0:
+            i, j = np.nonzero(c.counts)
+            n = c.counts[i, j]
+            centres = np.stack([c.x0 + (i + 0.5) * c.cell_m, c.y0 + (j + 0.5) * c.cell_m], axis=1).astype(np.float32)
+            alpha = (40 + 180 * n / n.max()).astype(np.uint8)
+            colours = np.stack([np.full_like(alpha, 60), np.full_like(alpha, 180), np.full_like(alpha, 220), alpha], 1)
+            self.rec.log(CONVEYORS, rr.Boxes2D(centers=centres, half_sizes=[[c.cell_m / 2, c.cell_m / 2]],
+                                               colors=colours))
 
     def plan(self, target: tuple[float, float], waypoints: list[tuple[float, float]]) -> None:
         if self.rec is None:

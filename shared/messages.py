@@ -425,10 +425,104 @@ class History:
     episode: str = ""  # a fresh id at every reset: journals resume only the episode they were written in
 
 
+@dataclass(frozen=True)
+class ExitMsg:
+    """Where a path left region `region` (a point on its circle) and the region it entered next
+    (-1: none before the path ended). Regions index the skeleton of the update's
+    `skeleton_version`."""
+
+    x: float
+    y: float
+    region: int
+    to: int = -1
+
+
+@dataclass(frozen=True)
+class DoorMsg:
+    """Neighbouring exits of one region grouped: the arc's middle point, its length along the
+    circle (metres) and its exits (indices into the update's `exits`)."""
+
+    region: int
+    x: float
+    y: float
+    width_m: float
+    exits: list[int] = dataclasses.field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class TrailMsg:
+    """One target's path cleaned to markers that each see the next: the target, and the markers
+    as float64 (x, y) pairs, first where the target began, last where it ended."""
+
+    tx: float
+    ty: float
+    markers: bytes = b""
+
+
+@dataclass(frozen=True)
+class SpatialModelUpdate:
+    """A full, versioned snapshot of the spatial model learned in travel beside the skeleton
+    (`shared.spatial`): exits, doors, trails and the conveyor grid (`counts`: int32 cells, nx
+    along x by ny along y, row-major, the cell (i, j) covering x0 + i * cell_m, y0 + j * cell_m).
+    A version per finished target; versions only grow."""
+
+    KIND: ClassVar[str] = "spatial_model"
+    VERSION: ClassVar[int] = 1
+    run_id: str
+    version: int
+    skeleton_version: int = 0
+    exits: list[ExitMsg] = dataclasses.field(default_factory=list)
+    doors: list[DoorMsg] = dataclasses.field(default_factory=list)
+    trails: list[TrailMsg] = dataclasses.field(default_factory=list)
+    x0: float = 0.0
+    y0: float = 0.0
+    cell_m: float = 2.0
+    nx: int = 0
+    ny: int = 0
+    counts: bytes = b""
+
+    def check(self) -> None:
+        if self.version < 0 or self.skeleton_version < 0:
+            raise MessageError(self.KIND, "version", "version and skeleton_version must be >= 0")
+        for k, e in enumerate(self.exits):
+            if e.region < 0 or e.to < -1:
+                raise MessageError(self.KIND, f"exits[{k}]", f"region {e.region} to {e.to}: need region >= 0, to >= -1")
+        for k, d in enumerate(self.doors):
+            if d.region < 0 or d.width_m < 0 or not d.exits:
+                raise MessageError(self.KIND, f"doors[{k}]", "needs a region >= 0, a width >= 0 and its exits")
+            if any(not 0 <= i < len(self.exits) or self.exits[i].region != d.region for i in d.exits):
+                raise MessageError(self.KIND, f"doors[{k}].exits", f"{d.exits} are not exits of region {d.region}")
+        for k, t in enumerate(self.trails):
+            if len(t.markers) % 16 or len(t.markers) > 16 * MAX_ITEMS:
+                raise MessageError(self.KIND, f"trails[{k}].markers", f"{len(t.markers)} bytes is not (x, y) float64s")
+            if t.markers and not np.isfinite(np.frombuffer(t.markers, dtype="<f8")).all():
+                raise MessageError(self.KIND, f"trails[{k}].markers", "contains NaN or infinite values")
+        if self.cell_m <= 0:
+            raise MessageError(self.KIND, "cell_m", f"must be > 0, got {self.cell_m}")
+        if self.nx < 0 or self.ny < 0 or self.nx * self.ny > MAX_ITEMS:
+            raise MessageError(self.KIND, "nx", f"a grid of {self.nx} x {self.ny} cells (at most {MAX_ITEMS})")
+        if len(self.counts) != 4 * self.nx * self.ny:
+            raise MessageError(self.KIND, "counts", f"{len(self.counts)} bytes for {self.nx} x {self.ny} int32 cells")
+        if self.counts and (np.frombuffer(self.counts, dtype="<i4") < 0).any():
+            raise MessageError(self.KIND, "counts", "contains negative counts")
+
+
+@dataclass(frozen=True)
+class ModelReply:
+    """The advisors' answer to a spatial model handed to them: taken (`ok`), the version now held."""
+
+    KIND: ClassVar[str] = "model_reply"
+    VERSION: ClassVar[int] = 1
+    ok: bool
+    version: int = -1
+    error: str = ""
+
+
 MESSAGES: dict[str, type] = {c.KIND: c for c in (Action, View, ResetRequest, ActRequest, SimReply, NodeStats,
                                                   SkeletonUpdate, SkeletonRequest, WorldInfo, PlanRequest,
                                                   PlanReply, AdviseRequest, AdviseReply, DecisionRecord,
-                                                  PlanRecord, HistoryRequest, History)}
+                                                  PlanRecord, HistoryRequest, History,
+                                                  SpatialModelUpdate, ModelReply)}
 M = TypeVar("M")
 
 

@@ -8,8 +8,10 @@ visits targets"; the pieces are the authors' code's, see the README).
 - `Trail`: one target's path, cleaned to markers that each see the next.
 - `Conveyors`: a grid of about 2 m counting how often trails cross each cell.
 
-This module holds the model's data and what the advisors ask of it. It does no I/O. Indices of
-regions are indices into the skeleton's region list of the same version.
+This module holds the model's data and what the advisors ask of it, and its message
+(`to_message` / `from_message`: `shared.messages.SpatialModelUpdate`). It does no I/O. Indices
+of regions are indices into the skeleton's region list of the same version. How it is learned:
+`services.arbiter.learning`.
 """
 
 from __future__ import annotations
@@ -88,6 +90,37 @@ class SpatialModel:
     doors: list[Door] = field(default_factory=list)
     trails: list[Trail] = field(default_factory=list)
     conveyors: Conveyors | None = None
+
+    def to_message(self, run_id: str, skeleton_version: int = 0):
+        from .messages import DoorMsg, ExitMsg, SpatialModelUpdate, TrailMsg
+
+        c = self.conveyors
+        counts = c.counts if c is not None else np.zeros((0, 0), dtype=np.int64)
+        return SpatialModelUpdate(
+            run_id, self.version, skeleton_version, [ExitMsg(e.x, e.y, e.region, e.to) for e in self.exits],
+            [DoorMsg(d.region, d.x, d.y, d.width_m, list(d.exits)) for d in self.doors],
+            [TrailMsg(t.target[0], t.target[1], np.asarray(t.markers, dtype="<f8").reshape(-1, 2).tobytes())
+             for t in self.trails],
+            c.x0 if c is not None else 0.0, c.y0 if c is not None else 0.0, c.cell_m if c is not None else 2.0,
+            int(counts.shape[0]), int(counts.shape[1]), counts.astype("<i4").tobytes())
+
+    @classmethod
+    def from_message(cls, msg) -> "SpatialModel":
+        counts = np.frombuffer(msg.counts, dtype="<i4").astype(np.int64).reshape(msg.nx, msg.ny)
+        return cls(msg.version, [Exit(e.x, e.y, e.region, e.to) for e in msg.exits],
+                   [Door(d.region, d.x, d.y, d.width_m, tuple(d.exits)) for d in msg.doors],
+                   [Trail((t.tx, t.ty), tuple(map(tuple, np.frombuffer(t.markers, dtype="<f8").reshape(-1, 2).tolist())))
+                    for t in msg.trails],
+                   Conveyors(msg.x0, msg.y0, msg.cell_m, counts) if msg.nx * msg.ny else None)
+
+    def summary(self) -> dict:
+        """What a run's JSON says of it: how many exits, doors, trails, markers and conveyor cells
+        crossed at least once (and the busiest cell's count)."""
+        c = self.conveyors
+        return {"version": self.version, "exits": len(self.exits), "doors": len(self.doors),
+                "trails": len(self.trails), "markers": sum(len(t.markers) for t in self.trails),
+                "conveyor_cells": int((c.counts > 0).sum()) if c is not None else 0,
+                "conveyor_max": int(c.counts.max()) if c is not None and c.counts.size else 0}
 
     def exits_of(self, region: int) -> list[Exit]:
         return [e for e in self.exits if e.region == region]

@@ -78,6 +78,11 @@ class Panel:
         self.sensed = sensed if sensed is not None else sensed_map(config, bounds)
         self.model: SpatialModel | None = None  # what travel has taught (exits, doors, trails, conveyors)
 
+    def learned(self, model: SpatialModel | None) -> None:
+        """The spatial model travel has taught so far (a new version after each target): what
+        every later decision's `Situation.model` carries."""
+        self.model = model
+
     def observe(self, view: View) -> None:
         """Learn from a view (every view, in order; a repeated one changes nothing)."""
         if self.sensed is not None:

@@ -103,6 +103,18 @@ def travel_log(rec, nav: Navigator, cfg: Config, robot: bool = True):
     return on_decision
 
 
+def learned_to(*takers):
+    """One `on_model` callback for the Navigator that hands each version of the spatial model to
+    every taker in turn (the advisors, the Rerun recording, the bus), skipping None."""
+    takers = [t for t in takers if t is not None]
+
+    def on_model(model) -> None:
+        for take in takers:
+            take(model)
+
+    return on_model
+
+
 @dataclass
 class Explored:
     """Where exploration left a run: the simulator's state, the last view, every position so
@@ -162,7 +174,8 @@ def run_task(world: World, cfg: Config, targets: list[tuple[float, float]], seed
     sim = LocalSim(core, run_id)
     panel = Panel(cfg, world.bounds, sensed=mine.sensed)
     nav = Navigator(cfg, panel.advise, SkeletonPlanner(cfg.planner), seed=seed, skeleton=mine.final, path=mine.path,
-                    sensed=panel.sensed, run_id=run_id)
+                    sensed=panel.sensed, run_id=run_id, bounds=world.bounds,
+                    on_model=learned_to(panel.learned, recording.spatial_model if recording is not None else None))
     show = travel_log(recording, nav, cfg) if recording is not None else None
     result = travel(world, cfg, nav, mine.view, targets, lambda v, a: sim.act(v.step, a), mine.explore, t_wall,
                     seed, ablation, progress, show, coverage=mine.coverage)
@@ -241,6 +254,7 @@ def result_of(world: World, nav: Navigator, explore, coverage_initial, t_wall, s
         "plan_ms": timing_ms(nav.plan_s), "skeleton_update_ms": timing_ms(nav.update_s),
         "decision_ms": timing_ms(nav.decision_s),
         "skeleton": {"vertices": len(nav.skeleton.regions), "edges": len(nav.skeleton.edges)},
+        "spatial_model": nav.model.summary(), "learn_ms": timing_ms(nav.learn_s),
         "collisions": sum(r.collisions for r in records),
         "wall_time_s": round(time.perf_counter() - t_wall, 3),
         "trajectory_sha256": trajectory_digest(nav.path), "final_pose": list(nav.final_pose),

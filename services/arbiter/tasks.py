@@ -11,7 +11,11 @@ target without advisors fails in bounded actions instead of stalling the run.
 
 After each target, the decision points of its travel become regions (passage 0) and the
 skeleton's edges are rebuilt from the whole trajectory: later targets plan in a richer model.
-SemaFORR-A is the same with an empty skeleton at the start (no exploration).
+Beside the skeleton the Navigator learns the rest of the spatial model (`shared.spatial`: exits,
+doors, trails, conveyors; `services.arbiter.learning`) and hands each new version to
+`on_model` (the advisors: the panel itself in one process, `advisors/learned` over Zenoh)
+before the next decision. SemaFORR-A is the same with an empty skeleton at the start (no
+exploration).
 """
 
 from __future__ import annotations
@@ -32,6 +36,9 @@ from services.explorer.skeleton import Edge, Region, Skeleton, build_skeleton, g
 from services.planner.core import Plan, SkeletonPlanner
 from shared.config import Config
 from shared.messages import Action, AdviseReply, AdviseRequest, EdgeMsg, Point, RegionMsg, SkeletonUpdate, View
+from shared.spatial import SpatialModel, Trail
+
+from .learning import TargetPath, clean_trail, learn_model, merge_regions
 
 
 ENCLOSED_EVERY = 50  # how often (actions) a target is checked for being walled off in the sensed map
@@ -92,11 +99,14 @@ def credits_of(decision: Decision, actions: list[Action], reply: AdviseReply | N
 class Navigator:
     def __init__(self, config: Config, advise: Advise, planner=None, seed: int = 0,
                  skeleton: SkeletonUpdate | None = None, path: list[tuple[float, float]] | None = None,
-                 sensed: SensedMap | None = None, run_id: str = "run"):
+                 sensed: SensedMap | None = None, run_id: str = "run", bounds=None,
+                 on_model: Callable[[SpatialModel], None] | None = None):
         """`advise(request, view)`: the advisors' reply (None when there is none); `planner`: an
         object with `update(SkeletonUpdate)` and `plan(start, target) -> Plan | None` (default:
         the skeleton planner core); `skeleton`: the explorer's final skeleton (None: SemaFORR-A);
-        `path`: every position the robot has had so far."""
+        `path`: every position the robot has had so far; `bounds`: the footprint (xmin, ymin,
+        xmax, ymax) the conveyor grid covers; `on_model(model)`: told each new version of the
+        spatial model learned in travel, right after the target that taught it."""
         self.cfg = config
         self.advise = advise
         self.run_id = run_id
@@ -124,6 +134,14 @@ class Navigator:
         self.last_decision: Decision | None = None
         self.recent_positions = recent_needed(config)  # how many positions each request carries
         self.last_credits: list[str] = []  # which advisors the last decision credits (`credits_of`)
+        # the spatial model learned in travel beside the skeleton (services.arbiter.learning)
+        self.bounds = bounds
+        self.on_model = on_model
+        self.model = SpatialModel()
+        self.target_paths: list[np.ndarray] = []  # each finished target's positions (N, 2): its exits
+        self.trails: list[Trail] = []
+        self.learn_s: list[float] = []  # wall time of each target's learning (skeleton and model)
+        self._trail: list[tuple[float, float, float, np.ndarray]] = []  # this target's (x, y, heading, ranges)
 
     # -- the model --------------------------------------------------------------------------------
 
@@ -141,17 +159,60 @@ class Navigator:
                               laser.range_max if laser else 0.0)
 
     def learn(self) -> None:
-        """IV: the travel's decision points become regions; edges come from the whole trajectory."""
+        """IV: the travel's decision points become regions; edges come from the whole trajectory;
+        the target's path becomes a trail, and exits, doors and conveyors are learned again over
+        the new regions (a new version of the model, handed to `on_model`)."""
+        t0 = time.perf_counter()
+        if self._trail:
+            self._learn_trail(self._record_target(), self._trail)
+            self._trail = []
         if self._travel:
             pts = np.array([[x, y, c] for x, y, c, _ in self._travel])
             x = self.cfg.explorer
             self.regions = grow_regions(self.regions, pts, 0, x.region_min_radius_m, x.region_max_radius_m,
                                         steps=[s for *_, s in self._travel])
             self._travel = []
+        if self.cfg.navigation.merge_regions:
+            self.regions = merge_regions(self.regions, self.cfg.navigation.merge_within_m)
         if len(self.path) >= 2:
             self.skeleton = build_skeleton(self.skeleton, list(self.regions), np.asarray(self.path))
         keep = {r.step for r in self.regions}
         self.views = {k: v for k, v in self.views.items() if k in keep}  # only the regions' views are needed
+        self._learn_model()
+        self.learn_s.append(time.perf_counter() - t0)
+
+    def _record_target(self) -> tuple[float, float]:
+        return self.records[-1].target if self.records else (0.0, 0.0)
+
+    def _learn_trail(self, target: tuple[float, float], trail: list[tuple[float, float, float, np.ndarray]]) -> None:
+        """A finished target's path: kept for its exits, and cleaned to a trail by its own views."""
+        laser = self.laser
+        xy = np.array([(x, y) for x, y, _, _ in trail], dtype=np.float64).reshape(-1, 2)
+        tp = TargetPath(target, xy, np.array([t for _, _, t, _ in trail]), np.stack([r for *_, r in trail]),
+                        laser.angle_min if laser is not None else 0.0,
+                        laser.angle_increment if laser is not None else 1.0)
+        self.target_paths.append(xy)
+        self.trails.append(clean_trail(tp, self.cfg.robot.radius_m, self.cfg.navigation.trail_margin_m))
+
+    def _learn_model(self) -> None:
+        if not self.trails:
+            return
+        nav = self.cfg.navigation
+        self.model = learn_model(len(self.trails), list(self.skeleton.regions), self.target_paths, self.trails,
+                                 self.bounds, nav.door_gap_m, nav.conveyor_cell_m)
+        if self.on_model is not None:
+            self.on_model(self.model)
+
+    def restore_model(self, targets: list[tuple[tuple[float, float], list[View]]]) -> None:
+        """A restarted arbiter's model: each finished target's views (where it began to where it
+        ended, from the simulator's history) learned again, in order, over the skeleton it took up
+        (the same trails, and exits over the same regions, as the run before the restart had)."""
+        for target, views in targets:
+            if views:
+                self.laser = views[0]
+                self._learn_trail(target, [(v.pose.x, v.pose.y, v.pose.theta, np.array(v.ranges_array()))
+                                           for v in views])
+        self._learn_model()
 
     # -- one target at a time ------------------------------------------------------------------------
 
@@ -162,6 +223,7 @@ class Navigator:
         self.laser = view
         self._record = TargetRecord(tuple(map(float, target)), (float(view.pose.x), float(view.pose.y)))
         self._start_view = self._last = view
+        self._trail = [(view.pose.x, view.pose.y, view.pose.theta, np.array(view.ranges_array()))]
         t0 = time.perf_counter()
         self.planner.update(self.skeleton_update())
         p = view.pose
@@ -194,6 +256,7 @@ class Navigator:
         rec.credits = dict(credits or {})
         for v in [began, *since][:-1]:  # each view decided on so far (the current one is next)
             self._pass_waypoints(v.pose)
+        self._trail = [(v.pose.x, v.pose.y, v.pose.theta, np.array(v.ranges_array())) for v in [began, *since]]
         prev = began
         for v in since:  # the view a target begins at belongs to the decision points before it
             rec.distance_m += math.hypot(v.pose.x - prev.pose.x, v.pose.y - prev.pose.y)
@@ -250,6 +313,7 @@ class Navigator:
             r = view.ranges_array()
             self.views[view.step] = (p.theta, np.array(r))
             self._travel.append((p.x, p.y, float(r.min()), view.step))
+            self._trail.append((p.x, p.y, p.theta, self.views[view.step][1]))
             if self.sensed is not None:
                 self.sensed.observe(view)
         self._last = view
