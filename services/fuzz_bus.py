@@ -18,8 +18,9 @@ import zenoh
 
 from shared import bus, keys
 from shared.fuzz import garbage
-from shared.messages import (ActRequest, Action, AdviseRequest, EdgeMsg, HistoryRequest, NodeStats, PlanRequest,
-                             Point, Pose, RegionMsg, ResetRequest, SkeletonRequest, SkeletonUpdate, View, decode)
+from shared.messages import (ActRequest, Action, AdviseRequest, DoorMsg, EdgeMsg, ExitMsg, HistoryRequest, NodeStats,
+                             PlanRequest, Point, Pose, RegionMsg, ResetRequest, SkeletonRequest, SkeletonUpdate,
+                             SpatialModelUpdate, TrailMsg, View, decode)
 
 from .faults import Drill
 
@@ -42,6 +43,10 @@ def templates(run_id: str) -> dict[type, object]:
         AdviseRequest: AdviseRequest(run_id, 3, Point(8.0, 5.0), [Point(6.0, 5.0)], 0, 1, [Point(5.0, 5.0)],
                                      np.zeros((1, 3), "<f8").tobytes()),
         View: view,
+        SpatialModelUpdate: SpatialModelUpdate(run_id, 1, 2, [ExitMsg(6.0, 5.0, 0, 1), ExitMsg(6.0, 5.2, 0, 1)],
+                                               [DoorMsg(0, 6.0, 5.1, 0.2, [0, 1])],
+                                               [TrailMsg(8.0, 5.0, np.array([[5.0, 5.0], [8.0, 5.0]], "<f8").tobytes())],
+                                               0.0, 0.0, 2.0, 2, 2, np.array([1, 0, 2, 1], "<i4").tobytes()),
     }
 
 

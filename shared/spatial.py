@@ -90,14 +90,15 @@ class SpatialModel:
     doors: list[Door] = field(default_factory=list)
     trails: list[Trail] = field(default_factory=list)
     conveyors: Conveyors | None = None
+    skeleton_version: int = 0  # the skeleton whose regions `Exit.region` and `Door.region` index
 
-    def to_message(self, run_id: str, skeleton_version: int = 0):
+    def to_message(self, run_id: str):
         from .messages import DoorMsg, ExitMsg, SpatialModelUpdate, TrailMsg
 
         c = self.conveyors
         counts = c.counts if c is not None else np.zeros((0, 0), dtype=np.int64)
         return SpatialModelUpdate(
-            run_id, self.version, skeleton_version, [ExitMsg(e.x, e.y, e.region, e.to) for e in self.exits],
+            run_id, self.version, self.skeleton_version, [ExitMsg(e.x, e.y, e.region, e.to) for e in self.exits],
             [DoorMsg(d.region, d.x, d.y, d.width_m, list(d.exits)) for d in self.doors],
             [TrailMsg(t.target[0], t.target[1], np.asarray(t.markers, dtype="<f8").reshape(-1, 2).tobytes())
              for t in self.trails],
@@ -111,7 +112,7 @@ class SpatialModel:
                    [Door(d.region, d.x, d.y, d.width_m, tuple(d.exits)) for d in msg.doors],
                    [Trail((t.tx, t.ty), tuple(map(tuple, np.frombuffer(t.markers, dtype="<f8").reshape(-1, 2).tolist())))
                     for t in msg.trails],
-                   Conveyors(msg.x0, msg.y0, msg.cell_m, counts) if msg.nx * msg.ny else None)
+                   Conveyors(msg.x0, msg.y0, msg.cell_m, counts) if msg.nx * msg.ny else None, msg.skeleton_version)
 
     def summary(self) -> dict:
         """What a run's JSON says of it: how many exits, doors, trails, markers and conveyor cells

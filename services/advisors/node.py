@@ -1,4 +1,6 @@
-"""The advisors node: follows `sim/view`, answers `advisors/advise` for the view of each step.
+"""The advisors node: follows `sim/view`, answers `advisors/advise` for the view of each step,
+and takes each version of the spatial model learned in travel on `advisors/learned` (the
+arbiter hands it over before the next request, lock-step).
 
 A thin Zenoh adapter around `Panel`. Every view is observed in step order (the sensed map is
 built from all of them, exploration included, so the node should be up before the robot
@@ -21,7 +23,9 @@ import zenoh
 from shared.node import Node, Refused
 from shared.config import Config, decision_digest
 from shared.journal import Journal, records
-from shared.messages import AdviseReply, AdviseRequest, MessageError, View, decode, encode
+from shared.messages import (AdviseReply, AdviseRequest, MessageError, ModelReply, SpatialModelUpdate, View, decode,
+                             encode)
+from shared.spatial import SpatialModel
 
 from .panel import Panel
 
@@ -67,15 +71,19 @@ class AdvisorsNode(Node):
             # joined mid-episode (a restart): the sensed map is rebuilt from every view so far, and
             # with a journal the requests answered before are answered again, in the same order
             history = sim.history()
-            asked = self._journaled(sim.status()[1]) if self.resume and history else {}
+            asked, models = self._journaled(sim.status()[1]) if self.resume and history else ({}, {})
             for view in history:
                 self._observe(view)
                 req = asked.get(view.step)
                 if req is not None:
+                    if view.step in models:  # the model that request was answered under
+                        self.panel.learned(SpatialModel.from_message(models[view.step]))
                     if view is history[-1]:
                         self.pending = (req, view)  # answered? the arbiter acted on it only if a view followed
                     else:
                         self.panel.advise(req, view)
+            if None in models:  # taken after the last request answered
+                self.panel.learned(SpatialModel.from_message(models[None]))
             self.recovered = len(history)
             if history:
                 log.info("advisors: rebuilt from %d views (steps %d..%d) and %d journaled requests", len(history),
@@ -86,6 +94,7 @@ class AdvisorsNode(Node):
             self.journal = Journal(self.journal_path)
         self._advice = self.publisher(k.advisors_advice)
         self.queryable(k.advisors_advise, lambda q: self.inbox.put(("query", q)))
+        self.queryable(k.advisors_learned, lambda q: self.inbox.put(("learned", q)))
         self.hold_token()
         self._worker = threading.Thread(target=self._work, name="advisors", daemon=True)
         self._worker.start()
@@ -100,9 +109,13 @@ class AdvisorsNode(Node):
         if view is not None:
             self._observe(view)
 
-    def _journaled(self, episode: str) -> dict[int, AdviseRequest]:
-        """The requests answered before in this run and simulator episode, by step (the journal)."""
+    def _journaled(self, episode: str) -> tuple[dict[int, AdviseRequest], dict]:
+        """The requests answered before in this run and simulator episode, by step (the journal),
+        and the spatial models taken, by the step of the first request answered under each (None:
+        one taken after the last request)."""
         asked: dict[int, AdviseRequest] = {}
+        models: dict = {}
+        model = None
         regions = b""
         mine = False
         for rec in records(self.journal_path) if self.journal_path else ():
@@ -125,15 +138,28 @@ class AdvisorsNode(Node):
                     req = dataclasses.replace(req, regions=regions)
                 regions = req.regions
                 asked[req.step] = req
-        return asked
+                if model is not None:
+                    models[req.step], model = model, None
+            elif rec.get("t") == "model" and mine:
+                try:
+                    model = decode(rec["m"], SpatialModelUpdate)
+                except (MessageError, KeyError) as exc:
+                    log.warning("journal %s: a spatial model that does not decode (%s): skipped", self.journal_path,
+                                exc)
+        if model is not None:
+            models[None] = model
+        return asked, models
 
-    def _note(self, req: AdviseRequest) -> None:
-        if self.journal is None:
-            return
+    def _note_episode(self) -> None:
         if not self._episode_noted and self.sim is not None:
             self.journal.write("episode", run_id=self.keys.run_id, id=self.sim.status()[1], config=self._config)
             self._episode_noted = True
             self._last_regions = None
+
+    def _note(self, req: AdviseRequest) -> None:
+        if self.journal is None:
+            return
+        self._note_episode()
         same = req.regions == self._last_regions
         self._last_regions = req.regions
         self.journal.write("req", m=encode(dataclasses.replace(req, regions=b"") if same else req), same_regions=same)
@@ -180,6 +206,15 @@ class AdvisorsNode(Node):
         self._advice.put(encode(reply))
         return reply
 
+    def _learned(self, msg: SpatialModelUpdate) -> ModelReply:
+        """A version of the spatial model learned in travel: journaled, then what every later
+        request is answered under."""
+        if self.journal is not None:
+            self._note_episode()
+            self.journal.write("model", m=encode(msg))
+        self.panel.learned(SpatialModel.from_message(msg))
+        return ModelReply(ok=True, version=msg.version)
+
     def _work(self) -> None:
         while not self.stopped.is_set():
             try:
@@ -189,6 +224,9 @@ class AdvisorsNode(Node):
             try:
                 if kind == "view":
                     self._take_view(item)
+                elif kind == "learned":
+                    self.answer(item, SpatialModelUpdate, self._learned,
+                                lambda why: ModelReply(ok=False, error=why), locked=False)
                 else:
                     self._answer(item)
             except Exception:  # never let one bad input kill the service

@@ -11,7 +11,9 @@ arbiter leaves every record but perhaps a partial last one (which is ignored):
 - `end`: the run's result was written.
 
 Everything else a resumed task needs comes from the other services: the views of the episode
-from the simulator (`sim/history`), the skeleton from the planner's snapshot.
+from the simulator (`sim/history`), the skeleton from the planner's snapshot. The spatial model
+learned in travel is learned again from those views, each finished target's from the step it
+began at (`target`) to that plus its actions (`done`), over the planner's skeleton.
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ class Resume:
     begin: dict
     done: list[dict] = field(default_factory=list)  # finished targets' records, in order
     current: tuple[int, int] | None = None  # (target index, step it began at) when it was not finished
+    began: dict[int, int] = field(default_factory=dict)  # the step each target began at, by index
     tiers: dict[int, int] = field(default_factory=dict)  # decisions by tier so far
     last_step: int = -1  # the newest decision's step
     ended: bool = False
@@ -97,6 +100,7 @@ def read_journal(path: str | Path, run_id: str, episode: str, config: str = "") 
                                 model_initial=_need(path, k, rec, "model_initial", dict))
         elif kind == "target":
             resume.current = (_need(path, k, rec, "index", int), _need(path, k, rec, "step", int))
+            resume.began[resume.current[0]] = resume.current[1]
             resume.plan = rec.get("plan") if isinstance(rec.get("plan"), dict) else None
             resume.planned = "plan" in rec
             resume.current_tiers = {}
@@ -169,12 +173,14 @@ def take_up(nav, where: Resume, history: list, targets: list) -> tuple[int, bool
     if rng:
         nav.arbiter.rng.bit_generator.state = json.loads(rng)
     nav.records = [record_from(d, TargetRecord) for d in where.done]
+    first = history[0].step
+    nav.restore_model([(r.target, history[where.began[k] - first:where.began[k] + r.actions - first + 1])
+                       for k, r in enumerate(nav.records)])
     nav.decisions_by_tier = {t: n for t, n in where.tiers.items() if n}
     nav.missing_advice = where.tiers.get(0, 0)
     start_index, begun = len(where.done), False
     if where.current is not None:
         start_index, began_at = where.current
-        first = history[0].step
         nav.resume(targets[start_index], history[began_at - first], history[began_at - first + 1:],
                    plan=plan_from(where.plan), planned=where.planned,
                    tiers={t: n for t, n in where.current_tiers.items() if n},

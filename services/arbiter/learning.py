@@ -259,10 +259,11 @@ def merge_regions(regions: list[Region], within_m: float = 0.0) -> list[Region]:
 # -- the whole model --------------------------------------------------------------------------------
 
 def learn_model(version: int, regions: list[Region], paths: list[np.ndarray], trails: list[Trail], bounds,
-                door_gap_m: float, conveyor_cell_m: float) -> SpatialModel:
+                door_gap_m: float, conveyor_cell_m: float, skeleton_version: int = 0) -> SpatialModel:
     """The model after a target: exits from every target's path ((N, 2) positions) over the
     regions as they are now (indices into this skeleton's regions), doors from them, conveyors
     from every trail."""
     exits = [e for xy in paths for e in exits_of_path(xy, regions)]
     return SpatialModel(version=version, exits=exits, doors=doors_of(exits, regions, door_gap_m),
-                        trails=list(trails), conveyors=conveyors_over(bounds, trails, conveyor_cell_m))
+                        trails=list(trails), conveyors=conveyors_over(bounds, trails, conveyor_cell_m),
+                        skeleton_version=skeleton_version)

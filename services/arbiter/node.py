@@ -3,8 +3,10 @@
 It follows `sim/view` from the first view on (the exploration path and the sensed map come
 from there) and `explorer/skeleton` until the final version, then runs the `Navigator` over
 the targets: plans from `planner/plan` (the skeleton learned during travel goes to
-`planner/learned` first), advice from `advisors/advise` for each step, actions to `sim/act`.
-Every decision is published on `arbiter/decision` and the run's JSON on `arbiter/result`.
+`planner/learned` first), advice from `advisors/advise` for each step (each new version of the
+spatial model learned in travel goes to `advisors/learned` first, and is published on
+`arbiter/model`), actions to `sim/act`. Every decision is published on `arbiter/decision` and
+the run's JSON on `arbiter/result`.
 
 A missing advisors service does not stall the robot: an advise request that gets no answer
 within `bus.request_timeout_s` makes the decision a pause (logged and counted in the JSON as
@@ -31,12 +33,14 @@ from shared.config import Config, decision_digest
 from shared.journal import Journal
 from shared.logging import Recording
 from shared.node import Node
-from shared.messages import (AdviseReply, AdviseRequest, DecisionRecord, MessageError, PlanReply, PlanRequest,
-                             Point, SkeletonRequest, SkeletonUpdate, View, decode, encode)
+from shared.messages import (AdviseReply, AdviseRequest, DecisionRecord, MessageError, ModelReply, PlanReply,
+                             PlanRequest, Point, SkeletonRequest, SkeletonUpdate, SpatialModelUpdate, View, decode,
+                             encode)
+from shared.spatial import SpatialModel
 
 from .journal import read_journal, take_up
 from .following import Followed
-from .run import travel, travel_log
+from .run import learned_to, travel, travel_log
 from .tasks import Navigator
 
 log = logging.getLogger("semaforr.arbiter")
@@ -130,6 +134,39 @@ class RemotePlanner:
                     reply.cost_m, reply.skeleton_version)
 
 
+class RemoteModel:
+    """The advisors' copy of the spatial model learned in travel. The Navigator hands each new
+    version here (`hand`); it goes to `advisors/learned` before the next advice request
+    (`ensure`, from inside that request's call), lock-step: the advisors answer a request only
+    after they hold the version it was made under, as the panel does in one process. Advisors
+    that restarted (a new liveliness generation) are handed it again."""
+
+    def __init__(self, session: zenoh.Session, keys: bus.Keys, timeout_s: float, presence: bus.Presence | None = None):
+        self.session, self.keys, self.timeout_s, self.presence = session, keys, timeout_s, presence
+        self.latest: SpatialModelUpdate | None = None
+        self.sent_version = -1
+        self.sent_generation = -1
+
+    def _generation(self) -> int:
+        return self.presence.generation("advisors") if self.presence is not None else 0
+
+    def hand(self, model: SpatialModel) -> None:
+        self.latest = model.to_message(self.keys.run_id)
+
+    def ensure(self) -> None:
+        """Send the newest version unless the advisors of this generation hold it; an advisors
+        service that does not take it raises (the advice request fails the same way)."""
+        gen = self._generation()
+        if self.latest is None or (self.latest.version <= self.sent_version and gen == self.sent_generation):
+            return
+        reply = decode(bus.request(self.session, self.keys.advisors_learned, encode(self.latest), self.timeout_s),
+                       ModelReply)
+        if not reply.ok:
+            raise RuntimeError(f"the advisors did not take spatial model version {self.latest.version}: "
+                               f"{reply.error}")
+        self.sent_version, self.sent_generation = self.latest.version, gen
+
+
 class ArbiterNode(Node):
     service = "arbiter"
 
@@ -162,6 +199,8 @@ class ArbiterNode(Node):
                                      step=lambda: self.counters.step)
         self.patience = Patience(self.presence, self.cfg.bus.rejoin_timeout_s)
         self._decisions = self.publisher(k.arbiter_decision)
+        self._model = self.publisher(k.arbiter_model)
+        self.remote_model = RemoteModel(self.session, k, self.cfg.bus.request_timeout_s, self.presence)
         return self
 
     def _stop_following(self) -> None:
@@ -187,9 +226,12 @@ class ArbiterNode(Node):
     def _advise(self, req: AdviseRequest, view: View) -> AdviseReply | None:
         """The advisors' reply. Lost advisors are waited for (the robot stays put meanwhile, so a
         restart changes nothing but time); advisors that do not come back cost a pause each."""
-        reply, why = self.patience.ask("advisors", lambda: decode(
-            bus.request(self.session, self.keys.advisors_advise, encode(req), self.cfg.bus.request_timeout_s),
-            AdviseReply))
+        def ask() -> AdviseReply:
+            self.remote_model.ensure()  # the model the request was made under comes first
+            return decode(bus.request(self.session, self.keys.advisors_advise, encode(req),
+                                      self.cfg.bus.request_timeout_s), AdviseReply)
+
+        reply, why = self.patience.ask("advisors", ask)
         if reply is None:
             log.warning("step %d: no advice (%s); deciding without it", req.step, why)
             return AdviseReply(ok=False, step=req.step, error=why)
@@ -243,7 +285,8 @@ class ArbiterNode(Node):
         for name in ("planner", "advisors"):
             if not bus.wait_for_liveliness(self.session, k.alive(name), wait_s):
                 raise RuntimeError(f"no {name} alive on {k.alive(name)} after {wait_s:g} s")
-        followed = Followed(sensed_map(cfg, sim.info().bounds))
+        bounds = sim.info().bounds
+        followed = Followed(sensed_map(cfg, bounds))
         where = None
         if self.journal_path and self.resume:
             where = read_journal(self.journal_path, k.run_id, sim.status()[1], decision_digest(cfg))
@@ -271,11 +314,15 @@ class ArbiterNode(Node):
             skeleton = self._snapshot()
         nav = Navigator(cfg, self._advise, RemotePlanner(self.session, k, cfg.bus.request_timeout_s, self.patience),
                         seed=self.seed, skeleton=skeleton, path=followed.path, sensed=followed.sensed,
-                        run_id=k.run_id)
+                        run_id=k.run_id, bounds=bounds,
+                        on_model=learned_to(self.remote_model.hand, self._publish_model, self.rec.spatial_model))
         result = self._travel(sim, nav, followed.last, where, history, explore, t_wall)
         self.session.put(k.arbiter_result, json.dumps(result).encode())
         bus.flush(self.session, k.sim_stats)  # the result is out before the session closes
         return result
+
+    def _publish_model(self, model: SpatialModel) -> None:
+        self._model.put(encode(model.to_message(self.keys.run_id)))
 
     def _travel(self, sim: SimClient, nav: Navigator, last: View, where, history, explore, t_wall: float) -> dict:
         """Travel to the targets from `last`, journaling where the task is and publishing every decision."""

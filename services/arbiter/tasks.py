@@ -199,7 +199,7 @@ class Navigator:
             return
         nav = self.cfg.navigation
         self.model = learn_model(len(self.trails), list(self.skeleton.regions), self.target_paths, self.trails,
-                                 self.bounds, nav.door_gap_m, nav.conveyor_cell_m)
+                                 self.bounds, nav.door_gap_m, nav.conveyor_cell_m, self.skeleton.version)
         if self.on_model is not None:
             self.on_model(self.model)
 

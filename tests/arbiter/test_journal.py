@@ -68,3 +68,70 @@ def test_a_journal_written_under_another_config_is_refused_not_resumed(tmp_path)
     quiet = Config()
     quiet.bus.request_timeout_s = 3.0  # the bus and the logs are not the decisions
     assert read_journal(path, "r", "e1", decision_digest(quiet)) is not None
+
+
+def test_an_arbiter_restarted_on_the_third_target_has_the_model_the_first_two_taught(tmp_path):
+    """The spatial model after two targets, learned again by a fresh Navigator from the episode's
+    views, the journal's target boundaries and the skeleton the planner held: the same model."""
+    import copy
+
+    from services.advisors.panel import Panel
+    from services.arbiter.journal import take_up
+    from services.arbiter.run import explore, travel
+    from services.arbiter.tasks import Navigator
+    from services.planner.core import SkeletonPlanner
+    from services.simulator.client import LocalSim
+    from services.simulator.core import Simulator
+    from shared.config import Config
+    from worlds import load_world
+
+    world = load_world("small-office")
+    cfg = Config()
+    cfg.explorer.minutes = 2.0
+    cfg.navigation.actions_per_target = 150
+    targets = [(8.709, 6.13), (19.163, 15.5), (6.21, 3.1)]
+    ex = explore(world, cfg, 0)
+    core = Simulator(world, cfg)
+    core.set_state(ex.sim_state)
+    sim = LocalSim(core, "r")
+    history = [ex.view]
+    models, skeletons = {}, {}
+    journal = Journal(tmp_path / "j")
+    journal.write("begin", run_id="r", episode="e", config="", seed=0, ablation=False,
+                  targets=[list(t) for t in targets], explore=list(ex.explore))
+
+    def on_model(m):
+        models[m.version], skeletons[m.version] = m, nav.skeleton_update()
+
+    def act(v, a):
+        history.append(sim.act(v.step, a))
+        return history[-1]
+
+    panel = Panel(cfg, world.bounds, sensed=copy.deepcopy(ex.sensed))
+    nav = Navigator(cfg, panel.advise, SkeletonPlanner(cfg.planner), skeleton=ex.final, path=list(ex.path),
+                    sensed=panel.sensed, run_id="r", bounds=world.bounds, on_model=on_model)
+    travel(world, cfg, nav, ex.view, targets, act, ex.explore, 0.0, 0, False,
+           journal=lambda kind, **f: journal.write(kind, **f))
+    journal.close()
+    assert set(models) == {1, 2, 3}
+    # cut the journal and the episode a few steps into the third target
+    cut = tmp_path / "cut"
+    kept = Journal(cut)
+    from shared.journal import records
+    for rec in records(tmp_path / "j"):
+        kind = rec.pop("t")
+        kept.write(kind, **rec)
+        if kind == "target" and rec["index"] == 2:
+            break
+    kept.close()
+    where = read_journal(cut, "r", "e")
+    began = where.current[1]
+    views = history[:began - history[0].step + 4]
+    again = Navigator(cfg, lambda req, view: None, SkeletonPlanner(cfg.planner), skeleton=skeletons[2], path=[],
+                      run_id="r", bounds=world.bounds)
+    take_up(again, where, views, targets)
+    m, want = again.model, models[2]
+    assert want.exits and len(want.trails) == 2
+    assert m.version == 2 and m.skeleton_version == want.skeleton_version
+    assert m.exits == want.exits and m.doors == want.doors and m.trails == want.trails
+    assert (m.conveyors.counts == want.conveyors.counts).all()

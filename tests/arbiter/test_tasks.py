@@ -50,7 +50,7 @@ def test_the_same_seed_gives_the_same_run():
     cfg = quick(minutes=1.0, per_target=150)
     targets = world.targets[next(iter(world.targets))][:2]
     a, b = (run_task(world, cfg, targets, seed=3) for _ in range(2))
-    for timing in ("wall_time_s", "planning_time_s", "decision_ms", "plan_ms", "skeleton_update_ms"):  # measured
+    for timing in ("wall_time_s", "planning_time_s", "decision_ms", "plan_ms", "skeleton_update_ms", "learn_ms"):
         a.pop(timing), b.pop(timing)
     assert a == b
 
