@@ -44,6 +44,35 @@ def test_five_services_over_zenoh_reach_a_short_task_along_the_same_trajectory_a
         assert remote[key] == local[key], key
 
 
+CONVEYED = ["advisors.tier3.Conveyed.class=tests.fixtures.my_advisors:Conveyed", "advisors.tier3.Conveyed.weight=3"]
+
+
+def test_an_advisor_that_reads_the_spatial_model_decides_alike_over_zenoh_and_in_one_process(tmp_path):
+    """The model learned in travel reaches the advisors before the next advice in both wirings:
+    the panel takes it directly in one process, `advisors/learned` hands it over Zenoh."""
+    from shared.config import apply_overrides
+
+    targets = tmp_path / "three.conf"
+    targets.write_text(THREE)
+    out = tmp_path / "zenoh.json"
+    sets = [a for s in CONVEYED for a in ("--set", s)]
+    done = subprocess.run([sys.executable, "-m", "services.cli", "run", "small-office", "--targets", str(targets),
+                           "--explore-minutes", "3", "--transport", "zenoh", "--json", str(out), *sets],
+                          capture_output=True, text=True, timeout=240, env=child_env())
+    assert done.returncode == 0, done.stderr
+    remote = json.loads(out.read_text())
+    cfg = Config()
+    cfg.explorer.minutes = 3.0
+    world = load_world("small-office")
+    plain = run_task(world, cfg, [(8.709, 6.13), (19.163, 15.5), (6.21, 3.1)], seed=0)
+    local = run_task(world, apply_overrides(cfg, CONVEYED), [(8.709, 6.13), (19.163, 15.5), (6.21, 3.1)], seed=0)
+    assert local["trajectory_sha256"] != plain["trajectory_sha256"]  # the model-reading voter changed the run
+    assert local["votes_won"].get("Conveyed", 0) > 0
+    assert remote["trajectory_sha256"] == local["trajectory_sha256"]
+    assert remote["per_target"] == local["per_target"]
+    assert remote["spatial_model"] == local["spatial_model"] and local["spatial_model"]["trails"] == 3
+
+
 def test_the_arbiter_pauses_while_the_advisors_are_gone_and_the_task_still_ends(tmp_path, endpoint, session_to):
     targets = tmp_path / "three.conf"
     targets.write_text(THREE)
