@@ -4,7 +4,8 @@ in which order, and how it answers for the services it stands in for.
 A replay runs the recorded run again around the services under test. Samples of the keys
 chosen (`only`) are published in recorded order. With `serve` it also stands in for the
 simulator (`sim`: reset, act, info, history), the planner (`planner`: plan, learned) and the
-advisors (`advisors`: advise, from the recorded `advisors/advice`), and answers from the recording: an act at step N gets the recorded view N+1 (and publishes it on
+advisors (`advisors`: advise, from the recorded `advisors/advice`; each spatial model handed on
+`advisors/learned` is acknowledged), and answers from the recording: an act at step N gets the recorded view N+1 (and publishes it on
 `sim/view`, as the simulator does), a plan request gets the next recorded plan. A view that
 answered a recorded arbiter decision is held back until the live arbiter asks for it, so the
 live services take every view in the order the recorded ones did. A request that differs

@@ -19,8 +19,9 @@ from shared import bus
 from shared.node import Node
 from shared.bag import BagWriter
 from shared.config import Config
-from shared.messages import (ActRequest, AdviseReply, AdviseRequest, HistoryRequest, MessageError, NodeStats, PlanReply, PlanRequest,
-                             ResetRequest, SimReply, SkeletonUpdate, View, decode)
+from shared.messages import (ActRequest, AdviseReply, AdviseRequest, HistoryRequest, MessageError, ModelReply, NodeStats,
+                             PlanReply, PlanRequest, ResetRequest, SimReply, SkeletonUpdate, SpatialModelUpdate, View,
+                             decode)
 
 from .core import Diverged, ReplayScript
 
@@ -98,7 +99,8 @@ class ReplayNode(Node):
             "sim": [(k.sim_reset, ResetRequest, self._on_reset), (k.sim_act, ActRequest, self._on_act),
                     (k.sim_info, None, lambda _: self.script.info()),
                     (k.sim_history, HistoryRequest, self._on_history)],
-            "advisors": [(k.advisors_advise, AdviseRequest, self.script.advise)],
+            "advisors": [(k.advisors_advise, AdviseRequest, self.script.advise),
+                         (k.advisors_learned, SpatialModelUpdate, lambda msg: ModelReply(ok=True, version=msg.version))],
             "planner": [(k.planner_plan, PlanRequest, self._on_plan),
                         (k.planner_learned, SkeletonUpdate, lambda msg: PlanReply(ok=True,
                                                                                   skeleton_version=msg.version))],
@@ -236,6 +238,8 @@ def _step_of(payload: bytes) -> int:
 
 
 def _refusal(key: str, error: str):
+    if key.endswith("advisors/learned"):
+        return ModelReply(ok=False, error=error)
     if key.endswith(("/plan", "/learned")):
         return PlanReply(ok=False, error=error)
     if key.endswith("/advise"):
