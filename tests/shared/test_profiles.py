@@ -19,7 +19,9 @@ def test_the_paper_profile_keeps_no_sensed_map_and_none_of_our_rescues():
     names = [e.cls for e in cfg.advisors.tier1 + cfg.advisors.tier3]
     assert not cfg.advisors.sensed_map
     assert "FindAWay" not in names and "Unwedge" not in names
-    assert [e.cls for e in cfg.advisors.tier1][:4] == ["Victory", "AvoidObstacles", "NotOpposite", "Enforcer"]
+    assert [e.cls for e in cfg.advisors.tier1] == ["Victory", "AvoidObstacles", "NotOpposite", "BehindYou", "Doorway",
+                                                  "Enforcer", "GetOut"]
+    assert {"UnlikelyField", "ConveyRotation", "TrailerLinear", "LeastAngleRotation"} <= set(names)
     assert all(e.weight == 1.0 for e in cfg.advisors.tier3)
     assert cfg.robot.body_width_m == 0.8 and cfg.laser.beams == 660 and cfg.laser.range_max_m == 25.0
 
