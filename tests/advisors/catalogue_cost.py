@@ -4,7 +4,10 @@ view in GCWorld (gradcenter-5) and a spatial model of the size a 40-target task 
 of 12 markers; conveyors over the whole floor), with the robot in a dead-end region, a door
 ahead, a trail in sight and a waypoint just passed, so every advisor takes its longest path.
 
-    python -m tests.advisors.catalogue_cost [repeats]
+    python -m tests.advisors.catalogue_cost [repeats] [world]
+
+(the world: the built-in office-default, 110 m x 70 m like GCWorld, unless a path is given, e.g.
+../shared/worlds/gradcenter-5)
 
 prints the median microseconds of one `comment` (tier 3) or `rule` (tier 1) per advisor, each
 on a fresh view, and of the ten together on one decision (the rotation forms share the turns'
@@ -20,7 +23,6 @@ import math
 import statistics
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -31,7 +33,7 @@ from shared.config import Config
 from shared.messages import Pose
 from shared.spatial import Conveyors, Door, Exit, SpatialModel, Trail
 
-GCWORLD = Path(__file__).resolve().parents[3] / "shared" / "worlds" / "gradcenter-5"
+WORLD = "office-default"
 CATALOGUE = ["UnlikelyField", "UnlikelyFieldRotation", "ConveyLinear", "ConveyRotation", "TrailerLinear",
              "TrailerRotation", "LeastAngle", "LeastAngleRotation", "BehindYou", "Doorway"]
 FOR_SCALE = ["Greedy", "ElbowRoom", "RegionLeaver", "Enforcer"]  # defaults, to compare with
@@ -41,11 +43,11 @@ PAPER_LIKE = ["Victory", "AvoidObstacles", "NotOpposite", "Enforcer", "GetOut", 
               "Explorer", "GoAround", "RegionLeaver", "Enter"]
 
 
-def gcworld_situation(seed: int = 0):
+def gcworld_situation(seed: int = 0, world_spec: str = WORLD):
     from worlds import load_world
 
     cfg = Config()
-    world = load_world(GCWORLD)
+    world = load_world(world_spec)
     rng = np.random.default_rng(seed)
     x0, y0, x1, y1 = world.bounds
     p = world.start
@@ -105,8 +107,8 @@ def median_us(names: list[str], s, repeats: int) -> float:
     return statistics.median(times) * 1e6
 
 
-def costs(repeats: int = 200) -> dict[str, float]:
-    s = gcworld_situation()
+def costs(repeats: int = 200, world: str = WORLD) -> dict[str, float]:
+    s = gcworld_situation(world_spec=world)
     out = {name: median_us([name], s, repeats) for name in CATALOGUE + FOR_SCALE}
     out["the ten together"] = median_us(CATALOGUE, s, repeats)
     out["paper-like decision without them"] = median_us(PAPER_LIKE, s, repeats)
@@ -117,7 +119,7 @@ def costs(repeats: int = 200) -> dict[str, float]:
 def main(argv=None) -> None:
     argv = sys.argv[1:] if argv is None else argv
     repeats = int(argv[0]) if argv else 200
-    for name, us in costs(repeats).items():
+    for name, us in costs(repeats, argv[1] if len(argv) > 1 else WORLD).items():
         print(f"{name:34s} {us:8.1f} us{'  (default, for scale)' if name in FOR_SCALE else ''}")
 
 

@@ -305,8 +305,6 @@ def test_the_catalogue_cost_on_a_gcworld_situation_is_printed(capsys):
     """Not a timed assertion: `python -m tests.advisors.catalogue_cost` prints what each costs."""
     from tests.advisors import catalogue_cost
 
-    if not catalogue_cost.GCWORLD.exists():
-        pytest.skip(f"no GCWorld at {catalogue_cost.GCWORLD}")
     catalogue_cost.main(["3"])
     out = capsys.readouterr().out
     assert all(name in out for name in catalogue_cost.CATALOGUE)
