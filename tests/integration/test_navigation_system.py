@@ -21,19 +21,28 @@ pytestmark = pytest.mark.integration
 THREE = "8.709 6.13\n19.163 15.5\n6.21 3.1\n"
 
 
-def test_five_services_over_zenoh_reach_a_short_task_along_the_same_trajectory_as_in_one_process(tmp_path):
+TARGETS = [(8.709, 6.13), (19.163, 15.5), (6.21, 3.1)]  # THREE, as numbers
+
+
+def _over_zenoh_and_in_one_process(tmp_path, sets: list[str] = ()) -> tuple[dict, dict]:
+    """The same short task (small-office, 3 simulated minutes of exploration) as five services
+    over Zenoh and in one process, under the same `--set`s: (remote result, local result)."""
+    from shared.config import apply_overrides
+
     targets = tmp_path / "three.conf"
     targets.write_text(THREE)
     out = tmp_path / "zenoh.json"
     done = subprocess.run([sys.executable, "-m", "services.cli", "run", "small-office", "--targets", str(targets),
-                           "--explore-minutes", "3", "--transport", "zenoh", "--json", str(out)],
+                           "--explore-minutes", "3", "--transport", "zenoh", "--json", str(out),
+                           *[a for item in sets for a in ("--set", item)]],
                           capture_output=True, text=True, timeout=240, env=child_env())
     assert done.returncode == 0, done.stderr
-    remote = json.loads(out.read_text())
-    cfg = Config()
-    cfg.explorer.minutes = 3.0
-    world = load_world("small-office")
-    local = run_task(world, cfg, [(8.709, 6.13), (19.163, 15.5), (6.21, 3.1)], seed=0)
+    cfg = apply_overrides(Config(), ["explorer.minutes=3.0", *sets])
+    return json.loads(out.read_text()), run_task(load_world("small-office"), cfg, TARGETS, seed=0)
+
+
+def test_five_services_over_zenoh_reach_a_short_task_along_the_same_trajectory_as_in_one_process(tmp_path):
+    remote, local = _over_zenoh_and_in_one_process(tmp_path)
     assert remote["transport"] == "zenoh" and local["transport"] == "local"
     assert remote["targets_reached"] >= 2
     assert remote["trajectory_sha256"] == local["trajectory_sha256"]
@@ -50,22 +59,10 @@ CONVEYED = ["advisors.tier3.Conveyed.class=tests.fixtures.my_advisors:Conveyed",
 def test_an_advisor_that_reads_the_spatial_model_decides_alike_over_zenoh_and_in_one_process(tmp_path):
     """The model learned in travel reaches the advisors before the next advice in both wirings:
     the panel takes it directly in one process, `advisors/learned` hands it over Zenoh."""
+    remote, local = _over_zenoh_and_in_one_process(tmp_path, CONVEYED)
     from shared.config import apply_overrides
 
-    targets = tmp_path / "three.conf"
-    targets.write_text(THREE)
-    out = tmp_path / "zenoh.json"
-    sets = [a for s in CONVEYED for a in ("--set", s)]
-    done = subprocess.run([sys.executable, "-m", "services.cli", "run", "small-office", "--targets", str(targets),
-                           "--explore-minutes", "3", "--transport", "zenoh", "--json", str(out), *sets],
-                          capture_output=True, text=True, timeout=240, env=child_env())
-    assert done.returncode == 0, done.stderr
-    remote = json.loads(out.read_text())
-    cfg = Config()
-    cfg.explorer.minutes = 3.0
-    world = load_world("small-office")
-    plain = run_task(world, cfg, [(8.709, 6.13), (19.163, 15.5), (6.21, 3.1)], seed=0)
-    local = run_task(world, apply_overrides(cfg, CONVEYED), [(8.709, 6.13), (19.163, 15.5), (6.21, 3.1)], seed=0)
+    plain = run_task(load_world("small-office"), apply_overrides(Config(), ["explorer.minutes=3.0"]), TARGETS, seed=0)
     assert local["trajectory_sha256"] != plain["trajectory_sha256"]  # the model-reading voter changed the run
     assert local["votes_won"].get("Conveyed", 0) > 0
     assert remote["trajectory_sha256"] == local["trajectory_sha256"]
