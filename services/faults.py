@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import json
 import signal
-import subprocess
 import tempfile
 import time
 from pathlib import Path
@@ -88,13 +87,9 @@ class Drill(System):
 
     def wait_done(self, timeout_s: float = 300.0) -> dict:
         """Wait for the arbiter's exit; its result (exit code and JSON)."""
-        proc = self.procs["arbiter"]
-        try:
-            proc.wait(timeout_s)
-        except subprocess.TimeoutExpired:
-            raise TimeoutError(f"the arbiter did not finish within {timeout_s:g} s") from None
-        path = self.out / "result.json"
-        return {"returncode": proc.returncode, "result": json.loads(path.read_text()) if path.exists() else None}
+        code = self.wait("arbiter", timeout_s)
+        path = self.plan.result
+        return {"returncode": code, "result": json.loads(path.read_text()) if path.exists() else None}
 
 
 def bench_faults(world: str = "small-office", targets: str = "task-1", minutes: float = 2.0, progress=print,
