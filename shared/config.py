@@ -296,6 +296,12 @@ class NavigationConfig:
                               "only regions within navigation.merge_within_m of each other", default=False)
     merge_within_m: float = doc("merged regions: circles closer than this count as overlapping (0: only true "
                                 "overlaps, which grow_regions never makes)", ge=0, default=0.0)
+    stall_decisions: int = doc("ours: a target is stalled after this many decisions without a new cell of "
+                               "progress_cell_m or a waypoint passed; the robot then retraces its own trail out "
+                               "(services/arbiter/stall.py). 0 = never", ge=0, default=40)
+    progress_cell_m: float = doc("... the cells of that test", gt=0, default=1.0)
+    retrace_m: float = doc("a stalled robot walks back along its trail until this far beyond the stalled area "
+                           "(twice as far at each further stall of the target)", gt=0, default=3.0)
 
 
 @dataclass

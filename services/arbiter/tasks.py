@@ -20,6 +20,7 @@ exploration).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -39,6 +40,7 @@ from shared.messages import Action, AdviseReply, AdviseRequest, Point, SkeletonU
 from shared.spatial import SpatialModel, Trail
 
 from .learning import TargetPath, clean_trail, learn_model, merge_regions
+from .stall import ProgressWatch, retrace_waypoints
 
 
 ENCLOSED_EVERY = 50  # how often (actions) a target is checked for being walled off in the sensed map
@@ -60,6 +62,7 @@ class TargetRecord:
     heading: float = 0.0  # the robot's heading at the start
     tiers: dict[int, int] = field(default_factory=dict)
     collisions: int = 0
+    retraces: int = 0  # how often the robot stalled and retraced its trail (services.arbiter.stall)
     # which advisor decided: "mandate:<tier-1 advisor>" for each mandate it won, "vote:<tier-3 advisor>"
     # for each vote whose winner was that voter's own favourite among the surviving actions
     credits: dict[str, int] = field(default_factory=dict)
@@ -140,6 +143,7 @@ class Navigator:
         self.trails: list[Trail] = []
         self.learn_s: list[float] = []  # wall time of each target's learning (skeleton and model)
         self._trail: list[tuple[float, float, float, np.ndarray]] = []  # this target's (x, y, heading, ranges)
+        self.watch = ProgressWatch(config.navigation.stall_decisions, config.navigation.progress_cell_m)
 
     # -- the model --------------------------------------------------------------------------------
 
@@ -220,6 +224,7 @@ class Navigator:
         self.update_s.append(t1 - t0)
         self.plan_s.append(time.perf_counter() - t1)
         self.next_waypoint = 0
+        self.watch.begin(0)
         if self.plan is not None:
             self._record.plan_regions = len(self.plan.regions)
             self._record.plan_rules = (self.plan.start_rule, self.plan.target_rule)
@@ -242,8 +247,11 @@ class Navigator:
         rec = self._record
         rec.tiers = dict(tiers or {})
         rec.credits = dict(credits or {})
-        for v in [began, *since][:-1]:  # each view decided on so far (the current one is next)
+        decided = [began, *since][:-1]  # each view decided on so far (the current one is next)
+        upto = len(self.path) - len(since)  # the path up to `began` (one position per view)
+        for k, v in enumerate(decided):
             self._pass_waypoints(v.pose)
+            self._watch_progress(v.pose, k, self.path[:upto + k])
         self._trail = [(v.pose.x, v.pose.y, v.pose.theta, np.array(v.ranges_array())) for v in [began, *since]]
         prev = began
         for v in since:  # the view a target begins at belongs to the decision points before it
@@ -271,6 +279,7 @@ class Navigator:
         if (self.sensed is not None and rec.actions % ENCLOSED_EVERY == ENCLOSED_EVERY - 1
                 and self.sensed.enclosed((p.x, p.y), rec.target, 0.8 * nav.reached_within_m)):
             return self._end(view, False, "no way to the target: the walls the robot has seen enclose it")
+        self._watch_progress(p, rec.actions, self.path)
         t0 = time.perf_counter()
         reply = self.advise(self._request(view), view)
         if reply is None or not reply.ok:
@@ -307,6 +316,25 @@ class Navigator:
         self._last = view
         self.final_pose = (round(p.x, 6), round(p.y, 6), round(p.theta, 6))
         self._pass_waypoints(p)
+
+    def _watch_progress(self, p, actions: int, path: list[tuple[float, float]]) -> None:
+        """A stalled target changes strategy: the plan gets the way back along the robot's own
+        trail in front of its remaining waypoints (`services.arbiter.stall`)."""
+        if not self.watch.observe(p.x, p.y, actions, self.next_waypoint):
+            return
+        nav = self.cfg.navigation
+        back = nav.retrace_m * 2.0 ** self.watch.stalls
+        way = retrace_waypoints(np.asarray(path, dtype=np.float64), nav.stall_decisions, back)
+        self.watch.retraced(actions, 0)
+        if not way:
+            return
+        rest = list(self.plan.waypoints[self.next_waypoint:]) if self.plan is not None else []
+        if self.plan is not None:
+            self.plan = dataclasses.replace(self.plan, waypoints=way + rest)
+        else:
+            self.plan = Plan(way, [], "retrace", "", 0.0, self.skeleton.version)
+        self.next_waypoint = 0
+        self._record.retraces += 1
 
     def _pass_waypoints(self, p) -> None:
         """Waypoints passed stay passed (Enforcer heads for the next unvisited one)."""
