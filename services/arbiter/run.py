@@ -243,6 +243,10 @@ def result_of(world: World, nav: Navigator, explore, coverage_initial, t_wall, s
         "success_rate": round(reached / max(1, len(records)), 4),
         "travel_time_s": round(sum(r.time_s for r in records), 3),
         "distance_m": round(sum(r.distance_m for r in records), 3),
+        # over the targets reached only (comparable with a navigator that gives up sooner or later)
+        "travel_time_reached_s": round(sum(r.time_s for r in records if r.reached), 3),
+        "distance_reached_m": round(sum(r.distance_m for r in records if r.reached), 3),
+        "given_up_early": sum(not r.reached and r.actions < nav.cfg.navigation.actions_per_target for r in records),
         "exploration_time_s": round(explore[0], 3), "exploration_distance_m": round(explore[1], 3),
         "coverage_initial": round(coverage_initial, 4), "coverage_final": round(coverage_of(world, nav.skeleton), 4),
         "heuristic_fraction": round(nav.decisions_by_tier.get(3, 0) / max(1, decisions), 4),

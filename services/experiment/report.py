@@ -42,6 +42,11 @@ def figure(run: dict, key: str) -> float:
         return run["travel_time_s"] + run["exploration_time_s"]
     if key == "total_distance_m":
         return run["distance_m"] + run["exploration_distance_m"]
+    if key == "unreached_time_pct":
+        return 100.0 * (1.0 - run["travel_time_reached_s"] / run["travel_time_s"]) \
+            if run.get("travel_time_reached_s") is not None and run["travel_time_s"] > 0 else math.nan
+    if key in ("travel_time_reached_s", "distance_reached_m", "false_give_ups", "given_up_early", "retraces"):
+        return float(run[key]) if run.get(key) is not None else math.nan
     if key == "spl":
         return float(run["spl"]) if run.get("spl") is not None else math.nan
     if key == "decision_ms":
@@ -82,9 +87,15 @@ ROWS2 = [("success_pct", "Success rate (%)"), ("success_reachable_pct", "Success
          ("coverage_initial_pct", "Initial coverage (%)"), ("coverage_final_pct", "Final coverage (%)")]
 ROWS3 = [("travel_time_s", "Travel time (s), tasks only"), ("distance_m", "Distance (m), tasks only"),
          ("total_time_s", "Travel time (s), tasks and exploration"),
-         ("total_distance_m", "Distance (m), tasks and exploration")]
+         ("total_distance_m", "Distance (m), tasks and exploration"),
+         ("travel_time_reached_s", "Travel time (s), reached targets only"),
+         ("distance_reached_m", "Distance (m), reached targets only"),
+         ("unreached_time_pct", "Travel time on targets left unreached (%)")]
 ROWS_MORE = [("heuristic_pct", "Decisions by the tier-3 vote (%)"), ("planning_ms", "Planning per plan (ms)"),
              ("vertices", "Skeleton vertices"), ("edges", "Skeleton edges"), ("collisions", "Collisions"),
+             ("given_up_early", "Targets given up before the action budget"),
+             ("false_give_ups", "False give-ups (given up, but reachable on the true map)"),
+             ("retraces", "Stalls retraced"),
              ("decision_ms", "Decision time, median (ms; this machine)"),
              ("wall_time_s", "Wall time per run (s; this machine)")]
 PAPER_KEYS = {"success_pct": "success_rate", "coverage_initial_pct": "coverage_initial",

@@ -107,6 +107,9 @@ def score_run(result: dict, geo: Geodesics) -> None:
     result["targets_reachable"] = n
     result["reached_of_reachable"] = sum(t["reached"] and t["reachable"] for t in per)
     result["success_rate_reachable"] = round(result["reached_of_reachable"] / max(1, n), 4)
+    # given up before the action budget although the true map says the body can get there
+    result["false_give_ups"] = sum(t["reachable"] and not t["reached"] and "no way" in t.get("reason", "")
+                                   for t in per)
     terms = [t["spl"] for t in per if t.get("spl") is not None]
     result["spl"] = round(float(np.mean(terms)), 4) if terms else None
     result["reach_resolution_m"] = geo.resolution
