@@ -27,8 +27,9 @@ def cmd_up(args) -> int:
     """
     from services import launch
     from shared.logging import merge_rrd
-    from worlds import load_world
+    from worlds import load_world, read_targets
 
+    t0 = time.perf_counter()
     cfg = console.config_of(args, ("--minutes", "explorer.minutes", args.minutes))
     world = load_world(args.world, cfg.robot.radius_m)
     targets = args.targets or next(iter(world.targets), "")
@@ -36,21 +37,35 @@ def cmd_up(args) -> int:
         print(f"semaforr: error: {world.name} has no target lists; pass --targets FILE", file=sys.stderr)
         return 2
     minutes = ["--set", f"explorer.minutes={args.minutes}"] if args.minutes is not None else []
+    out = Path(tempfile.mkdtemp(prefix="semaforr-up-"))
+    # a ROS 2 bag is made from the run's bus recording: without --record, one kept beside the parts
+    record = args.record or (str(out / "run.mcap") if args.ros2_bag else "")
     plan = launch.Plan(args.world, targets, args.run or f"up-{uuid.uuid4().hex[:8]}",
-                       config_args=console.config_args(args) + minutes, seed=args.seed, rrd=True, record=args.record,
-                       out=Path(tempfile.mkdtemp(prefix="semaforr-up-")))
+                       config_args=console.config_args(args) + minutes, seed=args.seed, rrd=True, record=record,
+                       out=out)
     if args.listen:
         plan.endpoint = args.listen
     rrd = str(Path(args.rrd).resolve())
-    result = launch.run_system(plan, timeout_s=args.timeout)
+    n_targets = len(read_targets(world, targets))
+    result = launch.run_system(plan, timeout_s=args.timeout, watch=lambda system: console.RunProgress(
+        system.session, plan.run_id, cfg.explorer.minutes, n_targets).close)
     merge_rrd(plan.out, rrd)
-    if args.json:
-        Path(args.json).write_text(json.dumps(result, indent=1))
-    summary = {k: v for k, v in result.items() if k != "per_target"}
-    summary["targets"] = targets
-    summary["rrd"] = rrd
-    print(json.dumps(summary, indent=2))
-    print(f"open the recording with: rerun {rrd}")
+    files = [args.rrd]
+    if args.ros2_bag:
+        from services.recorder.to_ros2 import recording_to_ros2
+
+        recording_to_ros2(record, args.ros2_bag, cfg, world)
+        files.append(args.ros2_bag)
+    if args.record:
+        files.append(args.record)
+    result["targets"], result["rrd"] = targets, rrd
+    written = console.write_json(result, args.json)
+    if not written:
+        print(f"open the recording with: rerun {rrd}")
+        return 0
+    console.summary(f"semaforr up: {world.name}, {targets}, seed {args.seed}, five services over Zenoh",
+                    [*console.task_rows(result), ("wall time", f"{time.perf_counter() - t0:.1f} s")],
+                    [*files, written])
     return 0
 
 
@@ -151,9 +166,10 @@ def add_commands(c) -> None:
     up.add_argument("--run", default="", help="run id (default: a fresh one)")
     up.add_argument("--listen", default="", help="endpoint for the simulator (default: a free loopback port)")
     up.add_argument("--targets", default="", help="a target list of the world or a target file (default: its first)")
-    up.add_argument("--json", default="", help="write the run's JSON here")
+    up.add_argument("--json", default="semaforr-up.json", help="write the run's JSON here (`-`: on stdout, as before)")
     up.add_argument("--timeout", type=float, default=1800.0, help="seconds to wait for the task to finish")
     up.add_argument("--record", default="", help="also record every sample on the bus to this MCAP file")
+    up.add_argument("--ros2-bag", default="", help="also write the run as a ROS 2 bag (MCAP, CDR; Foxglove, ros2 bag)")
 
     router = c.command("router", cmd_router, "a Zenoh router in Python (for compose and tests)")
     router.add_argument("--listen", default="tcp/0.0.0.0:7447")

@@ -137,3 +137,118 @@ class TargetBar:
 
 def print_json(result: dict, drop: tuple[str, ...] = ("per_target",), indent: int | None = 2) -> None:
     print(json.dumps({k: v for k, v in result.items() if k not in drop}, indent=indent), flush=True)
+
+
+def write_json(result: dict, path: str, drop: tuple[str, ...] = ("per_target",)) -> str:
+    """The full result to `path`, or with `-` today's JSON on stdout (for scripts; `drop` keeps
+    the bulky keys off the terminal). Returns the path written ("" for stdout)."""
+    if path == "-":
+        print_json(result, drop=drop)
+        return ""
+    from pathlib import Path
+
+    Path(path).write_text(json.dumps(result, indent=1))
+    return path
+
+
+def opener(path: str) -> str:
+    """The command that opens a file we write, by its kind."""
+    p = str(path)
+    if p.endswith(".rrd"):
+        return f"rerun {p}"
+    if p.endswith(".json"):
+        return f"python -m json.tool {p} | less"
+    if p.endswith(".png"):
+        return f"xdg-open {p}"
+    if p.endswith("-ros2.mcap") or p.endswith(".ros2.mcap"):
+        return f"ros2 bag info {p}   (or open it in Foxglove)"
+    if p.endswith(".mcap"):
+        return f"semaforr replay {p} --info"
+    return ""
+
+
+def summary(title: str, rows: list[tuple[str, str]], files: list[str]) -> None:
+    """A few lines for a person: what ran, what it reached, and where the files are (each with
+    the command that opens it)."""
+    print(title)
+    width = max([len(k) for k, _ in rows] + [5])
+    for key, value in rows:
+        print(f"  {key:<{width}}  {value}")
+    files = [f for f in files if f]
+    if files:
+        print("  files")
+        name = max(len(str(f)) for f in files)
+        for f in files:
+            print(f"    {str(f):<{name}}  {opener(f)}".rstrip())
+    sys.stdout.flush()
+
+
+def task_rows(result: dict) -> list[tuple[str, str]]:
+    """The summary lines of a task's result (`semaforr up`, `semaforr run`)."""
+    rows = [("reached", f"{result['targets_reached']} of {result['targets_total']} targets"),
+            ("travel", f"{result['travel_time_s']:.1f} s, {result['distance_m']:.1f} m")]
+    if result.get("exploration_time_s"):
+        rows.append(("exploration", f"{result['exploration_time_s']:.1f} s, "
+                                    f"{result.get('exploration_distance_m', 0.0):.1f} m"))
+    rows.append(("coverage", f"{result['coverage_initial']:.3f} after exploration, "
+                             f"{result['coverage_final']:.3f} after the task"))
+    sk = result.get("skeleton", {})
+    if sk:
+        rows.append(("skeleton", f"{sk.get('vertices', 0)} regions, {sk.get('edges', 0)} edges"))
+    return rows
+
+
+class RunProgress:
+    """`semaforr up`'s progress on a terminal: the exploration's simulated minutes, then targets
+    done out of the total with the ETA, from the run's own `sim/view` and `arbiter/decision`
+    samples (this process only listens; it decides nothing). Silent off a terminal."""
+
+    def __init__(self, session, run_id: str, minutes: float, targets: int):
+        self.bars: dict[str, object] = {}
+        self.subs = []
+        if session is None or not sys.stderr.isatty():
+            return
+        from tqdm import tqdm
+
+        from shared.messages import DecisionRecord, MessageError, View, decode
+
+        self.explore = tqdm(total=round(minutes, 1), unit="sim min", desc="explore", bar_format=(
+            "{desc}: {n:.1f}/{total:.1f} sim min |{bar}| {elapsed}<{remaining}"))
+        self.task = None
+        self.targets = targets
+        self.done = -1
+
+        def on_view(sample) -> None:
+            try:
+                v = decode(bytes(sample.payload), View)
+            except MessageError:
+                return
+            if self.task is None:
+                self.explore.n = min(self.explore.total, round(v.sim_time_s / 60.0, 1))
+                self.explore.refresh()
+
+        def on_decision(sample) -> None:
+            try:
+                d = decode(bytes(sample.payload), DecisionRecord)
+            except MessageError:
+                return
+            if self.task is None:
+                self.explore.close()
+                self.task = tqdm(total=self.targets, unit="target", desc="task")
+            if d.target_index > self.done:
+                self.task.update(d.target_index - max(self.done, 0))
+                self.done = d.target_index
+
+        k = bus.Keys(run_id)
+        self.subs = [session.declare_subscriber(k.sim_view, on_view),
+                     session.declare_subscriber(k.arbiter_decision, on_decision)]
+
+    def close(self) -> None:
+        for s in self.subs:
+            s.undeclare()
+        self.subs = []
+        if getattr(self, "task", None) is not None:
+            self.task.update(self.targets - self.task.n)
+            self.task.close()
+        elif hasattr(self, "explore"):
+            self.explore.close()

@@ -218,14 +218,22 @@ class System:
         self.close()
 
 
-def run_system(plan: Plan, timeout_s: float = 3600.0) -> dict:
-    """All the plan's services as separate processes over Zenoh on loopback; the arbiter's JSON."""
+def run_system(plan: Plan, timeout_s: float = 3600.0, watch: Callable[[System], Callable[[], None]] | None = None
+               ) -> dict:
+    """All the plan's services as separate processes over Zenoh on loopback; the arbiter's JSON.
+
+    `watch(system)`, once every service is started, may listen on `system.session` (progress
+    on a terminal); what it returns is called when the run ends."""
     system = System(plan)
+    done = None
     try:
         system.start()
+        done = watch(system) if watch is not None else None
         code = system.wait("arbiter", timeout_s)
         if code != 0:
             raise RuntimeError(f"the arbiter exited with {code}:\n{system.stop('arbiter')}")
         return json.loads(plan.result.read_text())
     finally:
+        if done is not None:
+            done()
         system.close()

@@ -95,9 +95,12 @@ def cmd_run(args) -> int:
         # the physical ceiling: which targets the round body can reach at all on the true map
         # (evaluation only; the robot never sees it), success over those, and SPL
         score_run(result, Geodesics(world, cfg.robot.radius_m, cfg.navigation.reached_within_m, 0.02))
-    if args.json:
-        Path(args.json).write_text(json.dumps(result, indent=1))
-    console.print_json(result)
+    written = console.write_json(result, args.json)
+    if written:
+        console.summary(f"semaforr run: {world.name}, {args.targets}, seed {args.seed}, "
+                        f"{'SemaFORR-A' if args.ablation else 'SemaFORR'} ({args.transport})",
+                        [*console.task_rows(result), ("wall time", f"{result['wall_time_s']:.1f} s")],
+                        [args.rrd, args.record, written])
     return 0
 
 
@@ -159,7 +162,7 @@ def add_commands(c) -> None:
     rn.add_argument("--seed", type=int, default=0)
     rn.add_argument("--transport", choices=["local", "zenoh"], default="local",
                     help="local: every core in this process; zenoh: the five services as processes over Zenoh")
-    rn.add_argument("--json", default="")
+    rn.add_argument("--json", default="semaforr-run.json", help="write the run's JSON here (`-`: on stdout)")
     rn.add_argument("--rrd", default="", help="write a Rerun recording of the travel here (zenoh: merged from "
                                               "every service, exploration included)")
     rn.add_argument("--reach", action="store_true",

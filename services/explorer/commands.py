@@ -55,11 +55,20 @@ def cmd_explore(args) -> int:
             rec.close()
     result = {"run_id": run_id, "transport": args.transport, "seed": args.seed, "minutes": cfg.explorer.minutes,
               **result_json(world, core, last, wall, areas), "grid_sha256": grid_digest(core.grid)}
-    if args.json:
-        Path(args.json).write_text(json.dumps(result, indent=1))
     if args.png:
         exploration_png(world, core.grid, core.skeleton, core.path, args.png)
-    console.print_json(result, drop=BULKY)
+    written = console.write_json(result, args.json, drop=BULKY)
+    if written:
+        rows = [("decisions", f"{result['decisions']} in {result['sim_time_s'] / 60:.1f} sim min, "
+                              f"{result['distance_m']:.1f} m"),
+                ("passages", str(result["passages"])),
+                ("skeleton", f"{result['skeleton']['vertices']} regions, {result['skeleton']['edges']} edges"),
+                ("coverage", f"{result['coverage']:.3f}"),
+                *([("hallways", f"{result['hallway_coverage']:.3f} of their length")]
+                  if result.get("hallway_coverage") is not None else []),
+                ("wall time", f"{result['wall_time_s']:.1f} s")]
+        console.summary(f"semaforr explore: {world.name}, seed {args.seed} ({args.transport})", rows,
+                        [args.rrd, args.png, written])
     return 0
 
 
@@ -120,7 +129,7 @@ def add_commands(c) -> None:
     ex.add_argument("world")
     ex.add_argument("--minutes", type=float, default=None, help="simulated minutes (default: explorer.minutes, 20)")
     ex.add_argument("--seed", type=int, default=0)
-    ex.add_argument("--json", default="", help="write the result here")
+    ex.add_argument("--json", default="semaforr-explore.json", help="write the result here (`-`: on stdout)")
     ex.add_argument("--png", default="", help="draw passages, obstructed cells and the skeleton here")
     ex.add_argument("--rrd", default="", help="write a Rerun recording here")
     ex.add_argument("--rerun-connect", default="", help="stream to a Rerun viewer at this URL instead")

@@ -146,6 +146,11 @@ class HLCExplorer:
         out, self.events = self.events, []
         return out
 
+    def end(self, why: str) -> None:
+        """End exploration from outside (a follower told where the recorded exploration ended)."""
+        if not self.done:
+            self._finish(why)
+
     def _finish(self, why: str) -> None:
         if self.current_passage:
             self._close_passage(why)

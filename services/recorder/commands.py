@@ -16,7 +16,12 @@ def cmd_record(args) -> int:
     console.client_bus(cfg, args)
     node = RecorderNode(cfg, args.run, args.out, until_result=args.until_result)
     code = console.serve(node, f"recorder ready: run {args.run}, writing {args.out}")
-    print(json.dumps({"run_id": args.run, "out": args.out, "samples": node.writer.count}), flush=True)
+    done = {"run_id": args.run, "out": args.out, "samples": node.writer.count}
+    if args.ros2_bag:  # from the file just closed: the same conversion as `semaforr rosbag`
+        from .to_ros2 import recording_to_ros2
+
+        done["ros2_bag"] = {"out": args.ros2_bag, **recording_to_ros2(args.out, args.ros2_bag, cfg)}
+    print(json.dumps(done), flush=True)
     return code
 
 
@@ -96,6 +101,27 @@ def cmd_rrd(args) -> int:
     return 0
 
 
+def cmd_rosbag(args) -> int:
+    from shared.bag import read_bag
+
+    from .to_ros2 import bag_to_ros2
+
+    path = Path(args.file)
+    if not path.is_file():
+        print(f"semaforr: error: {path}: no such recording", file=sys.stderr)
+        return 2
+    cfg = console.config_of(args)
+    world = None
+    if args.world:
+        from worlds import load_world
+
+        world = load_world(args.world, cfg.robot.radius_m)
+    counts = bag_to_ros2(read_bag(path), args.out, cfg, map_every_s=args.map_every, world=world)
+    print(json.dumps({"out": args.out, **counts}), flush=True)
+    print(f"open it with: ros2 bag info {args.out}   (or in Foxglove)")
+    return 0
+
+
 def add_commands(c) -> None:
     import os
 
@@ -104,6 +130,8 @@ def add_commands(c) -> None:
                      help="the MCAP file (env SEMAFORR_RECORD)")
     rec.add_argument("--until-result", action="store_true", default=bool(os.environ.get("SEMAFORR_UNTIL_RESULT")),
                      help="stop once the arbiter's result is recorded (env SEMAFORR_UNTIL_RESULT)")
+    rec.add_argument("--ros2-bag", default=os.environ.get("SEMAFORR_ROS2_BAG", ""),
+                     help="also write the recording as a ROS 2 bag when it ends (env SEMAFORR_ROS2_BAG)")
 
     rp = c.service("replay", cmd_replay, "publish a recording back on the bus (and stand in for recorded services)")
     rp.add_argument("file", help="an MCAP recording made by `semaforr record`")
@@ -123,3 +151,9 @@ def add_commands(c) -> None:
     rr.add_argument("file")
     rr.add_argument("--out", required=True)
     rr.add_argument("--world", default="", help="also draw this world's walls and targets")
+
+    rb = c.command("rosbag", cmd_rosbag, "convert a recording (MCAP, msgpack) to a ROS 2 bag (MCAP, CDR)")
+    rb.add_argument("file")
+    rb.add_argument("--out", required=True)
+    rb.add_argument("--world", default="", help="the world's footprint, when the recording holds no sim/world")
+    rb.add_argument("--map-every", type=float, default=10.0, help="simulated seconds between /map and /passages")
