@@ -4,6 +4,7 @@ start every service (`bench all`, `bench faults`, `bench fuzz`)."""
 from __future__ import annotations
 
 import json
+import logging
 import signal
 import sys
 import tempfile
@@ -47,6 +48,9 @@ def cmd_up(args) -> int:
         plan.endpoint = args.listen
     rrd = str(Path(args.rrd).resolve())
     n_targets = len(read_targets(world, targets))
+    # this process watches the services' tokens only to start them in order; the explorer leaving
+    # when exploration ends is no news to a person (a failed run raises with the service's output)
+    logging.getLogger("semaforr.bus").setLevel(logging.ERROR)
     result = launch.run_system(plan, timeout_s=args.timeout, watch=lambda system: console.RunProgress(
         system.session, plan.run_id, cfg.explorer.minutes, n_targets).close)
     merge_rrd(plan.out, rrd)

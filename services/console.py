@@ -218,20 +218,12 @@ class RunProgress:
         self.targets = targets
         self.done = -1
 
-        def on_view(sample) -> None:
-            try:
-                v = decode(bytes(sample.payload), View)
-            except MessageError:
-                return
+        def on_view(v: View) -> None:
             if self.task is None:
                 self.explore.n = min(self.explore.total, round(v.sim_time_s / 60.0, 1))
                 self.explore.refresh()
 
-        def on_decision(sample) -> None:
-            try:
-                d = decode(bytes(sample.payload), DecisionRecord)
-            except MessageError:
-                return
+        def on_decision(d: DecisionRecord) -> None:
             if self.task is None:
                 self.explore.close()
                 self.task = tqdm(total=self.targets, unit="target", desc="task")
@@ -239,9 +231,18 @@ class RunProgress:
                 self.task.update(d.target_index - max(self.done, 0))
                 self.done = d.target_index
 
+        def decoded(cls, then):
+            def handler(sample) -> None:
+                try:
+                    msg = decode(sample.payload.to_bytes(), cls)
+                except MessageError:
+                    return
+                then(msg)
+            return handler
+
         k = bus.Keys(run_id)
-        self.subs = [session.declare_subscriber(k.sim_view, on_view),
-                     session.declare_subscriber(k.arbiter_decision, on_decision)]
+        self.subs = [session.declare_subscriber(k.sim_view, decoded(View, on_view)),
+                     session.declare_subscriber(k.arbiter_decision, decoded(DecisionRecord, on_decision))]
 
     def close(self) -> None:
         for s in self.subs:

@@ -203,9 +203,10 @@ class System:
         return out
 
     def close(self) -> dict[str, str]:
-        outs = {name: self.stop(name) for name in STOP_ORDER if name in self.procs}
-        if self.presence is not None:
+        if self.presence is not None:  # first: services stopped on purpose are not "gone"
             self.presence.undeclare()
+            self.presence = None
+        outs = {name: self.stop(name) for name in STOP_ORDER if name in self.procs}
         if self.session is not None:
             self.session.close()
             self.session = None
