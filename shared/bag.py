@@ -42,6 +42,13 @@ class BagSample:
         return self.key[len(prefix):] if self.key.startswith(prefix) else self.key
 
 
+def puts(samples: Iterable[BagSample]) -> Iterator[tuple[str, BagSample]]:
+    """(name below `semaforr/<run>/`, sample) of every put sample (not liveliness changes)."""
+    for s in samples:
+        if s.kind == "put":
+            yield "/".join(s.key.split("/")[2:]), s
+
+
 def mcap_encoding(zenoh_encoding: str) -> str:
     z = zenoh_encoding.split(";")[0]
     return {"application/msgpack": "msgpack", "application/json": "json", "text/json": "json"}.get(z, z or "zenoh/bytes")

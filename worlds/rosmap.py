@@ -229,3 +229,33 @@ def parse_rosmap(doc: Any, path: str | Path) -> World:
 
 def load_rosmap(path: str | Path) -> World:
     return parse_rosmap(read_yaml(str(path)), path)
+
+
+# map_saver's grey levels: free white, occupied black, unknown the grey between the thresholds
+SAVED_FREE, SAVED_OCCUPIED, SAVED_UNKNOWN = 254, 0, 205
+
+
+def save_rosmap(yaml_path: str | Path, cells: np.ndarray, origin: tuple[float, float], resolution_m: float,
+                start: tuple[float, float, float] | None = None) -> tuple[Path, Path]:
+    """Write an occupancy grid as map_server reads it (what Nav2's map_saver writes): a PGM
+    beside a YAML in trinary mode. `cells` are occupancy rows from the origin up (y), columns
+    along x: 0 free, 100 occupied, -1 unknown (nav_msgs/OccupancyGrid's values; anything from
+    1 to 99 counts as occupied above 65). The image's top row is the grid's last row, as map_server
+    flips it back. `start` adds the semaforr `start` key. Returns (yaml, pgm)."""
+    from PIL import Image
+
+    yaml_path = Path(yaml_path)
+    pgm = yaml_path.with_suffix(".pgm")
+    cells = np.asarray(cells)
+    grey = np.full(cells.shape, SAVED_UNKNOWN, np.uint8)
+    grey[(cells >= 0) & (cells <= 19)] = SAVED_FREE  # p < free_thresh 0.196
+    grey[cells >= 65] = SAVED_OCCUPIED  # p > occupied_thresh 0.65
+    yaml_path.parent.mkdir(parents=True, exist_ok=True)
+    Image.fromarray(grey[::-1]).save(pgm)
+    lines = [f"image: {pgm.name}", f"resolution: {resolution_m:g}",
+             f"origin: [{origin[0]:.6g}, {origin[1]:.6g}, 0.0]", "negate: 0", "occupied_thresh: 0.65",
+             "free_thresh: 0.196", "mode: trinary"]
+    if start is not None:
+        lines.append(f"start: [{start[0]:.6g}, {start[1]:.6g}, {start[2]:.6g}]  # a semaforr extension")
+    yaml_path.write_text("\n".join(lines) + "\n")
+    return yaml_path, pgm

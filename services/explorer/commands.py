@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import os
 import signal
+import sys
 import threading
 import uuid
 from pathlib import Path
@@ -33,10 +34,21 @@ def cmd_explore(args) -> int:
     run_id = args.run or f"explore-{uuid.uuid4().hex[:8]}"
     rec = Recording(run_id, rrd_path=args.rrd or "", connect_url=args.rerun_connect or "")
     rec.walls(world.segments)
+    sensed = observed = None
+    if args.map:
+        if args.transport != "local":
+            print("semaforr: error: --map needs --transport local (or record a run and use `semaforr map save`)",
+                  file=sys.stderr)
+            return 2
+        from services.recorder.to_map import sensed_map
+
+        sensed = sensed_map(world.bounds)
     if args.transport == "local":
+        sim = LocalSim(Simulator(world, cfg), run_id)
+        if sensed is not None:
+            sim = observed = _Observed(sim, sensed)
         try:
-            core, last, wall = run_exploration(LocalSim(Simulator(world, cfg), run_id), cfg, run_id, seed=args.seed,
-                                               recording=rec)
+            core, last, wall = run_exploration(sim, cfg, run_id, seed=args.seed, recording=rec)
         finally:
             rec.close()
     else:  # the simulator as its own process; this process is the explorer node
@@ -57,6 +69,17 @@ def cmd_explore(args) -> int:
               **result_json(world, core, last, wall, areas), "grid_sha256": grid_digest(core.grid)}
     if args.png:
         exploration_png(world, core.grid, core.skeleton, core.path, args.png)
+    maps = []
+    if sensed is not None:
+        from services.recorder.to_map import save_map_files
+
+        from .export import SkeletonEdge, SkeletonNode
+
+        sk = core.skeleton
+        nodes = [SkeletonNode(r.x, r.y, r.radius, r.passage) for r in sk.regions]
+        edges = [SkeletonEdge(e.a, e.b, e.distance, tuple(e.endpoint_a), tuple(e.endpoint_b))
+                 for e in sk.edges.values()]
+        maps = save_map_files(args.map, sensed, observed.start, (nodes, edges))
     written = console.write_json(result, args.json, drop=BULKY)
     if written:
         rows = [("decisions", f"{result['decisions']} in {result['sim_time_s'] / 60:.1f} sim min, "
@@ -68,8 +91,31 @@ def cmd_explore(args) -> int:
                   if result.get("hallway_coverage") is not None else []),
                 ("wall time", f"{result['wall_time_s']:.1f} s")]
         console.summary(f"semaforr explore: {world.name}, seed {args.seed} ({args.transport})", rows,
-                        [args.rrd, args.png, written])
+                        [args.rrd, args.png, *maps, written])
     return 0
+
+
+class _Observed:
+    """A simulator client whose every view also goes into a sensed map (`explore --map`)."""
+
+    def __init__(self, sim, sensed):
+        self.sim, self.sensed = sim, sensed
+        self.start: tuple[float, float, float] | None = None  # the first view's pose
+
+    def info(self):
+        return self.sim.info()
+
+    def _seen(self, v):
+        if self.start is None:
+            self.start = (v.pose.x, v.pose.y, v.pose.theta)
+        self.sensed.observe(v)
+        return v
+
+    def reset(self, *a, **k):
+        return self._seen(self.sim.reset(*a, **k))
+
+    def act(self, step, action):
+        return self._seen(self.sim.act(step, action))
 
 
 def cmd_explorer(args) -> int:
@@ -132,6 +178,8 @@ def add_commands(c) -> None:
     ex.add_argument("--json", default="semaforr-explore.json", help="write the result here (`-`: on stdout)")
     ex.add_argument("--png", default="", help="draw passages, obstructed cells and the skeleton here")
     ex.add_argument("--rrd", default="", help="write a Rerun recording here")
+    ex.add_argument("--map", default="", help="also save the sensed map and the skeleton: PREFIX.yaml + .pgm "
+                                              "(map_server), PREFIX-route.geojson (Nav2), PREFIX-skeleton.graphml")
     ex.add_argument("--rerun-connect", default="", help="stream to a Rerun viewer at this URL instead")
     ex.add_argument("--transport", choices=["local", "zenoh"], default="local",
                     help="local: simulator and explorer cores in this process; zenoh: the simulator as its own "

@@ -122,6 +122,39 @@ def cmd_rosbag(args) -> int:
     return 0
 
 
+def cmd_map_save(args) -> int:
+    from services.explorer.export import from_result
+
+    from .to_map import map_of_recording, save_map_files
+
+    path = Path(args.source)
+    if not path.is_file():
+        print(f"semaforr: error: {path}: no such file", file=sys.stderr)
+        return 2
+    if path.suffix == ".json":  # a run's or an exploration's result: the skeleton, not the views
+        try:
+            written = save_map_files(args.out, None, None, from_result(json.loads(path.read_text())))
+        except (ValueError, KeyError, IndexError, TypeError) as exc:
+            print(f"semaforr: error: {path}: {exc}", file=sys.stderr)
+            return 2
+        console.say("a JSON result holds the skeleton only: the occupancy map is made from the views, "
+                    "in a recording (--record) or by `semaforr explore --map`")
+    else:
+        from shared.bag import read_bag
+
+        bounds = None
+        if args.world:
+            from worlds import load_world
+
+            bounds = load_world(args.world, console.config_of(args).robot.radius_m).bounds
+        written = map_of_recording(read_bag(path), args.out, args.cell, bounds)
+    if not written:
+        print(f"semaforr: error: {path}: no views and no skeleton in it", file=sys.stderr)
+        return 1
+    console.summary(f"semaforr map save: {path}", [], written)
+    return 0
+
+
 def add_commands(c) -> None:
     import os
 
@@ -157,3 +190,13 @@ def add_commands(c) -> None:
     rb.add_argument("--out", required=True)
     rb.add_argument("--world", default="", help="the world's footprint, when the recording holds no sim/world")
     rb.add_argument("--map-every", type=float, default=10.0, help="simulated seconds between /map and /passages")
+
+    mp = c.command("map", None, "maps out: the sensed map for map_server, the skeleton for Nav2 and networkx")
+    msub = mp.add_subparsers(dest="map_command", required=True)
+    ms = c.command("save", cmd_map_save, "save the sensed map (PGM + YAML) and the skeleton (GeoJSON, GraphML)",
+                   under=msub)
+    ms.add_argument("source", help="a recording (semaforr record, up/run --record) or a run's or exploration's JSON")
+    ms.add_argument("--out", required=True, help="the files' prefix: PREFIX.yaml, PREFIX.pgm, "
+                                                 "PREFIX-route.geojson, PREFIX-skeleton.graphml")
+    ms.add_argument("--cell", type=float, default=0.1, help="the occupancy map's resolution (m)")
+    ms.add_argument("--world", default="", help="the world's footprint, when the recording holds no sim/world")

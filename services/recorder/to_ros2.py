@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from typing import Iterable
 
-from shared.bag import BagSample
+from shared.bag import BagSample, puts
 from shared.config import Config
 from shared.messages import DecisionRecord, MessageError, PlanRecord, SkeletonUpdate, View, WorldInfo, decode
 
@@ -49,14 +49,10 @@ def bag_to_ros2(samples: Iterable[BagSample], out: str, config: Config | None = 
             bag.write("/passages", ros2.occupancy_grid(t, ros2.passage_cells(g.labels), (g.x0, g.y0), g.cell), t)
 
     try:
-        for s in samples:
-            if s.kind != "put":
-                continue
-            name = "/".join(s.key.split("/")[2:])
+        for name, s in puts(samples):
             try:
                 if name == "sim/world" and bounds is None:
-                    w = decode(s.payload, WorldInfo)
-                    bounds = (w.xmin, w.ymin, w.xmax, w.ymax)
+                    bounds = decode(s.payload, WorldInfo).bounds
                 elif name == "sim/view":
                     v = decode(s.payload, View)
                     if last is not None and v.step <= last.step:
