@@ -7,6 +7,7 @@ Layout (all in metres, world frame, y up):
 | `world/walls`          | LineStrips2D   | the walls (static)                    |
 | `world/targets/<list>` | Points2D       | a world's target lists (static)       |
 | `world/robot`          | Points2D       | the robot's disc (radius = body)      |
+| `world/robot/marker`   | Points2D       | an outlined dot of fixed screen size on it (seen at any zoom) |
 | `world/robot/heading`  | Arrows2D       | its heading                           |
 | `world/robot/trail`    | LineStrips2D   | the path so far                       |
 | `world/robot/scan`     | Points2D       | laser hits (beams that hit a wall)    |
@@ -21,13 +22,24 @@ Layout (all in metres, world frame, y up):
 | `model/doors`          | Points2D       | doors: grouped exits (radius = half the arc) |
 | `model/trails`         | LineStrips2D   | each target's trail through its markers |
 | `model/conveyors`      | Boxes2D        | conveyor cells crossed by trails (alpha = count) |
+| `model/ended`          | Points2D       | where exploration ended: the model/ above is what it left |
 | `explorer/events`      | TextLog        | passages begun and ended, travel       |
 | `plan/waypoints`       | LineStrips2D   | the current target's plan (waypoints)  |
 | `plan/target`          | Points2D       | the current target                     |
-| `arbiter/votes`        | BarChart       | tier 3: each surviving action's total  |
+| `arbiter/votes/<action>` | BarChart     | tier 3: each surviving action's total, one bar per action (`forward_0.8m`, `left_45deg`, ...) |
 | `arbiter/events`       | TextLog        | each decision: tier, advisor, reason   |
+| `metrics/coverage`     | Scalars        | coverage of the arbiter's skeleton, at each target |
+| `metrics/decision_ms`  | Scalars        | wall time of each decision (advice + arbitration) |
+| `metrics/distance_m`   | Scalars        | distance travelled so far               |
 
 Timelines: `step` (sequence: the view number) and `sim_time` (duration, seconds).
+
+The map is drawn y-up as the world is (Rerun's 2-D view is y-down: `world`, `model` and `plan`
+each carry a static y-flip), floor layers (passage grid, regions, candidates) faint and behind,
+the robot last in a colour nothing else uses. Lines and scan points have a fixed screen width
+(negative radii are UI points), so they read at any zoom. Every recording that draws the walls
+carries a default blueprint (`blueprint`): the map at the world's extent, the three time
+series, the explorer's and the arbiter's logs apart, the votes.
 A recording goes to an `.rrd` file by default; `connect` streams to a viewer instead.
 Several processes may log to one recording by sharing its recording id (the run id).
 """
@@ -61,11 +73,73 @@ PLAN = "plan/waypoints"
 TARGET = "plan/target"
 VOTES = "arbiter/votes"
 ARBITER_EVENTS = "arbiter/events"
+ROBOT_MARKER = "world/robot/marker"
+ENDED = "model/ended"
+COVERAGE = "metrics/coverage"
+DECISION_MS = "metrics/decision_ms"
+DISTANCE = "metrics/distance_m"
+MAP_ROOTS = ("world", "model", "plan")  # what the map view draws, each flipped y-up
 
 WALL_COLOR = (60, 60, 70)
-ROBOT_COLOR = (230, 120, 20)
+ROBOT_COLOR = (0, 205, 215)  # cyan: no other layer uses it
 SCAN_COLOR = (220, 30, 60)
-TRAIL_COLOR = (40, 120, 220)
+TRAIL_COLOR = (70, 90, 200, 170)
+EDGE_COLOR = (230, 120, 0)
+# Points are drawn opaque (an alpha only darkens them), so the floor's discs get pale colours
+REGION_COLOR = (212, 236, 210)
+PLAN_COLOR = (200, 0, 200)
+
+# Draw order, back to front: the floor's layers, walls, the model's lines, the plan, the robot.
+ORDER = {"regions": -40.0, "passages": -30.0, "obstructed": -29.0, "conveyors": -28.0, "candidates": -20.0,
+         "walls": 0.0, "edges": 5.0, "trails": 6.0, "doors": 7.0, "exits": 8.0, "trail": 9.0, "plan": 10.0,
+         "target": 11.0, "scan": 20.0, "ended": 30.0, "robot": 100.0, "heading": 101.0, "marker": 102.0}
+
+
+def ui(points: float) -> float:
+    """A radius in screen points (Rerun takes negative radii so), the same at any zoom."""
+    return -abs(points)
+
+
+def action_name(kind: str, size: int, forward_m, rotate_rad) -> str:
+    """An action as a bar's name: `forward_0.8m`, `left_45deg`, `pause`."""
+    import math
+
+    if kind == "forward":
+        return f"forward_{forward_m[size]:g}m"
+    if kind in ("left", "right"):
+        return f"{kind}_{math.degrees(rotate_rad[size]):.0f}deg"
+    return kind
+
+
+def blueprint(bounds: tuple[float, float, float, float]):
+    """The default layout: the map at the world's extent (y-up), the time series, the explorer's
+    and the arbiter's logs side by side, the votes."""
+    import rerun.blueprint as rrb
+    from rerun.blueprint.components import TextLogColumn
+
+    x0, y0, x1, y1 = (float(v) for v in bounds)
+    m = 0.02 * max(x1 - x0, y1 - y0)
+    # the view's y is the world's -y (the flip on each map root)
+    bounds2d = rrb.VisualBounds2D(x_range=[x0 - m, x1 + m], y_range=[-(y1 + m), -(y0 - m)])
+    the_map = rrb.Spatial2DView(name="map (y up, metres)", origin="/",
+                                contents=[f"+ /{r}/**" for r in MAP_ROOTS], visual_bounds=bounds2d,
+                                background=(248, 248, 245))
+    series = rrb.Vertical(
+        rrb.TimeSeriesView(name="coverage (arbiter's skeleton)", origin=f"/{COVERAGE}"),
+        rrb.TimeSeriesView(name="decision time (ms)", origin=f"/{DECISION_MS}"),
+        rrb.TimeSeriesView(name="distance travelled (m)", origin=f"/{DISTANCE}"),
+        rrb.BarChartView(name="tier-3 votes by action", origin=f"/{VOTES}"))
+    logs = rrb.Horizontal(
+        rrb.TextLogView(name="explorer and simulator events", origin="/", contents=["+ /explorer/events",
+                                                                                  "+ /sim/events"]),
+        rrb.TextLogView(name="arbiter decisions", origin=f"/{ARBITER_EVENTS}",
+                        columns=rrb.TextLogColumns(text_log_columns=[TextLogColumn("EntityPath", visible=False),
+                                                                     TextLogColumn("LogLevel", visible=False),
+                                                                     TextLogColumn("Body")])))
+    return rrb.Blueprint(rrb.Horizontal(rrb.Vertical(the_map, logs, row_shares=[3, 1]), series,
+                                        column_shares=[5, 2]),
+                         rrb.BlueprintPanel(state="collapsed"), rrb.SelectionPanel(state="collapsed"),
+                         rrb.TimePanel(state="collapsed"))
 
 
 class Recording:
@@ -81,6 +155,10 @@ class Recording:
             self.rec = None  # logging disabled: every call below is a no-op
         self.trail: list[tuple[float, float]] = []
         self.trail_every = max(1, trail_every)
+        self.distance_m = 0.0
+        if self.rec is not None:
+            for root in MAP_ROOTS:  # y-up: Rerun's 2-D view is y-down
+                self.rec.log(root, rr.Transform3D(mat3x3=[[1, 0, 0], [0, -1, 0], [0, 0, 1]]), static=True)
 
     @property
     def enabled(self) -> bool:
@@ -95,7 +173,12 @@ class Recording:
         if self.rec is None:
             return
         strips = np.asarray(segments, dtype=np.float32).reshape(-1, 2, 2)
-        self.rec.log(WALLS, rr.LineStrips2D(strips, colors=[WALL_COLOR], radii=[0.04]), static=True)
+        self.rec.log(WALLS, rr.LineStrips2D(strips, colors=[WALL_COLOR], radii=[ui(1.2)], draw_order=ORDER["walls"]),
+                     static=True)
+        if len(strips):
+            pts = strips.reshape(-1, 2)
+            self.rec.send_blueprint(blueprint((*pts.min(axis=0), *pts.max(axis=0))), make_active=True,
+                                    make_default=True)
 
     def targets(self, targets: dict[str, list[tuple[float, float]]]) -> None:
         if self.rec is None:
@@ -104,23 +187,31 @@ class Recording:
             if pts:
                 labels = [str(k) for k in range(len(pts))]
                 self.rec.log(f"{TARGETS}/{name}", rr.Points2D(np.asarray(pts, dtype=np.float32), radii=[0.3],
-                                                               labels=labels, show_labels=False), static=True)
+                                                               colors=[(175, 175, 175)], labels=labels,
+                                                               show_labels=False, draw_order=ORDER["target"] - 1),
+                             static=True)
 
     def robot(self, x: float, y: float, theta: float, radius: float) -> None:
         if self.rec is None:
             return
-        self.rec.log(ROBOT, rr.Points2D([[x, y]], radii=[radius], colors=[ROBOT_COLOR]))
-        self.rec.log(HEADING, rr.Arrows2D(origins=[[x, y]], vectors=[[radius * 1.5 * np.cos(theta),
-                                                                      radius * 1.5 * np.sin(theta)]],
-                                          colors=[ROBOT_COLOR]))
+        self.rec.log(ROBOT, rr.Points2D([[x, y]], radii=[radius], colors=[ROBOT_COLOR],
+                                        draw_order=ORDER["robot"]))
+        self.rec.log(ROBOT_MARKER, rr.Points2D([[x, y], [x, y]], radii=[ui(7), ui(4.5)],
+                                               colors=[(0, 0, 0), ROBOT_COLOR], draw_order=ORDER["marker"]))
+        length = max(1.5 * radius, 1.2)
+        self.rec.log(HEADING, rr.Arrows2D(origins=[[x, y]], vectors=[[length * np.cos(theta), length * np.sin(theta)]],
+                                          colors=[(0, 0, 0)], radii=[ui(2.0)], draw_order=ORDER["heading"]))
+        if self.trail:
+            self.distance_m += float(np.hypot(x - self.trail[-1][0], y - self.trail[-1][1]))
         self.trail.append((x, y))
         if len(self.trail) % self.trail_every == 1 or self.trail_every == 1:
             self.flush_trail()
+            self.rec.log(DISTANCE, rr.Scalars(self.distance_m))
 
     def flush_trail(self) -> None:
         if self.rec is not None and len(self.trail) >= 2:
             self.rec.log(TRAIL, rr.LineStrips2D([np.asarray(self.trail, dtype=np.float32)],
-                                                colors=[TRAIL_COLOR], radii=[0.05]))
+                                                colors=[TRAIL_COLOR], radii=[ui(1.0)], draw_order=ORDER["trail"]))
 
     def scan(self, x: float, y: float, theta: float, ranges: np.ndarray, angles: np.ndarray,
              range_max: float) -> None:
@@ -130,30 +221,48 @@ class Recording:
         a = theta + angles[hit]
         r = ranges[hit]
         pts = np.stack([x + r * np.cos(a), y + r * np.sin(a)], axis=1).astype(np.float32)
-        self.rec.log(SCAN, rr.Points2D(pts, radii=[0.05], colors=[SCAN_COLOR]))
+        self.rec.log(SCAN, rr.Points2D(pts, radii=[ui(1.5)], colors=[SCAN_COLOR], draw_order=ORDER["scan"]))
 
     def passage_grid(self, cells: np.ndarray, colours: np.ndarray, obstructed: np.ndarray, cell_m: float) -> None:
         """Passage cells (N, 2) centres with RGBA colours, obstructed cells (M, 2) centres."""
         if self.rec is None:
             return
-        half = [[cell_m / 2, cell_m / 2]]
-        self.rec.log(PASSAGES, rr.Boxes2D(centers=np.asarray(cells, np.float32).reshape(-1, 2), half_sizes=half,
-                                          colors=np.asarray(colours, np.uint8).reshape(-1, 4)))
-        self.rec.log(OBSTRUCTED, rr.Boxes2D(centers=np.asarray(obstructed, np.float32).reshape(-1, 2),
-                                            half_sizes=half, colors=[(255, 150, 190, 150)]))
+        cells = np.asarray(cells, np.float32).reshape(-1, 2)
+        obstructed = np.asarray(obstructed, np.float32).reshape(-1, 2)
+        # one half-size per box: Boxes2D draws as many boxes as it has half-sizes
+        self.rec.log(PASSAGES, rr.Boxes2D(centers=cells, half_sizes=np.full(cells.shape, cell_m / 2, np.float32),
+                                          colors=np.asarray(colours, np.uint8).reshape(-1, 4),
+                                          radii=[ui(0.3)], draw_order=ORDER["passages"]))
+        self.rec.log(OBSTRUCTED, rr.Boxes2D(centers=obstructed, half_sizes=np.full(obstructed.shape, cell_m / 2,
+                                                                                   np.float32),
+                                            colors=[(255, 150, 190, 90)], radii=[ui(0.3)],
+                                            draw_order=ORDER["obstructed"]))
+
+    def exploration_ended(self, x: float, y: float, why: str) -> None:
+        """Mark the model exploration left: where it ended, and no candidates pursued any more."""
+        if self.rec is None:
+            return
+        self.rec.log(ENDED, rr.Points2D([[x, y]], radii=[ui(6)], colors=[(90, 90, 90)],
+                                        labels=[f"exploration ended ({why})"],
+                                        show_labels=True, draw_order=ORDER["ended"]))
+        self.rec.log(CANDIDATE, rr.Clear(recursive=False))
+        self.rec.log(CANDIDATES, rr.Clear(recursive=False))
 
     def stretches(self, path: str, segments: list[tuple[tuple[float, float], tuple[float, float]]],
-                  colour=(250, 200, 0)) -> None:
+                  colour=(250, 200, 0), faint: bool = False) -> None:
         if self.rec is not None:
-            self.rec.log(path, rr.LineStrips2D([list(s) for s in segments], colors=[colour], radii=[0.08]))
+            self.rec.log(path, rr.LineStrips2D([list(s) for s in segments], colors=[colour],
+                                               radii=[ui(1.0 if faint else 2.0)],
+                                               draw_order=ORDER["candidates"] if faint else ORDER["edges"]))
 
     def skeleton(self, regions: np.ndarray, edges: list[list[tuple[float, float]]]) -> None:
         """Regions (N, 3) x, y, radius as translucent discs; edges as polylines through their endpoints."""
         if self.rec is None:
             return
         r = np.asarray(regions, np.float32).reshape(-1, 3)
-        self.rec.log(REGIONS, rr.Points2D(r[:, :2], radii=r[:, 2], colors=[(20, 160, 60, 90)]))
-        self.rec.log(EDGES, rr.LineStrips2D(edges, colors=[(230, 120, 0)], radii=[0.06]))
+        self.rec.log(REGIONS, rr.Points2D(r[:, :2], radii=r[:, 2], colors=[REGION_COLOR],
+                                          draw_order=ORDER["regions"]))
+        self.rec.log(EDGES, rr.LineStrips2D(edges, colors=[EDGE_COLOR], radii=[ui(1.5)], draw_order=ORDER["edges"]))
 
     def spatial_model(self, model) -> None:
         """The spatial model learned in travel (`shared.spatial.SpatialModel`): exits, doors (a disc
@@ -162,11 +271,13 @@ class Recording:
         if self.rec is None:
             return
         ex = np.array([[e.x, e.y] for e in model.exits], np.float32).reshape(-1, 2)
-        self.rec.log(EXITS, rr.Points2D(ex, radii=[0.12], colors=[(220, 40, 40)]))
+        self.rec.log(EXITS, rr.Points2D(ex, radii=[0.12], colors=[(220, 40, 40)], draw_order=ORDER["exits"]))
         dr = np.array([[d.x, d.y, max(0.15, d.width_m / 2)] for d in model.doors], np.float32).reshape(-1, 3)
-        self.rec.log(DOORS, rr.Points2D(dr[:, :2], radii=dr[:, 2], colors=[(240, 160, 0, 140)]))
+        self.rec.log(DOORS, rr.Points2D(dr[:, :2], radii=dr[:, 2], colors=[(245, 205, 130)],
+                                        draw_order=ORDER["doors"]))
         self.rec.log(TRAILS, rr.LineStrips2D([np.asarray(t.markers, np.float32).reshape(-1, 2) for t in model.trails
-                                              if len(t.markers) >= 2], colors=[(120, 60, 200)], radii=[0.05]))
+                                              if len(t.markers) >= 2], colors=[(120, 60, 200)], radii=[ui(1.0)],
+                                             draw_order=ORDER["trails"]))
         c = model.conveyors
         if c is not None and c.counts.size and c.counts.max() > 0:
             i, j = np.nonzero(c.counts)
@@ -174,22 +285,32 @@ class Recording:
             centres = np.stack([c.x0 + (i + 0.5) * c.cell_m, c.y0 + (j + 0.5) * c.cell_m], axis=1).astype(np.float32)
             alpha = (40 + 180 * n / n.max()).astype(np.uint8)
             colours = np.stack([np.full_like(alpha, 60), np.full_like(alpha, 180), np.full_like(alpha, 220), alpha], 1)
-            self.rec.log(CONVEYORS, rr.Boxes2D(centers=centres, half_sizes=[[c.cell_m / 2, c.cell_m / 2]],
-                                               colors=colours))
+            self.rec.log(CONVEYORS, rr.Boxes2D(centers=centres, half_sizes=np.full(centres.shape, c.cell_m / 2,
+                                                                                    np.float32),
+                                               colors=colours, radii=[ui(0.6)], draw_order=ORDER["conveyors"]))
 
     def plan(self, target: tuple[float, float], waypoints: list[tuple[float, float]]) -> None:
         if self.rec is None:
             return
-        self.rec.log(TARGET, rr.Points2D([target], radii=[0.4], colors=[(200, 0, 200)]))
+        self.rec.log(TARGET, rr.Points2D([target], radii=[ui(6)], colors=[PLAN_COLOR], draw_order=ORDER["target"]))
         self.rec.log(PLAN, rr.LineStrips2D([np.asarray(waypoints, np.float32).reshape(-1, 2)] if waypoints else [],
-                                           colors=[(200, 0, 200)], radii=[0.1]))
+                                           colors=[PLAN_COLOR], radii=[ui(2.0)], draw_order=ORDER["plan"]))
 
-    def decision(self, tier: int, advisor: str, action: str, reason: str, totals=()) -> None:
+    def decision(self, tier: int, advisor: str, action: str, reason: str, totals=(), votes=()) -> None:
+        """One decision in the arbiter's log, and with tier 3 the votes as bars: `votes` gives
+        (action name, total) for every action of the set in order, 0 for a vetoed one (one bar
+        entity per action, so each is named and stays at its place); without it, the `totals`
+        of the surviving actions by number."""
         if self.rec is None:
             return
         self.rec.log(ARBITER_EVENTS, rr.TextLog(f"tier {tier} {advisor}: {action} ({reason})"))
         if totals:
-            self.rec.log(VOTES, rr.BarChart(np.asarray(totals, dtype=np.float32)))
+            for position, (name, total) in enumerate(votes or [(f"action_{k}", t) for k, t in enumerate(totals)]):
+                self.rec.log(f"{VOTES}/{name}", rr.BarChart([float(total)], abscissa=[float(position)]))
+
+    def metric(self, path: str, value: float) -> None:
+        if self.rec is not None:
+            self.rec.log(path, rr.Scalars(float(value)))
 
     def event(self, text: str, level: str = "INFO", path: str = SIM_EVENTS) -> None:
         if self.rec is not None:

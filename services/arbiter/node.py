@@ -336,7 +336,7 @@ class ArbiterNode(Node):
         elif note is not None:
             note("begin", run_id=k.run_id, episode=sim.status()[1], config=decision_digest(cfg), seed=self.seed,
                  ablation=self.ablation, targets=[list(t) for t in self.targets], explore=list(explore))
-        show = travel_log(self.rec, nav, cfg, robot=False)  # the simulator's recording shows the robot
+        show = travel_log(self.rec, nav, cfg, robot=False, world=self.world)  # the simulator's shows the robot
 
         def on_decision(index: int, view: View, d) -> None:
             self.counters.step = view.step

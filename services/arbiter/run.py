@@ -76,11 +76,16 @@ def trajectory_digest(path: list[tuple[float, float]]) -> str:
     return hashlib.sha256(np.asarray(path, dtype="<f8").tobytes()).hexdigest()
 
 
-def travel_log(rec, nav: Navigator, cfg: Config, robot: bool = True):
+def travel_log(rec, nav: Navigator, cfg: Config, robot: bool = True, world: World | None = None):
     """A per-decision callback that shows travel in Rerun: each target's plan, the skeleton when
-    it grew, every decision (tier, advisor, reason) and the tier-3 votes; with `robot`, the robot
-    and (every fifth view) its scan too."""
+    it grew, every decision (tier, advisor, reason), its wall time and the tier-3 votes by action;
+    with `world`, the skeleton's coverage at each target; with `robot`, the robot and (every
+    fifth view) its scan too. It only logs: nothing here feeds back into a decision."""
+    from shared.logging import COVERAGE, DECISION_MS, action_name
+
     shown = {"version": -1}
+    a = cfg.actions
+    names = [action_name(x.kind, x.size, a.forward_m, a.rotate_rad) for x in nav.actions]
 
     def on_decision(index: int, view, d) -> None:
         if not rec.enabled:
@@ -97,7 +102,15 @@ def travel_log(rec, nav: Navigator, cfg: Config, robot: bool = True):
                 shown["version"] = nav.skeleton.version
                 sk = nav.skeleton
                 rec.skeleton(sk.centres(), [[e.endpoint_a, e.endpoint_b] for e in sk.edges.values()])
-        rec.decision(d.tier, d.advisor, str(d.action), d.reason, d.totals)
+            if world is not None:
+                rec.metric(COVERAGE, coverage_of(world, nav.skeleton))
+        votes = ()
+        if d.totals:  # the totals are the surviving actions', in the action set's order
+            survived = iter(d.totals)
+            votes = [(name, 0.0 if x in d.vetoed else next(survived)) for name, x in zip(names, nav.actions)]
+        rec.decision(d.tier, d.advisor, str(d.action), d.reason, d.totals, votes)
+        if nav.decision_s:
+            rec.metric(DECISION_MS, 1000.0 * nav.decision_s[-1])
 
     return on_decision
 
@@ -175,7 +188,7 @@ def run_task(world: World, cfg: Config, targets: list[tuple[float, float]], seed
     nav = Navigator(cfg, panel.advise, SkeletonPlanner(cfg.planner), seed=seed, skeleton=mine.final, path=mine.path,
                     sensed=panel.sensed, run_id=run_id, bounds=world.bounds,
                     on_model=learned_to(panel.learned, recording.spatial_model if recording is not None else None))
-    show = travel_log(recording, nav, cfg) if recording is not None else None
+    show = travel_log(recording, nav, cfg, world=world) if recording is not None else None
     result = travel(world, cfg, nav, mine.view, targets, lambda v, a: sim.act(v.step, a), mine.explore, t_wall,
                     seed, ablation, progress, show, coverage=mine.coverage)
     result["run_id"], result["transport"] = run_id, "local"

@@ -34,12 +34,15 @@ class ExplorerLog:
             rec.event(text, path=EXPLORER_EVENTS)
         if new_skeleton or view.step % self.grid_every == 0 or action is None:
             self.model(core)
+        if action is None:  # what is drawn under model/ from here on is what exploration left
+            rec.exploration_ended(p.x, p.y, core.ended_by or "done")
 
     def model(self, core: HLCExplorer) -> None:
         g = core.grid
         cells = g.passage_cells()
         centres = g.centres(cells)
         colours = np.array([passage_colour(int(k)) for k in cells[:, 2]]).reshape(-1, 4)
+        colours[:, 3] = 110  # the floor: faint, behind the skeleton and the robot
         obs = g.obstructed_cells()
         obs_c = g.centres(obs)
         self.rec.passage_grid(centres, colours, obs_c, g.cell)
@@ -47,7 +50,7 @@ class ExplorerLog:
         self.rec.stretches(CANDIDATE, [(current.candidate.stretch.start, current.candidate.stretch.end)]
                            if current else [])
         self.rec.stretches(CANDIDATES, [(c.stretch.start, c.stretch.end) for c in core.candidates],
-                           colour=(160, 160, 255))
+                           colour=(160, 160, 255, 110), faint=True)
         sk = core.skeleton
         edges = [[(sk.regions[e.a].x, sk.regions[e.a].y), e.endpoint_a, e.endpoint_b,
                   (sk.regions[e.b].x, sk.regions[e.b].y)] for e in sk.edges.values()]
