@@ -46,13 +46,21 @@ def cmd_up(args) -> int:
                        out=out)
     if args.listen:
         plan.endpoint = args.listen
+    web = console.WebViewer() if args.serve_web else None
+    if web is not None:
+        plan.rerun_connect = web.proxy
+        console.say(f"watch it live: {web.page}")
     rrd = str(Path(args.rrd).resolve())
     n_targets = len(read_targets(world, targets))
     # this process watches the services' tokens only to start them in order; the explorer leaving
     # when exploration ends is no news to a person (a failed run raises with the service's output)
     logging.getLogger("semaforr.bus").setLevel(logging.ERROR)
-    result = launch.run_system(plan, timeout_s=args.timeout, watch=lambda system: console.RunProgress(
-        system.session, plan.run_id, cfg.explorer.minutes, n_targets).close)
+    try:
+        result = launch.run_system(plan, timeout_s=args.timeout, watch=lambda system: console.RunProgress(
+            system.session, plan.run_id, cfg.explorer.minutes, n_targets).close)
+    finally:
+        if web is not None:  # the browser keeps what it was sent
+            web.close()
     merge_rrd(plan.out, rrd)
     files = [args.rrd]
     if args.ros2_bag:
@@ -173,6 +181,8 @@ def add_commands(c) -> None:
     up.add_argument("--json", default="semaforr-up.json", help="write the run's JSON here (`-`: on stdout, as before)")
     up.add_argument("--timeout", type=float, default=1800.0, help="seconds to wait for the task to finish")
     up.add_argument("--record", default="", help="also record every sample on the bus to this MCAP file")
+    up.add_argument("--serve-web", action="store_true",
+                    help="serve Rerun's web viewer on loopback and stream the run to it live (a headless machine)")
     up.add_argument("--ros2-bag", default="", help="also write the run as a ROS 2 bag (MCAP, CDR; Foxglove, ros2 bag)")
 
     router = c.command("router", cmd_router, "a Zenoh router in Python (for compose and tests)")

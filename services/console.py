@@ -253,3 +253,46 @@ class RunProgress:
             self.task.close()
         elif hasattr(self, "explore"):
             self.explore.close()
+
+
+class WebViewer:
+    """`--serve-web`: Rerun's web viewer and its gRPC proxy on loopback (`rerun --serve-web`), so
+    a person on a headless machine watches the run live in a browser (through an SSH tunnel to
+    the two ports). Nothing starts unless asked; `close()` stops it."""
+
+    def __init__(self, wait_s: float = 20.0):
+        import socket
+        import subprocess
+        import time
+
+        from services.launch import free_port
+
+        self.grpc_port, self.web_port = free_port(), free_port()
+        self.proc = subprocess.Popen([sys.executable, "-m", "rerun", "--serve-web", "--bind", "127.0.0.1",
+                                      "--port", str(self.grpc_port), "--web-viewer-port", str(self.web_port)],
+                                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        deadline = time.monotonic() + wait_s
+        while time.monotonic() < deadline:  # the services connect once the proxy listens
+            try:
+                socket.create_connection(("127.0.0.1", self.grpc_port), timeout=0.5).close()
+                break
+            except OSError:
+                time.sleep(0.2)
+
+    @property
+    def proxy(self) -> str:
+        return f"rerun+http://127.0.0.1:{self.grpc_port}/proxy"
+
+    @property
+    def page(self) -> str:
+        from urllib.parse import quote
+
+        return f"http://127.0.0.1:{self.web_port}/?url={quote(self.proxy, safe='')}"
+
+    def close(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.terminate()
+            try:
+                self.proc.wait(10)
+            except Exception:
+                self.proc.kill()

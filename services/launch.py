@@ -101,6 +101,7 @@ class Plan:
     record: str = ""  # a recorder writes every sample here (MCAP)
     resume: bool = False  # every service that can takes up its state when restarted (faults, compose)
     explorer_json: str = ""
+    rerun_connect: str = ""  # with rrd: every service also streams its recording here (a live viewer)
 
     @property
     def result(self) -> Path:
@@ -110,7 +111,10 @@ class Plan:
         return ["--run", self.run_id, "--connect", self.endpoint, *self.config_args]
 
     def rrd_of(self, name: str) -> list[str]:
-        return ["--rrd", str(self.out / f"{name}.rrd")] if self.rrd else []
+        if not self.rrd:
+            return []
+        return ["--rrd", str(self.out / f"{name}.rrd"), *(["--rerun-connect", self.rerun_connect]
+                                                        if self.rerun_connect else [])]
 
     def resume_flags(self, *more: str) -> list[str]:
         return ["--resume", *more] if self.resume else []

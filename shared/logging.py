@@ -40,7 +40,8 @@ the robot last in a colour nothing else uses. Lines and scan points have a fixed
 (negative radii are UI points), so they read at any zoom. Every recording that draws the walls
 carries a default blueprint (`blueprint`): the map at the world's extent, the three time
 series, the explorer's and the arbiter's logs apart, the votes.
-A recording goes to an `.rrd` file by default; `connect` streams to a viewer instead.
+A recording goes to an `.rrd` file by default; `connect` streams to a viewer instead (or as
+well, when both are given).
 Several processes may log to one recording by sharing its recording id (the run id).
 """
 
@@ -147,7 +148,9 @@ class Recording:
 
     def __init__(self, run_id: str, rrd_path: str = "", connect_url: str = "", trail_every: int = 10):
         self.rec = rr.RecordingStream(APP_ID, recording_id=run_id)
-        if connect_url:
+        if connect_url and rrd_path:  # a file, and a viewer watching live (`up --serve-web`)
+            self.rec.set_sinks(rr.FileSink(rrd_path), rr.GrpcSink(connect_url))
+        elif connect_url:
             self.rec.connect_grpc(connect_url)
         elif rrd_path:
             self.rec.save(rrd_path)

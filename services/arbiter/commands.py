@@ -55,39 +55,17 @@ def cmd_arbiter(args) -> int:
 def cmd_run(args) -> int:
     from worlds import load_world, read_targets
 
-    from .run import run_task
-
     cfg = console.config_of(args, ("--explore-minutes", "explorer.minutes", args.explore_minutes))
     world = load_world(args.world, cfg.robot.radius_m)
     targets = read_targets(world, args.targets)
-    if args.transport == "zenoh":
-        from services import launch
-        from shared.logging import merge_rrd
-
-        plan = launch.Plan(args.world, args.targets, args.run or f"run-{uuid.uuid4().hex[:8]}",
-                           config_args=console.config_args(args) + _minutes(args.explore_minutes),
-                           seed=args.seed, ablation=args.ablation, rrd=bool(args.rrd), record=args.record,
-                           explorer_json=args.explorer_json)
-        if args.listen:
-            plan.endpoint = args.listen
-        result = launch.run_system(plan)
-        if args.rrd:
-            merge_rrd(plan.out, str(Path(args.rrd).resolve()))
-    else:
-        from shared.logging import Recording
-
-        bar = console.TargetBar(len(targets))
-        rec = Recording(args.run or "run", rrd_path=args.rrd) if args.rrd else None
-        if rec is not None:
-            rec.walls(world.segments)
-            rec.targets(world.targets)
-        try:
-            result = run_task(world, cfg, targets, seed=args.seed, ablation=args.ablation, progress=bar,
-                              recording=rec)
-        finally:
-            bar.close()
-            if rec is not None:
-                rec.close()
+    web = console.WebViewer() if args.serve_web else None
+    if web is not None:
+        console.say(f"watch it live: {web.page}")
+    try:
+        result = _run(args, cfg, world, targets, web.proxy if web is not None else "")
+    finally:
+        if web is not None:  # the browser keeps what it was sent
+            web.close()
     result["profile"] = args.profile or "default"
     if args.reach:
         from services.experiment.spl import Geodesics, score_run
@@ -102,6 +80,39 @@ def cmd_run(args) -> int:
                         [*console.task_rows(result), ("wall time", f"{result['wall_time_s']:.1f} s")],
                         [args.rrd, args.record, written])
     return 0
+
+
+def _run(args, cfg, world, targets, live: str) -> dict:
+    """The run in either wiring; `live`: a Rerun proxy every recording also streams to."""
+    from .run import run_task
+
+    if args.transport == "zenoh":
+        from services import launch
+        from shared.logging import merge_rrd
+
+        plan = launch.Plan(args.world, args.targets, args.run or f"run-{uuid.uuid4().hex[:8]}",
+                           config_args=console.config_args(args) + _minutes(args.explore_minutes),
+                           seed=args.seed, ablation=args.ablation, rrd=bool(args.rrd or live), record=args.record,
+                           explorer_json=args.explorer_json, rerun_connect=live)
+        if args.listen:
+            plan.endpoint = args.listen
+        result = launch.run_system(plan)
+        if args.rrd:
+            merge_rrd(plan.out, str(Path(args.rrd).resolve()))
+        return result
+    from shared.logging import Recording
+
+    bar = console.TargetBar(len(targets))
+    rec = Recording(args.run or "run", rrd_path=args.rrd, connect_url=live) if args.rrd or live else None
+    if rec is not None:
+        rec.walls(world.segments)
+        rec.targets(world.targets)
+    try:
+        return run_task(world, cfg, targets, seed=args.seed, ablation=args.ablation, progress=bar, recording=rec)
+    finally:
+        bar.close()
+        if rec is not None:
+            rec.close()
 
 
 def _minutes(minutes: float | None) -> list[str]:
@@ -168,6 +179,8 @@ def add_commands(c) -> None:
     rn.add_argument("--reach", action="store_true",
                     help="also mark each target reachable or not for the body on the true map (2 cm; ~15 s on "
                          "GCWorld) and give success over the reachable ones")
+    rn.add_argument("--serve-web", action="store_true",
+                    help="serve Rerun's web viewer on loopback and stream the run to it live")
     rn.add_argument("--run", default="", help="run id (default: a fresh one)")
     rn.add_argument("--listen", default="", help="endpoint for the simulator (default: a free loopback port)")
     rn.add_argument("--record", default="", help="record every sample on the bus to this MCAP file (zenoh transport)")

@@ -36,7 +36,9 @@ def test_main_job_runs_five_services_and_writes_one_recording_with_votes_and_pla
     timelines = {str(c) for c in schema.index_columns()}
     assert any("step" in t for t in timelines) and any("sim_time" in t for t in timelines)
     assert {"/world/walls", "/world/robot", "/world/robot/scan", "/world/robot/trail", "/model/regions",
-            "/model/passages", "/plan/waypoints", "/plan/target", "/arbiter/votes", "/arbiter/events"} <= paths
+            "/model/passages", "/plan/waypoints", "/plan/target", "/arbiter/events", "/metrics/coverage",
+            "/metrics/decision_ms", "/metrics/distance_m", "/model/ended"} <= paths
+    assert {"/arbiter/votes/forward_0.8m", "/arbiter/votes/left_45deg"} <= paths  # one bar per action, by name
 
 
 def _every_topic_of_the_ros2_bag_decodes_with_foxglove_decoder(bag):
