@@ -270,7 +270,8 @@ class WebViewer:
         self.grpc_port, self.web_port = free_port(), free_port()
         self.proc = subprocess.Popen([sys.executable, "-m", "rerun", "--serve-web", "--bind", "127.0.0.1",
                                       "--port", str(self.grpc_port), "--web-viewer-port", str(self.web_port)],
-                                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                     start_new_session=True)  # `python -m rerun` runs the viewer as its child
         deadline = time.monotonic() + wait_s
         while time.monotonic() < deadline:  # the services connect once the proxy listens
             try:
@@ -290,9 +291,14 @@ class WebViewer:
         return f"http://127.0.0.1:{self.web_port}/?url={quote(self.proxy, safe='')}"
 
     def close(self) -> None:
-        if self.proc.poll() is None:
-            self.proc.terminate()
-            try:
-                self.proc.wait(10)
-            except Exception:
-                self.proc.kill()
+        """Stop the server: its process group (the wrapper and the viewer binary it started)."""
+        import subprocess
+
+        try:
+            os.killpg(self.proc.pid, signal.SIGTERM)
+            self.proc.wait(10)
+        except ProcessLookupError:
+            pass
+        except subprocess.TimeoutExpired:
+            os.killpg(self.proc.pid, signal.SIGKILL)
+            self.proc.wait()
