@@ -22,7 +22,7 @@ def bag(tmp_path_factory):
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
         profile = reader.get_header().profile
         messages = [(c.topic, s, m, d) for s, c, m, d in reader.iter_decoded_messages()]
-    return rec, counts, profile, messages
+    return rec, counts, profile, messages, out
 
 
 def _of(messages, topic):
@@ -30,7 +30,7 @@ def _of(messages, topic):
 
 
 def test_every_message_of_every_topic_decodes_with_foxglove_decoder(bag):
-    rec, counts, profile, messages = bag
+    rec, counts, profile, messages, _ = bag
     assert profile == "ros2"
     assert counts["malformed"] == 0
     assert {t for t, *_ in messages} == set(TOPICS)
@@ -39,7 +39,7 @@ def test_every_message_of_every_topic_decodes_with_foxglove_decoder(bag):
 
 
 def test_each_view_is_a_laser_scan_in_the_laser_frame_with_its_ranges_and_angles(bag):
-    rec, _, _, messages = bag
+    rec, _, _, messages, _ = bag
     scans = _of(messages, "/scan")
     assert len(scans) == len(rec.views)
     for (m, d), v in zip(scans, rec.views):
@@ -55,7 +55,7 @@ def test_each_view_is_a_laser_scan_in_the_laser_frame_with_its_ranges_and_angles
 
 
 def test_tf_chains_map_odom_base_link_and_odometry_holds_each_pose(bag):
-    rec, _, _, messages = bag
+    rec, _, _, messages, _ = bag
     for (_, tf), (_, odom), v in zip(_of(messages, "/tf"), _of(messages, "/odom"), rec.views):
         chain = [(t.header.frame_id, t.child_frame_id) for t in tf.transforms]
         assert chain == [("map", "odom"), ("odom", "base_link"), ("base_link", "base_laser")]
@@ -69,7 +69,7 @@ def test_tf_chains_map_odom_base_link_and_odometry_holds_each_pose(bag):
 
 
 def test_the_sensed_map_is_an_occupancy_grid_over_the_world_at_its_resolution(bag):
-    rec, _, _, messages = bag
+    rec, _, _, messages, _ = bag
     maps = [d for _, d in _of(messages, "/map")]
     x0, y0, x1, y1 = rec.world.bounds
     for d in maps:
@@ -86,7 +86,7 @@ def test_the_sensed_map_is_an_occupancy_grid_over_the_world_at_its_resolution(ba
 
 
 def test_the_passage_grid_is_the_one_the_live_explorer_built(bag):
-    rec, counts, _, messages = bag
+    rec, counts, _, messages, _ = bag
     assert counts["followed_skeleton_matches"]
     last = _of(messages, "/passages")[-1][1]
     g = rec.explorer.grid
@@ -96,7 +96,7 @@ def test_the_passage_grid_is_the_one_the_live_explorer_built(bag):
 
 
 def test_skeleton_plan_goal_and_decisions_carry_what_the_run_said(bag):
-    rec, _, _, messages = bag
+    rec, _, _, messages, _ = bag
     final = _of(messages, "/skeleton")[-1][1]
     regions = [m for m in final.markers if m.ns == "regions"]
     edges = [m for m in final.markers if m.ns == "edges"][0]
@@ -110,3 +110,12 @@ def test_skeleton_plan_goal_and_decisions_carry_what_the_run_said(bag):
     status = _of(messages, "/decisions")[0][1].status[0]
     assert (status.name, status.message) == ("Greedy", "votes 4.5")
     assert {kv.key: kv.value for kv in status.values}["tier"] == "3"
+
+
+def test_the_single_file_opens_as_a_rosbag2_bag_with_every_topic_and_type(bag):
+    from rosbags.rosbag2 import Reader
+
+    _, counts, _, _, path = bag
+    with Reader(path) as reader:  # rosbags' rosbag2 reader: profile, schemas, channel metadata as rosbag2 has them
+        found = {c.topic: (c.msgtype, c.msgcount) for c in reader.connections}
+    assert found == {t: (TOPICS[t], counts[t]) for t in TOPICS}
