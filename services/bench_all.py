@@ -76,7 +76,7 @@ def bench_all(world_spec: str, targets: str, cfg, seed: int = 0, zenoh: bool = T
         rows.append(("same trajectory over Zenoh", str(remote["trajectory_sha256"] == local["trajectory_sha256"]), ""))
     progress("peak memory of a run ...")
     peak, wall, code = peak_memory_mb([sys.executable, "-m", "services.cli", "run", world_spec, "--targets", targets,
-                                       "--seed", str(seed), *config_args,
+                                       "--seed", str(seed), "--json", "-", *config_args,
                                        "--set", f"explorer.minutes={cfg.explorer.minutes}"],
                                       env=env)
     rows.append(("peak memory of a run (max resident set)", f"{peak:.0f}", "MB"))
