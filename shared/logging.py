@@ -28,7 +28,7 @@ Layout (all in metres, world frame, y up):
 | `plan/target`          | Points2D       | the current target                     |
 | `arbiter/votes/<action>` | BarChart     | tier 3: each surviving action's total, one bar per action (`forward_0.8m`, `left_45deg`, ...) |
 | `arbiter/events`       | TextLog        | each decision: tier, advisor, reason   |
-| `metrics/coverage`     | Scalars        | coverage of the arbiter's skeleton, at each target |
+| `metrics/coverage`     | Scalars        | coverage of the skeleton: each version exploration publishes, then at each target (arbiter) |
 | `metrics/decision_ms`  | Scalars        | wall time of each decision (advice + arbitration) |
 | `metrics/distance_m`   | Scalars        | distance travelled so far               |
 
@@ -125,10 +125,12 @@ def blueprint(bounds: tuple[float, float, float, float]):
     the_map = rrb.Spatial2DView(name="map (y up, metres)", origin="/",
                                 contents=[f"+ /{r}/**" for r in MAP_ROOTS], visual_bounds=bounds2d,
                                 background=(248, 248, 245))
+    whole = rrb.TimeAxis(view_range=rrb.TimeRange(start=rrb.TimeRangeBoundary.infinite(),
+                                                  end=rrb.TimeRangeBoundary.infinite()))  # the whole run
     series = rrb.Vertical(
-        rrb.TimeSeriesView(name="coverage (arbiter's skeleton)", origin=f"/{COVERAGE}"),
-        rrb.TimeSeriesView(name="decision time (ms)", origin=f"/{DECISION_MS}"),
-        rrb.TimeSeriesView(name="distance travelled (m)", origin=f"/{DISTANCE}"),
+        rrb.TimeSeriesView(name="coverage of the skeleton", origin=f"/{COVERAGE}", axis_x=whole),
+        rrb.TimeSeriesView(name="decision time (ms)", origin=f"/{DECISION_MS}", axis_x=whole),
+        rrb.TimeSeriesView(name="distance travelled (m)", origin=f"/{DISTANCE}", axis_x=whole),
         rrb.BarChartView(name="tier-3 votes by action", origin=f"/{VOTES}"))
     logs = rrb.Horizontal(
         rrb.TextLogView(name="explorer and simulator events", origin="/", contents=["+ /explorer/events",

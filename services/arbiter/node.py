@@ -31,7 +31,7 @@ from services.simulator.client import SimClient
 from shared import bus
 from shared.config import Config, decision_digest
 from shared.journal import Journal
-from shared.logging import Recording
+from shared.logging import COVERAGE, Recording
 from shared.node import Node
 from shared.messages import (AdviseReply, AdviseRequest, DecisionRecord, MessageError, ModelReply, PlanReply,
                              PlanRequest, Point, SkeletonRequest, SkeletonUpdate, SpatialModelUpdate, View, decode,
@@ -40,7 +40,7 @@ from shared.spatial import SpatialModel
 
 from .journal import read_journal, take_up
 from .following import Followed
-from .run import learned_to, travel, travel_log
+from .run import coverage_of, learned_to, travel, travel_log
 from .tasks import Navigator
 
 log = logging.getLogger("semaforr.arbiter")
@@ -217,6 +217,10 @@ class ArbiterNode(Node):
 
     def _on_skeleton(self, sample: zenoh.Sample) -> None:
         msg = self.take(sample.payload.to_bytes(), SkeletonUpdate, "skeleton update")
+        if msg is not None and self.rec.enabled and self.world is not None:
+            # the coverage series through exploration (a score for the recording; nothing decides on it)
+            self.rec.set_time(msg.step, msg.sim_time_s)  # this callback's thread has its own time
+            self.rec.metric(COVERAGE, coverage_of(self.world, msg))
         if msg is not None and msg.final:
             self.final = msg
             self.got_final.set()
