@@ -101,6 +101,7 @@ class Plan:
     record: str = ""  # a recorder writes every sample here (MCAP)
     resume: bool = False  # every service that can takes up its state when restarted (faults, compose)
     explorer_json: str = ""
+    rerun_connect: str = ""  # with rrd: every service also streams its recording here (a live viewer)
 
     @property
     def result(self) -> Path:
@@ -110,7 +111,10 @@ class Plan:
         return ["--run", self.run_id, "--connect", self.endpoint, *self.config_args]
 
     def rrd_of(self, name: str) -> list[str]:
-        return ["--rrd", str(self.out / f"{name}.rrd")] if self.rrd else []
+        if not self.rrd:
+            return []
+        return ["--rrd", str(self.out / f"{name}.rrd"), *(["--rerun-connect", self.rerun_connect]
+                                                        if self.rerun_connect else [])]
 
     def resume_flags(self, *more: str) -> list[str]:
         return ["--resume", *more] if self.resume else []
@@ -203,9 +207,10 @@ class System:
         return out
 
     def close(self) -> dict[str, str]:
-        outs = {name: self.stop(name) for name in STOP_ORDER if name in self.procs}
-        if self.presence is not None:
+        if self.presence is not None:  # first: services stopped on purpose are not "gone"
             self.presence.undeclare()
+            self.presence = None
+        outs = {name: self.stop(name) for name in STOP_ORDER if name in self.procs}
         if self.session is not None:
             self.session.close()
             self.session = None
@@ -218,14 +223,22 @@ class System:
         self.close()
 
 
-def run_system(plan: Plan, timeout_s: float = 3600.0) -> dict:
-    """All the plan's services as separate processes over Zenoh on loopback; the arbiter's JSON."""
+def run_system(plan: Plan, timeout_s: float = 3600.0, watch: Callable[[System], Callable[[], None]] | None = None
+               ) -> dict:
+    """All the plan's services as separate processes over Zenoh on loopback; the arbiter's JSON.
+
+    `watch(system)`, once every service is started, may listen on `system.session` (progress
+    on a terminal); what it returns is called when the run ends."""
     system = System(plan)
+    done = None
     try:
         system.start()
+        done = watch(system) if watch is not None else None
         code = system.wait("arbiter", timeout_s)
         if code != 0:
             raise RuntimeError(f"the arbiter exited with {code}:\n{system.stop('arbiter')}")
         return json.loads(plan.result.read_text())
     finally:
+        if done is not None:
+            done()
         system.close()
