@@ -81,30 +81,10 @@ def cmd_replay(args) -> int:
     return 1 if summary["divergences"] or failed["error"] else 0
 
 
-def cmd_rrd(args) -> int:
+def _converted(args, convert, opener: str) -> int:
+    """`semaforr rrd` and `semaforr rosbag`: a recording (and the optional --world) through
+    `convert(samples, out, config, world) -> counts`."""
     from shared.bag import read_bag
-
-    from .to_rrd import bag_to_rrd
-
-    path = Path(args.file)
-    if not path.is_file():
-        print(f"semaforr: error: {path}: no such recording", file=sys.stderr)
-        return 2
-    world = None
-    if args.world:
-        from worlds import load_world
-
-        world = load_world(args.world, console.config_of(args).robot.radius_m)
-    counts = bag_to_rrd(read_bag(path), args.out, world)
-    print(json.dumps({"out": args.out, **counts}), flush=True)
-    print(f"open it with: rerun {args.out}")
-    return 0
-
-
-def cmd_rosbag(args) -> int:
-    from shared.bag import read_bag
-
-    from .to_ros2 import bag_to_ros2
 
     path = Path(args.file)
     if not path.is_file():
@@ -116,10 +96,24 @@ def cmd_rosbag(args) -> int:
         from worlds import load_world
 
         world = load_world(args.world, cfg.robot.radius_m)
-    counts = bag_to_ros2(read_bag(path), args.out, cfg, map_every_s=args.map_every, world=world)
+    counts = convert(read_bag(path), args.out, cfg, world)
     print(json.dumps({"out": args.out, **counts}), flush=True)
-    print(f"open it with: ros2 bag info {args.out}   (or in Foxglove)")
+    print(f"open it with: {opener}")
     return 0
+
+
+def cmd_rrd(args) -> int:
+    from .to_rrd import bag_to_rrd
+
+    return _converted(args, lambda samples, out, cfg, world: bag_to_rrd(samples, out, world), f"rerun {args.out}")
+
+
+def cmd_rosbag(args) -> int:
+    from .to_ros2 import bag_to_ros2
+
+    return _converted(args, lambda samples, out, cfg, world: bag_to_ros2(samples, out, cfg, args.map_every,
+                                                                         world=world),
+                      f"ros2 bag info {args.out}   (or in Foxglove)")
 
 
 def cmd_map_save(args) -> int:
