@@ -43,7 +43,7 @@ def bench_all(world_spec: str, targets: str, cfg, seed: int = 0, zenoh: bool = T
     from worlds import load_world
 
     rows: list[tuple[str, str, str]] = []
-    world = load_world(world_spec, cfg.robot.radius_m)
+    world = load_world(world_spec, cfg.robot.radius_m, cfg.sim.start)
     progress("laser ...")
     las = bench_laser(world_spec, cfg, scans=500, reference_scans=20, seed=seed)
     rows.append(("laser scan, median", f"{las['median_ms']:.3f}", "ms"))

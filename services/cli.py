@@ -65,6 +65,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help="override one parameter, e.g. --set laser.beams=360 (repeatable)")
     common.add_argument("--profile", help="a shipped preset under the config: paper (the paper's SemaFORR) or "
                                           "default (ours); see `semaforr config --profile paper`")
+    common.add_argument("--start", metavar="X,Y[,THETA]", default=None,
+                        help="start the robot here (metres, radians; world frame) instead of at the world's own start "
+                             "(the same as --set sim.start=[X,Y,THETA])")
     common.add_argument("-v", "--verbose", action="store_true")
 
     # The top level takes --config and --set too, under their own names: a subcommand's parser
@@ -93,6 +96,8 @@ def main(argv: list[str] | None = None) -> int:
     args.config = getattr(args, "config", None) or args.config_before
     args.profile = getattr(args, "profile", None) or args.profile_before
     args.set = [*args.set_before, *(getattr(args, "set", None) or [])]
+    if getattr(args, "start", None):  # a --set like any other, so the services this command starts get it too
+        args.set.append(f"sim.start=[{args.start}]")
     args.verbose = getattr(args, "verbose", False) or args.verbose_before
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO,
                         format="%(asctime)s %(name)s %(levelname)s %(message)s", stream=sys.stderr)

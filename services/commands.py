@@ -30,7 +30,7 @@ def cmd_up(args) -> int:
     from worlds import load_world
 
     cfg = console.config_of(args, ("--minutes", "explorer.minutes", args.minutes))
-    world = load_world(args.world, cfg.robot.radius_m)
+    world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
     targets = args.targets or next(iter(world.targets), "")
     if not targets:
         print(f"semaforr: error: {world.name} has no target lists; pass --targets FILE", file=sys.stderr)
@@ -95,7 +95,7 @@ def cmd_bench_all(args) -> int:
     from .bench_all import bench_all, table
 
     cfg = console.config_of(args, ("--minutes", "explorer.minutes", args.minutes))
-    world = load_world(args.world, cfg.robot.radius_m)
+    world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
     out = bench_all(args.world, args.targets or next(iter(world.targets), ""), cfg, seed=args.seed,
                     zenoh=not args.no_zenoh, progress=console.say, env=child_env(),
                     config_args=console.config_args(args))

@@ -91,6 +91,9 @@ class SimConfig:
                               ge=0, default=0.0)
     turn_noise_rad: float = doc("std of heading noise per action, radians (seeded); 0 = exact", ge=0, default=0.0)
     contact_gap_m: float = doc("a move that would collide stops this far short of contact", ge=0, default=0.001)
+    start: list[float] = doc("the robot's start pose [x, y] or [x, y, theta] (m, m, rad; world frame) instead of "
+                             "the world's own; [] keeps the world's (the command-line flag --start X,Y[,THETA])",
+                             ge=-1e6, le=1e6, default_factory=list)
 
 
 @dataclass
@@ -402,6 +405,8 @@ def validate(cfg: Config) -> Config:
          f"{laser.beams} x {laser.angle_increment_rad:g}"),
         (laser.range_min_m < laser.range_max_m,
          f"laser.range_min_m: must be < laser.range_max_m ({laser.range_max_m:g}), got {laser.range_min_m:g}"),
+        (len(cfg.sim.start) in (0, 2, 3) and all(math.isfinite(v) for v in cfg.sim.start),
+         f"sim.start: expected [x, y] or [x, y, theta] (finite numbers), got {cfg.sim.start}"),
     ]
     for ok, message in checks:
         if not ok:

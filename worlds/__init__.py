@@ -6,6 +6,7 @@ the office-floor generator, and the built-in named worlds.
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 from .model import Area, LaserSpec, StartPose, World, WorldError
@@ -33,10 +34,12 @@ def _resolve_dir(path: Path) -> Path:
     raise WorldError(str(path), "<folder>", "no world file inside (looked for *S.xml, *.xml, map.yaml, *.yaml)")
 
 
-def load_world(spec: str | Path, body_radius: float = 0.4) -> World:
+def load_world(spec: str | Path, body_radius: float = 0.4, start: list[float] | None = None) -> World:
     """Load a built-in world by name, or a world file (native YAML, Menge XML, ROS map YAML).
 
-    The start pose is checked to have room for the body (`body_radius`, metres).
+    `start` ([x, y] or [x, y, theta], the config's `sim.start`) replaces the world's start pose;
+    without theta the world's own heading is kept. The start pose is checked to have room for the
+    body (`body_radius`, metres).
     """
     spec_s = str(spec)
     path = Path(spec_s)
@@ -48,6 +51,9 @@ def load_world(spec: str | Path, body_radius: float = 0.4) -> World:
     if path.is_dir():
         path = _resolve_dir(path)
     world = _load_file(path)
+    if start:
+        theta = float(start[2]) if len(start) > 2 else world.start.theta
+        world = dataclasses.replace(world, start=StartPose(float(start[0]), float(start[1]), theta))
     check_start(world, body_radius)
     return world
 

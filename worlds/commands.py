@@ -5,10 +5,14 @@ from __future__ import annotations
 import json
 
 
-def _radius(args) -> float:
+def _world(args):
+    """The world of `args.world`, with the body and the start of the command's config (--start)."""
     from shared.config import load_config
 
-    return load_config(args.config, args.set, args.profile).robot.radius_m
+    from . import load_world
+
+    cfg = load_config(args.config, args.set, args.profile)
+    return load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
 
 
 def cmd_world_list(args) -> int:
@@ -20,21 +24,19 @@ def cmd_world_list(args) -> int:
 
 
 def cmd_world_show(args) -> int:
-    from . import load_world
     from .render import render_png
 
-    render_png(load_world(args.world, _radius(args)), args.png)
+    render_png(_world(args), args.png)
     print(f"wrote {args.png}")
     return 0
 
 
 def cmd_world_info(args) -> int:
-    from . import load_world
     from .render import world_info
 
     from shared.logging import print_figures
 
-    print_figures(world_info(load_world(args.world, _radius(args))), args.json, width=14)
+    print_figures(world_info(_world(args)), args.json, width=14)
     return 0
 
 
@@ -45,7 +47,7 @@ def cmd_world_reach(args) -> int:
     from .reach import body_space, reachable
 
     cfg = load_config(args.config, args.set, args.profile)
-    world = load_world(args.world, cfg.robot.radius_m)
+    world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
     space = body_space(world, cfg.robot.radius_m, args.resolution)
     within = cfg.navigation.reached_within_m if args.within is None else args.within
     lists = {name: reachable(space, pts, within) for name, pts in world.targets.items()}

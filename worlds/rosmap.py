@@ -27,7 +27,11 @@ Yaw: map_server stores it but most consumers ignore it; here a nonzero yaw rotat
 map (walls, bounds, the chosen start) about the origin point, which is what the pose means.
 
 Start: the optional `start` key; else the free cell of largest clearance in the largest
-connected free region (4-connected), the first such cell in row order: deterministic.
+enclosed free region (4-connected), the first such cell in row order: deterministic. Free space
+outside the building (common: the area around it drawn white) is not a start: free space
+reached from the map's border without passing an opening narrower than `OPENING_M` (a door, a
+gap) is outside, though an open door joins it to the building; and a region that touches the
+border is passed over for one that does not (at least a quarter the size of the largest).
 """
 
 from __future__ import annotations
@@ -48,6 +52,9 @@ MODES = ("trinary", "scale", "raw")
 _REQUIRED = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh")
 # The largest image read (8192 x 8192): its grey levels alone take half a gigabyte as float64.
 MAX_MAP_PIXELS = 8192 * 8192
+# Outside free space comes in only through openings at least this wide (metres): doors and
+# double doors are narrower, so an open door does not make the building's inside "outside".
+OPENING_M = 2.5
 
 
 def _triple(path: str, where: str, value: Any, what: str) -> tuple[float, float, float]:
@@ -131,14 +138,42 @@ def _runs(edge: np.ndarray, resolution: float, horizontal: bool) -> np.ndarray:
     return np.column_stack([line, a, line, b]).astype(np.float64)
 
 
-def choose_start(free: np.ndarray) -> tuple[int, int]:
-    """(row, col), map order, of the largest-clearance cell of the largest free region."""
-    labels, n = ndimage.label(free)
+def outside(free: np.ndarray, opening_cells: float) -> np.ndarray:
+    """Free cells outside the building: those reached from the map's border through free space
+    without passing an opening narrower than `opening_cells` (cells), grown back by half that so
+    the outside reaches the walls. A building whose doors are drawn open is not outside, though
+    its free space touches the free space around it."""
+    half = opening_cells / 2
+    clear = ndimage.distance_transform_edt(free)  # cells to the nearest non-free cell
+    wide = free & (clear > half)
+    labels, n = ndimage.label(wide)
+    if n == 0:
+        return np.zeros_like(free)
+    edge = np.unique(np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]]))
+    reached = np.isin(labels, edge[edge > 0])
+    near = ndimage.distance_transform_edt(~reached) <= half + 1
+    return free & near
+
+
+def choose_start(free: np.ndarray, opening_cells: float = np.inf) -> tuple[int, int]:
+    """(row, col), map order, of the largest-clearance cell of the largest enclosed free region.
+    Free space outside the building (`outside`, through openings of at least `opening_cells`) is
+    left out. Of the rest, a region touching the map's border (a narrow margin around the
+    building) is not enclosed, unless every region at least a quarter the size of the largest
+    touches it: a map cropped to the building has its own floor at the border."""
+    inner = free & ~outside(free, opening_cells) if np.isfinite(opening_cells) else free
+    labels, n = ndimage.label(inner)
+    if n == 0:
+        labels, n = ndimage.label(free)
     if n == 0:
         raise ValueError("no free cell")
     sizes = np.bincount(labels.ravel())
     sizes[0] = 0
-    biggest = labels == int(np.argmax(sizes))
+    edge = np.unique(np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]]))
+    enclosed = sizes.copy()
+    enclosed[edge] = 0
+    enclosed[enclosed < sizes.max() / 4] = 0
+    biggest = labels == int(np.argmax(enclosed if enclosed.any() else sizes))
     room = ndimage.distance_transform_edt(np.pad(free, 1, constant_values=False))[1:-1, 1:-1]
     room = np.where(biggest, room, -1.0)
     r, c = np.unravel_index(int(np.argmax(room)), room.shape)
@@ -220,7 +255,7 @@ def parse_rosmap(doc: Any, path: str | Path) -> World:
                              "unknown or off the map")
         start = StartPose(sx, sy, sth)
     else:
-        row, col = choose_start(free)
+        row, col = choose_start(free, OPENING_M / res)
         sx, sy = to_world(np.array([cell_centre(0.0, col, res)]), np.array([cell_centre(0.0, row, res)]))
         start = StartPose(float(sx[0]), float(sy[0]), float(yaw))
 

@@ -22,7 +22,7 @@ def cmd_arbiter(args) -> int:
 
     cfg = console.config_of(args)
     console.client_bus(cfg, args)
-    world = load_world(args.world, cfg.robot.radius_m)
+    world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
     targets = read_targets(world, args.targets or next(iter(world.targets), ""))
     rec = Recording(args.run, rrd_path=kept_path(args.rrd) if args.resume else args.rrd,
                     connect_url=args.rerun_connect or "")
@@ -58,7 +58,7 @@ def cmd_run(args) -> int:
     from .run import run_task
 
     cfg = console.config_of(args, ("--explore-minutes", "explorer.minutes", args.explore_minutes))
-    world = load_world(args.world, cfg.robot.radius_m)
+    world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
     targets = read_targets(world, args.targets)
     if args.transport == "zenoh":
         from services import launch
@@ -114,7 +114,7 @@ def cmd_bench_decide(args) -> int:
     from .run import run_task
 
     cfg = console.config_of(args, ("--minutes", "explorer.minutes", args.minutes))
-    world = load_world(args.world, cfg.robot.radius_m)
+    world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
     spec = args.targets or next(iter(world.targets), "")
     local = run_task(world, cfg, read_targets(world, spec), seed=args.seed)
     keep = ("targets_total", "targets_reached", "wall_time_s", "decision_ms", "planning_time_s")

@@ -39,7 +39,7 @@ def cmd_experiment(args) -> int:
 
         if not geo:
             cfg = console.config_of(args)
-            geo["g"] = Geodesics(load_world(args.world, cfg.robot.radius_m), cfg.robot.radius_m,
+            geo["g"] = Geodesics(load_world(args.world, cfg.robot.radius_m, cfg.sim.start), cfg.robot.radius_m,
                                  cfg.navigation.reached_within_m)
         score_run(result, geo["g"])
 

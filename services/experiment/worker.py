@@ -37,7 +37,7 @@ def main(argv: list[str] | None = None) -> int:
     cfg = load_config(args.config, args.set, args.profile)
     if args.explore_minutes is not None:
         apply_overrides(cfg, [f"explorer.minutes={args.explore_minutes}"])
-    world = load_world(args.world, cfg.robot.radius_m)
+    world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
     kept: dict[int, object] = {}
     for line in sys.stdin:
         if not line.strip():

@@ -46,7 +46,7 @@ def bench_explore(worlds: list[str], cfg: Config, seeds: list[int], noise: bool 
         cfg.sim.motion_noise, cfg.sim.turn_noise_rad = NOISE["motion_noise"], NOISE["turn_noise_rad"]
         cfg.laser.range_noise_m = NOISE["range_noise_m"]
     areas = load_areas(truth) if truth else None
-    jobs = [(load_world(w, cfg.robot.radius_m), s) for w in worlds for s in seeds]
+    jobs = [(load_world(w, cfg.robot.radius_m, cfg.sim.start), s) for w in worlds for s in seeds]
     if generate:
         from worlds.generator import generate_office
 

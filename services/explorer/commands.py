@@ -28,7 +28,7 @@ def cmd_explore(args) -> int:
     from .run import grid_digest, result_json, run_exploration
 
     cfg = console.config_of(args, ("--minutes", "explorer.minutes", args.minutes))
-    world = load_world(args.world, cfg.robot.radius_m)
+    world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
     areas = load_areas(args.truth) if args.truth else None
     run_id = args.run or f"explore-{uuid.uuid4().hex[:8]}"
     rec = Recording(run_id, rrd_path=args.rrd or "", connect_url=args.rerun_connect or "")

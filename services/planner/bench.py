@@ -24,7 +24,7 @@ from .grid import GridPlanner
 
 
 def bench_plan(world_spec: str, cfg: Config, queries: int = 40, seed: int = 0) -> dict:
-    world = load_world(world_spec, cfg.robot.radius_m)
+    world = load_world(world_spec, cfg.robot.radius_m, cfg.sim.start)
     core, last, _ = run_exploration(LocalSim(Simulator(world, cfg), "bench"), cfg, "bench")
     planner = SkeletonPlanner(cfg.planner)
     planner.update(skeleton_message("bench", core.skeleton, last.step, last.sim_time_s, True, core, last))

@@ -29,7 +29,7 @@ def cmd_explain(args) -> int:
     from .explain import directions
 
     cfg = console.config_of(args, ("--minutes", "explorer.minutes", args.minutes))
-    world = load_world(args.world, cfg.robot.radius_m)
+    world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
     try:
         start, goal = (tuple(float(v) for v in s.split(",")) for s in (args.from_, args.to))
         if len(start) != 2 or len(goal) != 2:

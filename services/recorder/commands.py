@@ -89,7 +89,8 @@ def cmd_rrd(args) -> int:
     if args.world:
         from worlds import load_world
 
-        world = load_world(args.world, console.config_of(args).robot.radius_m)
+        cfg = console.config_of(args)
+        world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
     counts = bag_to_rrd(read_bag(path), args.out, world)
     print(json.dumps({"out": args.out, **counts}), flush=True)
     print(f"open it with: rerun {args.out}")

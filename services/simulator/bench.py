@@ -31,7 +31,7 @@ def sample_free_poses(world, radius: float, n: int, seed: int) -> np.ndarray:
 
 
 def bench_laser(world_spec: str, cfg: Config, scans: int = 2000, reference_scans: int = 50, seed: int = 0) -> dict:
-    world = load_world(world_spec, cfg.robot.radius_m)
+    world = load_world(world_spec, cfg.robot.radius_m, cfg.sim.start)
     las = cfg.laser
     laser = Laser(world.segments, las.angle_min_rad, las.angle_increment_rad, las.beams, las.range_max_m,
                   las.range_min_m)

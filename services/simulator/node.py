@@ -36,7 +36,7 @@ class SimulatorNode(Node):
     def __init__(self, config: Config, world: str, run_id: str, recording: Recording | None = None):
         super().__init__(config, run_id)
         self.world_spec = world
-        self.core = Simulator(load_world(world, config.robot.radius_m), config)
+        self.core = Simulator(load_world(world, config.robot.radius_m, config.sim.start), config)
         self.recording = recording or Recording(run_id)
         self.episode: list[View] = []  # every view since the last reset, for services that restart
         self.episode_id = ""
@@ -72,7 +72,7 @@ class SimulatorNode(Node):
         if req.run_id != self.keys.run_id:
             raise ActionRefused(f"run id {req.run_id!r} is not this node's {self.keys.run_id!r}")
         if req.world and req.world != self.world_spec:
-            self.core = Simulator(load_world(req.world, self.cfg.robot.radius_m), self.cfg)
+            self.core = Simulator(load_world(req.world, self.cfg.robot.radius_m, self.cfg.sim.start), self.cfg)
             self.world_spec = req.world
             self._log_world()
         view = self.core.reset(req.run_id, req.start, req.seed)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -92,6 +93,34 @@ def test_chosen_start_is_the_roomiest_cell_of_the_largest_free_region(tmp_path):
     # The hall's middle: 5 cells from its long walls.
     assert world.start.y in (5.5, 6.5)
     assert load_rosmap(write_map(tmp_path, px)).start == world.start  # deterministic
+
+
+def test_free_yard_outside_an_open_door_is_not_where_the_robot_starts(tmp_path):
+    # 0.1 m pixels: a 11 m x 4 m building whose 1 m door opens on a 10 m x 10 m free yard that
+    # runs to the map's edge. The yard is roomier, but it is outside.
+    px = np.full((100, 220), OCC)
+    px[:, 120:] = FREE        # the yard, to the map's border
+    px[30:70, 5:115] = FREE   # the building's inside
+    px[45:55, 115:120] = FREE  # its door
+    world = load_rosmap(write_map(tmp_path, px, resolution=0.1))
+    assert 0.5 <= world.start.x <= 11.5 and 3.0 <= world.start.y <= 7.0
+
+
+def test_closed_building_in_a_free_map_starts_inside(tmp_path):
+    px = np.full((100, 220), FREE)  # the whole map free but for the building's walls
+    px[28:72, 3:117] = OCC
+    px[30:70, 5:115] = FREE
+    world = load_rosmap(write_map(tmp_path, px, resolution=0.1))
+    assert 0.5 <= world.start.x <= 11.5 and 3.0 <= world.start.y <= 7.0
+
+
+def test_start_flag_replaces_the_worlds_start_and_keeps_its_heading(tmp_path):
+    path = write_map(tmp_path, np.full((8, 10), FREE), start=[2.5, 3.5, 1.25])
+    assert load_world(path, 0.4, [6.5, 4.5]).start == load_world(path, 0.4, [6.5, 4.5, 1.25]).start
+    s = load_world(path, 0.4, [6.5, 4.5, -0.5]).start
+    assert (s.x, s.y, s.theta) == (6.5, 4.5, -0.5)
+    with pytest.raises(WorldError, match="start"):
+        load_world(path, 0.4, [0.1, 0.1])  # no room for the body against the map's edge
 
 
 def test_given_start_is_a_semaforr_extension_used_as_is(tmp_path):
@@ -216,3 +245,15 @@ def test_colour_png_is_read_as_the_mean_of_its_channels(tmp_path):
     Image.fromarray(rgb).save(tmp_path / "colour.png")
     world = load_rosmap(path)
     assert seg_set(world) == {(1, 1, 2, 1), (1, 2, 2, 2), (1, 1, 1, 2), (2, 1, 2, 2)}
+
+
+def test_every_command_that_takes_a_world_takes_a_start_and_refuses_a_bad_one(tmp_path, capsys):
+    from services.cli import build_parser, main
+
+    assert main(["world", "info", "small-office", "--start", "3,2,1.5", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["start"] == [3.0, 2.0, 1.5]
+    assert main(["world", "info", "small-office", "--start", "3"]) == 2
+    assert "sim.start" in capsys.readouterr().err
+    # the flag is on the parser every subcommand shares
+    args = build_parser().parse_args(["explore", "small-office", "--start", "3,2"])
+    assert args.start == "3,2"
