@@ -124,11 +124,18 @@ class ExplorerConfig:
                               "exceeds this many d (2d)", gt=0, default=2.0)
     nearest_front: bool = doc("III-C (ours): among the candidates at the front of the list, take the one nearest "
                               "through the passage network first (the paper takes the top one)", default=True)
+    nearest_first: bool = doc("III-C (ours): take the candidate nearest through the passage network first, at the "
+                              "front of the list or the back (less travel on GCWorld; on generated floors with "
+                              "many rooms it enters rooms before hallways, so off)", default=False)
     link_stretches: bool = doc("III-A (ours): a stretch whose start and end lie on two different passages but "
                                "whose midpoint is unlabelled still qualifies (the paper allows one labelled point)",
                                default=True)
     longer_not_similar: bool = doc("III-A (ours): a stretch more than d longer than a similar one still "
                                    "qualifies (a hallway first glimpsed short is seen whole later)", default=True)
+    open_floor_room_share: float = doc("III-A (ours): when more than this share of the views so far were rooms by "
+                                       "the room classifier, the floor is open (halls around pillars, an atrium, "
+                                       "open offices) and, once the list is empty, the stretches the room rule set "
+                                       "aside become candidates", ge=0, le=1, default=0.5)
     similar_within_m: float = doc("III-A: two stretches are similar when within 1 m ...", ge=0, default=1.0)
     similar_overlap: float = doc("III-A: ... with an Allen-relation overlap of at least 1/3 of their mean length",
                                  ge=0, le=1, default=1.0 / 3.0)
@@ -162,7 +169,8 @@ class ExplorerConfig:
                                "the path is known, so it need not creep at 0.8 m)", gt=0, default=1.6)
     travel_decisions: int = doc("III-C: bound on decisions spent travelling to one candidate's start",
                                 ge=1, default=400)
-    travel_patience: int = doc("III-C: travel gives up after this many steps without getting closer", ge=1, default=40)
+    travel_patience: int = doc("III-C: travel gives up after this many decisions (turns included) without getting "
+                               "0.5 m closer", ge=1, default=60)
     last_attempts: int = doc("III-C: when the list empties, trips to the farthest labelled cell to look again",
                              ge=0, default=1)
     # III-C: the skeleton

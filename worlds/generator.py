@@ -1030,6 +1030,85 @@ def generate_office(seed: int, width_m: float = 110.0, height_m: float = 70.0, n
     raise RuntimeError(f"could not draw a connected floor for seed {seed} in 8 attempts")
 
 
+def _box(x0: float, y0: float, x1: float, y1: float) -> np.ndarray:
+    """A closed rectangle of wall segments."""
+    xs, ys = [x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0]
+    return np.array([[xs[k], ys[k], xs[k + 1], ys[k + 1]] for k in range(4)], dtype=np.float64)
+
+
+def _meets(r: Rect, others: list[Rect], gap: float) -> bool:
+    return any(r[0] < o[2] + gap and o[0] < r[2] + gap and r[1] < o[3] + gap and o[1] < r[3] + gap for o in others)
+
+
+def generate_open_plan(seed: int, width_m: float = 60.0, height_m: float = 40.0, name: str | None = None,
+                       hall_m: tuple[float, float] = (3.0, 4.0), pillar_spacing_m: tuple[float, float] = (6.0, 8.0),
+                       partitions: int = 6, desks: int = 10) -> World:
+    """A seeded open-plan floor: few walls, wide halls around rows of pillars, an atrium, open
+    office areas.
+
+    The atrium is a walled-off void (a balustrade the body cannot pass) near the middle. The
+    main circulation is a ring hall around it and two wide halls from the ring to the outer
+    walls; its rectangles are the floor's `hallway` truth, scored like a hallway floor's. A
+    grid of square pillars stands everywhere else; the open office areas between them hold a
+    few short partitions and desk blocks, at least 1.2 m from each other and from the halls.
+    """
+    rng = np.random.default_rng(seed)
+    source = _describe("generate_open_plan", seed, width_m=width_m, height_m=height_m, hall_m=hall_m,
+                       pillar_spacing_m=pillar_spacing_m, partitions=partitions, desks=desks)
+    W, H = float(width_m), float(height_m)
+    for _attempt in range(8):
+        hall = _r(rng.uniform(*hall_m))
+        aw, ah = _r(rng.uniform(0.2, 0.3) * W), _r(rng.uniform(0.2, 0.3) * H)
+        ax0 = _r(rng.uniform(0.35, 0.45) * W - aw / 2 + 0.1 * W)
+        ay0 = _r(rng.uniform(0.4, 0.5) * H - ah / 2 + 0.05 * H)
+        atrium = (ax0, ay0, _r(ax0 + aw), _r(ay0 + ah))
+        cy = _r((atrium[1] + atrium[3]) / 2)
+        ring = [("ring-south", (atrium[0] - hall, atrium[1] - hall, atrium[2] + hall, atrium[1])),
+                ("ring-north", (atrium[0] - hall, atrium[3], atrium[2] + hall, atrium[3] + hall)),
+                ("ring-west", (atrium[0] - hall, atrium[1], atrium[0], atrium[3])),
+                ("ring-east", (atrium[2], atrium[1], atrium[2] + hall, atrium[3])),
+                ("hall-west", (0.0, cy - hall / 2, atrium[0] - hall, cy + hall / 2)),
+                ("hall-east", (atrium[2] + hall, cy - hall / 2, W, cy + hall / 2))]
+        halls = [(n, tuple(_r(v) for v in r)) for n, r in ring]
+        keep_out = [r for _, r in halls] + [atrium]
+        pieces = [_box(0.0, 0.0, W, H), _box(*atrium)]
+        placed: list[Rect] = []
+        spacing = rng.uniform(*pillar_spacing_m)
+        for x in np.arange(spacing / 2 + rng.uniform(0, spacing / 2), W - 1.0, spacing):
+            for y in np.arange(spacing / 2 + rng.uniform(0, spacing / 2), H - 1.0, spacing):
+                p = (x - 0.3, y - 0.3, x + 0.3, y + 0.3)
+                if min(x, y, W - x, H - y) < 1.5 or _meets(p, keep_out, 0.6):
+                    continue
+                pieces.append(_box(*(_r(v) for v in p)))
+                placed.append(p)
+        for k in range(partitions + desks):
+            for _try in range(50):
+                if k < partitions:  # a partition: a thin wall 2-4 m long
+                    length = rng.uniform(2.0, 4.0)
+                    w, h = (length, 0.1) if rng.random() < 0.5 else (0.1, length)
+                else:  # a block of desks
+                    w, h = rng.uniform(1.2, 3.2), rng.uniform(1.2, 2.4)
+                x, y = rng.uniform(1.5, W - 1.5 - w), rng.uniform(1.5, H - 1.5 - h)
+                r = (x, y, x + w, y + h)
+                if _meets(r, keep_out, 1.0) or _meets(r, placed, 1.2):
+                    continue
+                pieces.append(_box(*(_r(v) for v in r)))
+                placed.append(r)
+                break
+        segs = clean_segments(np.round(np.vstack(pieces), 3))
+        start = StartPose(_r(round((atrium[0] + atrium[2]) / 2, 3)), _r(round(atrium[1] - hall / 2, 3)), 0.0)
+        world = World(name or f"open-plan-{seed}", segs, start, (0.0, 0.0, W, H), source=source)
+        if leaks(world, 0.1):
+            continue
+        reach = body_space(world, 0.4)
+        opt = _options({})
+        offices = [r for r in [(0.0, 0.0, W, cy - hall / 2), (0.0, cy + hall / 2, W, H)]]
+        targets = _targets(rng, world, reach, [], [r for _, r in halls] + offices, 3, 20, opt)
+        areas = tuple(Area("hallway", r, n) for n, r in halls)
+        return World(world.name, segs, start, world.bounds, targets, areas, source=source)
+    raise RuntimeError(f"could not draw an open-plan floor for seed {seed} in 8 attempts")
+
+
 def generate_corridor(seed: int = 0, length_m: float = 30.0, width_m: float = 2.4, rooms: int = 4,
                       name: str = "corridor") -> World:
     """One straight hallway along the bottom wall with a row of rooms off it, whole walls."""

@@ -48,10 +48,13 @@ def bench_explore(worlds: list[str], cfg: Config, seeds: list[int], noise: bool 
     areas = load_areas(truth) if truth else None
     jobs = [(load_world(w, cfg.robot.radius_m, cfg.sim.start), s) for w in worlds for s in seeds]
     if generate:
-        from worlds.generator import generate_office
+        from worlds.generator import generate_office, generate_open_plan
 
         opts = {k: tuple(v) if isinstance(v, list) else v for k, v in (generate_options or {}).items()}
-        jobs += [(generate_office(g, name=f"generated-{g}", **opts), s) for g in generate for s in seeds]
+        kind = opts.pop("kind", "office")  # "open-plan": generate_open_plan's floors
+        make = generate_open_plan if kind == "open-plan" else generate_office
+        jobs += [(make(g, name=f"generated-{kind}-{g}" if kind != "office" else f"generated-{g}", **opts), s)
+                 for g in generate for s in seeds]
     rows = []
     for world, seed in jobs:
         row = explore_once(world, cfg, seed, areas)

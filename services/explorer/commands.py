@@ -155,6 +155,7 @@ def add_commands(c) -> None:
     be.add_argument("--truth", default="", help="hallway labels (YAML `areas`) for the given world(s)")
     be.add_argument("--generate", default="", help="also explore generated floors with these seeds, e.g. 100,101")
     be.add_argument("--generate-options", default="", help='generator options as JSON, e.g. '
-                    '\'{"hall_width_m": [2.6, 3.0], "large_rooms": 4}\' (see worlds.generator.OfficeOptions)')
+                    '\'{"hall_width_m": [2.6, 3.0], "large_rooms": 4}\' (see worlds.generator.OfficeOptions); '
+                    '\'{"kind": "open-plan"}\' for open-plan floors (worlds.generator.generate_open_plan)')
     be.add_argument("--noise", action="store_true", help="also seeded motion, heading and range noise (harder)")
     be.add_argument("--json", default="")

@@ -91,6 +91,10 @@ class HLCExplorer:
         self.skeleton_updates: list[Skeleton] = []  # versions produced since the last drain
         self.distance_m = 0.0
         self.done = False
+        self.room_views = 0  # decision points whose view III-A's classifier calls a room
+        self.set_aside_in_rooms: list[Candidate] = []  # qualified stretches seen from those views
+        # III-C's last attempts: where each went, when it began, and how many candidates its look found
+        self.last_attempts: list[dict] = []
         self.ended_by = ""
         self.current_passage = 0
         self._passage_heading = 0.0
@@ -173,11 +177,30 @@ class HLCExplorer:
         if previous is not None:  # after mapping: the cell just entered may only now be labelled
             self._connect_travel(previous, (p.x, p.y))
         self._stretches = find_stretches(view, self.radius, self.x)
-        if self._stretches and not self.rooms.is_room(self.points[-1].features):
-            for s in self._stretches:
-                if self.current_passage and abs(wrap_angle(s.direction - self._passage_heading)) < self.x.continuation_rad:
-                    continue  # the passage being explored, seen further on: _extend follows it
-                self._offer(Candidate(s, p, view.step, tuple(self.points[-1].features)))
+        room = self.rooms.is_room(self.points[-1].features)
+        self.room_views += room
+        for s in self._stretches:
+            if self.current_passage and abs(wrap_angle(s.direction - self._passage_heading)) < self.x.continuation_rad:
+                continue  # the passage being explored, seen further on: _extend follows it
+            c = Candidate(s, p, view.step, tuple(self.points[-1].features))
+            if not room:
+                self._offer(c)
+            elif not self._qualifies(s):
+                self.set_aside_in_rooms.append(c)  # III-A's fourth condition; an open floor may want it back
+
+    def _open_floor(self) -> bool:
+        """Most views so far were rooms by III-A's classifier: the floor is open (an open-plan
+        office, an atrium, halls around pillars), not rooms off hallways."""
+        return self.room_views > self.x.open_floor_room_share * max(1, len(self.points))
+
+    def _readmit_room_stretches(self) -> int:
+        """On an open floor, the stretches the room rule set aside go on the list (ours): there the
+        rule would leave nothing to explore. Returns how many were listed."""
+        pool, self.set_aside_in_rooms = self.set_aside_in_rooms, []
+        listed = len(self.candidates)
+        for c in pool:
+            self._offer(c)
+        return len(self.candidates) - listed
 
     def _map_occupancy(self, view: View) -> None:
         """III-B: label adjacent unobstructed cells with the current passage, obstructed ones within 4 m."""
@@ -271,13 +294,18 @@ class HLCExplorer:
 
         With `nearest_front` (ours), among the candidates at the front (average length > 2d) the
         one nearest through the passage network is taken first: the paper's order, less travel.
+        With `nearest_first` (ours, off by default), the nearest of all, front or back: travel
+        between candidates is most of an exploration's time, and the paper's order crosses the
+        floor again and again; but on floors with many rooms it enters rooms before hallways.
         """
         self.candidates = [c for c in self.candidates if self._still_worth_it(c)]
         if not self.candidates:
             return None
         front = [k for k, c in enumerate(self.candidates) if c.front]
+        if self.x.nearest_first:
+            front = list(range(len(self.candidates)))
         k = 0
-        if self.x.nearest_front and len(front) > 1 and len(self.network.graph):
+        if (self.x.nearest_front or self.x.nearest_first) and len(front) > 1 and len(self.network.graph):
             p = self._view.pose
             here = self._nearest_vertex(self.grid.cell_of(p.x, p.y))
             hops = self.network.hops_from(here)
@@ -298,6 +326,9 @@ class HLCExplorer:
         attempts = 0
         while True:
             cand = self._next_candidate()
+            if cand is None and self._open_floor() and self._readmit_room_stretches():
+                self.events.append("open floor: stretches seen from room-like views are candidates again")
+                cand = self._next_candidate()
             if cand is None:
                 if attempts >= self.x.last_attempts:
                     self.ended_by = "no candidates remain"
@@ -308,11 +339,20 @@ class HLCExplorer:
                     self.ended_by = "no candidates remain"
                     return
                 self.events.append(f"candidate list empty: travelling to the farthest labelled cell {target}")
+                attempt = {"sim_time_s": round(self._view.sim_time_s, 3),
+                           "to": [round(v, 2) for v in self.grid.centre(target)]}
+                self.last_attempts.append(attempt)
                 yield from self._travel_through_network(self.grid.centre(target))
                 yield from self._look_around(until_candidate=False)
+                attempt["candidates_found"] = len(self.candidates)
                 continue
             attempts = 0
-            yield from self._travel_through_network(cand.stretch.start)
+            arrived = yield from self._travel_through_network(cand.stretch.start)
+            if not arrived:
+                # pursued from elsewhere it would label some other place with this passage
+                self.events.append(f"candidate set aside: its start ({cand.stretch.start[0]:.1f}, "
+                                   f"{cand.stretch.start[1]:.1f}) was not reached")
+                continue
             ex, ey = cand.stretch.end
             p = self._view.pose
             yield from self._orient(math.atan2(ey - p.y, ex - p.x))
@@ -409,7 +449,8 @@ class HLCExplorer:
             front_max = feats[1]
             # "average maximum width": the median, so the views at a junction or an open door
             # (which see far to the side) do not end a hallway that begins there
-            if (len(max_widths) > self.x.widening_after
+            # on an open floor the space is wide from the start: no widening marks a room there
+            if (len(max_widths) > self.x.widening_after and not self._open_floor()
                     and record.length_m + front_max < self.x.widening_factor * float(np.median(max_widths))):
                 self._close_passage("widening")
                 return
@@ -534,8 +575,9 @@ class HLCExplorer:
             return cell
         return min(self.network.graph.nodes, key=lambda c: ((c[0] - cell[0]) ** 2 + (c[1] - cell[1]) ** 2, c))
 
-    def _travel_through_network(self, goal: tuple[float, float]) -> Plan:
-        """To a candidate's start: BFS in the passage network, each cell replaced by two decision points."""
+    def _travel_through_network(self, goal: tuple[float, float]) -> Generator[Action, View, bool]:
+        """To a candidate's start: BFS in the passage network, each cell replaced by two decision points.
+        Returns whether the robot got there."""
         p = self._view.pose
         if math.hypot(goal[0] - p.x, goal[1] - p.y) > self.x.near_start_m and len(self.network.graph):
             a = self._nearest_vertex(self.grid.cell_of(p.x, p.y))
@@ -544,6 +586,8 @@ class HLCExplorer:
             waypoints = self._waypoints(cells)
             yield from self._goto(waypoints)
         yield from self._goto([goal], within=self.x.start_within_m)
+        p = self._view.pose
+        return math.hypot(goal[0] - p.x, goal[1] - p.y) <= self.x.near_start_m
 
     def _waypoints(self, cells: list[tuple[int, int]]) -> list[tuple[float, float]]:
         if not cells:
@@ -584,6 +628,16 @@ class HLCExplorer:
             target = waypoints[j]
             err = wrap_angle(math.atan2(target[1] - p.y, target[0] - p.x) - p.theta)
             budget -= 1
+            # give up on a trip that has stopped getting anywhere: counted in decisions, turns
+            # included, so a cycle of turns and blocked steps in one place ends too
+            left = math.hypot(waypoints[-1][0] - p.x, waypoints[-1][1] - p.y) + (n - 1 - i)
+            if left < best - 0.5:
+                best, since = left, 0
+            else:
+                since += 1
+                if since > self.x.travel_patience:
+                    self.events.append("travel gave up: no progress")
+                    return
             if abs(err) > self.x.aim_tolerance_rad:
                 yield self._turn(err)
                 continue
@@ -598,16 +652,6 @@ class HLCExplorer:
             stuck = 0
             if moved == "detour":
                 j = i  # something stood in the shortcut: follow the recorded path closely again
-            # give up on a trip that has stopped getting anywhere (a loop around an obstacle)
-            goal = waypoints[-1]
-            left = math.hypot(goal[0] - self._view.pose.x, goal[1] - self._view.pose.y) + (n - 1 - i)
-            if left < best - 0.5:
-                best, since = left, 0
-            else:
-                since += 1
-                if since > self.x.travel_patience:
-                    self.events.append("travel gave up: no progress")
-                    return
         self.events.append("travel budget spent")
 
     def _lookahead(self, waypoints: list[tuple[float, float]], i: int, horizon: int = 40) -> int:

@@ -56,6 +56,10 @@ def result_json(world: World, explorer: HLCExplorer, last: View, wall_time_s: fl
         "distance_m": round(explorer.distance_m, 3),
         "passages": len(explorer.passages),
         "ended_by": explorer.ended_by,
+        # the simulated time exploration took: the time limit, or less when no candidate remains
+        "exploration_time_s": round(explorer.points[-1].sim_time_s if explorer.points else 0.0, 3),
+        "candidates_left": len(explorer.candidates),
+        "last_attempts": explorer.last_attempts,
         "skeleton": {"vertices": len(sk.regions), "edges": len(sk.edges), "version": sk.version},
         "wall_time_s": round(wall_time_s, 3),
         "time_by_phase_s": {k: round(v, 1) for k, v in sorted(explorer.time_by_phase.items())},

@@ -268,3 +268,82 @@ def test_same_world_and_seed_give_the_same_skeleton_and_passage_grid():
     assert one.path == two.path
     other, _, _ = explored(w, cfg, seed=8)
     assert other.path != one.path  # the noise is on: it is the seed that makes the runs agree
+
+
+# -- III-C: the end of exploration ------------------------------------------------------------------
+
+def test_an_explorer_in_a_floor_with_one_hallway_stops_before_the_time_limit():
+    # both ways along the one hallway are explored; the list is then empty, the last attempt
+    # (to the labelled cell farthest away, and a look around there) finds nothing new, and
+    # exploration ends long before its 20 minutes
+    from services.explorer.run import result_json
+
+    cfg = config(minutes=20.0)
+    w = world("one-hallway", hallway(length=30.0), StartPose(15.0, 1.2, 0.0))
+    explorer, _, last = explored(w, cfg)
+    assert explorer.ended_by == "no candidates remain"
+    assert len(explorer.passages) >= 2
+    assert [a["candidates_found"] for a in explorer.last_attempts][-1] == 0
+    out = result_json(w, explorer, last, 0.0)
+    assert out["exploration_time_s"] < 0.25 * cfg.explorer.minutes * 60
+    assert out["ended_by"] == "no candidates remain" and out["candidates_left"] == 0
+    assert out["last_attempts"] == explorer.last_attempts
+
+
+def test_a_candidate_whose_start_cannot_be_reached_is_set_aside_not_pursued_from_elsewhere():
+    # a second hallway beside the first, behind a wall: a candidate listed there (as if glimpsed
+    # through a gap since closed) is travelled toward, not reached, and set aside; pursuing it
+    # from where the robot stopped would label the wrong hallway with its passage
+    cfg = config(minutes=10.0)
+    w = world("two-hallways", hallway(length=30.0) + hallway(length=30.0, y0=3.0), StartPose(15.0, 1.2, 0.0))
+    elsewhere = Candidate(find_stretches(view_at(w, 5.0, 4.2, 0.0, cfg), cfg.robot.radius_m, cfg.explorer)[0],
+                          Pose(5.0, 4.2, 0.0), 0)
+    sim = LocalSim(Simulator(w, cfg), "situation")
+    explorer = HLCExplorer(w.bounds, cfg, RoomClassifier.default())
+
+    def listed(ex, view, action, updates):
+        if ex.passages and elsewhere not in ex.candidates and elsewhere.stretch not in ex.considered:
+            ex.candidates.append(elsewhere)
+            ex.considered.append(elsewhere.stretch)
+
+    last = explore(sim, explorer, after=listed)
+    assert any(e.startswith("candidate set aside") for e in explorer.events)
+    assert all(r.candidate is not elsewhere for r in explorer.passages.values())
+    assert not (explorer.grid.labels[:, 4:] > 0).any()  # nothing labelled in the other hallway (y >= 4 m)
+    assert last.sim_time_s < cfg.explorer.minutes * 60
+
+
+# -- open floors ------------------------------------------------------------------------------------
+
+def pillared_hall(width: float = 30.0, height: float = 20.0, spacing: float = 6.0) -> World:
+    """One open hall with a square pillar (0.6 m) every `spacing` metres: no hallway anywhere."""
+    walls = outline((0, 0), (width, 0), (width, height), (0, height), (0, 0))
+    for x in np.arange(spacing, width - 1.0, spacing):
+        for y in np.arange(spacing, height - 1.0, spacing):
+            walls += outline((x - 0.3, y - 0.3), (x + 0.3, y - 0.3), (x + 0.3, y + 0.3), (x - 0.3, y + 0.3),
+                             (x - 0.3, y - 0.3))
+    return world("pillared-hall", walls, StartPose(width / 2 - 3.0, height / 2 - 3.0, 0.0))
+
+
+def test_open_hall_with_pillars_is_explored_though_every_view_looks_like_a_room():
+    # every view in an open hall is a room by III-A's classifier, so the room rule alone lists
+    # nothing: one look around and exploration is over, with an empty skeleton. On an open floor
+    # (most views rooms) the stretches it set aside are listed once the list is empty, and the
+    # widening rule, which marks a room off a hallway, does not end passages there
+    w = pillared_hall()
+    shut, _, _ = explored(w, config(minutes=3.0, open_floor_room_share=1.0))
+    assert shut.ended_by == "no candidates remain" and not shut.passages and not shut.skeleton.regions
+    assert shut.room_views == len(shut.points)
+
+    explorer, _, last = explored(w, config(minutes=3.0))
+    assert any(e.startswith("open floor") for e in explorer.events)
+    assert len(explorer.passages) >= 3 and len(explorer.skeleton.regions) >= 20
+    assert all(r.ended_by != "widening" for r in explorer.passages.values())
+    # the passages reach across the hall, not only around the start
+    xs = explorer.grid.x0 + (explorer.grid.passage_cells()[:, 0] + 0.5) * explorer.grid.cell
+    assert xs.max() - xs.min() > 20.0
+
+
+def test_hallway_views_are_not_an_open_floor():
+    explorer, _, _ = explored(world("hall", hallway(), StartPose(2, 1.2)), config(minutes=2.0))
+    assert not explorer._open_floor() and not explorer.set_aside_in_rooms

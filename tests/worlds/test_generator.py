@@ -293,3 +293,24 @@ def test_cli_writes_a_native_world(tmp_path, capsys):
 def test_unknown_option_is_refused():
     with pytest.raises(TypeError, match="unknown office option"):
         generate_office(1, 30, 20, hallway_colour="green")
+
+
+def test_open_plan_floor_has_an_atrium_pillars_and_its_main_circulation_as_truth():
+    from worlds.generator import generate_open_plan
+    from worlds.raster import leaks
+    from worlds.reach import body_space
+
+    w = generate_open_plan(3)
+    again = generate_open_plan(3)
+    assert np.array_equal(w.segments, again.segments) and w.targets == again.targets  # a seed is a floor
+    halls = [a for a in w.areas if a.kind == "hallway"]
+    assert {a.name for a in halls} >= {"ring-south", "ring-north", "ring-west", "ring-east"}
+    assert all(min(a.rect[2] - a.rect[0], a.rect[3] - a.rect[1]) >= 3.0 for a in halls)  # wide halls
+    assert not leaks(w)
+    reach = body_space(w, 0.4, 0.1)
+    # every hall's centre is reachable by the body, and so is every target
+    for a in halls:
+        assert reach.near((a.rect[0] + a.rect[2]) / 2, (a.rect[1] + a.rect[3]) / 2, 0.5), a.name
+    assert all(reach.at(x, y) for pts in w.targets.values() for x, y in pts)
+    # few walls: pillars, desks and partitions, no rooms
+    assert len(w.segments) < 400 and not [a for a in w.areas if a.kind == "room"]
