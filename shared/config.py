@@ -135,7 +135,11 @@ class ExplorerConfig:
     open_floor_room_share: float = doc("III-A (ours): when more than this share of the views so far were rooms by "
                                        "the room classifier, the floor is open (halls around pillars, an atrium, "
                                        "open offices) and, once the list is empty, the stretches the room rule set "
-                                       "aside become candidates", ge=0, le=1, default=0.5)
+                                       "aside become candidates; passages from them do not end by widening",
+                                       ge=0, le=1, default=0.5)
+    open_floor_after: int = doc("III-B (ours): decision points before a floor can be judged open for the widening "
+                                "rule (a room seen from a hallway's first views is not an open floor)",
+                                ge=0, default=100)
     similar_within_m: float = doc("III-A: two stretches are similar when within 1 m ...", ge=0, default=1.0)
     similar_overlap: float = doc("III-A: ... with an Allen-relation overlap of at least 1/3 of their mean length",
                                  ge=0, le=1, default=1.0 / 3.0)

@@ -195,11 +195,12 @@ class HLCExplorer:
 
     def _readmit_room_stretches(self) -> int:
         """On an open floor, the stretches the room rule set aside go on the list (ours): there the
-        rule would leave nothing to explore. Returns how many were listed."""
+        rule would leave nothing to explore. Passages pursued from them do not end by widening
+        (III-B): open space is wide from the start. Returns how many were listed."""
         pool, self.set_aside_in_rooms = self.set_aside_in_rooms, []
         listed = len(self.candidates)
         for c in pool:
-            self._offer(c)
+            self._offer(dataclasses.replace(c, open_space=True))
         return len(self.candidates) - listed
 
     def _map_occupancy(self, view: View) -> None:
@@ -449,8 +450,10 @@ class HLCExplorer:
             front_max = feats[1]
             # "average maximum width": the median, so the views at a junction or an open door
             # (which see far to the side) do not end a hallway that begins there
-            # on an open floor the space is wide from the start: no widening marks a room there
-            if (len(max_widths) > self.x.widening_after and not self._open_floor()
+            # across open space (a stretch the room rule set aside, or anywhere on a floor judged
+            # open over enough views) it is wide from the start: no widening marks a room there
+            open_space = cand.open_space or (len(self.points) >= self.x.open_floor_after and self._open_floor())
+            if (len(max_widths) > self.x.widening_after and not open_space
                     and record.length_m + front_max < self.x.widening_factor * float(np.median(max_widths))):
                 self._close_passage("widening")
                 return

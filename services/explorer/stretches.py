@@ -59,6 +59,7 @@ class Candidate:
     step: int  # the decision point (view number) that glimpsed it
     features: tuple[float, ...] = ()
     front: bool = False  # went to the front of the list (average length > 2d)
+    open_space: bool = False  # seen from a view the room rule called a room, listed on an open floor
 
 
 def probe_headings(view: View, cfg: ExplorerConfig) -> np.ndarray:
