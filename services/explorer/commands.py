@@ -29,7 +29,7 @@ def cmd_explore(args) -> int:
     from .run import grid_digest, result_json, run_exploration
 
     cfg = console.config_of(args, ("--minutes", "explorer.minutes", args.minutes))
-    world = load_world(args.world, cfg.robot.radius_m)
+    world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
     areas = load_areas(args.truth) if args.truth else None
     run_id = args.run or f"explore-{uuid.uuid4().hex[:8]}"
     rec = Recording(run_id, rrd_path=args.rrd or "", connect_url=args.rerun_connect or "")
@@ -212,6 +212,7 @@ def add_commands(c) -> None:
     be.add_argument("--truth", default="", help="hallway labels (YAML `areas`) for the given world(s)")
     be.add_argument("--generate", default="", help="also explore generated floors with these seeds, e.g. 100,101")
     be.add_argument("--generate-options", default="", help='generator options as JSON, e.g. '
-                    '\'{"hall_width_m": [2.6, 3.0], "large_rooms": 4}\' (see worlds.generator.OfficeOptions)')
+                    '\'{"hall_width_m": [2.6, 3.0], "large_rooms": 4}\' (see worlds.generator.OfficeOptions); '
+                    '\'{"kind": "open-plan"}\' for open-plan floors (worlds.generator.generate_open_plan)')
     be.add_argument("--noise", action="store_true", help="also seeded motion, heading and range noise (harder)")
     be.add_argument("--json", default="")

@@ -95,7 +95,7 @@ def _converted(args, convert, opener: str) -> int:
     if args.world:
         from worlds import load_world
 
-        world = load_world(args.world, cfg.robot.radius_m)
+        world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
     counts = convert(read_bag(path), args.out, cfg, world)
     print(json.dumps({"out": args.out, **counts}), flush=True)
     print(f"open it with: {opener}")
@@ -140,7 +140,7 @@ def cmd_map_save(args) -> int:
         if args.world:
             from worlds import load_world
 
-            bounds = load_world(args.world, console.config_of(args).robot.radius_m).bounds
+            bounds = load_world(args.world, console.config_of(args).robot.radius_m, console.config_of(args).sim.start).bounds
         written = map_of_recording(read_bag(path), args.out, args.cell, bounds)
     if not written:
         print(f"semaforr: error: {path}: no views and no skeleton in it", file=sys.stderr)
