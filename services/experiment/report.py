@@ -192,7 +192,9 @@ def markdown(world: str, runs: list[dict], tables: dict[str, list[dict]]) -> str
             p = row["p"]
             sig = not math.isnan(p) and p < ALPHA
             lower_better = row["key"] in ("travel_time_s", "distance_m", "total_time_s", "total_distance_m",
-                                          "collisions", "planning_ms", "decision_ms", "wall_time_s")
+                                          "collisions", "planning_ms", "decision_ms", "wall_time_s",
+                                          "travel_time_reached_s", "distance_reached_m", "unreached_time_pct",
+                                          "false_give_ups", "retraces")
             b_better = (mb < ma) if lower_better else (mb > ma)
             pa, pb = row["paper semaforr-a"], row["paper semaforr"]
             lines.append(f"| {row['figure']} | {_cell(ma, sa, sig and not b_better)} | {_cell(mb, sb, sig and b_better)} "
