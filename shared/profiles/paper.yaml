@@ -13,3 +13,5 @@ advisors:
   tier3: [Greedy, ElbowRoom, BigStep, Explorer, GoAround, RegionLeaver, Enter,
           UnlikelyField, UnlikelyFieldRotation, ConveyLinear, ConveyRotation,
           TrailerLinear, TrailerRotation, LeastAngle, LeastAngleRotation]
+navigation:
+  stall_decisions: 0  # no retrace of a stalled target (ours, services/arbiter/stall.py): the authors' GetOut is the rescue
