@@ -5,6 +5,12 @@ advisor then mandates a turn toward the most open direction in view (largest fre
 the body); when that direction is straight ahead it mandates the longest unblocked forward move
 instead (so it does not turn forever in place), and when nothing in view is open it turns 90
 degrees to look elsewhere.
+
+With `escape_m` > 0 (the authors' GetOut, read from their code: commit to a way out), a
+confined robot instead picks the most open direction of its scan, sets a point up to `escape_m`
+along it as its way out and keeps heading there, decision after decision, whether or not it is
+still confined, until it stands within `escape_reached_m` of the point, no forward move toward it
+is unblocked, `escape_decisions` decisions have passed, or a new target begins. Off by default.
 """
 
 from __future__ import annotations
@@ -18,7 +24,7 @@ from shared.params import doc
 
 from .base import Rule, Ruling, Situation
 from .registry import register
-from ._steer import free_toward, in_field, outcome_of, turn_angle
+from ._steer import bearing, free_toward, head_for, in_field, outcome_of, turn_angle
 
 
 @register("GetOut")
@@ -29,6 +35,18 @@ class GetOut(Rule):
                                       "mean (0 = never)", ge=0, default=10)
         confined_m: float = doc("... within this distance", ge=0, default=1.0)
         open_m: float = doc("a direction with less free distance than this is not a way out", ge=0, default=0.5)
+        escape_m: float = doc("the authors' committed escape: head for a point this far along the scan's most "
+                              "open direction until there (0 = off: one mandate per confined decision)", ge=0,
+                              default=0.0)
+        escape_reached_m: float = doc("... the way-out point counts as reached this close", gt=0, default=1.0)
+        escape_decisions: int = doc("... and is given up after this many decisions", ge=1, default=30)
+        escape_directions: int = doc("... the scan's directions it is chosen among", ge=2, default=45)
+
+    def __init__(self, params=None):
+        super().__init__(params)
+        self.escape: tuple[float, float] | None = None  # the way-out point committed to
+        self.escape_left = 0  # decisions it may still take
+        self.last_step_in_task = -1
 
     @classmethod
     def recent_needed(cls, params) -> int:
@@ -41,9 +59,50 @@ class GetOut(Rule):
         pts = np.asarray(s.recent[-n:], dtype=np.float64)
         return bool((np.hypot(*(pts - pts.mean(axis=0)).T) <= self.params.confined_m).all())
 
+    def _committed(self, s: Situation) -> Ruling | None:
+        """Head on for the way-out point, or drop it (None)."""
+        if self.escape is None:
+            return None
+        p = s.pose
+        dist = math.hypot(self.escape[0] - p.x, self.escape[1] - p.y)
+        self.escape_left -= 1
+        if dist <= self.params.escape_reached_m or self.escape_left < 0:
+            self.escape = None
+            return None
+        action, why = head_for(s, bearing(p.x, p.y, p.theta, self.escape), dist)
+        if action is None:
+            self.escape = None
+            return None
+        return Ruling(mandate=action, reason=f"getting out toward ({self.escape[0]:.1f}, {self.escape[1]:.1f}): {why}")
+
+    def _escape(self, s: Situation) -> Ruling | None:
+        """Confined: commit to a point along the scan's most open direction (None: nothing open)."""
+        v = s.view
+        dirs = np.linspace(v.angle_min, v.angle_max, self.params.escape_directions)
+        room = free_toward(s, dirs)
+        k = int(np.argmax(room))
+        if room[k] < self.params.open_m:
+            return None
+        p = s.pose
+        reach = min(float(room[k]), self.params.escape_m)
+        self.escape = (p.x + reach * math.cos(p.theta + dirs[k]), p.y + reach * math.sin(p.theta + dirs[k]))
+        self.escape_left = self.params.escape_decisions
+        return self._committed(s)
+
     def rule(self, s: Situation) -> Ruling:
+        if self.params.escape_m > 0:
+            if s.step_in_task <= self.last_step_in_task:  # a new target (or a restarted task)
+                self.escape = None
+            self.last_step_in_task = s.step_in_task
+            going = self._committed(s)
+            if going is not None:
+                return going
         if not self.confined(s):
             return Ruling()
+        if self.params.escape_m > 0:
+            going = self._escape(s)
+            if going is not None:
+                return going
         turns = [a for a in s.actions if a.kind in ("left", "right")]
         seen = [a for a in turns if in_field(s, turn_angle(s, a))]
         room = free_toward(s, [0.0] + [turn_angle(s, a) for a in seen])

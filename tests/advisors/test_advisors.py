@@ -267,3 +267,25 @@ def test_unwedge_does_not_repeat_a_back_out_move_that_collided_in_place():
                                  previous=F[3])
     mandate = unwedge.rule(bumped).mandate
     assert mandate is not None and mandate.kind in ("left", "right") and mandate.size >= 2  # turn well away
+
+
+def test_get_out_with_a_committed_escape_keeps_heading_for_its_way_out_once_free():
+    from dataclasses import replace
+
+    jitter = [(29.0 + 0.2 * math.cos(k), 1.5 + 0.2 * math.sin(k)) for k in range(12)]
+    rule = advisor("GetOut")
+    rule.params = replace(rule.params, escape_m=5.0)
+    confined = situation(HALLWAY, 29.1, 1.5, math.pi, recent=jitter, step_in_task=20)
+    first = rule.rule(confined)
+    assert first.mandate == F[5] and rule.escape is not None  # the hallway behind is open: a point 5 m down it
+    assert rule.escape[0] == pytest.approx(24.1, abs=0.3)
+    # free again (no longer confined), it still heads for the point it committed to
+    free = situation(HALLWAY, 26.0, 1.5, math.pi, recent=[(29.0 - k, 1.5) for k in range(12)], step_in_task=21)
+    going = rule.rule(free)
+    assert going.mandate == F[4] and "getting out" in going.reason  # 1.6 m of the 1.9 m left
+    # within a metre of it, the escape is over; so it is when a new target begins
+    there = situation(HALLWAY, 24.5, 1.5, math.pi, recent=[(29.0 - k, 1.5) for k in range(12)], step_in_task=23)
+    assert rule.rule(there).mandate is None and rule.escape is None
+    rule.rule(confined)
+    assert rule.escape is not None
+    assert rule.rule(situation(HALLWAY, 26.0, 1.5, math.pi, step_in_task=0)).mandate is None and rule.escape is None
