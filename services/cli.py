@@ -65,6 +65,11 @@ def build_parser() -> argparse.ArgumentParser:
                         help="override one parameter, e.g. --set laser.beams=360 (repeatable)")
     common.add_argument("--profile", help="a shipped preset under the config: paper (the paper's SemaFORR) or "
                                           "default (ours); see `semaforr config --profile paper`")
+    common.add_argument("--noise", choices=["none", "realistic"],
+                        help="a named set of laser and motion faults, set before any --set (realistic: 3 cm "
+                             "range noise + 0.5%% of the distance, 1%% dropouts, 0.1%% spurious short beams, "
+                             "0.001 rad jitter, 5%% motion and 0.03 rad turn noise; see `semaforr config --noise "
+                             "realistic`)")
     common.add_argument("-v", "--verbose", action="store_true")
 
     # The top level takes --config and --set too, under their own names: a subcommand's parser
@@ -74,6 +79,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--set", dest="set_before", action="append", metavar="KEY=VALUE", default=[],
                    help="override one parameter (repeatable; also after the subcommand)")
     p.add_argument("--profile", dest="profile_before", default=None, metavar="NAME", help="paper or default")
+    p.add_argument("--noise", dest="noise_before", default=None, metavar="NAME", help="none or realistic")
     p.add_argument("-v", "--verbose", dest="verbose_before", action="store_true")
     sub = p.add_subparsers(dest="command", required=True)
     commands = Commands(sub, common)
@@ -83,7 +89,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from shared.config import ConfigError
+    from shared.config import ConfigError, noise_overrides
     from worlds import WorldError
 
     parser = build_parser()
@@ -92,7 +98,11 @@ def main(argv: list[str] | None = None) -> int:
         parser.error("--config is given twice (before and after the subcommand)")
     args.config = getattr(args, "config", None) or args.config_before
     args.profile = getattr(args, "profile", None) or args.profile_before
-    args.set = [*args.set_before, *(getattr(args, "set", None) or [])]
+    args.noise = getattr(args, "noise", None) or args.noise_before
+    try:
+        args.set = [*noise_overrides(args.noise), *args.set_before, *(getattr(args, "set", None) or [])]
+    except ConfigError as exc:
+        parser.error(str(exc))
     args.verbose = getattr(args, "verbose", False) or args.verbose_before
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO,
                         format="%(asctime)s %(name)s %(levelname)s %(message)s", stream=sys.stderr)

@@ -41,6 +41,7 @@ import yaml
 from .params import Allowed, ConfigError, coerce, doc, merge, rows, check_fields
 
 __all__ = ["Config", "ConfigError", "AdvisorEntry", "doc", "load_config", "apply_overrides", "override",
+           "NOISE_PRESETS", "noise_overrides",
            "validate", "describe", "settings", "decision_digest", "from_dict"]
 
 
@@ -65,7 +66,23 @@ class LaserConfig:
     range_max_m: float = doc("V: distances within 25 m; beams with no return report range_max", gt=0, default=25.0)
     views_per_s: float = doc("V: fifteen views per second; the shortest action lasts one view period",
                              gt=0, default=15.0)
-    range_noise_m: float = doc("std of Gaussian range noise (seeded); 0 = exact, as in the paper", ge=0, default=0.0)
+    range_noise_m: float = doc("std of Gaussian range noise on every beam that returned, metres (seeded; 0 = exact, "
+                               "as in the paper). Hokuyo UTM-30LX: +-30 mm to 10 m; SICK LMS111: +-30 mm "
+                               "systematic, 12 mm statistical", ge=0, default=0.0)
+    range_noise_per_m: float = doc("std of the range noise that grows with distance, metres per metre of range "
+                                   "(added in quadrature to range_noise_m). Hokuyo URG-04LX: 3% of the distance "
+                                   "beyond 1 m; UTM-30LX: +-50 mm at 10-30 m (about 0.2-0.5%)", ge=0, default=0.0)
+    dropout_prob: float = doc("chance a beam that would have returned reports no return (range_max, as every "
+                              "beam with no return does; dark or glossy surfaces, glass). Datasheets quote "
+                              "detection ranges at 10% and 90% reflectivity, not a rate: 1% is an ordinary "
+                              "indoor figure", ge=0, le=1, default=0.0)
+    spurious_prob: float = doc("chance a beam reports a spurious short reading, uniform between range_min and its "
+                               "true range (dust, mixed pixels at edges; no datasheet quotes it)", ge=0, le=1,
+                               default=0.0)
+    angle_jitter_rad: float = doc("std of each beam's bearing error, radians, capped at 0.45 of a beam step (the "
+                                  "range is that of the jittered bearing, reported at the nominal one). Hokuyo "
+                                  "UTM-30LX resolves 0.25 degrees (0.0044 rad); a quarter of that is 0.0011",
+                                  ge=0, default=0.0)
 
     @property
     def angle_min_rad(self) -> float:
@@ -414,6 +431,27 @@ def from_dict(data: dict | None) -> Config:
     if data:
         merge(cfg, data, "", _special)
     return validate(cfg)
+
+
+# `--noise NAME`: one set of sensor and motion faults a user can name. Each field's doc gives the
+# datasheet figure it mirrors (`semaforr config`); `realistic` is an ordinary indoor laser on a
+# wheeled base: 3 cm range noise plus 0.5% of the distance, 1% dropouts, 0.1% spurious short
+# readings, 0.001 rad bearing jitter, 5% forward-length noise and 0.03 rad heading noise per action.
+NOISE_PRESETS: dict[str, dict[str, float]] = {
+    "none": {},
+    "realistic": {"laser.range_noise_m": 0.03, "laser.range_noise_per_m": 0.005, "laser.dropout_prob": 0.01,
+                  "laser.spurious_prob": 0.001, "laser.angle_jitter_rad": 0.001,
+                  "sim.motion_noise": 0.05, "sim.turn_noise_rad": 0.03},
+}
+
+
+def noise_overrides(name: str | None) -> list[str]:
+    """The `--set` items of a noise preset (none for None); a ConfigError names the known ones."""
+    if not name:
+        return []
+    if name not in NOISE_PRESETS:
+        raise ConfigError(f"--noise {name!r}: not a noise preset (known: {', '.join(NOISE_PRESETS)})")
+    return [f"{k}={v!r}" for k, v in NOISE_PRESETS[name].items()]
 
 
 PROFILES_DIR = Path(__file__).resolve().parent / "profiles"

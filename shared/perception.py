@@ -3,6 +3,16 @@
 Small vectorised kernels every service shares: the scan's hit points, and how far the robot's
 disc could travel in a direction before touching anything the view saw. Beams that returned
 nothing (range_max) are free out to range_max, not obstacles.
+
+A real laser's ranges are noisy, and a few beams are wrong outright (a spurious short reading,
+a dropout). So the points are read through `robust_ranges`: the median of each beam and its
+`MEDIAN_HALF` neighbours each side, which no single wrong beam (nor two) moves, and a robust
+estimate of this view's range noise from how far the beams lie from that median. An exact scan
+(noise 0) keeps its own ranges, but for a beam more than `OUTLIER_M` shorter than its
+neighbours' median (a lone spurious reading); a noisy one is read as its medians. A point then
+stops the body only when it lies inside the body's width by more than the noise allows
+(`tolerance`, three standard deviations of a median): noise at a wall beside the body is not a
+wall across its way.
 """
 
 from __future__ import annotations
@@ -13,6 +23,53 @@ from .messages import View
 
 
 _LAST: dict[bool, tuple] = {}  # hits_only -> (ranges, angle_min, angle_increment, points): the view asked last
+_ROBUST: list = [None]  # (ranges, (robust ranges, tolerance)): the view asked last
+MEDIAN_HALF = 2  # beams each side of the running median (5 beams: up to two wrong ones are outvoted)
+OUTLIER_M = 0.05  # an exact scan's beam this much shorter than its neighbours' median is a spurious reading
+TOLERANCE_SIGMAS = 3.0  # a point forgiven inside the body's width: this many standard deviations of a median
+
+
+def running_median(r: np.ndarray, half: int = MEDIAN_HALF) -> np.ndarray:
+    """The median of each value and its `half` neighbours each side (the ends repeated)."""
+    padded = np.pad(np.asarray(r, dtype=np.float64), half, mode="edge")
+    windows = np.lib.stride_tricks.sliding_window_view(padded, 2 * half + 1)
+    return np.median(windows, axis=1)
+
+
+def running_median_reference(r, half: int = MEDIAN_HALF) -> np.ndarray:
+    """`running_median` one beam at a time."""
+    r = [float(v) for v in r]
+    n = len(r)
+    return np.array([float(np.median([r[min(n - 1, max(0, i + k))] for k in range(-half, half + 1)]))
+                     for i in range(n)])
+
+
+def noise_estimate(ranges: np.ndarray, median: np.ndarray, range_max: float) -> float:
+    """A robust standard deviation of the range noise: 1.4826 x the median absolute residual
+    from the running median, over beams whose window returned. Exact ranges along a wall are
+    monotone or nearly so, and their median is the beam itself: the estimate is 0."""
+    ok = (median < range_max) & (ranges < range_max)
+    if not ok.any():
+        return 0.0
+    return 1.4826 * float(np.median(np.abs(ranges[ok] - median[ok])))
+
+
+def robust_ranges(view: View) -> tuple[np.ndarray, float]:
+    """(ranges to read the view by, tolerance in metres): see the module's docstring. Kept for
+    the last view asked, like `scan_points`."""
+    last = _ROBUST[0]
+    if last is not None and last[0] is view.ranges:
+        return last[1]
+    r = view.ranges_array().astype(np.float64)
+    med = running_median(r)
+    sigma = noise_estimate(r, med, view.range_max)
+    if sigma > 0.0:
+        # the spread of a median of n normal values is about 1.2533 sigma / sqrt(n)
+        out = (med, TOLERANCE_SIGMAS * 1.2533 * sigma / np.sqrt(2 * MEDIAN_HALF + 1))
+    else:
+        out = (np.where(r < med - OUTLIER_M, med, r), 0.0)
+    _ROBUST[0] = (view.ranges, out)
+    return out
 
 
 def scan_points(view: View, hits_only: bool = True) -> np.ndarray:
@@ -30,7 +87,7 @@ def scan_points(view: View, hits_only: bool = True) -> np.ndarray:
 
 
 def _scan_points(view: View, hits_only: bool) -> np.ndarray:
-    r = view.ranges_array().astype(np.float64)
+    r = robust_ranges(view)[0]
     a = view.angles()
     if hits_only:
         keep = r < view.range_max
@@ -44,8 +101,10 @@ def free_distances(view: View, radius: float, directions: np.ndarray, offset: fl
     A hit point at (x, y) in the direction's frame stops the disc at x - sqrt(R^2 - y^2) when
     |y| < R and it lies ahead. Directions with nothing in the way give range_max. With `offset`,
     the disc starts that far to the left of the robot across each direction (right if negative).
+    A noisy view's points count only within R - `robust_ranges`' tolerance across.
     """
     pts = scan_points(view)
+    tol = robust_ranges(view)[1]
     directions = np.atleast_1d(np.asarray(directions, dtype=np.float64))
     out = np.full(directions.shape, float(view.range_max))
     if len(pts) == 0:
@@ -56,7 +115,7 @@ def free_distances(view: View, radius: float, directions: np.ndarray, offset: fl
     half_chord = np.sqrt(np.maximum(radius * radius - across * across, 0.0))
     # a point is met while the centre travels (along - half_chord, along + half_chord); one whose
     # whole chord lies behind the centre is never touched by moving forward
-    blocking = (np.abs(across) < radius) & (along + half_chord > 0)
+    blocking = (np.abs(across) < radius - tol) & (along + half_chord > 0)
     stop = np.where(blocking, along - half_chord, np.inf)
     return np.minimum(out, np.maximum(stop.min(axis=1), 0.0))
 
@@ -68,6 +127,7 @@ def free_distances_offsets(view: View, radius: float, directions: np.ndarray, of
     what makes probing from beside the robot cheap.
     """
     pts = scan_points(view)
+    tol = np.float32(robust_ranges(view)[1])
     directions = np.atleast_1d(np.asarray(directions, dtype=np.float64))
     out = np.full((len(offsets), len(directions)), float(view.range_max))
     if len(pts) == 0:
@@ -79,7 +139,7 @@ def free_distances_offsets(view: View, radius: float, directions: np.ndarray, of
     for k, off in enumerate(offsets):
         across = across0 - np.float32(off)
         half_chord = np.sqrt(np.maximum(r2 - across * across, 0.0))
-        stop = np.where((np.abs(across) < radius) & (along + half_chord > 0), along - half_chord, np.inf)
+        stop = np.where((np.abs(across) < radius - tol) & (along + half_chord > 0), along - half_chord, np.inf)
         out[k] = np.minimum(out[k], np.maximum(stop.min(axis=1), 0.0))
     return out
 
@@ -89,9 +149,13 @@ def free_distance(view: View, radius: float, direction: float = 0.0) -> float:
 
 
 def free_distance_reference(view: View, radius: float, direction: float = 0.0, step: float = 0.001) -> float:
-    """Slow reference: march the disc forward in `step`s until a hit point lies inside it."""
+    """Slow reference: march the disc forward in `step`s until a hit point lies inside it (of
+    the points within R - tolerance of the line)."""
     pts = scan_points(view)
+    tol = robust_ranges(view)[1]
     d = np.array([np.cos(direction), np.sin(direction)])
+    if len(pts):
+        pts = pts[np.abs(pts @ np.array([-d[1], d[0]])) < radius - tol]
     t = 0.0
     while t < view.range_max:
         if len(pts) and (np.hypot(*(pts - t * d).T) < radius).any():

@@ -1,10 +1,19 @@
 """What the robot's own laser has shown it: a fine occupancy grid, and routes through it.
 
-Not an advisor, and not the true map: every cell comes from a view the robot received. A cell
-is *hit* once a beam ended in it (the worlds are static), *seen* once a beam crossed it. A route
-is the cheapest 8-connected path over the cells the body's centre may occupy (farther than
-`clearance_m` from every hit), with unknown cells allowed at a higher cost, so a route may run
-through what the robot has not looked at yet; it never runs through a known wall.
+Not an advisor, and not the true map: every cell comes from a view the robot received. Each cell
+keeps its evidence, as occupancy grids are built under noise: `hits` counts the beams that ended
+in it, `passes` the beams that crossed it (samples every half cell along every `beam_stride`-th
+beam, up to `free_range_m`, weighted so that one crossing counts about one). A cell is believed
+occupied (`hit`) once some beam ended in it and its hits are at least `occupied_ratio` of its
+evidence: a wall is hit by most beams that reach it, while the free cell just in front of it,
+which range noise makes a few beams end in, is crossed by many more; a spurious short reading is
+crossed by the views after it. With exact ranges a wall cell is hit and only grazing beams cross
+it, so the map is the one of single hits. A cell is *seen* once a beam crossed it. A route is the
+cheapest 8-connected path over the cells the body's centre may occupy (farther than
+`clearance_m` from every cell believed occupied), with unknown cells allowed at a higher cost, so
+a route may run through what the robot has not looked at yet; it never runs through a known
+wall. A beam with no return (range_max, a dropout) crosses nothing: the map cannot tell open
+space from a wall that did not answer, so it leaves both unknown.
 
 `observe` is a small vectorised kernel; `observe_reference` is the slow per-beam walk it is
 checked against. Routes are Dijkstra on a window around the two ends (scipy's csgraph), so a
@@ -61,13 +70,17 @@ def grid_graph_reference(passable: np.ndarray, cost: np.ndarray, cell_m: float) 
 class SensedMap:
     def __init__(self, bounds: tuple[float, float, float, float], cell_m: float = 0.1, free_range_m: float = 10.0,
                  clearance_m: float = 0.3, wall_margin_m: float = 0.7, wall_cost: float = 3.0,
-                 unknown_cost: float = 2.0, window_margin_m: float = 6.0, beam_stride: int = 2):
+                 unknown_cost: float = 2.0, window_margin_m: float = 6.0, beam_stride: int = 2,
+                 occupied_ratio: float = 0.3):
         x0, y0, x1, y1 = (float(v) for v in bounds)
         self.origin = (x0, y0)
         self.cell = float(cell_m)
         self.shape = (max(1, int(math.ceil((y1 - y0) / cell_m))), max(1, int(math.ceil((x1 - x0) / cell_m))))
-        self.hit = np.zeros(self.shape, dtype=bool)
+        self.hits = np.zeros(self.shape, dtype=np.float32)  # beams that ended in each cell
+        self.passes = np.zeros(self.shape, dtype=np.float32)  # beams that crossed it (weighted samples)
+        self.hit = np.zeros(self.shape, dtype=bool)  # believed occupied (from hits and passes)
         self.seen = np.zeros(self.shape, dtype=bool)
+        self.occupied_ratio = float(occupied_ratio)
         self.blocked = np.zeros(self.shape, dtype=bool)  # where the body found a route too tight
         self.blocks = 0  # how many spots were marked (a changed count means ways may have changed)
         self.free_range = float(free_range_m)
@@ -97,20 +110,32 @@ class SensedMap:
         p = view.pose
         r = view.ranges_array().astype(np.float64)
         ang = p.theta + view.angles()
-        ok = np.isfinite(r) & (r >= view.range_min)
-        return p, r, ang, ok, ok & (r < view.range_max * 0.999)
+        hits = np.isfinite(r) & (r >= view.range_min) & (r < view.range_max * 0.999)
+        return p, r, ang, hits
+
+    def _weight(self) -> float:
+        """What one pass sample counts: a beam crosses a cell in about two half-cell samples, and
+        one beam in `stride` is walked, so a crossing counts about as much as a hit."""
+        return 0.5 * self.stride
+
+    def _believe(self, r0: int, r1: int, c0: int, c1: int) -> None:
+        """Recompute what is believed occupied and seen in the box [r0, r1) x [c0, c1)."""
+        h, n = self.hits[r0:r1, c0:c1], self.passes[r0:r1, c0:c1]
+        self.hit[r0:r1, c0:c1] = (h > 0) & (h >= self.occupied_ratio * (h + n))
+        self.seen[r0:r1, c0:c1] |= n > 0
 
     def observe(self, view: View) -> None:
-        """Mark the cells this view's beams crossed (up to `free_range_m`) and ended in. A view
-        already observed (the same step as the last one) changes nothing."""
+        """Add this view's evidence: a hit in the cell each returned beam ended in, passes in the
+        cells it crossed (up to `free_range_m`, stopping short of its end cell). A view already
+        observed (the same step as the last one) changes nothing."""
         if view.step == self.last_step:
             return
         self.last_step = view.step
-        p, r, ang, ok, hits = self._beams(view)
+        p, r, ang, hits = self._beams(view)
         hr, hc = self.cell_of(p.x + r[hits] * np.cos(ang[hits]), p.y + r[hits] * np.sin(ang[hits]))
         keep = self.inside(hr, hc)
-        self.hit[hr[keep], hc[keep]] = True
-        reach = np.minimum(np.where(ok, r, 0.0), self.free_range)[::self.stride]
+        rows, cols, weights = [hr[keep]], [hc[keep]], [np.ones(int(keep.sum()))]
+        reach = np.minimum(np.where(hits, r, 0.0), self.free_range)[::self.stride]
         ang = ang[::self.stride]
         step = self.cell * 0.5
         n = int(math.ceil(float(reach.max(initial=0.0)) / step))
@@ -121,7 +146,18 @@ class SensedMap:
             ys = p.y + t[None, :] * np.sin(ang)[:, None]
             fr, fc = self.cell_of(xs[inside_beam], ys[inside_beam])
             keep = self.inside(fr, fc)
-            self.seen[fr[keep], fc[keep]] = True
+            rows.append(fr[keep])
+            cols.append(fc[keep])
+            weights.append(np.full(int(keep.sum()), -self._weight()))
+        rr, cc, w = np.concatenate(rows), np.concatenate(cols), np.concatenate(weights)
+        if len(rr):
+            r0, r1, c0, c1 = int(rr.min()), int(rr.max()) + 1, int(cc.min()), int(cc.max()) + 1
+            local = (rr - r0) * (c1 - c0) + (cc - c0)
+            size = (r1 - r0) * (c1 - c0)
+            self.hits[r0:r1, c0:c1] += np.bincount(local, weights=w > 0, minlength=size).reshape(r1 - r0, c1 - c0)
+            self.passes[r0:r1, c0:c1] += np.bincount(local, weights=np.where(w < 0, -w, 0.0),
+                                                     minlength=size).reshape(r1 - r0, c1 - c0)
+            self._believe(r0, r1, c0, c1)
         self.views += 1
 
     def observe_reference(self, view: View) -> None:
@@ -129,14 +165,14 @@ class SensedMap:
         if view.step == self.last_step:
             return
         self.last_step = view.step
-        p, r, ang, ok, hits = self._beams(view)
+        p, r, ang, hits = self._beams(view)
         step = self.cell * 0.5
         for k in range(len(r)):
             if hits[k]:
                 row, col = self.cell_of(p.x + r[k] * math.cos(ang[k]), p.y + r[k] * math.sin(ang[k]))
                 if self.inside(row, col):
-                    self.hit[row, col] = True
-            if not ok[k] or k % self.stride:
+                    self.hits[row, col] += 1
+            if not hits[k] or k % self.stride:
                 continue
             reach = min(float(r[k]), self.free_range)
             i = 0
@@ -144,8 +180,9 @@ class SensedMap:
                 t = (i + 0.5) * step
                 row, col = self.cell_of(p.x + t * math.cos(ang[k]), p.y + t * math.sin(ang[k]))
                 if self.inside(row, col):
-                    self.seen[row, col] = True
+                    self.passes[row, col] += self._weight()
                 i += 1
+        self._believe(0, self.shape[0], 0, self.shape[1])
         self.views += 1
 
     def block(self, x: float, y: float, radius_m: float) -> None:

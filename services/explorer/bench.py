@@ -1,9 +1,10 @@
 """`semaforr bench explore`: exploration figures over seeds, on a world or on freshly generated floors.
 
 The paper gives the start position (GCWorld: the elevators) but no heading, and its simulator
-is exact; so each seed draws the start heading (uniform, seeded) and motion stays exact. With
-`noise`, each seed also drives the simulator's seeded motion, heading and range noise: a harder,
-separate figure. Prints one row per run and the means; `--json` gives them all.
+is exact; so each seed draws the start heading (uniform, seeded) and motion stays exact. Under
+a config with faults (`--noise realistic`, or `--set laser.range_noise_m=...`), each seed also
+drives the simulator's seeded motion, heading and laser faults: a harder, separate figure.
+Prints one row per run and the means; `--json` gives them all.
 """
 
 from __future__ import annotations
@@ -21,7 +22,9 @@ from worlds.native import load_areas
 
 from .run import result_json, run_exploration
 
-NOISE = {"motion_noise": 0.02, "turn_noise_rad": 0.005, "range_noise_m": 0.01}
+NOISE_KEYS = (("sim", "motion_noise"), ("sim", "turn_noise_rad"), ("laser", "range_noise_m"),
+              ("laser", "range_noise_per_m"), ("laser", "dropout_prob"), ("laser", "spurious_prob"),
+              ("laser", "angle_jitter_rad"))
 FIELDS = ("hallway_coverage", "coverage", "coverage_cell_centres", "rooms_entered", "decisions", "sim_time_s", "distance_m", "passages",
           "vertices", "edges", "wall_time_s")
 
@@ -40,11 +43,14 @@ def explore_once(world, cfg: Config, seed: int, areas=None) -> dict:
         "seed": seed, "start_heading": round(start.theta, 4)}
 
 
-def bench_explore(worlds: list[str], cfg: Config, seeds: list[int], noise: bool = False, truth: str = "",
+def noise_of(cfg: Config) -> dict | None:
+    """The config's motion and laser faults that are on ({"section.field": value}), or None."""
+    on = {f"{sec}.{key}": getattr(getattr(cfg, sec), key) for sec, key in NOISE_KEYS if getattr(getattr(cfg, sec), key)}
+    return on or None
+
+
+def bench_explore(worlds: list[str], cfg: Config, seeds: list[int], truth: str = "",
                   generate: list[int] | None = None, progress=print, generate_options: dict | None = None) -> dict:
-    if noise:
-        cfg.sim.motion_noise, cfg.sim.turn_noise_rad = NOISE["motion_noise"], NOISE["turn_noise_rad"]
-        cfg.laser.range_noise_m = NOISE["range_noise_m"]
     areas = load_areas(truth) if truth else None
     jobs = [(load_world(w, cfg.robot.radius_m), s) for w in worlds for s in seeds]
     if generate:
@@ -63,4 +69,4 @@ def bench_explore(worlds: list[str], cfg: Config, seeds: list[int], noise: bool 
             if any(r[k] is not None for r in rows)}
     worst = {k: round(float(np.min([r[k] for r in rows if r[k] is not None])), 4)
              for k in ("hallway_coverage",) if any(r[k] is not None for r in rows)}
-    return {"runs": rows, "mean": mean, "min": worst, "noise": NOISE if noise else None}
+    return {"runs": rows, "mean": mean, "min": worst, "noise": noise_of(cfg)}

@@ -106,7 +106,7 @@ def cmd_bench_explore(args) -> int:
     seeds = list(range(args.seeds))
     generate = [int(v) for v in args.generate.split(",")] if args.generate else None
     options = json.loads(args.generate_options) if args.generate_options else None
-    result = bench_explore(args.world, cfg, seeds, noise=args.noise, truth=args.truth, generate=generate,
+    result = bench_explore(args.world, cfg, seeds, truth=args.truth, generate=generate,
                            progress=console.say, generate_options=options)
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=1))
@@ -156,5 +156,4 @@ def add_commands(c) -> None:
     be.add_argument("--generate", default="", help="also explore generated floors with these seeds, e.g. 100,101")
     be.add_argument("--generate-options", default="", help='generator options as JSON, e.g. '
                     '\'{"hall_width_m": [2.6, 3.0], "large_rooms": 4}\' (see worlds.generator.OfficeOptions)')
-    be.add_argument("--noise", action="store_true", help="also seeded motion, heading and range noise (harder)")
     be.add_argument("--json", default="")

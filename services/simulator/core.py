@@ -38,6 +38,28 @@ class Outcome:
     duration_s: float
 
 
+def laser_faults(r: np.ndarray, las, range_min: float, range_max: float, rng: np.random.Generator) -> np.ndarray:
+    """What a real laser makes of exact ranges `r` (`las`: the config's laser section). Only
+    beams that returned are perturbed: a beam with no return reports range_max, exactly, as a
+    LaserScan does (noise on it would read as a wall at range_max). A return gets Gaussian noise
+    of std sqrt(range_noise_m^2 + (range_noise_per_m * r)^2), clipped to [range_min, range_max]
+    (pushed past range_max it is out of range: no return); with `dropout_prob` it reports no
+    return; with `spurious_prob` a reading uniform between range_min and its true range. Each
+    fault draws from `rng` only when it is on, so a config without it repeats the old runs."""
+    r = np.array(r, dtype=np.float64)
+    returned = r < range_max
+    if las.range_noise_m > 0 or las.range_noise_per_m > 0:
+        sigma = np.hypot(las.range_noise_m, las.range_noise_per_m * r)
+        noisy = np.clip(r + sigma * rng.standard_normal(r.size), range_min, range_max)
+        r = np.where(returned, noisy, range_max)
+    if las.spurious_prob > 0:
+        short = rng.random(r.size) < las.spurious_prob
+        r = np.where(short, range_min + (np.minimum(r, range_max) - range_min) * rng.random(r.size), r)
+    if las.dropout_prob > 0:
+        r = np.where(returned & (rng.random(r.size) < las.dropout_prob), range_max, r)
+    return r
+
+
 def start_heading(seed: int) -> float:
     """The turn from the world's start heading that a run with this seed starts with: 0 for
     seed 0, else drawn uniformly (seeded)."""
@@ -156,12 +178,15 @@ class Simulator:
     # -- perception ---------------------------------------------------------------------------
 
     def scan(self) -> np.ndarray:
+        """The view's ranges with the configured laser faults (`laser_faults`), seeded."""
         assert self.pose is not None
-        r = self.laser.scan(self.pose.x, self.pose.y, self.pose.theta)
-        noise = self.config.laser.range_noise_m
-        if noise > 0:
-            r = np.clip(r + noise * self.rng.standard_normal(r.size), self.laser.range_min, self.laser.range_max)
-        return r
+        las = self.config.laser
+        jitter = None
+        if las.angle_jitter_rad > 0:
+            cap = 0.45 * self.laser.angle_increment
+            jitter = np.clip(las.angle_jitter_rad * self.rng.standard_normal(self.laser.beams), -cap, cap)
+        r = self.laser.scan(self.pose.x, self.pose.y, self.pose.theta, jitter)
+        return laser_faults(r, las, self.laser.range_min, self.laser.range_max, self.rng)
 
     def _view(self, action: Action | None, collided: bool) -> View:
         assert self.pose is not None

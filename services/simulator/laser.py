@@ -6,6 +6,10 @@ range we compute that run, expand (segment, beam) pairs with `np.repeat`, inters
 with its segment exactly, and keep the nearest hit per beam with `np.minimum.at`. The work is
 proportional to the segments within range plus the pairs (beams x walls each beam crosses),
 not beams x all segments, and every range is the exact float64 ray-segment intersection.
+
+With `jitter` (a per-beam angle error, under half a beam step), each beam is cast at its
+nominal bearing plus its error: every run is widened by one beam on each side and each pair
+is checked to meet its segment, so the ranges are still exact for the jittered bearings.
 """
 
 from __future__ import annotations
@@ -42,8 +46,9 @@ class Laser:
     def angle_max(self) -> float:
         return self.angle_min + (self.beams - 1) * self.angle_increment
 
-    def scan(self, x: float, y: float, theta: float) -> np.ndarray:
-        """Ranges (float64, metres) for the pose; beams with no wall within range_max give range_max."""
+    def scan(self, x: float, y: float, theta: float, jitter: np.ndarray | None = None) -> np.ndarray:
+        """Ranges (float64, metres) for the pose; beams with no wall within range_max give range_max.
+        `jitter`: each beam's angle error (radians, |error| < half a beam step), or None."""
         out = np.full(self.beams, self.range_max)
         dx, dy = self.mx - x, self.my - y
         near = np.flatnonzero(dx * dx + dy * dy < self.cull2)
@@ -62,6 +67,9 @@ class Laser:
             hi = np.concatenate([hi, hi[wraps] - TWO_PI])
         first = np.ceil((lo - self.angle_min) / self.angle_increment - _EPS_BEAM).astype(np.int64)
         last = np.floor((hi - self.angle_min) / self.angle_increment + _EPS_BEAM).astype(np.int64)
+        if jitter is not None:  # a jittered beam may cross into its neighbour's run
+            first -= 1
+            last += 1
         np.maximum(first, 0, out=first)
         np.minimum(last, self.beams - 1, out=last)
         count = last - first + 1
@@ -73,7 +81,7 @@ class Laser:
         pair_seg = np.repeat(np.arange(near.size), count)
         beam = first[pair_seg] + (np.arange(total) - (np.cumsum(count) - count)[pair_seg])
         seg = near[pair_seg]
-        heading = theta + self.relative
+        heading = theta + self.relative + (0.0 if jitter is None else np.asarray(jitter, dtype=np.float64))
         cos_b, sin_b = np.cos(heading)[beam], np.sin(heading)[beam]
         sx, sy = self.sx[seg], self.sy[seg]
         # ray P + t d meets segment A + u s: t = cross(A - P, s) / cross(d, s)
@@ -82,6 +90,10 @@ class Laser:
         with np.errstate(divide="ignore", invalid="ignore"):
             t = numer / denom
         t[~(t > 0.0)] = np.inf  # parallel beams and hits behind the origin
+        if jitter is not None:  # the widened runs hold pairs whose beam misses the segment
+            with np.errstate(divide="ignore", invalid="ignore"):
+                u = ((self.ax[seg] - x) * sin_b - (self.ay[seg] - y) * cos_b) / denom
+            t[~((u >= 0.0) & (u <= 1.0))] = np.inf
         np.minimum.at(out, beam, t)
         if self.range_min > 0:
             np.maximum(out, self.range_min, out=out)
@@ -89,14 +101,15 @@ class Laser:
 
 
 def reference_scan(segments: np.ndarray, x: float, y: float, theta: float, angle_min: float,
-                   angle_increment: float, beams: int, range_max: float) -> np.ndarray:
+                   angle_increment: float, beams: int, range_max: float,
+                   jitter: np.ndarray | None = None) -> np.ndarray:
     """Exact ray-segment intersection, one beam at a time against every segment (slow)."""
     seg = np.asarray(segments, dtype=np.float64).reshape(-1, 4)
     ax, ay = seg[:, 0] - x, seg[:, 1] - y
     sx, sy = seg[:, 2] - seg[:, 0], seg[:, 3] - seg[:, 1]
     out = np.full(beams, float(range_max))
     for i in range(beams):
-        a = theta + angle_min + i * angle_increment
+        a = theta + angle_min + i * angle_increment + (0.0 if jitter is None else float(jitter[i]))
         dx, dy = np.cos(a), np.sin(a)
         denom = dx * sy - dy * sx
         with np.errstate(divide="ignore", invalid="ignore"):
