@@ -44,14 +44,29 @@ def running_median_reference(r, half: int = MEDIAN_HALF) -> np.ndarray:
                      for i in range(n)])
 
 
+# For independent normal noise of std sigma, the residuals of a beam from the median of five
+# holding it that are not 0 (a fifth are: the beam is its window's median) have a median of
+# 0.687 sigma, and that median spreads 0.536 sigma (both measured on 200 000 draws).
+_MAD_TO_SIGMA = 1.0 / 0.687
+_MEDIAN_SPREAD = 0.536
+EXACT_BELOW_M = 0.002  # a view whose noise estimate is under this is exact (its corners' rounding)
+NOISY_SHARE = 0.4  # a noisy view leaves most beams off their median (four in five); an exact one, few
+
+
 def noise_estimate(ranges: np.ndarray, median: np.ndarray, range_max: float) -> float:
-    """A robust standard deviation of the range noise: 1.4826 x the median absolute residual
-    from the running median, over beams whose window returned. Exact ranges along a wall are
-    monotone or nearly so, and their median is the beam itself: the estimate is 0."""
+    """A robust estimate of the range noise's standard deviation: the median of the residuals
+    from the running median that are not 0, over beams whose window returned. Residuals that are
+    0 say nothing: where the ranges climb steeply (a wall seen edge-on) a beam is its window's
+    median however noisy it is, and exact ranges along a wall are monotone, so nearly all of
+    theirs are 0 (only corners leave a residual: with fewer than `NOISY_SHARE` of the beams off
+    their median, or an estimate under `EXACT_BELOW_M`, the view counts as exact)."""
     ok = (median < range_max) & (ranges < range_max)
-    if not ok.any():
+    residual = np.abs(ranges[ok] - median[ok])
+    residual = residual[residual > 0]
+    if len(residual) < NOISY_SHARE * max(1, int(ok.sum())):
         return 0.0
-    return 1.4826 * float(np.median(np.abs(ranges[ok] - median[ok])))
+    sigma = _MAD_TO_SIGMA * float(np.median(residual))
+    return sigma if sigma >= EXACT_BELOW_M else 0.0
 
 
 def robust_ranges(view: View) -> tuple[np.ndarray, float]:
@@ -64,8 +79,7 @@ def robust_ranges(view: View) -> tuple[np.ndarray, float]:
     med = running_median(r)
     sigma = noise_estimate(r, med, view.range_max)
     if sigma > 0.0:
-        # the spread of a median of n normal values is about 1.2533 sigma / sqrt(n)
-        out = (med, TOLERANCE_SIGMAS * 1.2533 * sigma / np.sqrt(2 * MEDIAN_HALF + 1))
+        out = (med, TOLERANCE_SIGMAS * _MEDIAN_SPREAD * sigma)
     else:
         out = (np.where(r < med - OUTLIER_M, med, r), 0.0)
     _ROBUST[0] = (view.ranges, out)

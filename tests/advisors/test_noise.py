@@ -2,7 +2,6 @@
 body, a lone spurious short beam ahead, a sector of dropouts in front of a wall."""
 
 import dataclasses
-import math
 
 import numpy as np
 

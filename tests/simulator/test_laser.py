@@ -51,3 +51,17 @@ def test_a_beam_through_a_shared_vertex_does_not_slip_between_two_pieces(config)
     expected = np.minimum(expected, 25.0)
     visible = np.abs(rel) < np.arctan2(10, 5) - 1e-3
     assert np.abs(r[visible] - expected[visible]).max() < 1e-9
+
+
+def test_a_jittered_scan_matches_the_exact_reference_at_the_jittered_bearings(config):
+    world = cluttered_world()
+    laser = laser_for(world, config)
+    las = config.laser
+    rng = np.random.default_rng(5)
+    for _ in range(15):
+        x, y, th = rng.uniform(0.5, 39.5), rng.uniform(0.5, 29.5), rng.uniform(-np.pi, np.pi)
+        cap = 0.45 * las.angle_increment_rad
+        jitter = np.clip(rng.normal(0.0, 0.002, las.beams), -cap, cap)
+        slow = reference_scan(world.segments, x, y, th, las.angle_min_rad, las.angle_increment_rad, las.beams,
+                              las.range_max_m, jitter)
+        assert np.abs(laser.scan(x, y, th, jitter) - slow).max() < 1e-6
