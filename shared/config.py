@@ -290,8 +290,12 @@ class AdvisorsConfig:
                            "SemaFORR keeps no metric map", default=True)
     sensed_cell_m: float = doc("the panel's sensed map (the robot's own occupancy grid, FindAWay routes through "
                                "it): cell size", gt=0, default=0.1)
-    sensed_clearance_m: float = doc("the sensed map's routes keep the body's centre this far from every hit cell",
-                                    ge=0, default=0.3)
+    sensed_clearance_m: float = doc("the sensed map's routes keep the body's centre this far from every cell "
+                                    "believed occupied", ge=0, default=0.3)
+    sensed_occupied_ratio: float = doc("ours: a sensed cell is believed occupied once beams ended in it and their "
+                                       "count is at least this share of its hits and passes (under range noise the "
+                                       "free cell before a wall is hit by a few beams and crossed by many more)",
+                                       gt=0, le=1, default=0.3)
 
 
 @dataclass

@@ -6,13 +6,14 @@ nothing (range_max) are free out to range_max, not obstacles.
 
 A real laser's ranges are noisy, and a few beams are wrong outright (a spurious short reading,
 a dropout). So the points are read through `robust_ranges`: the median of each beam and its
-`MEDIAN_HALF` neighbours each side, which no single wrong beam (nor two) moves, and a robust
-estimate of this view's range noise from how far the beams lie from that median. An exact scan
-(noise 0) keeps its own ranges, but for a beam more than `OUTLIER_M` shorter than its
-neighbours' median (a lone spurious reading); a noisy one is read as its medians. A point then
-stops the body only when it lies inside the body's width by more than the noise allows
-(`tolerance`, three standard deviations of a median): noise at a wall beside the body is not a
-wall across its way.
+`MEDIAN_HALF` neighbours each side, which no single wrong beam (nor two) moves, chosen by a
+robust estimate of this view's range noise from how far the beams lie from that median. An
+exact scan (noise 0) keeps its own ranges, but for a beam more than `OUTLIER_M` shorter than
+its neighbours' median (a lone spurious reading) or one with no return where they returned (a
+lone dropout); a noisy one is read as its medians. And a point behind the body's centre never
+stops a forward move: moving forward takes the body away from it. (With exact ranges no such
+point lies inside the body; with noise, a wall the body touches does, and counting it would
+freeze every move away from that wall.)
 """
 
 from __future__ import annotations
@@ -23,17 +24,16 @@ from .messages import View
 
 
 _LAST: dict[bool, tuple] = {}  # hits_only -> (ranges, angle_min, angle_increment, points): the view asked last
-_ROBUST: list = [None]  # (ranges, (robust ranges, tolerance)): the view asked last
+_ROBUST: list = [None]  # (ranges, robust ranges): the view asked last
 MEDIAN_HALF = 2  # beams each side of the running median (5 beams: up to two wrong ones are outvoted)
 OUTLIER_M = 0.05  # an exact scan's beam this much shorter than its neighbours' median is a spurious reading
-TOLERANCE_SIGMAS = 3.0  # a point forgiven inside the body's width: this many standard deviations of a median
 
 
 def running_median(r: np.ndarray, half: int = MEDIAN_HALF) -> np.ndarray:
     """The median of each value and its `half` neighbours each side (the ends repeated)."""
     padded = np.pad(np.asarray(r, dtype=np.float64), half, mode="edge")
     windows = np.lib.stride_tricks.sliding_window_view(padded, 2 * half + 1)
-    return np.median(windows, axis=1)
+    return np.partition(windows, half, axis=1)[:, half]
 
 
 def running_median_reference(r, half: int = MEDIAN_HALF) -> np.ndarray:
@@ -46,9 +46,8 @@ def running_median_reference(r, half: int = MEDIAN_HALF) -> np.ndarray:
 
 # For independent normal noise of std sigma, the residuals of a beam from the median of five
 # holding it that are not 0 (a fifth are: the beam is its window's median) have a median of
-# 0.687 sigma, and that median spreads 0.536 sigma (both measured on 200 000 draws).
+# 0.687 sigma (measured on 200 000 draws).
 _MAD_TO_SIGMA = 1.0 / 0.687
-_MEDIAN_SPREAD = 0.536
 EXACT_BELOW_M = 0.002  # a view whose noise estimate is under this is exact (its corners' rounding)
 NOISY_SHARE = 0.4  # a noisy view leaves most beams off their median (four in five); an exact one, few
 
@@ -69,19 +68,20 @@ def noise_estimate(ranges: np.ndarray, median: np.ndarray, range_max: float) -> 
     return sigma if sigma >= EXACT_BELOW_M else 0.0
 
 
-def robust_ranges(view: View) -> tuple[np.ndarray, float]:
-    """(ranges to read the view by, tolerance in metres): see the module's docstring. Kept for
+def robust_ranges(view: View) -> np.ndarray:
+    """The ranges (float64, metres) to read the view by: see the module's docstring. Kept for
     the last view asked, like `scan_points`."""
     last = _ROBUST[0]
     if last is not None and last[0] is view.ranges:
         return last[1]
     r = view.ranges_array().astype(np.float64)
     med = running_median(r)
-    sigma = noise_estimate(r, med, view.range_max)
-    if sigma > 0.0:
-        out = (med, TOLERANCE_SIGMAS * _MEDIAN_SPREAD * sigma)
-    else:
-        out = (np.where(r < med - OUTLIER_M, med, r), 0.0)
+    if noise_estimate(r, med, view.range_max) > 0.0:
+        out = med
+    else:  # a lone spurious short beam, or a lone beam with no return amid returns, is outvoted
+        lone = (r < med - OUTLIER_M) | ((r >= view.range_max) & (med < view.range_max))
+        out = np.where(lone, med, r)
+    out.flags.writeable = False
     _ROBUST[0] = (view.ranges, out)
     return out
 
@@ -101,7 +101,7 @@ def scan_points(view: View, hits_only: bool = True) -> np.ndarray:
 
 
 def _scan_points(view: View, hits_only: bool) -> np.ndarray:
-    r = robust_ranges(view)[0]
+    r = robust_ranges(view)
     a = view.angles()
     if hits_only:
         keep = r < view.range_max
@@ -115,10 +115,9 @@ def free_distances(view: View, radius: float, directions: np.ndarray, offset: fl
     A hit point at (x, y) in the direction's frame stops the disc at x - sqrt(R^2 - y^2) when
     |y| < R and it lies ahead. Directions with nothing in the way give range_max. With `offset`,
     the disc starts that far to the left of the robot across each direction (right if negative).
-    A noisy view's points count only within R - `robust_ranges`' tolerance across.
+    A point behind the centre (along the direction) never stops it.
     """
     pts = scan_points(view)
-    tol = robust_ranges(view)[1]
     directions = np.atleast_1d(np.asarray(directions, dtype=np.float64))
     out = np.full(directions.shape, float(view.range_max))
     if len(pts) == 0:
@@ -128,8 +127,9 @@ def free_distances(view: View, radius: float, directions: np.ndarray, offset: fl
     across = -pts[:, 0][None, :] * s + pts[:, 1][None, :] * c - offset
     half_chord = np.sqrt(np.maximum(radius * radius - across * across, 0.0))
     # a point is met while the centre travels (along - half_chord, along + half_chord); one whose
-    # whole chord lies behind the centre is never touched by moving forward
-    blocking = (np.abs(across) < radius - tol) & (along + half_chord > 0)
+    # whole chord lies behind the centre is never touched by moving forward, and neither is one
+    # behind the centre: moving forward takes the body away from it (inside the body, it is noise)
+    blocking = (np.abs(across) < radius) & (along + half_chord > 0) & (along > 0)
     stop = np.where(blocking, along - half_chord, np.inf)
     return np.minimum(out, np.maximum(stop.min(axis=1), 0.0))
 
@@ -141,7 +141,6 @@ def free_distances_offsets(view: View, radius: float, directions: np.ndarray, of
     what makes probing from beside the robot cheap.
     """
     pts = scan_points(view)
-    tol = np.float32(robust_ranges(view)[1])
     directions = np.atleast_1d(np.asarray(directions, dtype=np.float64))
     out = np.full((len(offsets), len(directions)), float(view.range_max))
     if len(pts) == 0:
@@ -153,7 +152,8 @@ def free_distances_offsets(view: View, radius: float, directions: np.ndarray, of
     for k, off in enumerate(offsets):
         across = across0 - np.float32(off)
         half_chord = np.sqrt(np.maximum(r2 - across * across, 0.0))
-        stop = np.where((np.abs(across) < radius - tol) & (along + half_chord > 0), along - half_chord, np.inf)
+        stop = np.where((np.abs(across) < radius) & (along + half_chord > 0) & (along > 0),
+                        along - half_chord, np.inf)
         out[k] = np.minimum(out[k], np.maximum(stop.min(axis=1), 0.0))
     return out
 
@@ -163,13 +163,12 @@ def free_distance(view: View, radius: float, direction: float = 0.0) -> float:
 
 
 def free_distance_reference(view: View, radius: float, direction: float = 0.0, step: float = 0.001) -> float:
-    """Slow reference: march the disc forward in `step`s until a hit point lies inside it (of
-    the points within R - tolerance of the line)."""
+    """Slow reference: march the disc forward in `step`s until a hit point ahead of its start
+    (along the direction) lies inside it."""
     pts = scan_points(view)
-    tol = robust_ranges(view)[1]
     d = np.array([np.cos(direction), np.sin(direction)])
     if len(pts):
-        pts = pts[np.abs(pts @ np.array([-d[1], d[0]])) < radius - tol]
+        pts = pts[pts @ d > 0]
     t = 0.0
     while t < view.range_max:
         if len(pts) and (np.hypot(*(pts - t * d).T) < radius).any():

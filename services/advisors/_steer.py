@@ -103,7 +103,7 @@ def visible_points(s: Situation, points: np.ndarray, slack_m: float,
     dist = np.hypot(dx, dy)
     b = (np.arctan2(dy, dx) - p.theta + np.pi) % (2.0 * np.pi) - np.pi
     seen = (b >= v.angle_min - 1e-9) & (b <= v.angle_max + 1e-9)
-    ranges = robust_ranges(v)[0]  # a lone short beam does not hide the point
+    ranges = robust_ranges(v)  # a lone short beam does not hide the point
     if len(ranges):
         beam = np.clip(np.rint((b - v.angle_min) / v.angle_increment).astype(int), 0, len(ranges) - 1)
         seen &= ranges[beam] >= dist - slack_m

@@ -22,7 +22,8 @@ from .sensed import SensedMap
 def sensed_map(config: Config, bounds) -> SensedMap | None:
     """The robot's own occupancy grid, or None where the config keeps none (the paper's profile)."""
     a = config.advisors
-    return SensedMap(bounds, a.sensed_cell_m, clearance_m=a.sensed_clearance_m) if a.sensed_map else None
+    return (SensedMap(bounds, a.sensed_cell_m, clearance_m=a.sensed_clearance_m,
+                      occupied_ratio=a.sensed_occupied_ratio) if a.sensed_map else None)
 
 
 def body_of(config: Config) -> Body:

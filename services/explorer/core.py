@@ -25,7 +25,7 @@ import numpy as np
 from shared.config import Config
 from shared.geometry import wrap_angle
 from shared.messages import Action, SkeletonUpdate, View
-from shared.perception import free_distance, free_distances
+from shared.perception import free_distance, free_distances, robust_ranges
 
 from .features import sector_masks, view_features
 from .grid import OBSTRUCTED, PassageGrid, PassageNetwork, occupancy_counts, unobstructed
@@ -164,10 +164,10 @@ class HLCExplorer:
             if self.current_passage:
                 self.passages[self.current_passage].length_m += step
         self.path.append((p.x, p.y))
-        ranges = view.ranges_array()
+        ranges = robust_ranges(view).astype("<f4")  # a lone wrong beam outvoted; exact scans as they are
         self.points.append(DecisionPoint(view.step, p.x, p.y, p.theta, view.sim_time_s,
                                          view_features(view, self.x), float(ranges.min()),
-                                         self.current_passage, np.array(ranges)))
+                                         self.current_passage, ranges))
         self._view = view
         self._map_occupancy(view)
         if previous is not None:  # after mapping: the cell just entered may only now be labelled
@@ -182,7 +182,7 @@ class HLCExplorer:
     def _map_occupancy(self, view: View) -> None:
         """III-B: label adjacent unobstructed cells with the current passage, obstructed ones within 4 m."""
         p = view.pose
-        counts = occupancy_counts(p.x, p.y, p.theta, view.ranges_array(), view.angles(), view.range_max,
+        counts = occupancy_counts(p.x, p.y, p.theta, robust_ranges(view), view.angles(), view.range_max,
                                   self.grid, self.x.obstructed_within_m)
         here = self.grid.cell_of(p.x, p.y)
         if self.current_passage and self.grid.inside(here):
@@ -353,12 +353,12 @@ class HLCExplorer:
         """III-B: how much room is directly in front of the body (beams within 5 degrees)."""
         v = self._view
         front = np.abs(v.angles()) <= math.radians(5.0)
-        return float(v.ranges_array()[front].min()) - self.radius
+        return float(robust_ranges(v)[front].min()) - self.radius
 
     def _side_clearances(self) -> tuple[float, float]:
         v = self._view
         _, left, right = sector_masks(v.angles(), self.x)
-        r = v.ranges_array()
+        r = robust_ranges(v)
         # distance from the body's edge to the nearest obstruction on each side
         return float(r[left].min()) - self.radius, float(r[right].min()) - self.radius
 

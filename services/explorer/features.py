@@ -10,6 +10,7 @@ import numpy as np
 
 from shared.config import ExplorerConfig
 from shared.messages import View
+from shared.perception import robust_ranges
 
 FEATURE_NAMES = ("front_mean", "front_max", "front_min", "left_mean", "left_max", "right_mean", "right_max",
                  "view_mean", "view_max", "view_min", "view_median", "view_std")
@@ -32,4 +33,6 @@ def features_of(ranges: np.ndarray, angles: np.ndarray, cfg: ExplorerConfig) -> 
 
 
 def view_features(view: View, cfg: ExplorerConfig) -> np.ndarray:
-    return features_of(view.ranges_array(), view.angles(), cfg)
+    """The features of a view's robust ranges (`shared.perception.robust_ranges`): a dropout would
+    make a maximum 25 m, a spurious beam a minimum; an exact scan is its own ranges."""
+    return features_of(robust_ranges(view), view.angles(), cfg)

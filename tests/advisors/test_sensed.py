@@ -35,6 +35,7 @@ def test_the_observe_kernel_marks_exactly_the_cells_of_the_per_beam_reference():
             fast.observe(v)
             slow.observe_reference(v)
         assert fast.hit.any() and fast.seen.any()
+        assert np.array_equal(fast.hits, slow.hits) and np.array_equal(fast.passes, slow.passes)
         assert np.array_equal(fast.hit, slow.hit) and np.array_equal(fast.seen, slow.seen)
 
 
@@ -80,3 +81,33 @@ def test_the_grid_graph_kernel_has_exactly_the_reference_edges_and_weights():
     got = {(int(i), int(j)): float(v) for i, j, v in zip(fast.row, fast.col, fast.data)}
     want = grid_graph_reference(passable, cost, 0.1)
     assert got.keys() == want.keys() and all(math.isclose(got[k], want[k]) for k in want)
+
+
+def test_a_spurious_short_reading_in_open_space_is_crossed_out_by_the_beams_around_it():
+    # one beam reads 2 m in an empty room: its neighbours cross the cell it ended in, in that view
+    # and in the next ones (a single-hit map keeps it as a wall for good)
+    room = box_world(20.0, 20.0)
+    first = views(room, [(3.0, 10.0, 0.0)])[0]
+    r = first.ranges_array().copy()
+    k = len(r) // 2
+    r[k] = 2.0
+    m = SensedMap(room.bounds)
+    m.observe(dataclasses.replace(first, ranges=r.astype("<f4").tobytes()))
+    a = float(first.angles()[k])
+    cell = tuple(int(v) for v in m.cell_of(3.0 + 2.0 * math.cos(a), 10.0 + 2.0 * math.sin(a)))
+    assert m.hits[cell] == 1 and not m.hit[cell]
+    for v in views(room, [(3.0, 10.3, 0.0), (3.0, 9.7, 0.0), (4.0, 10.2, 0.0)]):
+        m.observe(dataclasses.replace(v, step=v.step + 1))
+    assert not m.hit[cell] and m.seen[cell]
+
+
+def test_an_exact_wall_stays_whole_however_often_it_is_seen_edge_on():
+    # a long wall seen at grazing angles from along it, then head-on: no cell of it is lost
+    world = box_world(20.0, 8.0, extra=[[0.0, 6.04, 20.0, 6.04]])
+    m = SensedMap(world.bounds)
+    poses = [(x, 5.5, a) for x in (1.0, 3.0, 5.0, 7.0) for a in (0.0, -0.3)] + [(5.0, 3.0, 1.57)]
+    for v in views(world, poses):
+        m.observe(v)
+    row = int(m.cell_of(0.5, 6.04)[0])
+    c0, c1 = int(m.cell_of(2.0, 0)[1]), int(m.cell_of(8.0, 0)[1])
+    assert m.hit[row, c0:c1].mean() > 0.95

@@ -55,37 +55,42 @@ def test_the_running_median_matches_its_per_beam_reference():
     assert np.array_equal(running_median(r), running_median_reference(r))
 
 
-def test_an_exact_scan_reads_as_noise_free_and_keeps_its_own_ranges():
+def test_an_exact_scan_keeps_its_own_ranges():
     from shared.perception import robust_ranges
 
-    sim = Simulator(cluttered_world(), Config())
-    view = sim.reset("r", Pose(20.0, 15.5, 0.4))
-    ranges, tolerance = robust_ranges(view)
-    assert tolerance == 0.0
-    assert np.mean(ranges == view.ranges_array().astype(np.float64)) > 0.99
+    view = Simulator(cluttered_world(), Config()).reset("r", Pose(20.0, 15.5, 0.4))
+    assert np.mean(robust_ranges(view) == view.ranges_array().astype(np.float64)) > 0.99
 
 
-def test_a_noisy_scan_is_read_through_its_medians_with_a_tolerance_of_its_noise():
+def test_the_noise_estimate_finds_the_noise_of_a_view_and_none_in_an_exact_one():
+    from shared.perception import noise_estimate, running_median
+
+    for noise in (0.0, 0.03, 0.05):
+        cfg = Config()
+        cfg.laser.range_noise_m = noise
+        view = Simulator(box_world(30, 3), cfg).reset("r", Pose(5.0, 1.5, 0.3), seed=2)
+        r = view.ranges_array().astype(np.float64)
+        assert noise_estimate(r, running_median(r), view.range_max) == pytest.approx(noise, abs=0.006)
+
+
+def test_a_noisy_scan_is_read_through_its_medians():
     from shared.perception import robust_ranges
 
     cfg = Config()
     cfg.laser.range_noise_m = 0.03
     view = Simulator(box_world(30, 3), cfg).reset("r", Pose(5.0, 1.5, 0.0), seed=2)
-    ranges, tolerance = robust_ranges(view)
     exact = Simulator(box_world(30, 3), Config()).reset("r", Pose(5.0, 1.5, 0.0)).ranges_array()
     near = exact < 5.0
-    assert 0.02 < tolerance < 0.08  # three standard deviations of a median of five 3 cm readings
-    assert np.std((ranges - exact)[near]) < 0.75 * np.std((view.ranges_array() - exact)[near])
+    assert np.std((robust_ranges(view) - exact)[near]) < 0.75 * np.std((view.ranges_array() - exact)[near])
 
 
-def test_noise_at_a_wall_beside_the_body_does_not_block_the_way_along_it():
-    # the body 2 mm from the wall on its right, facing along it: 3 cm noise puts points of that
-    # wall inside the body's width, which a point-by-point reading takes for a wall ahead
+def test_noise_at_a_wall_the_body_touches_does_not_block_moving_away_from_it():
+    # the body 1 mm from the wall on its right: 3 cm noise puts points of that wall inside the
+    # body, which a reading that counts every point takes for a wall in every direction
     cfg = Config()
     cfg.laser.range_noise_m = 0.03
     sim = Simulator(box_world(30, 3), cfg)
-    blocked = 0
-    for seed in range(1, 11):
-        view = sim.reset("r", Pose(5.0, 0.402, 0.0), seed=seed)
-        blocked += free_distance(view, 0.4) < 1.0
-    assert blocked <= 1
+    for seed in range(1, 6):
+        view = sim.reset("r", Pose(5.0, 0.401, np.pi / 2), seed=seed)
+        for direction in (0.0, 0.6, -0.6):  # straight off the wall, and 35 degrees either side of that
+            assert free_distance(view, 0.4, direction) > 1.5
