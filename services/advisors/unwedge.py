@@ -47,6 +47,9 @@ class Unwedge(Rule):
                              gt=0, default=0.05)
         mark_away_m: float = doc("... marked once the robot is this far from it (not around the robot itself)", ge=0,
                                  default=0.38)
+        commit_heading_rad: float = doc("after a turn toward room, the move into it is taken (whatever the next view "
+                                        "shows) when the heading is within this of the one turned to (turn noise)",
+                                        ge=0, le=math.pi, default=0.1)
         away_turn_rad: float = doc("after a move that collided in place, only turns at least this large are "
                                    "considered (not straight ahead again, nor a sliver off it)", ge=0,
                                    le=math.pi, default=math.radians(40))
@@ -60,6 +63,7 @@ class Unwedge(Rule):
         self.pending: tuple[float, float] | None = None  # where it got wedged, to mark once out
         self.facing_out: tuple[float, float] | None = None  # the way out the last move headed for
         self.no_way_out: set[tuple[float, float]] = set()  # ways out whose move collided in place
+        self.turned_to: tuple[int, float, float] | None = None  # (step, heading, room) of a turn toward room
 
     def wedged(self, s: Situation) -> bool:
         n = self.params.wedged_decisions
@@ -90,6 +94,24 @@ class Unwedge(Rule):
             return None
         length, action = max(fits, key=lambda ma: ma[0])
         return Ruling(mandate=action, reason=f"wedged: back out {length:g} m ({room:.2f} m of room)")
+
+    def _committed(self, s: Situation, bumped: bool) -> Ruling | None:
+        """Just turned toward room the last view showed: move into it, though this view shows
+        none. A way barely wider than the body flickers from view to view under range noise (a
+        few points of a jamb fall inside the body's width or not), and a robot that trusts only
+        its latest view turns toward room, sees none, turns away, and never moves."""
+        turned, self.turned_to = self.turned_to, None
+        if turned is None or bumped or turned[0] != s.view.step - 1:
+            return None
+        if abs(wrap_angle(s.pose.theta - turned[1])) > self.params.commit_heading_rad:
+            return None
+        fits = [(s.body.forward_m[a.size], a) for a in s.actions if a.kind == "forward"
+                and s.body.forward_m[a.size] + self.params.fit_m <= turned[2]]
+        if not fits:
+            return None
+        length, action = max(fits, key=lambda ma: ma[0])
+        return Ruling(mandate=action, reason=f"wedged: into the {turned[2]:.2f} m of room it turned toward "
+                                             f"({length:g} m)")
 
     def rule(self, s: Situation) -> Ruling:
         p, pending = s.pose, self.pending
@@ -126,6 +148,9 @@ class Unwedge(Rule):
         move = self._forward(s, math.inf)
         if move is not None:
             return move
+        committed = self._committed(s, bumped)
+        if committed is not None:
+            return committed
         if not turns:
             return Ruling()
         seen = [a for a in turns if in_field(s, turn_angle(s, a))]
@@ -135,6 +160,7 @@ class Unwedge(Rule):
             room = free_toward(s, [turn_angle(s, a) for a in seen])
             k = int(np.argmax(room))
             if room[k] >= min(s.body.forward_m) + self.params.fit_m:
+                self.turned_to = (s.view.step, wrap_angle(p.theta + turn_angle(s, seen[k])), float(room[k]))
                 return Ruling(mandate=seen[k], reason=f"wedged: turn toward {room[k]:.2f} m of room")
         quarter = max((a for a in turns if a.kind == "left"), key=lambda a: turn_angle(s, a), default=turns[0])
         return Ruling(mandate=quarter, reason="wedged, no room in view: turn to look elsewhere")
