@@ -105,3 +105,24 @@ def test_range_noise_on_a_wall_does_not_narrow_the_way_beside_it():
     occupied_rows = np.flatnonzero(m.hit[r0:r1 + 1, c0:c1].mean(axis=1) > 0.2)
     assert len(occupied_rows) <= 2, occupied_rows  # the two wall rows, no more
     assert m.route((2.0, 0.5), (9.0, 0.5), 0.3) is not None
+
+
+def test_a_wedged_robot_moves_into_the_room_it_turned_toward_though_the_next_view_shows_none():
+    # pressed against the end wall of a room; Unwedge turns toward the most room; the next view,
+    # its noise unkind, shows a jamb's points across the way (it did not a view earlier)
+    room = box_world(10.0, 10.0)
+    still = [(9.55, 5.0)] * 11
+    unwedge = advisor_class("Unwedge")()
+    first = situation_of(view_with(room, (9.55, 5.0, 0.0), step=30), (1.0, 5.0), CFG, recent=still, step_in_task=20)
+    turn = unwedge.rule(first).mandate
+    assert turn is not None and turn.kind in ("left", "right")
+    heading = (1.0 if turn.kind == "left" else -1.0) * CFG.actions.rotate_rad[turn.size]
+
+    def flicker(r):
+        mid = len(r) // 2
+        r[mid - 40:mid + 40] = 0.45  # 80 beams: no median outvotes them
+
+    after = situation_of(view_with(room, (9.55, 5.0, heading), flicker, step=31), (1.0, 5.0), CFG, recent=still,
+                         step_in_task=21, previous=turn)
+    move = unwedge.rule(after).mandate
+    assert move is not None and move.kind == "forward"

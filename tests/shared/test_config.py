@@ -46,3 +46,22 @@ def test_a_wrong_type_override_is_refused():
 def test_an_impossible_value_is_refused():
     with pytest.raises(ConfigError, match=r"laser\.range_min_m: must be < laser\.range_max_m \(10\), got 12"):
         apply_overrides(Config(), ["laser.range_max_m=10", "laser.range_min_m=12"])
+
+
+def test_the_realistic_noise_preset_comes_before_any_set_and_an_unknown_one_is_refused():
+    from shared.config import NOISE_PRESETS, noise_overrides
+
+    cfg = load_config(None, noise_overrides("realistic") + ["laser.range_noise_m=0.05"])
+    assert cfg.laser.range_noise_m == 0.05 and cfg.laser.dropout_prob == NOISE_PRESETS["realistic"]["laser.dropout_prob"]
+    assert cfg.sim.motion_noise >= 0.05 and cfg.sim.turn_noise_rad >= 0.03 and cfg.laser.dropout_prob >= 0.01
+    assert noise_overrides(None) == [] and noise_overrides("none") == []
+    with pytest.raises(ConfigError, match="--noise 'loud': not a noise preset"):
+        noise_overrides("loud")
+
+
+def test_semaforr_config_prints_the_noise_preset_with_its_datasheet_figures(capsys):
+    from services.cli import main
+
+    assert main(["config", "--noise", "realistic"]) == 0
+    out = capsys.readouterr().out
+    assert "laser.dropout_prob = 0.01" in out and "UTM-30LX" in out
