@@ -69,9 +69,6 @@ class FindAWay(Rule):
                                ge=1, default=100)
         big_field_cells: int = doc("a field of this many cells is a big one", ge=1, default=150_000)
         ahead_check_m: float = doc("how far down the way newly seen walls are looked for", ge=0, default=3.0)
-        commit_heading_rad: float = doc("after its turn, the robot goes on along it when its heading is within this "
-                                        "of the one turned to (turn noise; under half the smallest rotation)",
-                                        ge=0, default=0.04)
 
     def __init__(self, params=None):
         super().__init__(params)
@@ -185,11 +182,8 @@ class FindAWay(Rule):
             k = int(np.argmin(values))
             if values[k] < best_value - 1e-9:
                 best, best_value, best_end = a, float(values[k]), (float(xs[k]), float(ys[k]))
-        # within `commit_heading_rad` of the heading turned to: a turn's noise must not undo the
-        # commitment (exact turns land on it to the last bit)
         committed = self.intent is not None and self.intent[0] == s.view.step - 1 \
-            and abs(bearing(0.0, 0.0, p.theta, (math.cos(self.intent[1]), math.sin(self.intent[1])))) \
-            <= self.params.commit_heading_rad
+            and abs(bearing(0.0, 0.0, p.theta, (math.cos(self.intent[1]), math.sin(self.intent[1])))) < 1e-6
         self.intent = None
         if committed and (best is None or best.kind != "forward"):
             # the last decision turned to go this way: go, if the view lets the body gain at all
