@@ -11,7 +11,10 @@ body fitted there). Unwedge turns toward it (the rotation that best reduces the 
 a turn in place cannot collide) and, facing it, moves forward by the longest move that fits
 the free room by 1 cm and does not overshoot it. With no such position in memory (or no room
 toward it) it moves ahead if a move fits, else turns toward the most room in view, else turns
-90 degrees to look elsewhere. The place itself is marked as
+90 degrees to look elsewhere. Having turned toward room, it moves into it at the next decision
+even when that view shows none: under range noise a way barely wider than the body flickers
+from one view to the next (GCWorld, `--noise realistic`: 908 turns a target in a 0.835 m gap,
+never a move). The place itself is marked as
 a tight spot in the sensed map (as FindAWay marks the spots it finds too tight), so that no
 later way leads back into it. It stands before
 AvoidObstacles in tier 1: its moves are checked here with a 1 cm margin instead of 5 cm, and it
