@@ -46,3 +46,51 @@ def test_the_wanderer_tours_a_small_office_without_touching_a_wall():
         assert not view.collided
         far = max(far, np.hypot(view.pose.x - start[0], view.pose.y - start[1]))
     assert far > 5.0
+
+
+def test_the_running_median_matches_its_per_beam_reference():
+    r = np.random.default_rng(2).uniform(0.5, 25.0, 101)
+    from shared.perception import running_median, running_median_reference
+
+    assert np.array_equal(running_median(r), running_median_reference(r))
+
+
+def test_an_exact_scan_keeps_its_own_ranges():
+    from shared.perception import robust_ranges
+
+    view = Simulator(cluttered_world(), Config()).reset("r", Pose(20.0, 15.5, 0.4))
+    assert np.mean(robust_ranges(view) == view.ranges_array().astype(np.float64)) > 0.99
+
+
+def test_the_noise_estimate_finds_the_noise_of_a_view_and_none_in_an_exact_one():
+    from shared.perception import noise_estimate, running_median
+
+    for noise in (0.0, 0.03, 0.05):
+        cfg = Config()
+        cfg.laser.range_noise_m = noise
+        view = Simulator(box_world(30, 3), cfg).reset("r", Pose(5.0, 1.5, 0.3), seed=2)
+        r = view.ranges_array().astype(np.float64)
+        assert noise_estimate(r, running_median(r), view.range_max) == pytest.approx(noise, abs=0.006)
+
+
+def test_a_noisy_scan_is_read_through_its_medians():
+    from shared.perception import robust_ranges
+
+    cfg = Config()
+    cfg.laser.range_noise_m = 0.03
+    view = Simulator(box_world(30, 3), cfg).reset("r", Pose(5.0, 1.5, 0.0), seed=2)
+    exact = Simulator(box_world(30, 3), Config()).reset("r", Pose(5.0, 1.5, 0.0)).ranges_array()
+    near = exact < 5.0
+    assert np.std((robust_ranges(view) - exact)[near]) < 0.75 * np.std((view.ranges_array() - exact)[near])
+
+
+def test_noise_at_a_wall_the_body_touches_does_not_block_moving_away_from_it():
+    # the body 1 mm from the wall on its right: 3 cm noise puts points of that wall inside the
+    # body, which a reading that counts every point takes for a wall in every direction
+    cfg = Config()
+    cfg.laser.range_noise_m = 0.03
+    sim = Simulator(box_world(30, 3), cfg)
+    for seed in range(1, 6):
+        view = sim.reset("r", Pose(5.0, 0.401, np.pi / 2), seed=seed)
+        for direction in (0.0, 0.6, -0.6):  # straight off the wall, and 35 degrees either side of that
+            assert free_distance(view, 0.4, direction) > 1.5
