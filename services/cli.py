@@ -29,7 +29,8 @@ import sys
 # the modules that contribute subcommands, each with `add_commands(commands)`, in --help order
 COMMAND_MODULES = ("services.commands", "services.simulator.commands", "services.explorer.commands",
                    "services.arbiter.commands", "services.experiment.commands", "services.planner.commands",
-                   "services.advisors.commands", "services.recorder.commands", "worlds.commands")
+                   "services.advisors.commands", "services.recorder.commands", "services.robot.commands",
+                   "worlds.commands")
 
 
 class Commands:

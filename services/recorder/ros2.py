@@ -96,12 +96,19 @@ def tf_of(view: View):
 
 
 def scan_of(view: View, scan_time_s: float = 1 / 15):
-    ranges = view.ranges_array().astype(np.float32)
+    return laser_scan(view.sim_time_s, LASER, view.angle_min, view.angle_increment, view.range_min, view.range_max,
+                      view.ranges_array(), scan_time_s)
+
+
+def laser_scan(stamp_s: float, frame: str, angle_min: float, angle_increment: float, range_min: float,
+               range_max: float, ranges: np.ndarray, scan_time_s: float = 1 / 15):
+    """A sensor_msgs/LaserScan: beam i at angle_min + i * angle_increment (radians, counter-clockwise)."""
+    ranges = np.asarray(ranges, dtype=np.float32)
     return _t("sensor_msgs/msg/LaserScan")(
-        header=header(view.sim_time_s, LASER), angle_min=float(view.angle_min), angle_max=float(view.angle_max),
-        angle_increment=float(view.angle_increment), time_increment=0.0, scan_time=float(scan_time_s),
-        range_min=float(view.range_min), range_max=float(view.range_max), ranges=ranges,
-        intensities=np.zeros(0, np.float32))
+        header=header(stamp_s, frame), angle_min=float(angle_min),
+        angle_max=float(angle_min + (ranges.size - 1) * angle_increment), angle_increment=float(angle_increment),
+        time_increment=0.0, scan_time=float(scan_time_s), range_min=float(range_min), range_max=float(range_max),
+        ranges=ranges, intensities=np.zeros(0, np.float32))
 
 
 def odometry_of(view: View, previous: View | None):
@@ -113,13 +120,51 @@ def odometry_of(view: View, previous: View | None):
         q = previous.pose
         vx = (math.cos(q.theta) * (p.x - q.x) + math.sin(q.theta) * (p.y - q.y)) / dt
         wz = math.atan2(math.sin(p.theta - q.theta), math.cos(p.theta - q.theta)) / dt
+    return odometry(view.sim_time_s, p.x, p.y, p.theta, vx, wz)
+
+
+def twist(vx: float, wz: float):
+    """A geometry_msgs/Twist in the body frame (REP-103): vx forward, m/s; wz counter-clockwise, rad/s."""
     V3 = _t("geometry_msgs/msg/Vector3")
-    twist = _t("geometry_msgs/msg/Twist")(linear=V3(x=vx, y=0.0, z=0.0), angular=V3(x=0.0, y=0.0, z=wz))
+    return _t("geometry_msgs/msg/Twist")(linear=V3(x=float(vx), y=0.0, z=0.0), angular=V3(x=0.0, y=0.0, z=float(wz)))
+
+
+def odometry(stamp_s: float, x: float, y: float, yaw: float, vx: float = 0.0, wz: float = 0.0,
+             frame: str = ODOM, child: str = BASE):
     zero = np.zeros(36, np.float64)
     return _t("nav_msgs/msg/Odometry")(
-        header=header(view.sim_time_s, ODOM), child_frame_id=BASE,
-        pose=_t("geometry_msgs/msg/PoseWithCovariance")(pose=_pose(p.x, p.y, p.theta), covariance=zero),
-        twist=_t("geometry_msgs/msg/TwistWithCovariance")(twist=twist, covariance=zero))
+        header=header(stamp_s, frame), child_frame_id=child,
+        pose=_t("geometry_msgs/msg/PoseWithCovariance")(pose=_pose(x, y, yaw), covariance=zero),
+        twist=_t("geometry_msgs/msg/TwistWithCovariance")(twist=twist(vx, wz), covariance=zero))
+
+
+def yaw_of(q) -> float:
+    """The heading of a geometry_msgs/Quaternion (rotation about z, radians)."""
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def seconds(stamp) -> float:
+    """A builtin_interfaces/Time as seconds."""
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def serialize(msg, typename: str) -> bytes:
+    """CDR bytes with their 4-byte encapsulation header, as rmw and zenoh-bridge-ros2dds carry them."""
+    return bytes(typestore().serialize_cdr(msg, typename))
+
+
+def deserialize(data: bytes, typename: str):
+    return typestore().deserialize_cdr(data, typename)
+
+
+def msgdef(typename: str) -> str:
+    """The full ros2msg definition (dependencies included), as rosbag2 and Foxglove read it."""
+    return typestore().generate_msgdef(typename, ros_version=2)[0]
+
+
+def type_hash(typename: str) -> str:
+    """The type's RIHS01 hash (REP-2011), as rmw_zenoh puts it in its keys."""
+    return typestore().hash_rihs01(typename)
 
 
 def occupancy_grid(sim_time_s: float, cells: np.ndarray, origin: tuple[float, float], resolution_m: float):
