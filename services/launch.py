@@ -102,6 +102,8 @@ class Plan:
     resume: bool = False  # every service that can takes up its state when restarted (faults, compose)
     explorer_json: str = ""
     rerun_connect: str = ""  # with rrd: every service also streams its recording here (a live viewer)
+    robot: list[str] | None = None  # a ROS 2 robot in the simulator's place: `semaforr robot` with these flags
+
 
     @property
     def result(self) -> Path:
@@ -131,6 +133,9 @@ class ServiceSpec:
 SERVICES: dict[str, ServiceSpec] = {s.name: s for s in (
     ServiceSpec("simulator", "sim", lambda p: ["simulator", "--world", p.world, "--run", p.run_id,
                                                "--listen", p.endpoint, *p.rrd_of("simulator"), *p.config_args]),
+    # `semaforr robot` holds the simulator's keys and token: a plan with `robot` runs it in the simulator's slot
+    ServiceSpec("robot", "sim", lambda p: ["robot", "--world", p.world, "--run", p.run_id, "--listen", p.endpoint,
+                                           *(p.robot or []), *p.rrd_of("robot"), *p.config_args]),
     ServiceSpec("recorder", "recorder", lambda p: ["record", "--out", str(Path(p.record).resolve()), *p.common()]),
     ServiceSpec("planner", "planner", lambda p: ["planner", *p.common()]),
     ServiceSpec("advisors", "advisors", lambda p: ["advisors", *p.resume_flags("--journal",
@@ -165,6 +170,8 @@ class System:
                                 and (n != "explorer" or not plan.ablation))
         self.names = [n for n in ORDER if n in wanted]
         self.commands = {n: SERVICES[n].argv(plan) for n in self.names}  # a caller may adjust one
+        if plan.robot is not None and "simulator" in self.commands:
+            self.commands["simulator"] = SERVICES["robot"].argv(plan)
         self.up_timeout_s = up_timeout_s
         self.procs: dict[str, subprocess.Popen] = {}
         self.outputs: dict[str, list[str]] = {}  # what each stopped process printed, oldest first

@@ -17,6 +17,8 @@ def cmd_arbiter(args) -> int:
     from shared.logging import Recording, kept_path
     from worlds import load_world, read_targets
 
+    from services.simulator.client import SimRefused
+
     from .journal import JournalError
     from .node import ArbiterNode
 
@@ -35,7 +37,7 @@ def cmd_arbiter(args) -> int:
     try:
         node.start()
         result = node.run(wait_s=args.wait)
-    except bus.ServiceGone as exc:
+    except (bus.ServiceGone, SimRefused) as exc:  # a simulator or robot that cannot go on: one line
         console.error("arbiter", exc)
         return 3
     except JournalError as exc:

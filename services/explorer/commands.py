@@ -123,6 +123,8 @@ def cmd_explorer(args) -> int:
     from shared import bus
     from shared.logging import Recording, kept_path
 
+    from services.simulator.client import SimRefused
+
     from .node import ExplorerNode
 
     cfg = console.config_of(args, ("--minutes", "explorer.minutes", args.minutes))
@@ -139,7 +141,7 @@ def cmd_explorer(args) -> int:
         node.start()
         try:
             core, last, wall = node.explore()
-        except bus.ServiceGone as exc:
+        except (bus.ServiceGone, SimRefused) as exc:  # a simulator or robot that cannot go on: one line
             console.error("explorer", exc)
             return 3
         summary = node.summary(core, last, wall)

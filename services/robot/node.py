@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import logging
 import os
+import queue
 import threading
 import time
 import uuid
@@ -80,8 +81,9 @@ class RobotNode(Node):
                     lambda why: History(self.keys.run_id, -1, ok=False, error=why), (RobotRefused,))
         refuse = lambda why: SimReply(ok=False, error=why)  # noqa: E731
         for key, cls, handler in ((k.sim_reset, ResetRequest, self._on_reset), (k.sim_act, ActRequest, self._on_act)):
-            q = self.keep(self.session.declare_queryable(key))  # a FIFO channel, answered on our thread
-            self._spawn(self._serve_channel, q, cls, handler, refuse)
+            inbox: queue.Queue = queue.Queue()  # answered on a thread of ours, in order
+            self.queryable(key, inbox.put)
+            self._spawn(self._serve_inbox, inbox, cls, handler, refuse)
         self.scan_key = w.key(t["scan"], SCAN)
         self.subscriber(self.scan_key, self._on_scan)
         if self.pose_source == "odom":
@@ -206,12 +208,12 @@ class RobotNode(Node):
 
     # -- lock-step -------------------------------------------------------------------------------
 
-    def _serve_channel(self, queryable, cls, handler, refuse) -> None:
+    def _serve_inbox(self, inbox: queue.Queue, cls, handler, refuse) -> None:
         while not self.stopped.is_set():
             try:
-                query = queryable.recv()
-            except Exception:  # undeclared: the node is closing
-                return
+                query = inbox.get(timeout=0.2)
+            except queue.Empty:
+                continue
             self.answer(query, cls, handler, refuse, (RobotRefused,), locked=False)
 
     def _check_run(self, run_id: str) -> None:
