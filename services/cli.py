@@ -3,6 +3,7 @@
     semaforr up                      the main job: all five services as processes, explore then a task
     semaforr simulator|explorer|planner|advisors|arbiter   one service's node alone
     semaforr wander                  drive a running simulator with the scripted wall-follower
+    semaforr robot                   a ROS 2 robot in the simulator's place (/scan, /odom in; /cmd_vel out)
     semaforr explore WORLD           HLC exploration: JSON, PNG like the paper's Figures 3-4, .rrd
     semaforr run WORLD --targets T   explore, then reach a task's targets (--transport local|zenoh)
     semaforr experiment WORLD ...    SemaFORR vs SemaFORR-A over tasks and repetitions (resumable)

@@ -81,6 +81,17 @@ def test_the_whole_system_explores_then_reaches_five_targets_through_a_fake_ros2
     assert max(abs(t.angular.z) for t in twists) <= 4.0
 
 
+def reasons_of(output: str) -> list[str]:
+    return [line for line in output.splitlines() if line.startswith("semaforr explorer: error:")]
+
+
+def test_with_noisy_ranges_and_drifting_odometry_the_robot_still_reaches_most_targets(tmp_path):
+    with RobotRun(tmp_path, "rmw", seed=1, noise=True) as run:
+        result = run.result()
+    print(f"noise, seed 1: {result['targets_reached']}/5, {result['travel_time_s']:.1f} s")
+    assert result["targets_total"] == 5 and result["targets_reached"] >= 3
+
+
 def test_killing_the_robots_publisher_stops_the_motion_within_half_a_second_and_the_run_ends_in_one_line(tmp_path):
     run = RobotRun(tmp_path, "bridge", minutes=2.0, sets=["bus.rejoin_timeout_s=2"])
     try:
@@ -100,9 +111,10 @@ def test_killing_the_robots_publisher_stops_the_motion_within_half_a_second_and_
         out_explorer, out_arbiter = run.system.stop("explorer"), run.system.stop("arbiter")
     finally:
         run.close()
+    print(f"kill: last motion commanded {last_motion - killed:+.3f} s after the kill; {reasons_of(out_explorer)}")
     assert last_motion - killed < 0.5, f"motion commanded {last_motion - killed:.2f} s after the kill"
     assert after and all(ros2.deserialize(s[1], TWIST).linear.x == 0.0 for s in after)  # zeros go on
     assert explorer == 3 and arbiter == 3
-    reasons = [line for line in out_explorer.splitlines() if line.startswith("semaforr explorer: error:")]
+    reasons = reasons_of(out_explorer)
     assert len(reasons) == 1 and "from the robot" in reasons[0] and "Traceback" not in out_explorer, out_explorer
     assert any(line.startswith("semaforr arbiter: error:") for line in out_arbiter.splitlines()), out_arbiter
