@@ -34,6 +34,7 @@ import numpy as np
 from shared.config import Config
 from shared.geometry import wrap_angle
 from shared.messages import Action, Pose, View
+from shared.perception import running_median
 
 
 class RobotRefused(ValueError):
@@ -138,8 +139,10 @@ def view_ranges(scan: Scan) -> np.ndarray:
 
 def clearance_ahead(scan: Scan, radius_m: float) -> float:
     """How far the body (a disc of `radius_m` at the laser) can move straight ahead before it
-    touches the nearest point the scan returned, metres (inf: nothing in its way)."""
-    r = view_ranges(scan).astype(np.float64)
+    touches the nearest point the scan returned, metres (inf: nothing in its way). Each beam is
+    read as the median of it and its neighbours (`shared.perception.running_median`, as the
+    advisors read a noisy view): one noisy or spurious beam does not stop a move, a wall does."""
+    r = running_median(view_ranges(scan))
     a = scan.angle_min + scan.angle_increment * np.arange(r.size)
     returned = r < scan.range_max
     x, y = r * np.cos(a), r * np.sin(a)

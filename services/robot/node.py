@@ -34,7 +34,7 @@ from shared.node import Node
 from worlds import load_world
 
 from .core import Drive, PoseSample, RobotRefused, Scan, TfTree
-from .wire import ODOM, SCAN, TF, TWIST, Wire, WireError, attachment, parse_attachment
+from .wire import ODOM, SCAN, TF, TWIST, Wire, attachment, parse_attachment
 
 log = logging.getLogger("semaforr.robot")
 
@@ -122,7 +122,9 @@ class RobotNode(Node):
         self.stopped.set()
         with self.cond:
             self.cond.notify_all()
-        if self.session is not None and not self.drive.busy:
+        for th in self._threads:  # the control loop puts on a publisher that is about to go
+            th.join(timeout=2.0)
+        if self.session is not None:
             self._send(0.0, 0.0)  # a last zero on the way out
         super().close()
         self.recording.close()
@@ -136,7 +138,7 @@ class RobotNode(Node):
                 att = sample.attachment
                 parse_attachment(None if att is None else att.to_bytes())
             return ros2.deserialize(sample.payload.to_bytes(), typename)
-        except (WireError, Exception) as exc:  # rosbags raises several types for a bad CDR payload
+        except Exception as exc:  # a WireError, or any of the several types rosbags raises for bad CDR
             self.count("dropped", f"{sample.key_expr}: {exc}")
             log.warning("robot: dropped a sample on %s: %s", sample.key_expr, exc)
             return None

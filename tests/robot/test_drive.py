@@ -165,8 +165,8 @@ def test_no_return_beams_report_range_max_and_too_close_reports_range_min():
 
 
 def test_clearance_ahead_is_what_the_disc_can_travel_before_touching_a_point():
-    # a point 2 m straight ahead: the 0.4 m disc touches it after 1.6 m
-    s = Scan(0.0, 0.0, -0.5, 0.5, 0.0, 25.0, np.array([25.0, 2.0, 25.0], np.float32))
+    # a wall 2 m straight ahead (three beams): the 0.4 m disc touches it after 1.6 m
+    s = Scan(0.0, 0.0, -0.5, 0.5, 0.0, 25.0, np.array([2.0, 2.0, 2.0], np.float32))
     assert clearance_ahead(s, 0.4) == pytest.approx(1.6)
     side = Scan(0.0, 0.0, -0.5, 0.5, 0.0, 25.0, np.array([25.0, 25.0, 1.0], np.float32))  # 0.48 m aside: passes
     assert clearance_ahead(side, 0.4) == math.inf
@@ -188,3 +188,9 @@ def test_the_tf_chain_map_odom_base_link_gives_the_pose_in_the_map():
     (x, y, th), stamp = tf.lookup("map", "base_link")
     assert (x, y, th) == pytest.approx((1.0, 3.0, math.pi / 2)) and stamp == 10.0
     assert tf.lookup("map", "base_laser") is None
+
+
+def test_a_lone_spurious_short_beam_ahead_does_not_stop_a_move():
+    r = np.full(9, 25.0, np.float32)
+    r[4] = 0.45  # straight ahead, 5 cm in front of the body: dust, a mixed pixel
+    assert clearance_ahead(Scan(0.0, 0.0, -0.02, 0.005, 0.0, 25.0, r), 0.4) == math.inf
