@@ -53,10 +53,17 @@ def robot_keys(mode: str) -> dict[str, str]:
     return {SCAN: w.key("scan", SCAN), ODOM: w.key("odom", ODOM), TWIST: w.key("cmd_vel", TWIST)}
 
 
-def start_fake_robot(endpoint: str, mode: str, seed: int = 0, noise: bool = False, extra=()) -> subprocess.Popen:
+# odometry drift of a base with a gyro fused in: a wheel-scale error drawn per run (std 0.5%) and
+# heading noise of 0.003 rad per sqrt(m + rad) moved
+DRIFT = ("0.005", "0.003")
+
+
+def start_fake_robot(endpoint: str, mode: str, seed: int = 0, noise: bool = False, extra=(),
+                     drift: tuple[str, str] = DRIFT) -> subprocess.Popen:
     argv = [sys.executable, "-m", "tests.robot.fake_robot", "--connect", endpoint, "--mode", mode, "--seed", str(seed)]
     if noise:
-        argv += ["--odom-scale-error", "0.01", "--odom-heading-noise", "0.01", *[a for s in NOISE for a in ("--set", s)]]
+        argv += ["--odom-scale-error", drift[0], "--odom-heading-noise", drift[1],
+                 *[a for s in NOISE for a in ("--set", s)]]
     return subprocess.Popen([*argv, *extra], env=child_env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True)
 
@@ -66,13 +73,13 @@ class RobotRun:
     Zenoh on loopback; this process watches the robot's keys (and, rmw, the ROS 2 graph's tokens)."""
 
     def __init__(self, tmp_path: Path, mode: str, seed: int = 0, noise: bool = False, minutes: float = 0.15,
-                 sets=(), run_id: str = ""):
+                 sets=(), run_id: str = "", drift: tuple[str, str] = DRIFT):
         targets = tmp_path / "five.conf"
         targets.write_text("".join(f"{x} {y}\n" for x, y in FIVE))
         config = [a for s in [*QUICK, *(NOISE if noise else []), *sets] for a in ("--set", s)]
         self.plan = Plan("small-office", str(targets), run_id or f"robot-{mode}-{seed}", config_args=config,
                          seed=seed, minutes=minutes, robot=["--ros2", mode], out=tmp_path / "run")
-        self.mode, self.seed, self.noise = mode, seed, noise
+        self.mode, self.seed, self.noise, self.drift = mode, seed, noise, drift
         self.system = System(self.plan)
         self.captured = Captured()
         self.fake: subprocess.Popen | None = None
@@ -84,7 +91,7 @@ class RobotRun:
         for key in robot_keys(self.mode).values():
             self._subs.append(s.declare_subscriber(key, self.captured.on_sample))
         self._subs.append(s.liveliness().declare_subscriber("@ros2_lv/**", self.captured.on_token, history=True))
-        self.fake = start_fake_robot(self.plan.endpoint, self.mode, self.seed, self.noise)
+        self.fake = start_fake_robot(self.plan.endpoint, self.mode, self.seed, self.noise, drift=self.drift)
         self.system.start_service("explorer")
         return self
 

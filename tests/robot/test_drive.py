@@ -194,3 +194,10 @@ def test_a_lone_spurious_short_beam_ahead_does_not_stop_a_move():
     r = np.full(9, 25.0, np.float32)
     r[4] = 0.45  # straight ahead, 5 cm in front of the body: dust, a mixed pixel
     assert clearance_ahead(Scan(0.0, 0.0, -0.02, 0.005, 0.0, 25.0, r), 0.4) == math.inf
+
+
+def test_a_speed_limit_of_zero_is_refused_in_one_line_naming_the_setting():
+    from shared.config import ConfigError
+
+    with pytest.raises(ConfigError, match=r"^robot.max_linear_speed_m_s: must be > 0, got 0$"):
+        apply_overrides(Config(), ["robot.max_linear_speed_m_s=0"])

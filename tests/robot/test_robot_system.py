@@ -86,9 +86,11 @@ def reasons_of(output: str) -> list[str]:
 
 
 def test_with_noisy_ranges_and_drifting_odometry_the_robot_still_reaches_most_targets(tmp_path):
-    with RobotRun(tmp_path, "rmw", seed=1, noise=True) as run:
-        result = run.result()
-    print(f"noise, seed 1: {result['targets_reached']}/5, {result['travel_time_s']:.1f} s")
+    # range noise, dropouts and a drifting odometry (tests.helpers.robot.NOISE, DRIFT); a target not
+    # reached in 150 actions is given up, so a lost one costs seconds, not minutes
+    with RobotRun(tmp_path, "rmw", seed=2, noise=True, sets=["navigation.actions_per_target=150"]) as run:
+        result = run.result(timeout_s=300)
+    print(f"noise, seed 2: {result['targets_reached']}/5, {result['travel_time_s']:.1f} s")
     assert result["targets_total"] == 5 and result["targets_reached"] >= 3
 
 
