@@ -20,7 +20,7 @@ FIVE = [(13.5, 6.2), (16.426, 6.002), (19.5, 6.3), (10.5, 5.8), (8.709, 6.13)]
 # the fake robot is kinematic: the limits of a quick base keep a real-time run short; and on a
 # loaded machine a process may stall for a second or two: an action waits that long for fresh data
 QUICK = ["robot.max_linear_speed_m_s=3.0", "robot.max_linear_accel_m_s2=6.0", "robot.max_angular_speed_rad_s=4.0",
-         "robot.max_angular_accel_rad_s2=15.0", "robot.stale_wait_s=10"]
+         "robot.max_angular_accel_rad_s2=15.0", "bus.request_timeout_s=30", "robot.stale_wait_s=10"]
 
 NOISE = ["laser.range_noise_m=0.03", "laser.range_noise_per_m=0.005", "laser.dropout_prob=0.01"]
 

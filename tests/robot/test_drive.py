@@ -201,3 +201,12 @@ def test_a_speed_limit_of_zero_is_refused_in_one_line_naming_the_setting():
 
     with pytest.raises(ConfigError, match=r"^robot.max_linear_speed_m_s: must be > 0, got 0$"):
         apply_overrides(Config(), ["robot.max_linear_speed_m_s=0"])
+
+
+def test_an_action_that_may_outlast_the_clients_request_is_refused_in_one_line():
+    from shared.config import ConfigError
+
+    with pytest.raises(ConfigError, match=r"^robot.action_timeout_s \+ robot.stale_wait_s: must be <= "
+                                          r"bus.request_timeout_s \(10 s; a client gives up on an action then\), "
+                                          r"got 30 \+ 2$"):
+        apply_overrides(Config(), ["robot.action_timeout_s=30"])

@@ -95,13 +95,13 @@ def test_with_noisy_ranges_and_drifting_odometry_the_robot_still_reaches_most_ta
 
 
 def test_killing_the_robots_publisher_stops_the_motion_within_half_a_second_and_the_run_ends_in_one_line(tmp_path):
-    run = RobotRun(tmp_path, "bridge", minutes=2.0, sets=["bus.rejoin_timeout_s=2"])
+    run = RobotRun(tmp_path, "bridge", minutes=2.0, sets=["bus.rejoin_timeout_s=2", "robot.stale_wait_s=2"])
     try:
         run.start()
         cmd = robot_keys("bridge")[TWIST]
         deadline = time.monotonic() + 60
         moving = lambda: [s for s in run.captured.of(cmd) if struct.unpack_from("<d", s[1], 4)[0] > 0]  # noqa: E731
-        while len(moving()) < 20 and time.monotonic() < deadline:  # well into exploration, driving forward
+        while len(moving()) < 20 and time.monotonic() < deadline:  # exploring, and driving forward
             time.sleep(0.02)
         assert moving(), "the robot never moved"
         run.fake.send_signal(signal.SIGKILL)
