@@ -76,7 +76,7 @@ class RobotConfig:
     stale_wait_s: float = doc("semaforr robot: an action or reset waits this long for fresh data before it is refused "
                               "with a one-line error, s", ge=0, default=2.0)
     action_timeout_s: float = doc("semaforr robot: an action not done in this long is cut short (zero velocity, "
-                                  "collided), s; with robot.stale_wait_s at most bus.request_timeout_s, since a client "
+                                  "collided), s; with robot.stale_wait_s at most bus.request_timeout_s (the robot service checks), since a client "
                                   "gives up on its request then (3.2 m at 0.5 m/s and 0.5 m/s^2 take 7.4 s)",
                                   gt=0, default=8.0)
 
@@ -471,10 +471,6 @@ def validate(cfg: Config) -> Config:
          f"{laser.beams} x {laser.angle_increment_rad:g}"),
         (laser.range_min_m < laser.range_max_m,
          f"laser.range_min_m: must be < laser.range_max_m ({laser.range_max_m:g}), got {laser.range_min_m:g}"),
-        (cfg.robot.action_timeout_s + cfg.robot.stale_wait_s <= cfg.bus.request_timeout_s,
-         f"robot.action_timeout_s + robot.stale_wait_s: must be <= bus.request_timeout_s "
-         f"({cfg.bus.request_timeout_s:g} s; a client gives up on an action then), got "
-         f"{cfg.robot.action_timeout_s:g} + {cfg.robot.stale_wait_s:g}"),
         (len(cfg.sim.start) in (0, 2, 3) and all(math.isfinite(v) for v in cfg.sim.start),
          f"sim.start: expected [x, y] or [x, y, theta] (finite numbers), got {cfg.sim.start}"),
     ]

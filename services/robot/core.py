@@ -168,12 +168,25 @@ class Motion:
     progress_at_scan: float = 0.0  # progress when the newest scan arrived
 
 
+def check_timeouts(config: Config) -> None:
+    """An action and its wait for fresh data must end before the client's request gives up
+    (`bus.request_timeout_s`), or the client ends a run the robot is still driving. A ConfigError
+    (one line) otherwise; checked by the robot service only, the simulator never waits."""
+    from shared.config import ConfigError
+
+    r, limit = config.robot, config.bus.request_timeout_s
+    if r.action_timeout_s + r.stale_wait_s > limit:
+        raise ConfigError(f"robot.action_timeout_s + robot.stale_wait_s: must be <= bus.request_timeout_s ({limit:g} s; "
+                          f"a client gives up on an action then), got {r.action_timeout_s:g} + {r.stale_wait_s:g}")
+
+
 class Drive:
     """One robot, lock-step: `reset` gives view 0, `begin` starts the action that answers the
     current view, `command` is asked at the command rate for (forward m/s, turn rad/s), and once
     `ready` the action's view is `finish`ed, numbered one higher."""
 
     def __init__(self, config: Config, start: Pose, anchored: bool = True):
+        check_timeouts(config)
         self.cfg = config
         self.start = start
         self.anchored = anchored  # odometry: laid on the world at the first reset; /tf map: as it is

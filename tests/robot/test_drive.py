@@ -209,4 +209,4 @@ def test_an_action_that_may_outlast_the_clients_request_is_refused_in_one_line()
     with pytest.raises(ConfigError, match=r"^robot.action_timeout_s \+ robot.stale_wait_s: must be <= "
                                           r"bus.request_timeout_s \(10 s; a client gives up on an action then\), "
                                           r"got 30 \+ 2$"):
-        apply_overrides(Config(), ["robot.action_timeout_s=30"])
+        Drive(apply_overrides(Config(), ["robot.action_timeout_s=30"]), Pose(0.0, 0.0, 0.0))
