@@ -54,31 +54,35 @@ class RobotConfig:
                                ge=0, default=0.05)
 
     # `semaforr robot`: driving a ROS 2 robot (services/robot/). The simulator ignores these.
-    max_linear_speed_m_s: float = doc("semaforr robot: the fastest forward speed commanded on /cmd_vel, m/s", gt=0, default=0.5)
-    max_angular_speed_rad_s: float = doc("semaforr robot: the fastest turn commanded on /cmd_vel, rad/s", gt=0, default=1.0)
-    max_linear_accel_m_s2: float = doc("semaforr robot: forward acceleration and braking limit, m/s^2", gt=0, default=0.5)
-    max_angular_accel_rad_s2: float = doc("semaforr robot: angular acceleration and braking limit, rad/s^2", gt=0, default=2.0)
-    command_rate_hz: float = doc("semaforr robot: /cmd_vel is published this often while an action runs, and zero "
-                                 "velocity as often while none does, Hz", gt=0, le=1000, default=20.0)
-    position_tolerance_m: float = doc("semaforr robot: a forward move is done within this distance of its length (odometry)",
-                                      gt=0, default=0.02)
-    heading_tolerance_rad: float = doc("semaforr robot: a rotation is done within this angle of its size (odometry)",
-                                       gt=0, default=0.02)
-    stop_margin_m: float = doc("semaforr robot: a forward move stops at once, cut short (the view says collided), when the "
-                               "newest scan puts an obstruction this close ahead of the body's edge, metres",
+    max_linear_speed_m_s: float = doc("semaforr robot: the fastest forward speed commanded on /cmd_vel, m/s",
+                                      gt=0, default=0.5)
+    max_angular_speed_rad_s: float = doc("semaforr robot: the fastest turn commanded on /cmd_vel, rad/s",
+                                         gt=0, default=1.0)
+    max_linear_accel_m_s2: float = doc("semaforr robot: forward acceleration and braking limit, m/s^2",
+                                       gt=0, default=0.5)
+    max_angular_accel_rad_s2: float = doc("semaforr robot: angular acceleration and braking limit, rad/s^2",
+                                          gt=0, default=2.0)
+    command_rate_hz: float = doc("semaforr robot: /cmd_vel is published this often while an action runs, and "
+                                 "zero velocity as often while none does, Hz", gt=0, le=1000, default=20.0)
+    position_tolerance_m: float = doc("semaforr robot: a forward move is done within this distance of its length "
+                                      "(odometry), m", gt=0, default=0.02)
+    heading_tolerance_rad: float = doc("semaforr robot: a rotation is done within this angle of its size "
+                                       "(odometry), rad", gt=0, default=0.02)
+    stop_margin_m: float = doc("semaforr robot: a forward move stops at once, cut short (the view says collided), "
+                               "when the newest scan puts an obstruction this close ahead of the body's edge, m",
                                ge=0, default=0.03)
-    scan_stale_s: float = doc("semaforr robot: a scan older than this (time since it arrived) is stale: motion stops, "
-                              "and no view is made from it, s", gt=0, default=0.3)
+    scan_stale_s: float = doc("semaforr robot: a scan older than this (time since it arrived) is stale: motion "
+                              "stops, and no view is made from it, s", gt=0, default=0.3)
     pose_stale_s: float = doc("semaforr robot: the same for the pose (/odom or /tf): the watchdog's heartbeat, s",
                               gt=0, default=0.3)
     pose_scan_skew_s: float = doc("semaforr robot: a view needs a pose and a scan stamped at most this far apart, s",
                                   gt=0, default=0.1)
-    stale_wait_s: float = doc("semaforr robot: an action or reset waits this long for fresh data before it is refused "
-                              "with a one-line error, s", ge=0, default=2.0)
+    stale_wait_s: float = doc("semaforr robot: an action or reset waits this long for fresh data before it is "
+                              "refused with a one-line error, s", ge=0, default=2.0)
     action_timeout_s: float = doc("semaforr robot: an action not done in this long is cut short (zero velocity, "
-                                  "collided), s; with robot.stale_wait_s at most bus.request_timeout_s (the robot service checks), since a client "
-                                  "gives up on its request then (3.2 m at 0.5 m/s and 0.5 m/s^2 take 7.4 s)",
-                                  gt=0, default=8.0)
+                                  "collided), s; with robot.stale_wait_s at most bus.request_timeout_s (the robot "
+                                  "service checks), since a client gives up on its request then (3.2 m at 0.5 m/s "
+                                  "and 0.5 m/s^2 take 7.4 s)", gt=0, default=8.0)
 
     @property
     def radius_m(self) -> float:

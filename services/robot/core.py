@@ -176,8 +176,9 @@ def check_timeouts(config: Config) -> None:
 
     r, limit = config.robot, config.bus.request_timeout_s
     if r.action_timeout_s + r.stale_wait_s > limit:
-        raise ConfigError(f"robot.action_timeout_s + robot.stale_wait_s: must be <= bus.request_timeout_s ({limit:g} s; "
-                          f"a client gives up on an action then), got {r.action_timeout_s:g} + {r.stale_wait_s:g}")
+        raise ConfigError(f"robot.action_timeout_s + robot.stale_wait_s: must be <= bus.request_timeout_s "
+                          f"({limit:g} s; a client gives up on an action then), got {r.action_timeout_s:g} + "
+                          f"{r.stale_wait_s:g}")
 
 
 class Drive:
