@@ -72,9 +72,9 @@ class RobotConfig:
                                "when the newest scan puts an obstruction this close ahead of the body's edge, m",
                                ge=0, default=0.03)
     scan_stale_s: float = doc("semaforr robot: a scan older than this (time since it arrived) is stale: motion "
-                              "stops, and no view is made from it, s", gt=0, default=0.3)
+                              "stops, and no view is made from it, s (15 Hz: under four periods)", gt=0, default=0.25)
     pose_stale_s: float = doc("semaforr robot: the same for the pose (/odom or /tf): the watchdog's heartbeat, s",
-                              gt=0, default=0.3)
+                              gt=0, default=0.25)
     pose_scan_skew_s: float = doc("semaforr robot: a view needs a pose and a scan stamped at most this far apart, s",
                                   gt=0, default=0.1)
     stale_wait_s: float = doc("semaforr robot: an action or reset waits this long for fresh data before it is "

@@ -118,7 +118,7 @@ def test_the_watchdog_zeroes_the_command_when_the_pose_stops_coming_and_no_view_
     assert b.drive.command(b.now) == (0.0, 0.0)
     assert b.drive.motion.cut_short and "watchdog" in b.drive.motion.why
     assert not b.drive.ready(b.now)
-    with pytest.raises(RobotRefused, match=r"^the newest scan from the robot is 0\.31 s old"):
+    with pytest.raises(RobotRefused, match=r"^the newest scan from the robot is 0\.26 s old"):
         b.drive.finish(b.now)
 
 
