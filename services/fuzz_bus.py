@@ -20,7 +20,7 @@ from shared import bus, keys
 from shared.fuzz import garbage
 from shared.messages import (ActRequest, Action, AdviseRequest, DoorMsg, EdgeMsg, ExitMsg, HistoryRequest, NodeStats,
                              PlanRequest, Point, Pose, RegionMsg, ResetRequest, SkeletonRequest, SkeletonUpdate,
-                             SpatialModelUpdate, TrailMsg, View, decode)
+                             SpatialModelUpdate, TrailMsg, View, decode, xy_bytes)
 
 from .faults import Drill
 
@@ -40,7 +40,7 @@ def templates(run_id: str) -> dict[type, object]:
         PlanRequest: PlanRequest(run_id, Point(5.0, 5.0), Point(8.0, 5.0)),
         SkeletonUpdate: skeleton,
         SkeletonRequest: SkeletonRequest(run_id),
-        AdviseRequest: AdviseRequest(run_id, 3, Point(8.0, 5.0), [Point(6.0, 5.0)], 0, 1, [Point(5.0, 5.0)],
+        AdviseRequest: AdviseRequest(run_id, 3, Point(8.0, 5.0), xy_bytes([(6.0, 5.0)]), 0, 1, xy_bytes([(5.0, 5.0)]),
                                      np.zeros((1, 3), "<f8").tobytes()),
         View: view,
         SpatialModelUpdate: SpatialModelUpdate(run_id, 1, 2, [ExitMsg(6.0, 5.0, 0, 1), ExitMsg(6.0, 5.2, 0, 1)],

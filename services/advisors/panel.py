@@ -44,8 +44,8 @@ def situation_for(req: AdviseRequest, view: View, config: Config, actions: list[
                   sensed: SensedMap | None, model: SpatialModel | None = None) -> Situation:
     regions = np.frombuffer(req.regions, dtype="<f8").reshape(-1, 3) if req.regions else np.zeros((0, 3))
     return situation(view, (req.target.x, req.target.y), config, actions,
-                     waypoints=[(w.x, w.y) for w in req.waypoints], next_waypoint=req.next_waypoint,
-                     previous=view.action, recent=[(q.x, q.y) for q in req.recent], regions=regions,
+                     waypoints=req.waypoint_list(), next_waypoint=req.next_waypoint,
+                     previous=view.action, recent=req.recent_list(), regions=regions,
                      step_in_task=req.step_in_task, sensed=sensed, model=model)
 
 

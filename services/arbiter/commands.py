@@ -131,7 +131,7 @@ def cmd_bench_decide(args) -> int:
     world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
     spec = args.targets or next(iter(world.targets), "")
     local = run_task(world, cfg, read_targets(world, spec), seed=args.seed)
-    keep = ("targets_total", "targets_reached", "wall_time_s", "decision_ms", "planning_time_s")
+    keep = ("targets_total", "targets_reached", "wall_time_s", "decision_ms", "planning_time_s", "trajectory_sha256")
     out = {"world": world.name, "targets": spec, "local": {k: local[k] for k in keep}}
     if args.zenoh:
         remote = launch.run_system(launch.Plan(args.world, spec, f"bench-{uuid.uuid4().hex[:8]}",

@@ -36,7 +36,7 @@ from services.arbiter.core import Arbiter, Decision
 from services.explorer.skeleton import Region, Skeleton, build_skeleton, from_message, grow_regions, to_message
 from services.planner.core import Plan, SkeletonPlanner
 from shared.config import Config
-from shared.messages import Action, AdviseReply, AdviseRequest, Point, SkeletonUpdate, View
+from shared.messages import Action, AdviseReply, AdviseRequest, Point, SkeletonUpdate, View, xy_bytes
 from shared.spatial import SpatialModel, Trail
 
 from .learning import TargetPath, clean_trail, learn_model, merge_regions
@@ -352,9 +352,8 @@ class Navigator:
         recent = self.path[-self.recent_positions:]
         regions = np.array([[r.x, r.y, r.radius] for r in self.regions], dtype="<f8").reshape(-1, 3)
         return AdviseRequest(self.run_id, view.step, Point(*self._record.target),
-                             [Point(x, y) for x, y in (self.plan.waypoints if self.plan else [])],
-                             self.next_waypoint, self._record.actions, [Point(x, y) for x, y in recent],
-                             regions.tobytes())
+                             xy_bytes(self.plan.waypoints if self.plan else []),
+                             self.next_waypoint, self._record.actions, xy_bytes(recent), regions.tobytes())
 
     def _end(self, view: View, reached: bool, reason: str) -> None:
         rec = self._record
