@@ -4,8 +4,9 @@ Every service runs as its own OS process, `python -m services.cli <service> ...`
 simulator's loopback endpoint (multicast scouting off). `SERVICES` says, for each, the command
 line it gets from a `Plan` (what the services of one run share: world, targets, run id,
 endpoint, config, seed, where files go) and the liveliness token it holds. A `System` starts
-them in `ORDER`, each once the tokens before it are up, so the advisors and the arbiter follow
-`sim/view` before the explorer's first action; `run_system` is a whole run.
+the simulator, then the others together (each waits for what it needs: the explorer for the
+tokens of the services that follow `sim/view`, before its first action); `run_system` is a
+whole run.
 
 `semaforr up`, `semaforr run --transport zenoh`, `semaforr bench decide --zenoh`, `bench all`,
 `bench faults` and `bench fuzz` (`services.faults.Drill`), and the integration tests all start
@@ -140,9 +141,11 @@ SERVICES: dict[str, ServiceSpec] = {s.name: s for s in (
                                                  "--json", str(p.result), *p.rrd_of("arbiter"),
                                                  *(["--ablation"] if p.ablation else []), *p.resume_flags(),
                                                  *p.common()]),
-    # The explorer's token comes only once it has seen the advisors' and the arbiter's (it waits
-    # for them: they learn from every view), so nothing waits on it here.
-    ServiceSpec("explorer", "explorer", lambda p: ["explorer", "--exit", "--wait-for", "advisors,arbiter",
+    # The explorer's token comes only once it has seen the tokens of every service that follows
+    # its views or skeletons (it waits for them: the advisors and the arbiter learn from every
+    # view), so nothing waits on it here.
+    ServiceSpec("explorer", "explorer", lambda p: ["explorer", "--exit", "--wait-for", ",".join(
+        (["recorder"] if p.record else []) + ["planner", "advisors", "arbiter"]),
                                                    "--seed", str(p.seed), *p.resume_flags(), *p.rrd_of("explorer"),
                                                    *(["--json", str(Path(p.explorer_json).resolve())]
                                                      if p.explorer_json else []),
@@ -172,20 +175,35 @@ class System:
         self.presence: bus.Presence | None = None
 
     def start(self, hold: tuple[str, ...] = ()) -> "System":
-        """Start every service but those in `hold` (start them later with `start_service`)."""
+        """Start every service but those in `hold` (start them later with `start_service`).
+
+        The first (the simulator, which listens on the run's endpoint) is up before the others
+        start; they then start together, so their imports and sessions (seconds each) overlap,
+        and this returns once every token waited for is up. What each needs before it acts it
+        waits for itself: the advisors and the arbiter the simulator, the explorer every
+        service that follows its views (`SERVICES`)."""
         self.plan.out.mkdir(parents=True, exist_ok=True)
-        for name in self.names:
-            if name not in hold:
-                self.start_service(name)
+        names = [n for n in self.names if n not in hold]
+        for k, name in enumerate(names):
+            self._spawn(name)
+            if k == 0 and SERVICES[name].wait_token:
+                self.wait_up(name)
+        for name in names[1:]:
+            if SERVICES[name].wait_token:
+                self.wait_up(name)
         return self
 
     def start_service(self, name: str) -> None:
+        """Start one service and wait for its token (one restarted by a fault drill, one held)."""
+        self._spawn(name)
+        if SERVICES[name].wait_token:
+            self.wait_up(name)
+
+    def _spawn(self, name: str) -> None:
         self.procs[name] = spawn(self.commands[name])
         if self.session is None:  # the simulator listens on the endpoint: connect once it is started
             self.session = connect(self.plan.endpoint)
             self.presence = bus.Presence(self.session, self.plan.run_id, [SERVICES[n].token for n in ORDER])
-        if SERVICES[name].wait_token:
-            self.wait_up(name)
 
     def wait_up(self, name: str, timeout_s: float | None = None) -> None:
         if not self.presence.wait(SERVICES[name].token, self.up_timeout_s if timeout_s is None else timeout_s):

@@ -365,6 +365,10 @@ class LogConfig:
     connect: str = doc("stream to a Rerun viewer at this URL instead, e.g. rerun+http://127.0.0.1:9876/proxy",
                        default="")
     scan_every: int = doc("log every n-th scan to Rerun (scans dominate the recording's size)", ge=1, default=1)
+    batch_views: int = doc("views (steps) whose robot, scans, events, series and votes go to Rerun together, in "
+                           "columns, each row at its own step and time: the recording is the same, writing it costs "
+                           "~1/20th; a live viewer sees them up to this many steps late (1: each as it is logged)",
+                           ge=1, le=100_000, default=100)
 
 
 @dataclass

@@ -47,6 +47,8 @@ Several processes may log to one recording by sharing its recording id (the run 
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 import rerun as rr
 
@@ -145,10 +147,133 @@ def blueprint(bounds: tuple[float, float, float, float]):
                          rrb.TimePanel(state="collapsed"))
 
 
+class _Batches:
+    """What a `Recording` holds back to send in columns (`rr.send_columns`): per entity, one row
+    per logged time, each row's step and simulated time with it. One `rr.log` of a small
+    archetype costs ~0.5 ms of Python (a bar chart ~0.9 ms); a column of a hundred rows costs
+    about what one row did, so the robot, its scans, the events, the series and the votes are
+    written in batches, each row at its own step and time: the recording holds exactly what
+    logging each would have."""
+
+    def __init__(self):
+        self.rows: dict[str, tuple[str, list]] = {}  # entity -> (kind, [(step, sim time, payload)])
+
+    def add(self, entity: str, kind: str, step: int, sim_time_s: float, payload) -> None:
+        self.rows.setdefault(entity, (kind, []))[1].append((step, sim_time_s, payload))
+
+    def send(self, rec) -> None:
+        rows, self.rows = self.rows, {}
+        for entity, (kind, got) in rows.items():
+            steps = np.array([r[0] for r in got], dtype=np.int64)
+            times = np.array([r[1] for r in got], dtype=np.float64)
+            indexes = [rr.TimeColumn("step", sequence=steps), rr.TimeColumn("sim_time", duration=times)]
+            rec.send_columns(entity, indexes=indexes, columns=_COLUMNS[kind]([r[2] for r in got]))
+
+
+def _robot_columns(rows: list) -> list:
+    n = len(rows)
+    xy = np.array([(x, y) for x, y, _, _ in rows], dtype=np.float32).reshape(-1, 2)
+    radii = np.array([r for *_, r in rows], dtype=np.float32)
+    return list(rr.Points2D.columns(positions=xy, radii=radii, colors=np.tile(_rgba(ROBOT_COLOR), (n, 1)),
+                                    draw_order=np.full(n, ORDER["robot"], np.float32)))
+
+
+def _marker_columns(rows: list) -> list:
+    n = len(rows)
+    xy = np.repeat(np.array([(x, y) for x, y, _, _ in rows], dtype=np.float32).reshape(-1, 2), 2, axis=0)
+    pairs = list(rr.Points2D.columns(positions=xy, radii=np.tile(np.array([ui(7), ui(4.5)], np.float32), n),
+                                     colors=np.tile(np.stack([_rgba((0, 0, 0)), _rgba(ROBOT_COLOR)]), (n, 1)))
+                 .partition(np.full(n, 2)))
+    return pairs + list(rr.Points2D.columns(draw_order=np.full(n, ORDER["marker"], np.float32)))
+
+
+def _heading_columns(rows: list) -> list:
+    n = len(rows)
+    origins = np.array([(x, y) for x, y, _, _ in rows], dtype=np.float64).reshape(-1, 2)
+    theta = np.array([t for _, _, t, _ in rows], dtype=np.float64)
+    length = np.array([max(1.5 * r, 1.2) for *_, r in rows], dtype=np.float64)
+    vectors = np.stack([length * np.cos(theta), length * np.sin(theta)], axis=1)
+    return list(rr.Arrows2D.columns(origins=origins, vectors=vectors, colors=np.tile(_rgba((0, 0, 0)), (n, 1)),
+                                    radii=np.full(n, ui(2.0), np.float32),
+                                    draw_order=np.full(n, ORDER["heading"], np.float32)))
+
+
+def _scan_columns(rows: list) -> list:
+    n = len(rows)
+    pts = np.concatenate([r.reshape(-1, 2) for r in rows]).astype(np.float32) if n else np.zeros((0, 2), np.float32)
+    return (list(rr.Points2D.columns(positions=pts).partition([len(r) for r in rows]))
+            + list(rr.Points2D.columns(radii=np.full(n, ui(1.5), np.float32), colors=np.tile(_rgba(SCAN_COLOR), (n, 1)),
+                                       draw_order=np.full(n, ORDER["scan"], np.float32))))
+
+
+def _text_columns(rows: list) -> list:
+    """Texts, each with its level or none (a decision's line has none, as `rr.TextLog(text)`)."""
+    levels = [lv for _, lv in rows if lv is not None]
+    columns = list(rr.TextLog.columns(text=[t for t, _ in rows]))
+    if levels:
+        columns += list(rr.TextLog.columns(level=levels).partition([int(lv is not None) for _, lv in rows]))
+    return columns
+
+
+def _scalar_columns(rows: list) -> list:
+    return list(rr.Scalars.columns(scalars=np.asarray(rows, dtype=np.float64)))
+
+
+def _bar_columns(rows: list) -> list:
+    """One bar per row (value, abscissa): TensorData columns built in Arrow directly (the SDK's
+    `BarChart.columns` takes one tensor, not one per row)."""
+    values, abscissa = (np.array([r[k] for r in rows], dtype=np.float64) for k in (0, 1))
+    descriptors = {b.component_descriptor().component: b.component_descriptor()
+                   for b in rr.BarChart([0.0], abscissa=[0.0]).as_component_batches()}
+    return [rr.ComponentColumn(descriptors["BarChart:values"], _Arrow(_vectors(values))),
+            rr.ComponentColumn(descriptors["BarChart:abscissa"], _Arrow(_vectors(abscissa)))]
+
+
+class _Arrow:
+    """An Arrow array as a component batch."""
+
+    def __init__(self, array):
+        self.array = array
+
+    def as_arrow_array(self):
+        return self.array
+
+
+def _vectors(values: np.ndarray):
+    """A TensorData array of one-element float64 vectors, one per value (what `rr.BarChart([v])`
+    logs as its values)."""
+    import pyarrow as pa
+
+    struct = rr.components.TensorDataBatch(np.array([0.0])).as_arrow_array().type
+    shape_f, names_f, buffer_f = (struct.field(k) for k in range(3))
+    union = buffer_f.type
+    f64 = [union.field(k).name for k in range(union.num_fields)].index("F64")
+    n = len(values)
+    offsets = pa.array(np.arange(n + 1, dtype=np.int32))
+    shape = pa.ListArray.from_arrays(offsets, pa.array(np.ones(n, np.uint64)), type=shape_f.type)
+    children = [pa.ListArray.from_arrays(offsets, pa.array(values), type=union.field(k).type) if k == f64
+                else pa.array([], type=union.field(k).type) for k in range(union.num_fields)]
+    buffer = pa.Array.from_buffers(union, n, [None, pa.py_buffer(np.full(n, union.type_codes[f64], np.int8).tobytes()),
+                                              pa.py_buffer(np.arange(n, dtype=np.int32).tobytes())], children=children)
+    return pa.StructArray.from_arrays([shape, pa.nulls(n, names_f.type), buffer], fields=[shape_f, names_f, buffer_f])
+
+
+def _rgba(colour) -> np.ndarray:
+    c = tuple(colour)
+    return np.array(c + (255,) * (4 - len(c)), dtype=np.uint8)
+
+
+_COLUMNS = {"robot": _robot_columns, "marker": _marker_columns, "heading": _heading_columns, "scan": _scan_columns,
+            "text": _text_columns, "scalar": _scalar_columns, "bar": _bar_columns}
+
+
 class Recording:
     """A thin wrapper over a Rerun RecordingStream that knows the layout above."""
 
-    def __init__(self, run_id: str, rrd_path: str = "", connect_url: str = "", trail_every: int = 10):
+    def __init__(self, run_id: str, rrd_path: str = "", connect_url: str = "", trail_every: int = 10,
+                 batch_views: int = 1):
+        """`batch_views` (`log.batch_views`): the robot, scans, events, series and votes of this
+        many views go out in one batch of columns (1: each as it is logged)."""
         self.rec = rr.RecordingStream(APP_ID, recording_id=run_id)
         if connect_url and rrd_path:  # a file, and a viewer watching live (`up --serve-web`)
             self.rec.set_sinks(rr.FileSink(rrd_path), rr.GrpcSink(connect_url))
@@ -161,6 +286,11 @@ class Recording:
         self.trail: list[tuple[float, float]] = []
         self.trail_every = max(1, trail_every)
         self.distance_m = 0.0
+        self.batch_views = max(1, int(batch_views))
+        self._batches = _Batches()
+        self._held = 0  # views held back since the last batch
+        self._lock = threading.Lock()  # a node logs from its Zenoh callbacks' threads too
+        self._now = threading.local()  # like Rerun's, each thread's time is its own
         if self.rec is not None:
             for root in MAP_ROOTS:  # y-up: Rerun's 2-D view is y-down
                 self.rec.log(root, rr.Transform3D(mat3x3=[[1, 0, 0], [0, -1, 0], [0, 0, 1]]), static=True)
@@ -173,6 +303,26 @@ class Recording:
         if self.rec is not None:
             self.rec.set_time("step", sequence=int(step))
             self.rec.set_time("sim_time", duration=float(sim_time_s))
+            if self.batch_views > 1:
+                self._now.at = (int(step), float(sim_time_s))
+                with self._lock:
+                    self._held += 1
+                    if self._held > self.batch_views:
+                        self._send()
+
+    def _hold(self, entity: str, kind: str, payload) -> bool:
+        """Keep a row for the next batch, at this thread's time; False when there is no batching
+        (or no time set yet): log it now."""
+        at = getattr(self._now, "at", None) if self.batch_views > 1 else None
+        if at is None:
+            return False
+        with self._lock:
+            self._batches.add(entity, kind, at[0], at[1], payload)
+        return True
+
+    def _send(self) -> None:
+        self._held = 0
+        self._batches.send(self.rec)
 
     def walls(self, segments: np.ndarray) -> None:
         if self.rec is None:
@@ -199,6 +349,11 @@ class Recording:
     def robot(self, x: float, y: float, theta: float, radius: float) -> None:
         if self.rec is None:
             return
+        if self._hold(ROBOT, "robot", (x, y, theta, radius)):
+            self._hold(ROBOT_MARKER, "marker", (x, y, theta, radius))
+            self._hold(HEADING, "heading", (x, y, theta, radius))
+            self._step_trail(x, y)
+            return
         self.rec.log(ROBOT, rr.Points2D([[x, y]], radii=[radius], colors=[ROBOT_COLOR],
                                         draw_order=ORDER["robot"]))
         self.rec.log(ROBOT_MARKER, rr.Points2D([[x, y], [x, y]], radii=[ui(7), ui(4.5)],
@@ -206,12 +361,15 @@ class Recording:
         length = max(1.5 * radius, 1.2)
         self.rec.log(HEADING, rr.Arrows2D(origins=[[x, y]], vectors=[[length * np.cos(theta), length * np.sin(theta)]],
                                           colors=[(0, 0, 0)], radii=[ui(2.0)], draw_order=ORDER["heading"]))
+        self._step_trail(x, y)
+
+    def _step_trail(self, x: float, y: float) -> None:
         if self.trail:
             self.distance_m += float(np.hypot(x - self.trail[-1][0], y - self.trail[-1][1]))
         self.trail.append((x, y))
         if len(self.trail) % self.trail_every == 1 or self.trail_every == 1:
             self.flush_trail()
-            self.rec.log(DISTANCE, rr.Scalars(self.distance_m))
+            self.metric(DISTANCE, self.distance_m)
 
     def flush_trail(self) -> None:
         if self.rec is not None and len(self.trail) >= 2:
@@ -226,6 +384,8 @@ class Recording:
         a = theta + angles[hit]
         r = ranges[hit]
         pts = np.stack([x + r * np.cos(a), y + r * np.sin(a)], axis=1).astype(np.float32)
+        if self._hold(SCAN, "scan", pts):
+            return
         self.rec.log(SCAN, rr.Points2D(pts, radii=[ui(1.5)], colors=[SCAN_COLOR], draw_order=ORDER["scan"]))
 
     def passage_grid(self, cells: np.ndarray, colours: np.ndarray, obstructed: np.ndarray, cell_m: float) -> None:
@@ -308,23 +468,26 @@ class Recording:
         of the surviving actions by number."""
         if self.rec is None:
             return
-        self.rec.log(ARBITER_EVENTS, rr.TextLog(f"tier {tier} {advisor}: {action} ({reason})"))
+        self.event(f"tier {tier} {advisor}: {action} ({reason})", level=None, path=ARBITER_EVENTS)
         if totals:
             for position, (name, total) in enumerate(votes or [(f"action_{k}", t) for k, t in enumerate(totals)]):
-                self.rec.log(f"{VOTES}/{name}", rr.BarChart([float(total)], abscissa=[float(position)]))
+                if not self._hold(f"{VOTES}/{name}", "bar", (float(total), float(position))):
+                    self.rec.log(f"{VOTES}/{name}", rr.BarChart([float(total)], abscissa=[float(position)]))
 
     def metric(self, path: str, value: float) -> None:
-        if self.rec is not None:
+        if self.rec is not None and not self._hold(path, "scalar", float(value)):
             self.rec.log(path, rr.Scalars(float(value)))
 
-    def event(self, text: str, level: str = "INFO", path: str = SIM_EVENTS) -> None:
-        if self.rec is not None:
+    def event(self, text: str, level: str | None = "INFO", path: str = SIM_EVENTS) -> None:
+        if self.rec is not None and not self._hold(path, "text", (text, level)):
             self.rec.log(path, rr.TextLog(text, level=level))
 
     def close(self) -> None:
         """Flush and write the footer: a recording not closed is still readable, but slower to open."""
         if self.rec is not None:
             self.flush_trail()
+            with self._lock:
+                self._send()
             self.rec.flush()
             self.rec.disconnect()
             self.rec = None

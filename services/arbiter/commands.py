@@ -25,7 +25,7 @@ def cmd_arbiter(args) -> int:
     world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
     targets = read_targets(world, args.targets or next(iter(world.targets), ""))
     rec = Recording(args.run, rrd_path=kept_path(args.rrd) if args.resume else args.rrd,
-                    connect_url=args.rerun_connect or "")
+                    connect_url=args.rerun_connect or "", batch_views=cfg.log.batch_views)
     rec.walls(world.segments)
     rec.targets(world.targets)
     bar = console.TargetBar(len(targets))
@@ -103,7 +103,8 @@ def _run(args, cfg, world, targets, live: str) -> dict:
     from shared.logging import Recording
 
     bar = console.TargetBar(len(targets))
-    rec = Recording(args.run or "run", rrd_path=args.rrd, connect_url=live) if args.rrd or live else None
+    rec = (Recording(args.run or "run", rrd_path=args.rrd, connect_url=live, batch_views=cfg.log.batch_views)
+           if args.rrd or live else None)
     if rec is not None:
         rec.walls(world.segments)
         rec.targets(world.targets)

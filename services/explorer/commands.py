@@ -32,7 +32,8 @@ def cmd_explore(args) -> int:
     world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
     areas = load_areas(args.truth) if args.truth else None
     run_id = args.run or f"explore-{uuid.uuid4().hex[:8]}"
-    rec = Recording(run_id, rrd_path=args.rrd or "", connect_url=args.rerun_connect or "")
+    rec = Recording(run_id, rrd_path=args.rrd or "", connect_url=args.rerun_connect or "",
+                    batch_views=cfg.log.batch_views)
     rec.walls(world.segments)
     sensed = observed = None
     if args.map:
@@ -128,7 +129,7 @@ def cmd_explorer(args) -> int:
     cfg = console.config_of(args, ("--minutes", "explorer.minutes", args.minutes))
     console.client_bus(cfg, args)
     rec = Recording(args.run, rrd_path=kept_path(args.rrd) if args.resume else args.rrd,
-                    connect_url=args.rerun_connect or "")
+                    connect_url=args.rerun_connect or "", batch_views=cfg.log.batch_views)
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     signal.signal(signal.SIGINT, lambda *_: stop.set())

@@ -52,11 +52,13 @@ class ExplorerNode(Node):
             self.sim = SimClient(s, k.run_id, self.cfg.bus.request_timeout_s, self.cfg.bus.rejoin_timeout_s)
             self.sim.wait_ready(self.wait_s)
         resuming = self.resume and not self.follow and self.sim.newest() >= 0
-        for name in self.wait_for if not (self.follow or resuming) else ():
+        waited = self.wait_for if not (self.follow or resuming) else ()
+        for name in waited:
             key = k.alive(name)
             if not bus.wait_for_liveliness(s, key, self.wait_s):
                 raise RuntimeError(f"explorer: nothing alive on {key} after {self.wait_s:g} s")
-            time.sleep(0.5)  # let the simulator learn of that service's subscriptions before the first view
+        if waited:
+            time.sleep(0.5)  # let the simulator learn of those services' subscriptions before the first view
         self.history = self.sim.history() if resuming else []
         self._pub = self.publisher(k.explorer_skeleton)
         self.serves(k.explorer_snapshot, SkeletonRequest, lambda req: snapshot_of(req, k.run_id, self.latest), None)

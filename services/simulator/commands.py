@@ -16,7 +16,8 @@ def cmd_simulator(args) -> int:
 
     cfg = console.config_of(args)
     console.bus_flags(cfg, args, serve=True)
-    rec = Recording(args.run, rrd_path=args.rrd or cfg.log.rrd, connect_url=args.rerun_connect or cfg.log.connect)
+    rec = Recording(args.run, rrd_path=args.rrd or cfg.log.rrd, connect_url=args.rerun_connect or cfg.log.connect,
+                    batch_views=cfg.log.batch_views)
     node = SimulatorNode(cfg, args.world, args.run, rec)
     return console.serve(node, f"simulator ready: run {args.run}, world {node.core.world.name}",
                          args.run if args.until_result else "")
