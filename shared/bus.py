@@ -77,10 +77,10 @@ def wait_for_liveliness(session: zenoh.Session, key: str, timeout_s: float) -> b
 
 
 def reply(query: zenoh.Query, msg) -> None:
-    """Answer a query with one message (msgpack)."""
+    """Answer a query with one message (msgpack), or with the bytes of one already encoded."""
     from .messages import encode
 
-    query.reply(query.key_expr, encode(msg), encoding=MSGPACK)
+    query.reply(query.key_expr, msg if isinstance(msg, bytes) else encode(msg), encoding=MSGPACK)
 
 
 def undeclare_all(*entities) -> None:

@@ -6,19 +6,17 @@ A thin Zenoh adapter around `Panel`. Every view is observed in step order (the s
 built from all of them, exploration included, so the node should be up before the robot
 moves). A request for step N is answered once the view of step N has arrived; if it does not
 come within `bus.request_timeout_s` the reply says so (`ok = False`) and the arbiter decides
-without advice. One worker thread does all the work, in arrival order, so the answers do not
-depend on timing. Malformed views and requests are logged, counted and dropped.
+without advice. Views are observed and requests answered in Zenoh's callbacks, one at a time
+under the node's lock (no hand-off to another thread on a decision's path): views in step
+order, each request on the views up to its step, so the answers do not depend on timing.
+Malformed views and requests are logged, counted and dropped.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import logging
-import queue
 import threading
-import time
-
-import zenoh
 
 from shared.node import Node, Refused
 from shared.config import Config, decision_digest
@@ -50,7 +48,8 @@ class AdvisorsNode(Node):
         self.pending: tuple[AdviseRequest, View] | None = None  # journaled, maybe never answered
         self.bounds = bounds
         self.panel: Panel | None = None
-        self.inbox: queue.Queue = queue.Queue()
+        self.arrived = threading.Condition(self.lock)  # a view was observed
+        self._early: list[bytes] | None = []  # views that came while start() rebuilt the state
         self.views: dict[int, View] = {}
         self.last_step = -1
         self.recovered = 0  # views taken from the simulator's history at start
@@ -66,12 +65,31 @@ class AdvisorsNode(Node):
             sim.wait_ready(wait_s)
             self.bounds = sim.info().bounds
         self.panel = Panel(self.cfg, self.bounds)
-        self.subscriber(k.sim_view, lambda sample: self.inbox.put(("view", sample.payload.to_bytes())))
+        self.subscriber(k.sim_view, self._on_view)
         if sim is not None:
             # joined mid-episode (a restart): the sensed map is rebuilt from every view so far, and
             # with a journal the requests answered before are answered again, in the same order
             history = sim.history()
             asked, models = self._journaled(sim.status()[1]) if self.resume and history else ({}, {})
+            self._rebuild(history, asked, models)
+        self.sim = sim
+        self._episode_noted = False
+        if self.journal_path:
+            self.journal = Journal(self.journal_path)
+        with self.lock:  # the views that came meanwhile, after the history's
+            early, self._early = self._early, None
+            for payload in early:
+                self._take_view(payload)
+        self._advice = self.publisher(k.advisors_advice)
+        self.serves(k.advisors_advise, AdviseRequest, self._advise, lambda why: AdviseReply(ok=False, error=why))
+        self.serves(k.advisors_learned, SpatialModelUpdate, self._learned, lambda why: ModelReply(ok=False, error=why))
+        self.hold_token()
+        if sim is not None:
+            self.watch_simulator()
+        return self
+
+    def _rebuild(self, history: list[View], asked: dict, models: dict) -> None:
+        with self.lock:
             for view in history:
                 self._observe(view)
                 req = asked.get(view.step)
@@ -88,26 +106,26 @@ class AdvisorsNode(Node):
             if history:
                 log.info("advisors: rebuilt from %d views (steps %d..%d) and %d journaled requests", len(history),
                          history[0].step, history[-1].step, len(asked))
-        self.sim = sim
-        self._episode_noted = False
-        if self.journal_path:
-            self.journal = Journal(self.journal_path)
-        self._advice = self.publisher(k.advisors_advice)
-        self.queryable(k.advisors_advise, lambda q: self.inbox.put(("query", q)))
-        self.queryable(k.advisors_learned, lambda q: self.inbox.put(("learned", q)))
-        self.hold_token()
-        self._worker = threading.Thread(target=self._work, name="advisors", daemon=True)
-        self._worker.start()
-        if sim is not None:
-            self.watch_simulator()
-        return self
 
-    # -- the worker: views and requests in arrival order -----------------------------------------
+    # -- views and requests, under the lock ---------------------------------------------------------
+
+    def _on_view(self, sample) -> None:
+        payload = sample.payload.to_bytes()
+        with self.lock:
+            if self._early is not None:
+                self._early.append(payload)
+                return
+            try:
+                self._take_view(payload)
+            except Exception:  # never let one bad input kill the service
+                log.exception("advisors: failed on a view")
+                self.counters.count("dropped", "internal error on a view")
 
     def _take_view(self, payload: bytes) -> None:
         view = self.take(payload, View, "view")
         if view is not None:
             self._observe(view)
+            self.arrived.notify_all()
 
     def _journaled(self, episode: str) -> tuple[dict[int, AdviseRequest], dict]:
         """The requests answered before in this run and simulator episode, by step (the journal),
@@ -178,23 +196,11 @@ class AdvisorsNode(Node):
         for old in [s for s in self.views if s < self.last_step - KEEP_VIEWS]:
             del self.views[old]
 
-    def _answer(self, query: zenoh.Query) -> None:
-        self.answer(query, AdviseRequest, self._advise, lambda why: AdviseReply(ok=False, error=why), locked=False)
-
-    def _advise(self, req: AdviseRequest) -> AdviseReply:
-        """The panel's answer for the view of the request's step, once that view has come (the
-        views that come meanwhile are taken in order; other requests wait their turn)."""
-        deadline = time.monotonic() + self.cfg.bus.request_timeout_s
-        while req.step not in self.views and time.monotonic() < deadline:
-            try:
-                kind, item = self.inbox.get(timeout=max(0.0, deadline - time.monotonic()))
-            except queue.Empty:
-                break
-            if kind == "view":
-                self._take_view(item)
-            else:
-                self.inbox.put((kind, item))  # another request: after this one
-                time.sleep(0.001)
+    def _advise(self, req: AdviseRequest) -> bytes:
+        """The panel's answer for the view of the request's step, once that view has come (called
+        under the lock, which waiting for the view lets go of, so views keep coming in). The
+        answer is encoded once, for the reply and for `advisors/advice`."""
+        self.arrived.wait_for(lambda: req.step in self.views, self.cfg.bus.request_timeout_s)
         view = self.views.get(req.step)
         if view is None:
             why = f"no view of step {req.step} arrived"
@@ -202,8 +208,8 @@ class AdvisorsNode(Node):
         if self.pending is not None and self.pending[0].step == req.step:
             self.pending = None  # asked again: answered once, now
         self._note(req)
-        reply = self.panel.advise(req, view)
-        self._advice.put(encode(reply))
+        reply = encode(self.panel.advise(req, view))
+        self._advice.put(reply)
         return reply
 
     def _learned(self, msg: SpatialModelUpdate) -> ModelReply:
@@ -214,25 +220,6 @@ class AdvisorsNode(Node):
             self.journal.write("model", m=encode(msg))
         self.panel.learned(SpatialModel.from_message(msg))
         return ModelReply(ok=True, version=msg.version)
-
-    def _work(self) -> None:
-        while not self.stopped.is_set():
-            try:
-                kind, item = self.inbox.get(timeout=0.2)
-            except queue.Empty:
-                continue
-            try:
-                if kind == "view":
-                    self._take_view(item)
-                elif kind == "learned":
-                    self.answer(item, SpatialModelUpdate, self._learned,
-                                lambda why: ModelReply(ok=False, error=why), locked=False)
-                else:
-                    self._answer(item)
-            except Exception:  # never let one bad input kill the service
-                log.exception("advisors: failed on a %s", kind)
-                with self.lock:
-                    self.counters.count("dropped", f"internal error on a {kind}")
 
     def close(self) -> None:
         super().close()
