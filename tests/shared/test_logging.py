@@ -2,6 +2,7 @@
 
 import math
 
+import numpy as np
 import pytest
 from rerun.chunk import RrdReader
 
@@ -48,3 +49,39 @@ def test_travel_logs_time_series_named_vote_bars_and_a_y_up_map(recorded):
     bars = {p for p in paths if p.startswith("/arbiter/votes/")}
     assert "/arbiter/votes/forward_3.2m" in bars and "/arbiter/votes/pause" in bars
     assert "/arbiter/votes/action_0" not in bars
+
+
+def _rows(path) -> dict:
+    """Every timed row of a recording by entity: its times and components (row ids aside)."""
+    out: dict = {}
+    for chunk in RrdReader(str(path)).store().stream():
+        if chunk.is_static:
+            continue
+        batch = chunk.to_record_batch()
+        names = sorted(n for n in batch.schema.names if n != "log_time" and not n.startswith("rerun.controls"))
+        columns = {n: batch.column(n).to_pylist() for n in names}
+        for k in range(batch.num_rows):
+            out.setdefault(chunk.entity_path, []).append(
+                tuple((n, repr(columns[n][k])) for n in names if columns[n][k] is not None))
+    return {e: sorted(rows) for e, rows in out.items()}
+
+
+def test_a_recording_sent_in_batches_holds_the_rows_logging_each_would(tmp_path):
+    def write(path, batch_views: int) -> None:
+        rec = Recording("t", rrd_path=str(path), batch_views=batch_views)
+        rng = np.random.default_rng(0)
+        for step in range(120):
+            rec.set_time(step, 0.5 * step)
+            rec.robot(0.1 * step, 2.0, 0.3, 0.4)
+            rec.scan(0.1 * step, 2.0, 0.3, rng.uniform(0.0, 5.0, 30), np.linspace(-1.0, 1.0, 30), 4.0)
+            rec.event(f"step {step}", level="WARN" if step % 3 else "INFO")
+            rec.decision(3, "Greedy", "forward[1]", "won", totals=(1.0, 2.0), votes=[("left_45deg", 1.0),
+                                                                                      ("forward_0.4m", 2.0)])
+            rec.metric("metrics/decision_ms", 0.1 * step)
+        rec.close()
+
+    write(tmp_path / "each.rrd", 1)
+    write(tmp_path / "batched.rrd", 50)
+    each, batched = _rows(tmp_path / "each.rrd"), _rows(tmp_path / "batched.rrd")
+    assert len(each["/world/robot"]) == 120 and len(each["/arbiter/votes/forward_0.4m"]) == 120
+    assert batched == each
