@@ -24,7 +24,7 @@ from .messages import View
 
 
 _LAST: dict[bool, tuple] = {}  # hits_only -> (ranges, angle_min, angle_increment, points): the view asked last
-_ROBUST: list = [None]  # (ranges, robust ranges): the view asked last
+_ROBUST: list = [None]  # (ranges, robust ranges, noise estimate): the view asked last
 MEDIAN_HALF = 2  # beams each side of the running median (5 beams: up to two wrong ones are outvoted)
 OUTLIER_M = 0.05  # an exact scan's beam this much shorter than its neighbours' median is a spurious reading
 
@@ -50,6 +50,8 @@ def running_median_reference(r, half: int = MEDIAN_HALF) -> np.ndarray:
 _MAD_TO_SIGMA = 1.0 / 0.687
 EXACT_BELOW_M = 0.002  # a view whose noise estimate is under this is exact (its corners' rounding)
 NOISY_SHARE = 0.4  # a noisy view leaves most beams off their median (four in five); an exact one, few
+MEDIAN5_STD = 0.536  # the std of the median of five independent normal draws, in units of theirs
+GRAZE_SIGMAS = 2.0  # see `graze_m`
 
 
 def noise_estimate(ranges: np.ndarray, median: np.ndarray, range_max: float) -> float:
@@ -71,19 +73,39 @@ def noise_estimate(ranges: np.ndarray, median: np.ndarray, range_max: float) -> 
 def robust_ranges(view: View) -> np.ndarray:
     """The ranges (float64, metres) to read the view by: see the module's docstring. Kept for
     the last view asked, like `scan_points`."""
+    return _robust(view)[0]
+
+
+def range_noise(view: View) -> float:
+    """The view's range noise (std, metres) as `noise_estimate` reads it: 0 for an exact scan."""
+    return _robust(view)[1]
+
+
+def graze_m(view: View) -> float:
+    """How far inside the body's edge a hit point may lie and still not stop a move: 0 for an
+    exact scan; under noise `GRAZE_SIGMAS` standard deviations of a median-of-five range. A gap
+    a few centimetres wider than the body (GCWorld's office doors: 0.836 m for a 0.8 m body) is
+    narrowed by the noise of the nearest of its many jamb points, by about twice that std: read
+    through the raw disc it shuts, and a robot that has got into such a room never gets out. A
+    move so let through may end against the jamb (the simulator and a bumper stop it there)."""
+    return GRAZE_SIGMAS * MEDIAN5_STD * range_noise(view)
+
+
+def _robust(view: View) -> tuple[np.ndarray, float]:
     last = _ROBUST[0]
     if last is not None and last[0] is view.ranges:
-        return last[1]
+        return last[1], last[2]
     r = view.ranges_array().astype(np.float64)
     med = running_median(r)
-    if noise_estimate(r, med, view.range_max) > 0.0:
+    sigma = noise_estimate(r, med, view.range_max)
+    if sigma > 0.0:
         out = med
     else:  # a lone spurious short beam, or a lone beam with no return amid returns, is outvoted
         lone = (r < med - OUTLIER_M) | ((r >= view.range_max) & (med < view.range_max))
         out = np.where(lone, med, r)
     out.flags.writeable = False
-    _ROBUST[0] = (view.ranges, out)
-    return out
+    _ROBUST[0] = (view.ranges, out, sigma)
+    return out, sigma
 
 
 def scan_points(view: View, hits_only: bool = True) -> np.ndarray:
@@ -118,6 +140,7 @@ def free_distances(view: View, radius: float, directions: np.ndarray, offset: fl
     A point behind the centre (along the direction) never stops it.
     """
     pts = scan_points(view)
+    radius = max(0.0, radius - graze_m(view))
     directions = np.atleast_1d(np.asarray(directions, dtype=np.float64))
     out = np.full(directions.shape, float(view.range_max))
     if len(pts) == 0:
@@ -141,6 +164,7 @@ def free_distances_offsets(view: View, radius: float, directions: np.ndarray, of
     what makes probing from beside the robot cheap.
     """
     pts = scan_points(view)
+    radius = max(0.0, radius - graze_m(view))
     directions = np.atleast_1d(np.asarray(directions, dtype=np.float64))
     out = np.full((len(offsets), len(directions)), float(view.range_max))
     if len(pts) == 0:
@@ -166,6 +190,7 @@ def free_distance_reference(view: View, radius: float, direction: float = 0.0, s
     """Slow reference: march the disc forward in `step`s until a hit point ahead of its start
     (along the direction) lies inside it."""
     pts = scan_points(view)
+    radius = max(0.0, radius - graze_m(view))
     d = np.array([np.cos(direction), np.sin(direction)])
     if len(pts):
         pts = pts[pts @ d > 0]

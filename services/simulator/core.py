@@ -60,6 +60,51 @@ def laser_faults(r: np.ndarray, las, range_min: float, range_max: float, rng: np
     return r
 
 
+def first_contact_with_points(points: np.ndarray, x: float, y: float, c: float, s: float, radius: float,
+                              length: float) -> float:
+    """How far a disc of `radius` at (x, y) moves along the unit direction (c, s) before one of
+    `points` (N, 2) touches it; inf when none does within `length`. A point already inside the
+    disc stops it at once if the move goes toward it, and never if the move leaves it."""
+    if len(points) == 0:
+        return math.inf
+    wx, wy = points[:, 0] - x, points[:, 1] - y
+    along = wx * c + wy * s
+    near = (along > 0.0) & (along < length + radius)
+    if not near.any():
+        return math.inf
+    wx, wy, along = wx[near], wy[near], along[near]
+    across2 = wx * wx + wy * wy - along * along
+    inside = across2 < radius * radius
+    t = along[inside] - np.sqrt(radius * radius - across2[inside])
+    t = t[t <= length]
+    return float(max(0.0, t.min())) if len(t) else math.inf
+
+
+def first_contact_reference(segments: np.ndarray, x: float, y: float, theta: float, radius: float,
+                            length: float, step: float = 1e-4) -> float:
+    """Slow reference for a forward move: march the disc in `step`s and stop before the first
+    position where some wall (a segment, faces and end points) lies closer than `radius` and the
+    move is bringing it closer; inf when none does within `length`."""
+    a, b = np.asarray(segments, dtype=np.float64)[:, :2], np.asarray(segments, dtype=np.float64)[:, 2:]
+    ab = b - a
+    den = np.maximum((ab * ab).sum(axis=1), 1e-18)
+
+    def distance(px, py):
+        t = np.clip(((px - a[:, 0]) * ab[:, 0] + (py - a[:, 1]) * ab[:, 1]) / den, 0.0, 1.0)
+        return np.hypot(a[:, 0] + t * ab[:, 0] - px, a[:, 1] + t * ab[:, 1] - py)
+
+    c, s = math.cos(theta), math.sin(theta)
+    before = distance(x, y)
+    k = 1
+    while k * step <= length:
+        now = distance(x + k * step * c, y + k * step * s)
+        if ((now < radius) & (now < before)).any():
+            return (k - 1) * step
+        before = now
+        k += 1
+    return math.inf
+
+
 def start_heading(seed: int) -> float:
     """The turn from the world's start heading that a run with this seed starts with: 0 for
     seed 0, else drawn uniformly (seeded)."""
@@ -78,6 +123,7 @@ class Simulator:
         self.space.add(*[pymunk.Segment(self.space.static_body, (a, b), (c, d), 0.0)
                          for a, b, c, d in world.segments])
         self._filter = pymunk.ShapeFilter()
+        self._ends = np.unique(np.asarray(world.segments, dtype=np.float64).reshape(-1, 2), axis=0)
         self.run_id = ""
         self.pose: Pose | None = None
         self.step = -1
@@ -161,14 +207,28 @@ class Simulator:
         return Outcome(moved, turned, collided, duration)
 
     def sweep(self, x: float, y: float, theta: float, length: float) -> tuple[float, bool]:
-        """How far the disc can move along `theta` (up to `length`) before touching a wall."""
+        """How far the disc can move along `theta` (up to `length`) before touching a wall.
+
+        pymunk's thick segment query is right for a wall's face but wrong in two cases that a
+        body threading a doorway meets (both seen on GCWorld under range noise): it reports a
+        wall the disc already touches even when the move leaves it (a body stopped against a
+        wall could then never move again), and it can miss a wall's end point that the disc runs
+        into at an angle (the body then passes through a door jamb's corner). So a hit whose
+        normal faces along the move is dropped, and the disc is also swept against the walls' end
+        points exactly (`first_contact_with_points`)."""
         if length <= 0:
             return 0.0, False
-        end = (x + length * math.cos(theta), y + length * math.sin(theta))
-        hit = self.space.segment_query_first((x, y), end, self.radius, self._filter)
-        if hit is None:
+        c, s = math.cos(theta), math.sin(theta)
+        end = (x + length * c, y + length * s)
+        hits = self.space.segment_query((x, y), end, self.radius, self._filter)
+        alphas = [h.alpha for h in hits if h.normal.x * c + h.normal.y * s <= 0.0]
+        t = min(alphas) * length if alphas else math.inf
+        corner = first_contact_with_points(self._ends, x, y, c, s, self.radius, length)
+        if corner < t - 1e-7:  # a corner pymunk missed (where it found one, its figure stands)
+            t = corner
+        if t > length:
             return length, False
-        return max(0.0, hit.alpha * length - self.config.sim.contact_gap_m), True
+        return max(0.0, t - self.config.sim.contact_gap_m), True
 
     def clearance(self, x: float, y: float) -> float:
         """Distance from the point to the nearest wall (pymunk's nearest-point query)."""

@@ -2,6 +2,7 @@
 body, a lone spurious short beam ahead, a sector of dropouts in front of a wall."""
 
 import dataclasses
+import math
 
 import numpy as np
 
@@ -126,3 +127,28 @@ def test_a_wedged_robot_moves_into_the_room_it_turned_toward_though_the_next_vie
                          step_in_task=21, previous=turn)
     move = unwedge.rule(after).mandate
     assert move is not None and move.kind == "forward"
+
+
+
+# an office 3 x 4 m above a hallway 2 m wide; its door, at its left corner as GCWorld's office
+# doors are (x 63.79-64.626, y 18.88), is 0.836 m wide: 3.6 cm more than the body
+OFFICE_DOOR = BODY + 0.036
+OFFICE = box_world(12.0, 6.0, extra=[[0.0, 2.0, 4.0, 2.0], [4.0 + OFFICE_DOOR, 2.0, 12.0, 2.0],
+                                      [4.0, 2.0, 4.0, 6.0], [7.0, 2.0, 7.0, 6.0]])
+
+
+def test_an_office_door_3_6_cm_wider_than_the_body_reads_open_under_range_noise():
+    # the nearest of the jamb's many noisy points narrows the door by about two stds of a
+    # median-of-five range: read through the raw disc it shut, and on GCWorld (list 1, seed 1,
+    # SemaFORR-A, 3 cm + 0.5%/m) a robot that had got into such an office stayed in it for 16 targets
+    cfg = apply_overrides(Config(), ["laser.range_noise_m=0.03", "laser.range_noise_per_m=0.005"])
+    sim = Simulator(OFFICE, cfg)
+    centre = 4.0 + OFFICE_DOOR / 2
+    view = sim.reset("t", Pose(centre, 2.8, -math.pi / 2), seed=5)
+    exact = Simulator(OFFICE, CFG).reset("t", Pose(centre, 2.8, -math.pi / 2))
+    assert free_distance(exact, CFG.robot.radius_m) > 2.0  # through the door to the hallway's far wall
+    through = 0
+    for k in range(20):
+        through += free_distance(view, CFG.robot.radius_m) > 2.0
+        view = sim.act(view.step, Action("pause", 0))
+    assert through >= 18

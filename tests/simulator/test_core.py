@@ -2,7 +2,9 @@ import math
 
 import pytest
 
-from services.simulator.core import ActionRefused, Simulator
+import numpy as np
+
+from services.simulator.core import ActionRefused, Simulator, first_contact_reference
 from shared.messages import Action, Pose
 from tests.helpers.simulation import box_world, cluttered_world, random_actions
 from worlds.raster import clearance
@@ -81,3 +83,44 @@ def test_a_start_inside_a_wall_is_refused(config):
     sim = Simulator(box_world(), config)
     with pytest.raises(ActionRefused, match="no free space"):
         sim.reset("r", Pose(0.1, 1.5, 0.0))
+
+
+# a hallway 2 m wide (y 0-2) below an office; the office's door, 0.87 m wide, spans x 4.0-4.87
+DOORWAY = box_world(12.0, 6.0, extra=[[0.0, 2.0, 4.0, 2.0], [4.87, 2.0, 12.0, 2.0], [4.0, 2.0, 4.0, 6.0],
+                                      [7.0, 2.0, 7.0, 6.0]])
+
+
+def test_a_body_leaving_a_doorway_at_an_angle_stops_at_the_jamb_corner(config):
+    # pymunk's thick segment query misses the jamb's end point (4.87, 2) here and lets the disc
+    # through the wall to y = 1.6, 2.1 m on (GCWorld under range noise)
+    sim = Simulator(DOORWAY, config)
+    moved, collided = sim.sweep(4.4, 1.997, -0.189, 3.2)
+    assert collided
+    assert moved == pytest.approx(first_contact_reference(DOORWAY.segments, 4.4, 1.997, -0.189, 0.4, 3.2)
+                                  - config.sim.contact_gap_m, abs=2e-4)
+    assert moved < 0.1
+
+
+def test_a_body_that_touches_a_wall_can_move_away_from_it(config):
+    # 0.4 m below the wall y = 2: touching it; pymunk reported the wall at alpha 0 for every move
+    sim = Simulator(DOORWAY, config)
+    assert sim.sweep(6.476, 1.6, -0.189, 3.2) == (3.2, False)  # away from it, slightly
+    assert sim.sweep(6.476, 1.6, 0.3, 3.2) == (0.0, True)  # into it: stays put
+
+
+def test_the_sweep_agrees_with_the_slow_reference_everywhere(config):
+    world = cluttered_world(seed=7, n_posts=30)
+    sim = Simulator(world, config)
+    rng = np.random.default_rng(11)
+    checked = 0
+    while checked < 25:
+        x, y, th = rng.uniform(1, 39), rng.uniform(1, 29), rng.uniform(-math.pi, math.pi)
+        if sim.clearance(x, y) < sim.radius:
+            continue
+        moved, collided = sim.sweep(x, y, th, 3.2)
+        ref = first_contact_reference(world.segments, x, y, th, sim.radius, 3.2, step=1e-3)
+        if math.isinf(ref):
+            assert not collided and moved == 3.2
+        else:
+            assert collided and moved == pytest.approx(max(0.0, ref - config.sim.contact_gap_m), abs=2e-3)
+        checked += 1
