@@ -13,6 +13,7 @@ than a list of floats.
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import typing
 from dataclasses import dataclass
@@ -523,11 +524,74 @@ class ModelReply:
     error: str = ""
 
 
+@dataclass(frozen=True)
+class RunOrder:
+    """One run of an experiment, sent to an experiment worker (a Dask task's only argument): the
+    world and target list as the worker can open them (a built-in name or a path there), the
+    config flags of the experiment (`--config`, `--set`, `--profile`), the seed and which
+    navigator (SemaFORR-A when `ablation`)."""
+
+    KIND: ClassVar[str] = "run_order"
+    VERSION: ClassVar[int] = 1
+    name: str
+    world: str
+    targets: str
+    seed: int
+    ablation: bool
+    config_args: list[str] = dataclasses.field(default_factory=list)
+    explore_minutes: float | None = None
+
+    def check(self) -> None:
+        for field_name in ("name", "world", "targets"):
+            if not getattr(self, field_name):
+                raise MessageError(self.KIND, field_name, "must not be empty")
+        _at_least(self.KIND, "seed", self.seed, 0)
+        if self.explore_minutes is not None and not self.explore_minutes > 0:
+            raise MessageError(self.KIND, "explore_minutes", f"must be > 0, got {self.explore_minutes}")
+
+
+RUN_KEYS = {"targets_reached": int, "targets_total": int, "per_target": list, "trajectory_sha256": str}
+
+
+@dataclass(frozen=True)
+class RunOutcome:
+    """An experiment worker's answer to a `RunOrder` (a Dask task's result): the run's JSON as
+    `semaforr run --json` writes it (`ok`), or why it failed; the worker's peak resident memory."""
+
+    KIND: ClassVar[str] = "run_outcome"
+    VERSION: ClassVar[int] = 1
+    name: str
+    ok: bool
+    result_json: str = ""
+    error: str = ""
+    peak_rss_mb: float = 0.0
+    worker: str = ""
+
+    def check(self) -> None:
+        if not self.name:
+            raise MessageError(self.KIND, "name", "must not be empty")
+        if not self.ok:
+            return
+        try:
+            result = json.loads(self.result_json)
+        except ValueError as exc:
+            raise MessageError(self.KIND, "result_json", f"not JSON ({exc})") from None
+        if not isinstance(result, dict):
+            raise MessageError(self.KIND, "result_json", f"expected a map, got {type(result).__name__}")
+        for key, tp in RUN_KEYS.items():
+            if not isinstance(result.get(key), tp) or isinstance(result.get(key), bool):
+                raise MessageError(self.KIND, f"result_json.{key}", f"expected {tp.__name__}, "
+                                                                    f"got {type(result.get(key)).__name__}")
+
+    def result(self) -> dict:
+        return json.loads(self.result_json)
+
+
 MESSAGES: dict[str, type] = {c.KIND: c for c in (Action, View, ResetRequest, ActRequest, SimReply, NodeStats,
                                                   SkeletonUpdate, SkeletonRequest, WorldInfo, PlanRequest,
                                                   PlanReply, AdviseRequest, AdviseReply, DecisionRecord,
                                                   PlanRecord, HistoryRequest, History,
-                                                  SpatialModelUpdate, ModelReply)}
+                                                  SpatialModelUpdate, ModelReply, RunOrder, RunOutcome)}
 M = TypeVar("M")
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -10,12 +11,19 @@ from services import console
 
 
 def cmd_experiment(args) -> int:
-    """SemaFORR and SemaFORR-A on every task and repetition, `--jobs` runs at a time; resumable."""
+    """SemaFORR and SemaFORR-A on every task and repetition, on a Dask cluster (local: `--jobs`
+    workers; or `--cluster ADDRESS`); resumable."""
+    if args.cluster and (args.transport != "local" or args.rrd):
+        print("semaforr: error: --cluster runs the in-process runs only (not --transport zenoh or --rrd)",
+              file=sys.stderr)
+        return 2
     from services.launch import child_env
 
     from .report import write_report
     from .runner import run_experiment
 
+    if not args.verbose:  # the scheduler's and workers' comings and goings (read when Dask is imported,
+        os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "warning")  # here and in local workers); warnings show
     out = Path(args.out)
     bar = None
     if sys.stderr.isatty():
@@ -45,7 +53,8 @@ def cmd_experiment(args) -> int:
 
     status = run_experiment(args.world, tasks, out, repeats=args.repeats, jobs=args.jobs, seed=args.seed,
                             explore_minutes=args.explore_minutes, extra=console.config_args(args), env=child_env(),
-                            progress=progress, transport=args.transport, rrd=args.rrd, score=score)
+                            progress=progress, transport=args.transport, rrd=args.rrd, score=score,
+                            cluster=args.cluster, say=lambda line: print(line, file=sys.stderr, flush=True))
     if bar is not None:
         bar.close()
     report = write_report(out)
@@ -67,7 +76,11 @@ def add_commands(c) -> None:
     xp.add_argument("--tasks", nargs="+", required=True, help="target lists of the world or target files")
     xp.add_argument("--repeats", type=int, default=5)
     xp.add_argument("--explore-minutes", type=float, default=None)
-    xp.add_argument("--jobs", type=int, default=2, help="runs at a time (each its own process)")
+    xp.add_argument("--jobs", type=int, default=2,
+                    help="runs at a time: the worker processes of the local cluster (or the zenoh runs)")
+    xp.add_argument("--cluster", metavar="ADDRESS", default=None,
+                    help="run on the Dask cluster whose scheduler is at ADDRESS (tcp://HOST:8786) instead of a "
+                         "local one of --jobs workers; see README, 'Experiments on a cluster'")
     xp.add_argument("--seed", type=int, default=0, help="repetition r runs with seed + r")
     xp.add_argument("--out", required=True, help="folder for runs/*.json, tables.md and CSV")
     xp.add_argument("--transport", choices=["local", "zenoh"], default="local",

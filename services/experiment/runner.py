@@ -1,11 +1,13 @@
 """`semaforr experiment`: SemaFORR and SemaFORR-A on every task and repetition.
 
-Up to `jobs` runs go at once, each in a worker process (`services.experiment.worker`, the cores
-wired in one process, a world loaded and each seed explored once per worker); with
+Runs go to a Dask cluster (`services.experiment.cluster`): the one at `--cluster ADDRESS`, or a
+local one of `--jobs` worker processes, each running one run at a time
+(`services.experiment.worker`: the cores wired in one process, a world loaded and each seed
+explored once per worker). A worker that dies mid-run has that run retried on another. With
 `transport="zenoh"` or `rrd`, each run is instead its own `semaforr run` process (five services
-over Zenoh, or a recording). A run's JSON is written to a temporary name and renamed when
-complete, so an interrupted experiment resumes without redoing finished runs (and never
-mistakes a half-written file for one). Repetition r of a task runs with seed `seed + r` (the
+over Zenoh, or a recording), `--jobs` at a time on this machine. This process writes each run's
+JSON to a temporary name and renames it when complete, so an interrupted experiment resumes
+without redoing finished runs (and never mistakes a half-written file for one). Repetition r of a task runs with seed `seed + r` (the
 start heading of the exploration and every tie). As each run finishes, this process marks its
 targets reachable or not and scores it (`services.experiment.spl`) against the true map.
 """
@@ -13,7 +15,7 @@ targets reachable or not and scores it (`services.experiment.spl`) against the t
 from __future__ import annotations
 
 import json
-import select
+import os
 import subprocess
 import sys
 import time
@@ -49,53 +51,28 @@ def run_argv(world: str, spec: RunSpec, out: Path, explore_minutes: float | None
     return argv
 
 
-def _finish(spec: RunSpec, tmp: Path, runs_dir: Path, score) -> dict:
-    result = json.loads(tmp.read_text())
+def _keep(spec: RunSpec, result: dict, runs_dir: Path, score) -> dict:
+    """Score a finished run and write its JSON under its final name in one rename, so the file
+    appears once, complete, or not at all."""
     result["navigator"], result["task"], result["repeat"] = spec.navigator, spec.task, spec.repeat
     if score is not None:
         score(result)
-    final = runs_dir / f"{spec.name}.json"
+    tmp = runs_dir / f"{spec.name}.json.part"
     tmp.write_text(json.dumps(result, indent=1))
-    tmp.rename(final)
+    os.replace(tmp, runs_dir / f"{spec.name}.json")
     return result
-
-
-class _Worker:
-    """One `services.experiment.worker` process: a JSON line in per run, a JSON line out."""
-
-    def __init__(self, world: str, explore_minutes, extra: list[str], env, log: Path):
-        argv = [sys.executable, "-m", "services.experiment.worker", world, *extra]
-        if explore_minutes is not None:
-            argv += ["--explore-minutes", str(explore_minutes)]
-        self.log = open(log, "a")
-        self.proc = subprocess.Popen(argv, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self.log,
-                                     env=env, text=True, bufsize=1)
-        self.job: tuple[RunSpec, Path] | None = None
-        self.peak_mb = 0.0  # the worker's peak resident memory, as it last reported
-
-    def give(self, spec: RunSpec, tmp: Path) -> None:
-        self.job = (spec, tmp)
-        self.proc.stdin.write(json.dumps({"name": spec.name, "targets": spec.task, "seed": spec.seed,
-                                          "ablation": spec.navigator == "semaforr-a", "out": str(tmp)}) + "\n")
-        self.proc.stdin.flush()
-
-    def close(self) -> None:
-        if self.proc.stdin:
-            self.proc.stdin.close()
-        try:
-            self.proc.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-        self.log.close()
 
 
 def run_experiment(world: str, tasks: list[str], out_dir: Path, repeats: int = 5, jobs: int = 2, seed: int = 0,
                    explore_minutes: float | None = None, extra: list[str] | None = None, env=None,
-                   progress=None, transport: str = "local", rrd: bool = False, score=None) -> dict:
+                   progress=None, transport: str = "local", rrd: bool = False, score=None,
+                   cluster: str | None = None, say=None) -> dict:
     """Run what is missing in `out_dir/runs/`; return {"runs", "done", "skipped", "failed": [names]}.
 
     `progress(done, total, reached)` after each finished run; `score(result)` adds to a run's
-    JSON before it is kept (reachability and SPL)."""
+    JSON before it is kept (reachability and SPL); `say(line)` hears about the cluster (its
+    dashboard). In-process runs go to the Dask cluster at `cluster`, or to a local one of `jobs`
+    worker processes (`services.experiment.cluster`)."""
     runs_dir = out_dir / "runs"
     runs_dir.mkdir(parents=True, exist_ok=True)
     specs = plan_runs(tasks, repeats, seed)
@@ -113,47 +90,21 @@ def run_experiment(world: str, tasks: list[str], out_dir: Path, repeats: int = 5
     if progress is not None:
         progress(done, len(specs), reached)
 
-    def finished(spec: RunSpec, ok: bool, tmp: Path) -> None:
+    def finished(spec: RunSpec, result: dict | None) -> None:
         nonlocal done, reached
         done += 1
-        if ok and tmp.exists():
-            reached += _finish(spec, tmp, runs_dir, score)["targets_reached"]
+        if result is not None:
+            reached += _keep(spec, result, runs_dir, score)["targets_reached"]
         else:
             failed.append(spec.name)
         if progress is not None:
             progress(done, len(specs), reached)
 
     if transport == "local" and not rrd:
-        workers = [_Worker(world, explore_minutes, extra or [], env, out_dir / f"worker-{k}.log")
-                   for k in range(min(max(1, jobs), max(1, len(todo))))] if todo else []
-        try:
-            for w in workers:
-                if todo:
-                    spec = todo.pop(0)
-                    w.give(spec, runs_dir / f"{spec.name}.json.part")
-            while any(w.job for w in workers):
-                ready = select.select([w.proc.stdout for w in workers if w.job], [], [], 1.0)[0]
-                for w in workers:
-                    if w.job is None or w.proc.stdout not in ready:
-                        continue
-                    line = w.proc.stdout.readline()
-                    spec, tmp = w.job
-                    w.job = None
-                    if not line:  # the worker died: its run failed, and so does the rest of its share
-                        finished(spec, False, tmp)
-                        continue
-                    reply = json.loads(line)
-                    w.peak_mb = max(w.peak_mb, float(reply.get("peak_rss_mb", 0.0)))
-                    finished(spec, bool(reply.get("ok")), tmp)
-                    if todo:
-                        nxt = todo.pop(0)
-                        w.give(nxt, runs_dir / f"{nxt.name}.json.part")
-            for spec in todo:  # left over because every worker died
-                finished(spec, False, runs_dir / f"{spec.name}.json.part")
-            peaks = [w.peak_mb for w in workers]
-        finally:
-            for w in workers:
-                w.close()
+        from .cluster import run_on_cluster
+
+        peaks = run_on_cluster(world, todo, runs_dir, cluster, jobs, explore_minutes, extra or [], env, finished,
+                               say or (lambda line: None))
     else:
         running: list[tuple[RunSpec, subprocess.Popen, Path]] = []
         while todo or running:
@@ -173,6 +124,7 @@ def run_experiment(world: str, tasks: list[str], out_dir: Path, repeats: int = 5
                 if proc.poll() is None:
                     continue
                 running.remove(item)
-                finished(spec, proc.returncode == 0, tmp)
+                ok = proc.returncode == 0 and tmp.exists()
+                finished(spec, json.loads(tmp.read_text()) if ok else None)
     return {"runs": len(specs), "done": len(specs) - skipped - len(failed), "skipped": skipped, "failed": failed,
             "wall_time_s": round(time.perf_counter() - t0, 1), "worker_peak_rss_mb": peaks}

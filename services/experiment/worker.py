@@ -1,69 +1,89 @@
-"""One experiment worker: a process that runs in-process runs one after another.
+"""The task an experiment worker runs: one run, msgpack bytes in, msgpack bytes out.
 
-The runner starts `--jobs` of these (`python -m services.experiment.worker WORLD`) and sends
-each a JSON line per run on stdin: {"name", "targets", "seed", "ablation", "out"}. The worker
-writes the run's JSON to `out` and answers one JSON line on stdout: {"name", "ok", "error"}.
-Nothing but JSON crosses the process boundary.
+`run_order(payload)` is what the runner submits to the Dask cluster (a local one of `--jobs`
+worker processes, or `--cluster ADDRESS`). Its argument is an encoded `shared.messages.RunOrder`
+and its result an encoded `RunOutcome` (the run's JSON inside), both validated on decode, so no
+project object is pickled: Dask pickles only the reference to this function (its module and
+name), and the worker imports this module to call it.
 
-A worker loads the world once and keeps each seed's exploration (`services.arbiter.run.explore`):
-exploration depends only on the world, the config and the seed, and the five tasks of a
-repetition share a seed, so a repetition explores once per worker instead of once per task.
-A run started from a kept exploration is the run it would have been (a test shows it).
+A worker process loads the world once and keeps each seed's exploration
+(`services.arbiter.run.explore`): exploration depends only on the world, the config and the
+seed, and the five tasks of a repetition share a seed, so a repetition explores once per worker
+instead of once per task. A run started from a kept exploration is the run it would have been
+(a test shows it). The run's JSON goes back to the client, which scores it and writes it; the
+worker writes no files.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
-import sys
+import socket
+import threading
 import traceback
-from pathlib import Path
+
+from shared.messages import RunOrder, RunOutcome, decode, encode
+
+KEEP_SETUPS = 2  # (world, config) pairs a worker keeps loaded: one experiment at a time, and the next
+_setups: dict[tuple, dict] = {}
+_lock = threading.Lock()  # Dask may run tasks in threads; one run at a time per setup is what we keep
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m services.experiment.worker")
-    ap.add_argument("world")
+def _config_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="experiment worker", add_help=False)
     ap.add_argument("--config")
     ap.add_argument("--set", action="append", default=[])
     ap.add_argument("--profile")
-    ap.add_argument("--explore-minutes", type=float)
-    args = ap.parse_args(argv)
+    return ap
 
-    from services.arbiter.run import explore, run_task
+
+def _setup(order: RunOrder) -> dict:
     from shared.config import apply_overrides, load_config
-    from worlds import load_world, read_targets
+    from worlds import load_world
 
-    cfg = load_config(args.config, args.set, args.profile)
-    if args.explore_minutes is not None:
-        apply_overrides(cfg, [f"explorer.minutes={args.explore_minutes}"])
-    world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
-    kept: dict[int, object] = {}
-    for line in sys.stdin:
-        if not line.strip():
-            continue
-        job = json.loads(line)
-        try:
-            targets = read_targets(world, job["targets"])
-            ablation = bool(job["ablation"])
-            seed = int(job["seed"])
-            explored = None
-            if not ablation:
-                if seed not in kept:  # a few MB each (GCWorld's sensed map is 2.3 MB)
-                    kept[seed] = explore(world, cfg, seed, False)
-                explored = kept[seed]
-            result = run_task(world, cfg, targets, seed=seed, ablation=ablation, explored=explored)
-            result["profile"] = args.profile or "default"
-            Path(job["out"]).write_text(json.dumps(result, indent=1))
-            reply = {"name": job["name"], "ok": True}
-        except Exception as exc:  # a run that fails is reported, and the worker takes the next one
-            traceback.print_exc(file=sys.stderr)
-            reply = {"name": job["name"], "ok": False, "error": f"{type(exc).__name__}: {exc}"}
-        reply["peak_rss_mb"] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, 1)  # Linux: KB
-        sys.stdout.write(json.dumps(reply) + "\n")
-        sys.stdout.flush()
-    return 0
+    key = (order.world, tuple(order.config_args), order.explore_minutes)
+    if key not in _setups:
+        args = _config_parser().parse_args(order.config_args)
+        cfg = load_config(args.config, args.set, args.profile)
+        if order.explore_minutes is not None:
+            apply_overrides(cfg, [f"explorer.minutes={order.explore_minutes}"])
+        world = load_world(order.world, cfg.robot.radius_m, cfg.sim.start)
+        _setups[key] = {"world": world, "cfg": cfg, "profile": args.profile or "default", "kept": {}}
+        while len(_setups) > KEEP_SETUPS:
+            del _setups[next(iter(_setups))]
+    return _setups[key]
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def run_one(order: RunOrder) -> dict:
+    """The run's JSON (as `semaforr run --json` writes it) for one order, in this process."""
+    from services.arbiter.run import explore, run_task
+    from worlds import read_targets
+
+    with _lock:
+        setup = _setup(order)
+        world, cfg = setup["world"], setup["cfg"]
+        targets = read_targets(world, order.targets)
+        explored = None
+        if not order.ablation:
+            if order.seed not in setup["kept"]:  # a few MB each (GCWorld's sensed map is 2.3 MB)
+                setup["kept"][order.seed] = explore(world, cfg, order.seed, False)
+            explored = setup["kept"][order.seed]
+        result = run_task(world, cfg, targets, seed=order.seed, ablation=order.ablation, explored=explored)
+    result["profile"] = setup["profile"]
+    return result
+
+
+def run_order(payload: bytes) -> bytes:
+    """The Dask task: an encoded `RunOrder` in, an encoded `RunOutcome` out. A run that fails is
+    answered as failed (with its traceback), never raised: an exception would be pickled."""
+    order = decode(payload, RunOrder)
+    where = f"{socket.gethostname()}:{os.getpid()}"
+    try:
+        outcome = RunOutcome(order.name, True, result_json=json.dumps(run_one(order), indent=1), worker=where)
+    except Exception as exc:
+        outcome = RunOutcome(order.name, False, error=f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}",
+                             worker=where)
+    peak = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, 1)  # Linux: KB
+    return encode(RunOutcome(outcome.name, outcome.ok, outcome.result_json, outcome.error, peak, outcome.worker))
