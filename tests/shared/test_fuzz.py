@@ -9,8 +9,8 @@ import pytest
 from services.fuzz_bus import templates
 from shared.fuzz import MUTATIONS, garbage, mutants
 from shared.messages import (AdviseReply, CommentMsg, DecisionRecord, History, MessageError, NodeStats,
-                             PlanRecord, PlanReply, PlanRequest, Point, RulingMsg, SimReply, View, WorldInfo, Action,
-                             decode)
+                             PlanRecord, PlanReply, PlanRequest, Point, RulingMsg, RunOrder, RunOutcome, SimReply, View,
+                             WorldInfo, Action, decode)
 
 EXTRA = {
     "sim_reply": SimReply(True, "", templates("r")[View]),
@@ -22,6 +22,9 @@ EXTRA = {
                                 [CommentMsg("ElbowRoom", np.ones(4, "<f8").tobytes())]),
     "decision": DecisionRecord("r", 3, 0, Action("left", 1), 3, "ElbowRoom", "votes"),
     "history": History("r", 5, [templates("r")[View]], True, "", "e1"),
+    "run_order": RunOrder("semaforr--task-1--r0", "corridor", "task-1", 3, False, ["--set", "laser.beams=360"], 1.0),
+    "run_outcome": RunOutcome("semaforr--task-1--r0", True, '{"targets_reached": 1, "targets_total": 2, '
+                              '"per_target": [], "trajectory_sha256": "ab"}', "", 128.5, "host:12"),
 }
 MESSAGES = {**{cls.KIND: msg for cls, msg in templates("r").items()}, **EXTRA}
 
