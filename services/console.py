@@ -12,6 +12,7 @@ import json
 import os
 import signal
 import sys
+from pathlib import Path
 
 from shared import bus
 from shared.config import Config, load_config, override, validate
@@ -36,6 +37,23 @@ def config_args(args) -> list[str]:
     if getattr(args, "config", None):
         extra += ["--config", os.path.abspath(args.config)]
     return extra
+
+
+def cache_dir() -> Path:
+    """Where computed-once data is kept between commands (`$SEMAFORR_CACHE`, else the XDG cache)."""
+    if os.environ.get("SEMAFORR_CACHE"):
+        return Path(os.environ["SEMAFORR_CACHE"])
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "semaforr"
+
+
+def geodesics(cfg: Config, world):
+    """The true map's ceiling for scoring (`services.experiment.spl`), its 2 cm body space computed
+    once per world and kept in the cache."""
+    from services.experiment.spl import Geodesics
+    from worlds.reach import load_or_make
+
+    space = load_or_make(world, cfg.robot.radius_m, 0.02, cache_dir() / "body-space")
+    return Geodesics(world, cfg.robot.radius_m, cfg.navigation.reached_within_m, 0.02, space=space)
 
 
 def bus_flags(cfg: Config, args, serve: bool) -> None:

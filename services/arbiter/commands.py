@@ -68,11 +68,11 @@ def cmd_run(args) -> int:
             web.close()
     result["profile"] = args.profile or "default"
     if args.reach:
-        from services.experiment.spl import Geodesics, score_run
+        from services.experiment.spl import score_run
 
         # the physical ceiling: which targets the round body can reach at all on the true map
         # (evaluation only; the robot never sees it), success over those, and SPL
-        score_run(result, Geodesics(world, cfg.robot.radius_m, cfg.navigation.reached_within_m, 0.02))
+        score_run(result, console.geodesics(cfg, world))
     written = console.write_json(result, args.json)
     if written:
         console.summary(f"semaforr run: {world.name}, {args.targets}, seed {args.seed}, "

@@ -43,12 +43,11 @@ def cmd_experiment(args) -> int:
     def score(result: dict) -> None:  # the true map's ceiling, loaded once, when the first run is in
         from worlds import load_world
 
-        from .spl import Geodesics, score_run
+        from .spl import score_run
 
         if not geo:
             cfg = console.config_of(args)
-            geo["g"] = Geodesics(load_world(args.world, cfg.robot.radius_m, cfg.sim.start), cfg.robot.radius_m,
-                                 cfg.navigation.reached_within_m)
+            geo["g"] = console.geodesics(cfg, load_world(args.world, cfg.robot.radius_m, cfg.sim.start))
         score_run(result, geo["g"])
 
     status = run_experiment(args.world, tasks, out, repeats=args.repeats, jobs=args.jobs, seed=args.seed,
@@ -67,6 +66,25 @@ def cmd_report(args) -> int:
 
     print(json.dumps(write_report(Path(args.out)), indent=2))
     return 0
+
+
+def cmd_bench_score(args) -> int:
+    """Score an experiment's runs again: peak memory, time, and runs whose figures changed."""
+    from worlds import load_world
+
+    from .bench import rescore
+    from .spl import Geodesics
+
+    out = Path(args.out)
+    xp = json.loads((out / "experiment.json").read_text())
+    cfg = console.config_of(args)
+    world = load_world(xp["world"], cfg.robot.radius_m, cfg.sim.start)
+    if args.cache:
+        figures = rescore(out, lambda: console.geodesics(cfg, world))
+    else:
+        figures = rescore(out, lambda: Geodesics(world, cfg.robot.radius_m, cfg.navigation.reached_within_m, 0.02))
+    print(json.dumps({"world": xp["world"], "cache": args.cache, **figures}, indent=2))
+    return 1 if figures["differ"] else 0
 
 
 def add_commands(c) -> None:
@@ -89,3 +107,7 @@ def add_commands(c) -> None:
 
     rp = c.command("report", cmd_report, "rebuild an experiment's tables from its run files")
     rp.add_argument("out")
+
+    bs = c.bench("score", cmd_bench_score, "score an experiment's runs again: peak memory, time, changed figures")
+    bs.add_argument("out", help="an experiment's folder (experiment.json, runs/)")
+    bs.add_argument("--cache", action="store_true", help="take the body space from the cache (computed once)")

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import os
+import resource
 import subprocess
 import sys
 import time
@@ -127,4 +128,5 @@ def run_experiment(world: str, tasks: list[str], out_dir: Path, repeats: int = 5
                 ok = proc.returncode == 0 and tmp.exists()
                 finished(spec, json.loads(tmp.read_text()) if ok else None)
     return {"runs": len(specs), "done": len(specs) - skipped - len(failed), "skipped": skipped, "failed": failed,
-            "wall_time_s": round(time.perf_counter() - t0, 1), "worker_peak_rss_mb": peaks}
+            "wall_time_s": round(time.perf_counter() - t0, 1), "worker_peak_rss_mb": peaks,
+            "main_peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, 1)}  # Linux: KB

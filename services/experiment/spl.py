@@ -15,25 +15,57 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from services.advisors.sensed import grid_graph
+from services.advisors.sensed import _NEIGHBOURS
 from shared.geometry import cell_centre, cell_index
 from worlds.model import World
-from worlds.reach import body_space, reachable
+from worlds.reach import BodySpace, body_space, reachable
 
 POOL = 5  # 2 cm cells per 10 cm cell
-KEEP = 48  # distance fields kept (a task's targets; GCWorld's are 3 MB each)
+KEEP = 48  # distance fields kept (a task's targets; GCWorld's are 1.3 MB each, over its open cells)
+
+
+def open_graph(passable: np.ndarray, cell_m: float) -> csr_matrix:
+    """`services.advisors.sensed.grid_graph(passable, ones, cell_m)`, the same matrix entry for
+    entry (so Dijkstra gives the same figures), built from the edges that exist only: on
+    GCWorld's 0.76 M cells that is ~60 MB of scratch instead of ~150 MB."""
+    h, w = passable.shape
+    steps = sorted(_NEIGHBOURS)  # a row's edges in grid_graph's order
+    edges = np.zeros((h, w, len(steps)), dtype=bool)
+    for k, (dr, dc) in enumerate(steps):
+        a = (slice(max(0, -dr), h - max(0, dr)), slice(max(0, -dc), w - max(0, dc)))
+        b = (slice(max(0, dr), h - max(0, -dr)), slice(max(0, dc), w - max(0, -dc)))
+        edges[a + (k,)] = passable[a] & passable[b]
+    counts = edges.sum(axis=2, dtype=np.int64).ravel()
+    slot = np.flatnonzero(edges)  # (cell, step) pairs, cell by cell, steps in order
+    del edges
+    k = (slot % len(steps)).astype(np.int8)
+    cell = slot // len(steps)
+    del slot
+    offset = np.array([dr * w + dc for dr, dc in steps], dtype=np.int64)
+    # grid_graph's weight, 0.5 * length * cell * (cost + cost), with both costs 1
+    weight = np.array([(0.5 * math.hypot(dr, dc) * cell_m) * 2.0 for dr, dc in steps])
+    indices = (cell + offset[k]).astype(np.int32)
+    del cell
+    indptr = np.concatenate([[0], np.cumsum(counts)])
+    return csr_matrix((weight[k], indices, indptr), shape=(h * w, h * w))
 
 
 class Geodesics:
-    def __init__(self, world: World, radius: float, within_m: float, resolution_m: float = 0.02):
-        self.space = body_space(world, radius, resolution_m)
+    def __init__(self, world: World, radius: float, within_m: float, resolution_m: float = 0.02,
+                 space: BodySpace | None = None):
+        """`space`: the world's body space if already at hand (`worlds.reach.load_or_make`)."""
+        self.space = space if space is not None else body_space(world, radius, resolution_m)
         self.within = float(within_m)
         self.resolution = resolution_m
         self.cell = resolution_m * POOL
         self.open = self.space.pooled(POOL)
-        self.graph = grid_graph(self.open, np.ones(self.open.shape), self.cell) if self.open.size else None
+        self.graph = open_graph(self.open, self.cell) if self.open.size else None
+        self._where = np.flatnonzero(self.open.ravel())  # a field holds its open cells only (the rest: inf)
+        self._slot = np.full(self.open.size, -1, dtype=np.int32)  # a cell's place in a field (-1: closed)
+        self._slot[self._where] = np.arange(len(self._where), dtype=np.int32)
         self._fields: dict[tuple[float, float], np.ndarray] = {}  # the newest KEEP fields, oldest first
 
     def reachable(self, targets: list[tuple[float, float]]) -> list[bool]:
@@ -45,6 +77,13 @@ class Geodesics:
 
     def field(self, target: tuple[float, float]) -> np.ndarray:
         """Shortest way (m) from every 10 cm cell to within the success radius of `target`."""
+        h, w = self.open.shape
+        dist = np.full(h * w, np.inf, dtype=np.float32)
+        dist[self._where] = self._open_field(target)
+        return dist.reshape(h, w)
+
+    def _open_field(self, target: tuple[float, float]) -> np.ndarray:
+        """`field` at the open cells (a closed cell has no edge, so no way from it but inf)."""
         key = (float(target[0]), float(target[1]))
         if key not in self._fields:
             h, w = self.open.shape
@@ -59,10 +98,10 @@ class Geodesics:
                 near = (np.hypot(cx - key[0], cy - key[1]) <= self.within) & self.open[r0:r1, c0:c1]
                 goals = (ys * w + xs)[near]
             if len(goals) == 0 or self.graph is None:
-                dist = np.full((h, w), np.inf, dtype=np.float32)
+                self._fields[key] = np.full(len(self._where), np.inf, dtype=np.float32)
             else:
-                dist = dijkstra(self.graph, directed=True, indices=goals, min_only=True).reshape(h, w).astype(np.float32)
-            self._fields[key] = dist
+                dist = dijkstra(self.graph, directed=True, indices=goals, min_only=True)
+                self._fields[key] = dist[self._where].astype(np.float32)
             while len(self._fields) > KEEP:
                 del self._fields[next(iter(self._fields))]
         return self._fields[key]
@@ -72,14 +111,16 @@ class Geodesics:
         (0 when it starts there; inf when there is none)."""
         if math.dist(start, target) <= self.within:
             return 0.0
-        dist = self.field(target)
+        dist = self._open_field(target)
         r, c = self._cell(*start)
-        h, w = dist.shape
+        h, w = self.open.shape
         best = math.inf
         for dr in (-1, 0, 1):  # the start's own cell, or the nearest open one beside it
             for dc in (-1, 0, 1):
                 if 0 <= r + dr < h and 0 <= c + dc < w:
-                    best = min(best, float(dist[r + dr, c + dc]) + (math.hypot(dr, dc) * self.cell if dr or dc else 0.0))
+                    at = int(self._slot[(r + dr) * w + c + dc])
+                    here = float(dist[at]) if at >= 0 else math.inf
+                    best = min(best, here + (math.hypot(dr, dc) * self.cell if dr or dc else 0.0))
         return best
 
 
