@@ -56,6 +56,7 @@ def cmd_experiment(args) -> int:
                             cluster=args.cluster, say=lambda line: print(line, file=sys.stderr, flush=True))
     if bar is not None:
         bar.close()
+    geo.clear()  # the true map's ceiling is not needed for the report: free it first
     report = write_report(out)
     print(json.dumps({**status, **report}, indent=2))
     return 1 if status["failed"] else 0

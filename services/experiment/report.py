@@ -16,7 +16,6 @@ import math
 from pathlib import Path
 
 import numpy as np
-from scipy import stats
 
 from .paper import PAPER_GCWORLD, SOURCE
 
@@ -71,6 +70,8 @@ def paired_p(runs: list[dict], key: str) -> float:
     a, b = np.array(pairs).T
     if np.allclose(a, b):
         return 1.0
+    from scipy import stats  # 30 MB of modules: not held by an experiment's main process while it runs
+
     return float(stats.wilcoxon(a, b, zero_method="zsplit").pvalue)
 
 
