@@ -7,9 +7,10 @@ explored once per worker). A worker that dies mid-run has that run retried on an
 `transport="zenoh"` or `rrd`, each run is instead its own `semaforr run` process (five services
 over Zenoh, or a recording), `--jobs` at a time on this machine. This process writes each run's
 JSON to a temporary name and renames it when complete, so an interrupted experiment resumes
-without redoing finished runs (and never mistakes a half-written file for one). Repetition r of a task runs with seed `seed + r` (the
-start heading of the exploration and every tie). As each run finishes, this process marks its
-targets reachable or not and scores it (`services.experiment.spl`) against the true map.
+without redoing finished runs (and never mistakes a half-written file for one). Repetition r of
+a task runs with seed `seed + r` (the start heading of the exploration and every tie). As each
+run finishes, this process marks its targets reachable or not and scores it
+(`services.experiment.spl`) against the true map.
 """
 
 from __future__ import annotations
