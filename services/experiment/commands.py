@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -10,12 +11,19 @@ from services import console
 
 
 def cmd_experiment(args) -> int:
-    """SemaFORR and SemaFORR-A on every task and repetition, `--jobs` runs at a time; resumable."""
+    """SemaFORR and SemaFORR-A on every task and repetition, on a Dask cluster (local: `--jobs`
+    workers; or `--cluster ADDRESS`); resumable."""
+    if args.cluster and (args.transport != "local" or args.rrd):
+        print("semaforr: error: --cluster runs the in-process runs only (not --transport zenoh or --rrd)",
+              file=sys.stderr)
+        return 2
     from services.launch import child_env
 
     from .report import write_report
     from .runner import run_experiment
 
+    if not args.verbose:  # the scheduler's and workers' comings and goings (read when Dask is imported,
+        os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "warning")  # here and in local workers); warnings show
     out = Path(args.out)
     bar = None
     if sys.stderr.isatty():
@@ -35,19 +43,20 @@ def cmd_experiment(args) -> int:
     def score(result: dict) -> None:  # the true map's ceiling, loaded once, when the first run is in
         from worlds import load_world
 
-        from .spl import Geodesics, score_run
+        from .spl import score_run
 
         if not geo:
             cfg = console.config_of(args)
-            geo["g"] = Geodesics(load_world(args.world, cfg.robot.radius_m, cfg.sim.start), cfg.robot.radius_m,
-                                 cfg.navigation.reached_within_m)
+            geo["g"] = console.geodesics(cfg, load_world(args.world, cfg.robot.radius_m, cfg.sim.start))
         score_run(result, geo["g"])
 
     status = run_experiment(args.world, tasks, out, repeats=args.repeats, jobs=args.jobs, seed=args.seed,
                             explore_minutes=args.explore_minutes, extra=console.config_args(args), env=child_env(),
-                            progress=progress, transport=args.transport, rrd=args.rrd, score=score)
+                            progress=progress, transport=args.transport, rrd=args.rrd, score=score,
+                            cluster=args.cluster, say=lambda line: print(line, file=sys.stderr, flush=True))
     if bar is not None:
         bar.close()
+    geo.clear()  # the true map's ceiling is not needed for the report: free it first
     report = write_report(out)
     print(json.dumps({**status, **report}, indent=2))
     return 1 if status["failed"] else 0
@@ -60,6 +69,25 @@ def cmd_report(args) -> int:
     return 0
 
 
+def cmd_bench_score(args) -> int:
+    """Score an experiment's runs again: peak memory, time, and runs whose figures changed."""
+    from worlds import load_world
+
+    from .bench import rescore
+    from .spl import Geodesics
+
+    out = Path(args.out)
+    xp = json.loads((out / "experiment.json").read_text())
+    cfg = console.config_of(args)
+    world = load_world(xp["world"], cfg.robot.radius_m, cfg.sim.start)
+    if args.cache:
+        figures = rescore(out, lambda: console.geodesics(cfg, world))
+    else:
+        figures = rescore(out, lambda: Geodesics(world, cfg.robot.radius_m, cfg.navigation.reached_within_m, 0.02))
+    print(json.dumps({"world": xp["world"], "cache": args.cache, **figures}, indent=2))
+    return 1 if figures["differ"] else 0
+
+
 def add_commands(c) -> None:
     xp = c.command("experiment", cmd_experiment,
                    "SemaFORR and SemaFORR-A on every task and repetition, in parallel; resumable")
@@ -67,7 +95,11 @@ def add_commands(c) -> None:
     xp.add_argument("--tasks", nargs="+", required=True, help="target lists of the world or target files")
     xp.add_argument("--repeats", type=int, default=5)
     xp.add_argument("--explore-minutes", type=float, default=None)
-    xp.add_argument("--jobs", type=int, default=2, help="runs at a time (each its own process)")
+    xp.add_argument("--jobs", type=int, default=2,
+                    help="runs at a time: the worker processes of the local cluster (or the zenoh runs)")
+    xp.add_argument("--cluster", metavar="ADDRESS", default=None,
+                    help="run on the Dask cluster whose scheduler is at ADDRESS (tcp://HOST:8786) instead of a "
+                         "local one of --jobs workers; see README, 'Experiments on a cluster'")
     xp.add_argument("--seed", type=int, default=0, help="repetition r runs with seed + r")
     xp.add_argument("--out", required=True, help="folder for runs/*.json, tables.md and CSV")
     xp.add_argument("--transport", choices=["local", "zenoh"], default="local",
@@ -76,3 +108,7 @@ def add_commands(c) -> None:
 
     rp = c.command("report", cmd_report, "rebuild an experiment's tables from its run files")
     rp.add_argument("out")
+
+    bs = c.bench("score", cmd_bench_score, "score an experiment's runs again: peak memory, time, changed figures")
+    bs.add_argument("out", help="an experiment's folder (experiment.json, runs/)")
+    bs.add_argument("--cache", action="store_true", help="take the body space from the cache (computed once)")
