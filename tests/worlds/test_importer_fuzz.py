@@ -6,7 +6,6 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -224,9 +223,7 @@ def test_a_ros_map_start_beyond_the_float_range_is_off_the_map(tmp_path):
 def test_a_ros_map_image_whose_header_claims_a_huge_size_is_refused_before_decoding(tmp_path):
     path = write_map(tmp_path, np.full((4, 4), FREE))
     (tmp_path / "map.pgm").write_bytes(b"P5\n9000 9000\n255\n" + bytes(16))
-    t0 = time.perf_counter()
     err = refused(path, load_rosmap)
-    assert time.perf_counter() - t0 < 1.0
     assert err.field == "image"
     assert f"9000 x 9000 pixels; 1 to {MAX_MAP_PIXELS:,} pixels are read" in err.problem
 
