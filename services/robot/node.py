@@ -26,7 +26,7 @@ import numpy as np
 import zenoh
 
 from services.recorder import ros2
-from services.simulator.node import HISTORY_PAGE, world_info_of
+from services.simulator.node import history_of, world_info_of
 from shared.config import Config
 from shared.logging import Recording
 from shared.messages import ActRequest, History, HistoryRequest, Pose, ResetRequest, SimReply, View, encode
@@ -265,11 +265,7 @@ class RobotNode(Node):
 
     def _on_history(self, req: HistoryRequest) -> History:
         self._check_run(req.run_id)
-        newest = self.episode[-1].step if self.episode else -1
-        last = newest if req.last_step < 0 else min(req.last_step, newest)
-        first = self.episode[0].step if self.episode else 0
-        page = self.episode[max(0, req.first_step - first):max(0, last - first + 1)][:HISTORY_PAGE]
-        return History(self.keys.run_id, newest, page, episode=self.episode_id)
+        return history_of(self.episode, req, self.keys.run_id, self.episode_id)
 
     def _publish(self, view: View) -> SimReply:
         self._pub.put(encode(view))

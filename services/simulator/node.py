@@ -26,6 +26,17 @@ log = logging.getLogger("semaforr.simulator")
 HISTORY_PAGE = 500  # views per `sim/history` reply (~1.4 MB with 660 beams)
 
 
+def history_of(episode: list, req: HistoryRequest, run_id: str, episode_id) -> History:
+    """One `sim/history` reply: the episode's views from `req.first_step` to `req.last_step`
+    (the newest when negative), at most `HISTORY_PAGE` of them (the simulator and the robot
+    service answer alike)."""
+    newest = episode[-1].step if episode else -1
+    last = newest if req.last_step < 0 else min(req.last_step, newest)
+    first = episode[0].step if episode else 0
+    page = episode[max(0, req.first_step - first):max(0, last - first + 1)][:HISTORY_PAGE]
+    return History(run_id, newest, page, episode=episode_id)
+
+
 def world_info_of(world) -> WorldInfo:
     return WorldInfo(world.name, *map(float, world.bounds))
 
@@ -91,11 +102,7 @@ class SimulatorNode(Node):
     def _on_history(self, req: HistoryRequest) -> History:
         if req.run_id != self.keys.run_id:
             raise ActionRefused(f"run id {req.run_id!r} is not this node's {self.keys.run_id!r}")
-        newest = self.episode[-1].step if self.episode else -1
-        last = newest if req.last_step < 0 else min(req.last_step, newest)
-        first = self.episode[0].step if self.episode else 0
-        page = self.episode[max(0, req.first_step - first):max(0, last - first + 1)][:HISTORY_PAGE]
-        return History(self.keys.run_id, newest, page, episode=self.episode_id)
+        return history_of(self.episode, req, self.keys.run_id, self.episode_id)
 
     # -- output -------------------------------------------------------------------------------
 
