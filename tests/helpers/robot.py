@@ -92,13 +92,31 @@ class RobotRun:
             self._subs.append(s.declare_subscriber(key, self.captured.on_sample))
         self._subs.append(s.liveliness().declare_subscriber("@ros2_lv/**", self.captured.on_token, history=True))
         self.fake = start_fake_robot(self.plan.endpoint, self.mode, self.seed, self.noise, drift=self.drift)
+        # the explorer's first reset waits `robot.stale_wait_s` for the robot's data: start it once
+        # the fake robot publishes, not while its interpreter is still importing
+        keys = robot_keys(self.mode)
+        deadline = time.monotonic() + 60.0
+        while not (self.captured.of(keys[SCAN]) and self.captured.of(keys[ODOM])):
+            if self.fake.poll() is not None or time.monotonic() > deadline:
+                raise RuntimeError(f"the fake robot published no scan and odometry: {self.fake.poll()}")
+            time.sleep(0.05)
         self.system.start_service("explorer")
         return self
 
     def result(self, timeout_s: float = 240.0) -> dict:
         import json
 
-        code = self.system.wait("arbiter", timeout_s)
+        # an explorer that ended early (its one line says why) leaves the arbiter waiting for a
+        # skeleton: say so at once instead of waiting out the timeout
+        deadline = time.monotonic() + timeout_s
+        explorer = self.system.procs["explorer"]
+        while self.system.procs["arbiter"].poll() is None:
+            if explorer.poll() not in (None, 0):
+                raise AssertionError(f"the explorer ended with {explorer.poll()}: {self.system.stop('explorer')}")
+            if time.monotonic() > deadline:
+                raise TimeoutError(f"the arbiter did not finish within {timeout_s:g} s")
+            time.sleep(0.2)
+        code = self.system.wait("arbiter", 1.0)
         assert code == 0, self.system.stop("arbiter")
         return json.loads(self.plan.result.read_text())
 
