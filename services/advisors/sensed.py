@@ -127,36 +127,42 @@ class SensedMap:
     def observe(self, view: View) -> None:
         """Add this view's evidence: a hit in the cell each returned beam ended in, passes in the
         cells it crossed (up to `free_range_m`, stopping short of its end cell). A view already
-        observed (the same step as the last one) changes nothing."""
+        observed (the same step as the last one) changes nothing.
+
+        Only the samples a beam takes are computed (each beam's count by `searchsorted` on the
+        sample distances, then one flat array of them), with the same floating-point operations
+        as the per-beam reference, so the cells are exactly its cells; hits and passes are
+        counted apart (a pass weighs `_weight()`, a multiple of 0.5: its sums are exact)."""
         if view.step == self.last_step:
             return
         self.last_step = view.step
         p, r, ang, hits = self._beams(view)
         hr, hc = self.cell_of(p.x + r[hits] * np.cos(ang[hits]), p.y + r[hits] * np.sin(ang[hits]))
         keep = self.inside(hr, hc)
-        rows, cols, weights = [hr[keep]], [hc[keep]], [np.ones(int(keep.sum()))]
+        hr, hc = hr[keep], hc[keep]
         reach = np.minimum(np.where(hits, r, 0.0), self.free_range)[::self.stride]
         ang = ang[::self.stride]
         step = self.cell * 0.5
         n = int(math.ceil(float(reach.max(initial=0.0)) / step))
+        fr = fc = hr[:0]
         if n:
             t = (np.arange(n) + 0.5) * step
-            inside_beam = t[None, :] < reach[:, None] - step  # stop short of the end cell
-            xs = p.x + t[None, :] * np.cos(ang)[:, None]
-            ys = p.y + t[None, :] * np.sin(ang)[:, None]
-            fr, fc = self.cell_of(xs[inside_beam], ys[inside_beam])
-            keep = self.inside(fr, fc)
-            rows.append(fr[keep])
-            cols.append(fc[keep])
-            weights.append(np.full(int(keep.sum()), -self._weight()))
-        rr, cc, w = np.concatenate(rows), np.concatenate(cols), np.concatenate(weights)
-        if len(rr):
-            r0, r1, c0, c1 = int(rr.min()), int(rr.max()) + 1, int(cc.min()), int(cc.max()) + 1
-            local = (rr - r0) * (c1 - c0) + (cc - c0)
-            size = (r1 - r0) * (c1 - c0)
-            self.hits[r0:r1, c0:c1] += np.bincount(local, weights=w > 0, minlength=size).reshape(r1 - r0, c1 - c0)
-            self.passes[r0:r1, c0:c1] += np.bincount(local, weights=np.where(w < 0, -w, 0.0),
-                                                     minlength=size).reshape(r1 - r0, c1 - c0)
+            counts = np.searchsorted(t, reach - step, side="left")  # samples with t < reach - step
+            total = int(counts.sum())
+            if total:
+                starts = np.cumsum(counts) - counts
+                tk = t[np.arange(total) - np.repeat(starts, counts)]
+                fr, fc = self.cell_of(p.x + tk * np.repeat(np.cos(ang), counts),
+                                      p.y + tk * np.repeat(np.sin(ang), counts))
+                keep = self.inside(fr, fc)
+                fr, fc = fr[keep], fc[keep]
+        rows, cols = np.concatenate([hr, fr]), np.concatenate([hc, fc])
+        if len(rows):
+            r0, r1, c0, c1 = int(rows.min()), int(rows.max()) + 1, int(cols.min()), int(cols.max()) + 1
+            h, w = r1 - r0, c1 - c0
+            local = (rows - r0) * w + (cols - c0)
+            self.hits[r0:r1, c0:c1] += np.bincount(local[:len(hr)], minlength=h * w).reshape(h, w)
+            self.passes[r0:r1, c0:c1] += self._weight() * np.bincount(local[len(hr):], minlength=h * w).reshape(h, w)
             self._believe(r0, r1, c0, c1)
         self.views += 1
 

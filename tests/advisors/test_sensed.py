@@ -39,6 +39,23 @@ def test_the_observe_kernel_marks_exactly_the_cells_of_the_per_beam_reference():
         assert np.array_equal(fast.hit, slow.hit) and np.array_equal(fast.seen, slow.seen)
 
 
+def test_the_observe_kernel_equals_the_reference_on_noisy_views_with_dropouts_and_spurious_beams():
+    from shared.config import load_config, noise_overrides
+
+    noisy = load_config(overrides=noise_overrides("realistic"))
+    world = cluttered_world()
+    sim = Simulator(world, noisy)
+    seen = [dataclasses.replace(sim.reset("t", Pose(*p)), step=k)
+            for k, p in enumerate([(1.5, 1.5, 0.3), (20.0, 15.0, -1.0), (1.5, 2.0, 1.2)])]
+    fast, slow = SensedMap(world.bounds, beam_stride=3), SensedMap(world.bounds, beam_stride=3)
+    for v in seen:
+        fast.observe(v)
+        slow.observe_reference(v)
+    assert (fast.passes % 1.5 == 0).all() and fast.passes.max() > 1.5  # stride 3: a pass weighs 1.5
+    assert np.array_equal(fast.hits, slow.hits) and np.array_equal(fast.passes, slow.passes)
+    assert np.array_equal(fast.hit, slow.hit) and np.array_equal(fast.seen, slow.seen)
+
+
 def test_a_way_to_the_next_room_goes_through_the_doorway():
     m = SensedMap(TWO_ROOMS.bounds)
     for v in views(TWO_ROOMS, [(3.0, 3.0, 0.0), (8.0, 3.0, 0.0)]):
