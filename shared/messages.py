@@ -347,10 +347,17 @@ class AdviseRequest:
         _finite(self.KIND, "regions", self.regions, "<f8")
 
     def waypoint_list(self) -> list[tuple[float, float]]:
-        return xy_list(self.waypoints)
+        """A plan's waypoints come again in every decision's request: the points of the bytes read
+        last are kept (equal bytes, equal points; a fresh list each time, the caller's own)."""
+        if self.waypoints != _WAYPOINTS_LAST[0]:
+            _WAYPOINTS_LAST[:] = [self.waypoints, tuple(xy_list(self.waypoints))]
+        return list(_WAYPOINTS_LAST[1])
 
     def recent_list(self) -> list[tuple[float, float]]:
         return xy_list(self.recent)
+
+
+_WAYPOINTS_LAST: list = [b"", ()]  # the waypoint bytes read last, and their points
 
 
 def xy_bytes(points) -> bytes:

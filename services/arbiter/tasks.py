@@ -134,6 +134,8 @@ class Navigator:
         self.decisions_by_tier: dict[int, int] = {}
         self.last_decision: Decision | None = None
         self.recent_positions = recent_needed(config)  # how many positions each request carries
+        self._waypoints_packed: tuple = (None, b"")  # (plan, its packed waypoints): see _packed_waypoints
+        self._regions_packed: tuple = (None, b"")  # (regions, packed): see _packed_regions
         self.last_credits: list[str] = []  # which advisors the last decision credits (`credits_of`)
         # the spatial model learned in travel beside the skeleton (services.arbiter.learning)
         self.bounds = bounds
@@ -350,10 +352,26 @@ class Navigator:
 
     def _request(self, view: View) -> AdviseRequest:
         recent = self.path[-self.recent_positions:]
-        regions = np.array([[r.x, r.y, r.radius] for r in self.regions], dtype="<f8").reshape(-1, 3)
-        return AdviseRequest(self.run_id, view.step, Point(*self._record.target),
-                             xy_bytes(self.plan.waypoints if self.plan else []),
-                             self.next_waypoint, self._record.actions, xy_bytes(recent), regions.tobytes())
+        return AdviseRequest(self.run_id, view.step, Point(*self._record.target), self._packed_waypoints(),
+                             self.next_waypoint, self._record.actions, xy_bytes(recent), self._packed_regions())
+
+    def _packed_waypoints(self) -> bytes:
+        """The plan's waypoints as a request carries them, packed once per plan: a plan is
+        replaced, never changed in place, so the same plan object packs to the same bytes."""
+        plan, packed = self._waypoints_packed
+        if plan is not self.plan:
+            packed = xy_bytes(self.plan.waypoints if self.plan else [])
+            self._waypoints_packed = (self.plan, packed)
+        return packed
+
+    def _packed_regions(self) -> bytes:
+        """The regions as (x, y, radius) float64 triples, packed once per list of regions (the
+        list is replaced after each target, never changed in place)."""
+        regions, packed = self._regions_packed
+        if regions is not self.regions or len(regions) != len(self.regions):
+            packed = np.array([[r.x, r.y, r.radius] for r in self.regions], dtype="<f8").reshape(-1, 3).tobytes()
+            self._regions_packed = (self.regions, packed)
+        return packed
 
     def _end(self, view: View, reached: bool, reason: str) -> None:
         rec = self._record
