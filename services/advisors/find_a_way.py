@@ -155,16 +155,15 @@ class FindAWay(Rule):
         if field is None:
             return Ruling(reason=f"no way to {what} through what the robot has seen")
         p = s.pose
-        here = float(field.at(p.x, p.y)[0])
         if self._cycling(s):
             self._block_ahead(s, field)
             return Ruling(reason=f"going round in circles on the way to {what}: marked the spot, routing around")
         lengths = np.asarray(s.body.forward_m, dtype=np.float64)
-        best, best_value, best_end = None, here - self.params.gain_m, None
         turns = [a for a in s.actions if a.kind in ("left", "right")]
         headings = [0.0] + [turn_angle(s, a) for a in turns]
         seen = [h for h in headings if in_field(s, h)]
         room = dict(zip(seen, free_toward(s, seen))) if seen else {}
+        ends = []  # (action, rel, xs, ys): where each action would leave the robot
         for a in s.actions:
             if a.kind == "forward":
                 rel, along = 0.0, [min(lengths[a.size], max(0.0, room.get(0.0, 0.0) - s.body.move_margin_m))]
@@ -177,8 +176,15 @@ class FindAWay(Rule):
             if not (along > 1e-3).any():
                 continue
             th = p.theta + rel
-            xs, ys = p.x + along * math.cos(th), p.y + along * math.sin(th)
-            values = field.at(xs, ys) + self.params.turn_cost * abs(rel)
+            ends.append((a, rel, p.x + along * math.cos(th), p.y + along * math.sin(th)))
+        # one look-up in the field for the robot's cell and every end (the same values one at a time)
+        costs = field.at(np.concatenate([[p.x]] + [e[2] for e in ends]), np.concatenate([[p.y]] + [e[3] for e in ends]))
+        here = float(costs[0])
+        best, best_value, best_end = None, here - self.params.gain_m, None
+        at = 1
+        for a, rel, xs, ys in ends:
+            values = costs[at:at + len(xs)] + self.params.turn_cost * abs(rel)
+            at += len(xs)
             k = int(np.argmin(values))
             if values[k] < best_value - 1e-9:
                 best, best_value, best_end = a, float(values[k]), (float(xs[k]), float(ys[k]))
