@@ -138,7 +138,26 @@ def free_distances(view: View, radius: float, directions: np.ndarray, offset: fl
     |y| < R and it lies ahead. Directions with nothing in the way give range_max. With `offset`,
     the disc starts that far to the left of the robot across each direction (right if negative).
     A point behind the centre (along the direction) never stops it.
+
+    Several advisors ask the same question of the same view (straight ahead and each turn's
+    heading, in AvoidObstacles and FindAWay), so the answers to the last view's questions are
+    kept: a question asked again gets a copy of the same computed answer.
     """
+    directions = np.atleast_1d(np.asarray(directions, dtype=np.float64))
+    if _FREE[0] is not view.ranges or _FREE[1] != (view.angle_min, view.angle_increment, view.range_max):
+        _FREE[:] = [view.ranges, (view.angle_min, view.angle_increment, view.range_max), {}]
+    key = (float(radius), float(offset), directions.shape, directions.tobytes())
+    answer = _FREE[2].get(key)
+    if answer is None:
+        answer = _FREE[2][key] = _free_distances(view, radius, directions, offset)
+    return answer.copy()
+
+
+_FREE: list = [None, None, {}]  # the view asked last (ranges, angles), {(radius, offset, directions): distances}
+
+
+def _free_distances(view: View, radius: float, directions: np.ndarray, offset: float = 0.0) -> np.ndarray:
+    """`free_distances` computed: every direction against every hit point."""
     pts = scan_points(view)
     radius = max(0.0, radius - graze_m(view))
     directions = np.atleast_1d(np.asarray(directions, dtype=np.float64))

@@ -94,3 +94,17 @@ def test_noise_at_a_wall_the_body_touches_does_not_block_moving_away_from_it():
         view = sim.reset("r", Pose(5.0, 0.401, np.pi / 2), seed=seed)
         for direction in (0.0, 0.6, -0.6):  # straight off the wall, and 35 degrees either side of that
             assert free_distance(view, 0.4, direction) > 1.5
+
+
+def test_a_question_asked_again_of_the_same_view_gets_the_answer_a_fresh_call_gives():
+    import shared.perception as perception
+
+    world = box_world(10.0, 6.0, extra=[[5.0, 0.0, 5.0, 2.5], [5.0, 3.5, 5.0, 6.0]])
+    view = Simulator(world, Config()).reset("t", Pose(2.0, 3.0, 0.3))
+    ask = np.random.default_rng(3).uniform(-np.pi, np.pi, 40)
+    first = free_distances(view, 0.4, ask)
+    first[:] = -1.0  # the caller's own copy
+    assert np.array_equal(free_distances(view, 0.4, ask), perception._free_distances(view, 0.4, ask))
+    assert np.array_equal(free_distances(view, 0.3, ask, 0.1), perception._free_distances(view, 0.3, ask, 0.1))
+    moved = Simulator(world, Config()).reset("t", Pose(2.0, 2.0, 0.3))
+    assert not np.array_equal(free_distances(moved, 0.4, ask), free_distances(view, 0.4, ask))
