@@ -30,8 +30,18 @@ OUTLIER_M = 0.05  # an exact scan's beam this much shorter than its neighbours' 
 
 
 def running_median(r: np.ndarray, half: int = MEDIAN_HALF) -> np.ndarray:
-    """The median of each value and its `half` neighbours each side (the ends repeated)."""
+    """The median of each value and its `half` neighbours each side (the ends repeated). For five
+    values (half 2) a selection network of minima and maxima over shifted copies, which picks
+    the same element a sort would (no arithmetic: the same floats); else a partition."""
     padded = np.pad(np.asarray(r, dtype=np.float64), half, mode="edge")
+    if half == 2 and not np.isnan(padded).any():
+        n = len(padded) - 4
+        a, b, c, d, e = (padded[k:k + n] for k in range(5))
+        # the median of five is the median of e and the middle two of {a, b, c, d} after dropping
+        # the smallest of the pair minima and the largest of the pair maxima
+        lo = np.maximum(np.minimum(a, b), np.minimum(c, d))
+        hi = np.minimum(np.maximum(a, b), np.maximum(c, d))
+        return np.maximum(np.minimum(lo, hi), np.minimum(np.maximum(lo, hi), e))
     windows = np.lib.stride_tricks.sliding_window_view(padded, 2 * half + 1)
     return np.partition(windows, half, axis=1)[:, half]
 
@@ -122,13 +132,21 @@ def scan_points(view: View, hits_only: bool = True) -> np.ndarray:
     return pts
 
 
+_BEAM_TRIG: dict = {}  # (angle_min, angle_increment, beams) -> (cos, sin) of the beam angles
+
+
 def _scan_points(view: View, hits_only: bool) -> np.ndarray:
     r = robust_ranges(view)
-    a = view.angles()
+    key = (view.angle_min, view.angle_increment, view.beams)
+    if key not in _BEAM_TRIG:  # a laser keeps its beams: the same angles every view
+        a = view.angles()
+        _BEAM_TRIG.clear()
+        _BEAM_TRIG[key] = (np.cos(a), np.sin(a))
+    cos, sin = _BEAM_TRIG[key]
     if hits_only:
         keep = r < view.range_max
-        r, a = r[keep], a[keep]
-    return np.stack([r * np.cos(a), r * np.sin(a)], axis=1)
+        r, cos, sin = r[keep], cos[keep], sin[keep]
+    return np.stack([r * cos, r * sin], axis=1)
 
 
 def free_distances(view: View, radius: float, directions: np.ndarray, offset: float = 0.0) -> np.ndarray:

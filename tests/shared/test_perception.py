@@ -53,6 +53,12 @@ def test_the_running_median_matches_its_per_beam_reference():
     from shared.perception import running_median, running_median_reference
 
     assert np.array_equal(running_median(r), running_median_reference(r))
+    # the selection network against the reference on every window of ties and orders of 0..3
+    import itertools
+
+    for window in itertools.product(range(4), repeat=5):
+        w = np.array(window, dtype=np.float64)
+        assert np.array_equal(running_median(w), running_median_reference(w)), window
 
 
 def test_an_exact_scan_keeps_its_own_ranges():
