@@ -51,7 +51,7 @@ def cmd_up(args) -> int:
         plan.rerun_connect = web.proxy
         console.say(f"watch it live: {web.page}")
     rrd = str(Path(args.rrd).resolve())
-    n_targets = len(read_targets(world, targets))
+    n_targets = len(read_targets(world, targets, cfg.navigation.placeholder_first))
     # this process watches the services' tokens only to start them in order; the explorer leaving
     # when exploration ends is no news to a person (a failed run raises with the service's output)
     logging.getLogger("semaforr.bus").setLevel(logging.ERROR)

@@ -349,6 +349,11 @@ class NavigationConfig:
     actions_per_target: int = doc("V: a target fails if not reached within 750 actions", ge=1, default=750)
     reached_within_m: float = doc("a target counts as reached within this distance (authors' code: 1 m)",
                                   gt=0, default=1.0)
+    placeholder_first: bool = doc("the list's first entry is a placeholder, not a target: never travelled to, "
+                                  "never counted. The authors' lists (target40test-N.conf, in every world of "
+                                  "theirs) begin with `1 1`, the task their code explores under and ends when HLC "
+                                  "ends (Controller::updateState, finishTask once highwayFinished == 1); V's task "
+                                  "is the 40 targets after it. On in the paper profile", default=False)
     # the spatial model learned in travel (IV; the pieces are the authors' code's: services/arbiter/learning.py)
     door_gap_m: float = doc("doors: exits of one region no more than this far apart along its circle are one door "
                             "(ours: about the 0.8 m body of V plus a margin)", gt=0, default=1.0)

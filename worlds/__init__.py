@@ -91,13 +91,22 @@ __all__ = ["Area", "LaserSpec", "StartPose", "World", "WorldError", "load_world"
            "check_start", "read_targets", "DEFAULT_WORLD"]
 
 
-def read_targets(world: World, spec: str) -> list[tuple[float, float]]:
-    """A world's named target list, or a SemaFORR target file (one `x y` per line)."""
+def read_targets(world: World, spec: str, placeholder_first: bool = False) -> list[tuple[float, float]]:
+    """A world's named target list, or a SemaFORR target file (one `x y` per line).
+    `placeholder_first` (`navigation.placeholder_first`): the list's first entry is the authors'
+    exploration placeholder, not a target, and is left out."""
     from .menge import read_targets as read_conf
 
     if spec in world.targets:
-        return list(world.targets[spec])
-    if not Path(spec).exists():
+        targets = list(world.targets[spec])
+    elif not Path(spec).exists():
         names = ", ".join(world.targets) or "none"
         raise WorldError(spec, "<targets>", f"no such file, and not a target list of {world.name} ({names})")
-    return read_conf(Path(spec))
+    else:
+        targets = read_conf(Path(spec))
+    if placeholder_first:
+        if len(targets) < 2:
+            raise WorldError(spec, "<targets>", f"navigation.placeholder_first leaves out the first entry, and the "
+                             f"list has {len(targets)}: no target would remain")
+        targets = targets[1:]
+    return targets

@@ -25,7 +25,7 @@ def cmd_arbiter(args) -> int:
     cfg = console.config_of(args)
     console.client_bus(cfg, args)
     world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
-    targets = read_targets(world, args.targets or next(iter(world.targets), ""))
+    targets = read_targets(world, args.targets or next(iter(world.targets), ""), cfg.navigation.placeholder_first)
     rec = Recording(args.run, rrd_path=kept_path(args.rrd) if args.resume else args.rrd,
                     connect_url=args.rerun_connect or "", batch_views=cfg.log.batch_views)
     rec.walls(world.segments)
@@ -59,7 +59,7 @@ def cmd_run(args) -> int:
 
     cfg = console.config_of(args, ("--explore-minutes", "explorer.minutes", args.explore_minutes))
     world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
-    targets = read_targets(world, args.targets)
+    targets = read_targets(world, args.targets, cfg.navigation.placeholder_first)
     web = console.WebViewer() if args.serve_web else None
     if web is not None:
         console.say(f"watch it live: {web.page}")
@@ -133,7 +133,7 @@ def cmd_bench_decide(args) -> int:
     cfg = console.config_of(args, ("--minutes", "explorer.minutes", args.minutes))
     world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
     spec = args.targets or next(iter(world.targets), "")
-    local = run_task(world, cfg, read_targets(world, spec), seed=args.seed)
+    local = run_task(world, cfg, read_targets(world, spec, cfg.navigation.placeholder_first), seed=args.seed)
     keep = ("targets_total", "targets_reached", "wall_time_s", "decision_ms", "planning_time_s", "trajectory_sha256")
     out = {"world": world.name, "targets": spec, "local": {k: local[k] for k in keep}}
     if args.zenoh:

@@ -64,7 +64,7 @@ def run_one(order: RunOrder) -> dict:
     with _lock:
         setup = _setup(order)
         world, cfg = setup["world"], setup["cfg"]
-        targets = read_targets(world, order.targets)
+        targets = read_targets(world, order.targets, cfg.navigation.placeholder_first)
         explored = None
         if not order.ablation:
             if order.seed not in setup["kept"]:  # a few MB each (GCWorld's sensed map is 2.3 MB)

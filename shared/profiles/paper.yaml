@@ -14,4 +14,6 @@ advisors:
           UnlikelyField, UnlikelyFieldRotation, ConveyLinear, ConveyRotation,
           TrailerLinear, TrailerRotation, LeastAngle, LeastAngleRotation]
 navigation:
+  placeholder_first: true  # V: 40 targets; the authors' lists begin with `1 1`, the task their code explores
+                           # under and drops when HLC ends (see `semaforr config`, navigation.placeholder_first)
   stall_decisions: 0  # no retrace of a stalled target (ours, services/arbiter/stall.py): the authors' GetOut is the rescue

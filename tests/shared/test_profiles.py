@@ -48,3 +48,18 @@ def test_config_prints_the_paper_profile(capsys):
     out = capsys.readouterr().out
     assert "advisors.sensed_map = False" in out
     assert "advisors.tier1.FindAWay" not in out and "advisors.tier1.Victory.class" in out
+
+
+def test_the_paper_profile_leaves_out_the_placeholder_an_authors_target_list_begins_with(tmp_path):
+    from worlds import WorldError, load_world, read_targets
+
+    world = load_world("small-office", 0.4)
+    listed = tmp_path / "target40test-1.conf"
+    listed.write_text("1 1\n4 3\n6 2\n")
+    paper, ours = load_config(profile="paper"), load_config(profile="default")
+    assert read_targets(world, str(listed), paper.navigation.placeholder_first) == [(4.0, 3.0), (6.0, 2.0)]
+    assert read_targets(world, str(listed), ours.navigation.placeholder_first) == [(1.0, 1.0), (4.0, 3.0), (6.0, 2.0)]
+    alone = tmp_path / "one.conf"
+    alone.write_text("1 1\n")
+    with pytest.raises(WorldError, match="placeholder_first leaves out the first entry, and the list has 1"):
+        read_targets(world, str(alone), True)
