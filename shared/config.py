@@ -328,6 +328,11 @@ class AdvisorsConfig:
                                             "code: all 1)", 3, TIER3)
     waypoint_visited_m: float = doc("Enforcer, FindAWay and the arbiter: a waypoint of the plan counts as visited "
                                     "within this distance", gt=0, default=0.75)
+    voters_aim_at: str = doc("what the tier-3 voters take for the target while a plan has unvisited waypoints: "
+                             "'target' (ours: the task's target) or 'waypoint' (the plan's next unvisited one, "
+                             "the subgoal; the authors' code: Task::getX/getY answer the current waypoint "
+                             "while a plan is active, and Greedy, Enter, RegionLeaver... read them)",
+                             choices=("target", "waypoint"), default="target")
     recent_positions: int = doc("each decision's request carries the robot's last this-many positions (Explorer's "
                                 "memory), or more when an advisor looks further back (GetOut's "
                                 "confined_decisions)", ge=1, default=30)

@@ -8,6 +8,8 @@ routes through): `observe` every view, in order, from the first one on.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from shared.config import AdvisorEntry, Config, validate
@@ -47,6 +49,15 @@ def situation_for(req: AdviseRequest, view: View, config: Config, actions: list[
                      waypoints=req.waypoint_list(), next_waypoint=req.next_waypoint,
                      previous=view.action, recent=req.recent_list(), regions=regions,
                      step_in_task=req.step_in_task, sensed=sensed, model=model)
+
+
+def voters_situation(s: Situation, config: Config) -> Situation:
+    """The situation the tier-3 voters comment on: with `advisors.voters_aim_at: waypoint`, the
+    plan's next unvisited waypoint stands for the target while there is one (IV: waypoints are
+    "intermediate subgoals on the way to a target"); tier 1 keeps the task's own target."""
+    if config.advisors.voters_aim_at == "waypoint" and s.next_waypoint < len(s.waypoints):
+        return replace(s, target=tuple(s.waypoints[s.next_waypoint]))
+    return s
 
 
 def build(entry: AdvisorEntry, where: str = "advisor") -> Advisor:
@@ -104,6 +115,7 @@ class Panel:
             vetoed |= set(r.vetoes)
             if r.mandate is not None and r.mandate not in vetoed:
                 return AdviseReply(ok=True, step=view.step, rulings=rulings, comments=[])
+        s = voters_situation(s, self.cfg)
         comments = [CommentMsg(adv.name, np.asarray(adv.comment(s, self.actions), dtype="<f8").tobytes())
                     for adv, _ in self.tier3]
         return AdviseReply(ok=True, step=view.step, rulings=rulings, comments=comments)

@@ -9,6 +9,7 @@
 # win first; the model-based voters read the spatial model learned in travel (shared/spatial.py).
 advisors:
   sensed_map: false
+  voters_aim_at: waypoint  # the authors' voters read Task::getX/getY: the plan's current waypoint while a plan is active
   tier1: [Victory, AvoidObstacles, NotOpposite, BehindYou, Doorway, Enforcer, GetOut]
   tier3: [Greedy, ElbowRoom, BigStep, Explorer, GoAround, RegionLeaver, Enter,
           UnlikelyField, UnlikelyFieldRotation, ConveyLinear, ConveyRotation,
