@@ -289,3 +289,30 @@ def test_get_out_with_a_committed_escape_keeps_heading_for_its_way_out_once_free
     rule.rule(confined)
     assert rule.escape is not None
     assert rule.rule(situation(HALLWAY, 26.0, 1.5, math.pi, step_in_task=0)).mandate is None and rule.escape is None
+
+
+# -- what the voters aim at ---------------------------------------------------------------------
+
+def _greedy_favourite(s):
+    c = comments("Greedy", s)
+    return max(c, key=c.get)
+
+
+def test_with_a_plan_the_paper_profiles_voters_head_for_the_next_waypoint_not_the_target():
+    from services.advisors.panel import voters_situation
+
+    # the target lies straight ahead, the plan's next unvisited waypoint 6 m to the left
+    s = situation(ROOM, 10.0, 10.0, 0.0, target=(18.0, 10.0), waypoints=[(4.0, 4.0), (10.0, 16.0)], next_waypoint=1)
+    ours = apply_overrides(Config(), ["advisors.voters_aim_at=target"])
+    paper = apply_overrides(Config(), ["advisors.voters_aim_at=waypoint"])
+    assert voters_situation(s, ours) is s and _greedy_favourite(s) == F[5]
+    aimed = voters_situation(s, paper)
+    assert aimed.target == (10.0, 16.0) and aimed.view is s.view and aimed.waypoints == s.waypoints
+    assert _greedy_favourite(aimed) == L[3]  # turn 90 degrees to face the waypoint
+
+
+def test_once_every_waypoint_is_visited_the_voters_head_for_the_target_again():
+    from services.advisors.panel import voters_situation
+
+    s = situation(ROOM, 10.0, 10.0, 0.0, target=(18.0, 10.0), waypoints=[(10.0, 16.0)], next_waypoint=1)
+    assert voters_situation(s, apply_overrides(Config(), ["advisors.voters_aim_at=waypoint"])).target == (18.0, 10.0)
