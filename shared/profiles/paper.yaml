@@ -9,9 +9,12 @@
 # win first; the model-based voters read the spatial model learned in travel (shared/spatial.py).
 advisors:
   sensed_map: false
+  voters_aim_at: waypoint  # the authors' voters read Task::getX/getY: the plan's current waypoint while a plan is active
   tier1: [Victory, AvoidObstacles, NotOpposite, BehindYou, Doorway, Enforcer, GetOut]
   tier3: [Greedy, ElbowRoom, BigStep, Explorer, GoAround, RegionLeaver, Enter,
           UnlikelyField, UnlikelyFieldRotation, ConveyLinear, ConveyRotation,
           TrailerLinear, TrailerRotation, LeastAngle, LeastAngleRotation]
 navigation:
+  placeholder_first: true  # V: 40 targets; the authors' lists begin with `1 1`, the task their code explores
+                           # under and drops when HLC ends (see `semaforr config`, navigation.placeholder_first)
   stall_decisions: 0  # no retrace of a stalled target (ours, services/arbiter/stall.py): the authors' GetOut is the rescue
