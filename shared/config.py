@@ -369,6 +369,15 @@ class NavigationConfig:
     progress_cell_m: float = doc("... the cells of that test", gt=0, default=1.0)
     retrace_m: float = doc("a stalled robot walks back along its trail until this far beyond the stalled area "
                            "(twice as far at each further stall of the target)", gt=0, default=3.0)
+    sensed_route: bool = doc("ours: when a target begins, the way through the robot's own sensed map (cells its "
+                             "laser crossed, kept clear of what it hit) replaces the skeleton's plan if it is "
+                             "shorter than the plan with its first and last legs; needs advisors.sensed_map "
+                             "(services/arbiter/shortcut.py)", default=True)
+    sensed_route_spacing_m: float = doc("... the waypoints laid along that way, this far apart", gt=0, default=1.0)
+    sensed_route_unseen_tail_m: float = doc("... that way may cross unseen cells only this near the target", ge=0,
+                                            default=3.0)
+    sensed_route_margin_m: float = doc("... and keeps the body's centre its radius plus this far from every cell the "
+                                       "robot saw occupied", ge=0, default=0.05)
 
 
 @dataclass

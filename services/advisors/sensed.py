@@ -243,7 +243,7 @@ class SensedMap:
         return r0, r1, c0, c1
 
     def cost_to_go(self, start: tuple[float, float], goal: tuple[float, float], within_m: float = 0.5,
-                   whole: bool = False, margin_m: float | None = None):
+                   whole: bool = False, margin_m: float | None = None, clearance_m: float | None = None):
         """The cheapest cost from every cell of a window around `start` and `goal` (`margin_m`
         beyond both, default `window_margin_m`; the whole map with `whole`) to within `within_m` of `goal` (a `CostField`), or None when known
         walls close every way."""
@@ -256,7 +256,7 @@ class SensedMap:
         hit = self.hit[r0:r1, c0:c1] | self.blocked[r0:r1, c0:c1]
         h, w = hit.shape
         clear = ndimage.distance_transform_edt(~hit) * self.cell if hit.any() else np.full(hit.shape, np.inf)
-        passable = clear > self.clearance
+        passable = clear > (self.clearance if clearance_m is None else clearance_m)
         lr, lc = sr - r0, sc - c0
         passable[max(0, lr - 1):lr + 2, max(0, lc - 1):lc + 2] = True  # the robot stands where it stands
         # unseen cells cost more; so do cells near walls, more the nearer (routes keep to the middle)
@@ -289,10 +289,11 @@ class SensedMap:
         return CostField(self, (r0, c0), dist, int(hit.sum()))
 
     def route(self, start: tuple[float, float], goal: tuple[float, float],
-              within_m: float = 0.5) -> list[tuple[float, float]] | None:
+              within_m: float = 0.5, clearance_m: float | None = None) -> list[tuple[float, float]] | None:
         """The cheapest way from `start` to within `within_m` of `goal` (cell centres, start
-        first), following the cost field downhill; None when known walls close every way."""
-        field = self.cost_to_go(start, goal, within_m)
+        first), following the cost field downhill; None when known walls close every way.
+        `clearance_m`: keep the body's centre this far from walls instead of `clearance_m`."""
+        field = self.cost_to_go(start, goal, within_m, clearance_m=clearance_m)
         return None if field is None else field.downhill(start)
 
 

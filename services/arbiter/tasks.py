@@ -40,6 +40,7 @@ from shared.messages import Action, AdviseReply, AdviseRequest, Point, SkeletonU
 from shared.spatial import SpatialModel, Trail
 
 from .learning import TargetPath, clean_trail, learn_model, merge_regions
+from .shortcut import sensed_plan
 from .stall import ProgressWatch, retrace_waypoints
 
 
@@ -220,7 +221,7 @@ class Navigator:
         self.planner.update(self.skeleton_update())
         p = view.pose
         t1 = time.perf_counter()
-        self.plan = plan if planned else self.planner.plan((p.x, p.y), target)
+        self.plan = plan if planned else self._shortcut((p.x, p.y), target, self.planner.plan((p.x, p.y), target))
         self.update_s.append(t1 - t0)
         self.plan_s.append(time.perf_counter() - t1)
         self.next_waypoint = 0
@@ -231,6 +232,16 @@ class Navigator:
             self._record.waypoints = [(float(x), float(y)) for x, y in self.plan.waypoints]
         self._record.heading = float(p.theta)
         return self.plan
+
+    def _shortcut(self, start: tuple[float, float], target: tuple[float, float], plan: Plan | None) -> Plan | None:
+        """The sensed map's way instead of the plan when it is shorter (`services.arbiter.shortcut`)."""
+        nav = self.cfg.navigation
+        if self.sensed is None or not nav.sensed_route:
+            return plan
+        way = sensed_plan(self.sensed, start, tuple(map(float, target)), plan, nav.reached_within_m,
+                          nav.sensed_route_spacing_m, nav.sensed_route_unseen_tail_m,
+                          self.cfg.robot.radius_m + nav.sensed_route_margin_m, self.skeleton.version)
+        return plan if way is None else way
 
     def resume(self, target: tuple[float, float], began: View, since: list[View], plan: Plan | None = None,
                planned: bool = False, tiers: dict[int, int] | None = None,

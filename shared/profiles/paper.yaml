@@ -15,3 +15,4 @@ advisors:
           TrailerLinear, TrailerRotation, LeastAngle, LeastAngleRotation]
 navigation:
   stall_decisions: 0  # no retrace of a stalled target (ours, services/arbiter/stall.py): the authors' GetOut is the rescue
+  sensed_route: false  # no way through a sensed map (ours, services/arbiter/shortcut.py): the paper plans on the skeleton
