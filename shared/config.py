@@ -372,7 +372,8 @@ class NavigationConfig:
     sensed_route: bool = doc("ours: when a target begins, the way through the robot's own sensed map (cells its "
                              "laser crossed, kept clear of what it hit) replaces the skeleton's plan if it is "
                              "shorter than the plan with its first and last legs; needs advisors.sensed_map "
-                             "(services/arbiter/shortcut.py)", default=True)
+                             "(services/arbiter/shortcut.py). Off: on GCWorld (5 + 5 runs, docs/RESULTS.md) it "
+                             "replaced 2-5 plans of 40 and left SPL where it was (0.76)", default=False)
     sensed_route_spacing_m: float = doc("... the waypoints laid along that way, this far apart", gt=0, default=1.0)
     sensed_route_unseen_tail_m: float = doc("... that way may cross unseen cells only this near the target", ge=0,
                                             default=3.0)

@@ -80,6 +80,8 @@ def test_waypoints_along_a_way_lie_a_spacing_apart_and_end_at_its_end():
     assert np.isinf(plan_length(None, (0.0, 0.0), (1.0, 1.0)))
 
 
-def test_the_paper_profile_plans_on_the_skeleton_alone():
+def test_the_paper_profile_and_the_default_plan_on_the_skeleton_alone():
+    # opt-in (--set navigation.sensed_route=true): measured no gain on GCWorld (docs/RESULTS.md)
     assert load_config(profile="paper").navigation.sensed_route is False
-    assert load_config().navigation.sensed_route is True
+    assert load_config().navigation.sensed_route is False
+    assert load_config(overrides=["navigation.sensed_route=true"]).navigation.sensed_route is True
