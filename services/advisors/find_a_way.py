@@ -69,6 +69,9 @@ class FindAWay(Rule):
                                ge=1, default=100)
         big_field_cells: int = doc("a field of this many cells is a big one", ge=1, default=150_000)
         ahead_check_m: float = doc("how far down the way newly seen walls are looked for", ge=0, default=3.0)
+        commit_heading_rad: float = doc("after its turn was taken, the robot goes on along it when its heading is "
+                                        "within this of the one turned to (turn noise: 3 stds of 0.03 rad)",
+                                        ge=0, le=math.pi, default=0.1)
 
     def __init__(self, params=None):
         super().__init__(params)
@@ -77,7 +80,7 @@ class FindAWay(Rule):
         self.planned_step = -(10 ** 9)
         self.stale = True
         self.whole_at: dict[tuple[float, float], int] = {}  # when each goal was last looked for everywhere
-        self.intent: tuple[int, float] | None = None  # (step, heading) a turn was mandated for
+        self.intent: tuple[int, float, object] | None = None  # (step, heading, turn) a turn was mandated for
         self.poses: dict[tuple[int, int, int], int] = {}  # how often each pose recurred (cycles)
         self.history: list[tuple[int, int, int]] = []
         self.blocks = 0  # the sensed map's count of marked spots when the field was made
@@ -182,8 +185,12 @@ class FindAWay(Rule):
             k = int(np.argmin(values))
             if values[k] < best_value - 1e-9:
                 best, best_value, best_end = a, float(values[k]), (float(xs[k]), float(ys[k]))
-        committed = self.intent is not None and self.intent[0] == s.view.step - 1 \
-            and abs(bearing(0.0, 0.0, p.theta, (math.cos(self.intent[1]), math.sin(self.intent[1])))) < 1e-6
+        # the turn it mandated was taken (an exact turn lands on the heading to the last bit; a
+        # noisy one near it: without the tolerance, every turn under turn noise was followed by
+        # 5-degree corrections chasing the noise, 761 of them in a GCWorld run)
+        committed = self.intent is not None and self.intent[0] == s.view.step - 1 and s.previous == self.intent[2] \
+            and abs(bearing(0.0, 0.0, p.theta, (math.cos(self.intent[1]), math.sin(self.intent[1])))) \
+            <= self.params.commit_heading_rad
         self.intent = None
         if committed and (best is None or best.kind != "forward"):
             # the last decision turned to go this way: go, if the view lets the body gain at all
@@ -196,7 +203,7 @@ class FindAWay(Rule):
                 return Ruling(mandate=a, reason=f"way to {what}: on along the turn, {here:.1f} -> {value:.1f} to go")
         if best is not None:
             if best.kind in ("left", "right"):
-                self.intent = (s.view.step, p.theta + turn_angle(s, best))
+                self.intent = (s.view.step, p.theta + turn_angle(s, best), best)
             return Ruling(mandate=best, reason=f"way to {what}: {here:.1f} -> {best_value:.1f} to go, "
                                                 f"via ({best_end[0]:.1f}, {best_end[1]:.1f})")
         # nothing gains: the way is too tight for the body just ahead, or lies behind the robot
