@@ -145,6 +145,11 @@ class Unwedge(Rule):
                 if move is not None:
                     self.facing_out = out
                     return move
+                # facing the way it came and no move fits: that way is shut from here, as if
+                # the move had collided. Else it turns toward the room it sees, and at the next
+                # decision back toward where it came from, and so on (GCWorld under noise: at a
+                # door's jamb, 100-160 such turn pairs a run)
+                self.no_way_out.add(out)
             else:
                 turn = min(turns, key=lambda a: abs(wrap_angle(b - turn_angle(s, a))))
                 return Ruling(mandate=turn, reason=f"wedged: turn {math.degrees(b):+.0f} deg toward where it came from")
