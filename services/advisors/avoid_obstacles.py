@@ -18,7 +18,10 @@ the body into it again. Under range noise the moves are read with the body less 
 (`shared.perception.graze_m`), so a wall the body touches reads 3 cm away: without the memory,
 the robot tried again and again at nearly the heading that had just collided (GCWorld,
 `--noise realistic`: 539 of 833 forward moves a run that collided in place came within 3 cm
-and 30 decisions of another, at a median 0.03 rad from its heading).
+and 30 decisions of another, at a median 0.03 rad from its heading; 769 of the 833 stopped
+against a jamb's corner 71-86 degrees off the heading, a point the graze-narrowed body passes
+beside). An exact view has no graze and its free runs see the contact, so it keeps no memory:
+noise-free runs are as they were.
 """
 
 from __future__ import annotations
@@ -30,7 +33,7 @@ import numpy as np
 
 from shared.geometry import wrap_angle
 from shared.params import doc
-from shared.perception import scan_points
+from shared.perception import graze_m, scan_points
 
 from .base import Rule, Ruling, Situation
 from .registry import register
@@ -80,7 +83,8 @@ class AvoidObstacles(Rule):
     def _remember(self, s: Situation, stuck: bool) -> None:
         p, last = s.pose, self.last
         self.last = (s.view.step, p.theta)
-        if stuck and last is not None and last[0] == s.view.step - 1 and self.params.contacts_kept > 0:
+        if (stuck and last is not None and last[0] == s.view.step - 1 and self.params.contacts_kept > 0
+                and graze_m(s.view) > 0.0):
             self.contacts.append((p.x, p.y, self._contact(s, last[1])))
             del self.contacts[:-self.params.contacts_kept]
 
@@ -97,7 +101,7 @@ class AvoidObstacles(Rule):
         if stuck:
             vetoes |= {a for a in s.actions if a.kind == "forward" and a.size >= prev.size}
         self._remember(s, stuck)
-        if self.contacts and self._against_contact(s):
+        if self.contacts and graze_m(s.view) > 0.0 and self._against_contact(s):
             vetoes |= {a for a in s.actions if a.kind == "forward"}
         turns = [a for a in s.actions if a.kind in ("left", "right") and in_field(s, turn_angle(s, a))]
         if turns:

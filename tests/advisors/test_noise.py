@@ -193,19 +193,22 @@ def test_a_forward_move_that_collided_on_a_jamb_corner_under_range_noise_is_not_
 
 
 def test_a_wedged_robot_facing_a_way_out_with_no_room_turns_toward_room_and_does_not_turn_back():
-    # pressed against a room's end wall, facing the way it came (a position 0.5 m beyond the
-    # wall, as a noisy jamb's corner may leave it): no move fits that way, so it turns toward
-    # room, and at the next decision it moves into it instead of turning back to the way out
+    # pressed against a room's end wall under range noise, facing the way it came (a position
+    # 0.5 m beyond the wall, as a noisy jamb's corner may leave it): no move fits that way, so it
+    # turns toward room, and at the next decision it moves into it instead of turning back
+    rng = np.random.default_rng(3)
     room = box_world(10.0, 10.0)
     x = 10.0 - CFG.robot.radius_m - 0.01
     came = [(x + 0.5, 5.0)] + [(x, 5.0)] * 10
     unwedge = advisor_class("Unwedge")()
-    first = situation_of(view_with(room, (x, 5.0, 0.0), step=30), (1.0, 5.0), CFG, recent=came, step_in_task=20)
-    turn = unwedge.rule(first).mandate
-    assert turn is not None and turn.kind in ("left", "right") and "room" in unwedge.rule(first).reason
+    first = situation_of(view_with(room, (x, 5.0, 0.0), noisy(rng), step=30), (1.0, 5.0), CFG, recent=came,
+                         step_in_task=20)
+    ruling = unwedge.rule(first)
+    assert ruling.mandate is not None and ruling.mandate.kind in ("left", "right") and "room" in ruling.reason
+    turn = ruling.mandate
     heading = (1.0 if turn.kind == "left" else -1.0) * CFG.actions.rotate_rad[turn.size]
-    after = situation_of(view_with(room, (x, 5.0, heading), step=31), (1.0, 5.0), CFG, recent=came + [(x, 5.0)],
-                         step_in_task=21, previous=turn)
+    after = situation_of(view_with(room, (x, 5.0, heading), noisy(rng), step=31), (1.0, 5.0), CFG,
+                         recent=came + [(x, 5.0)], step_in_task=21, previous=turn)
     ruling = unwedge.rule(after)
     assert ruling.mandate is not None and ruling.mandate.kind == "forward", ruling.reason
 
