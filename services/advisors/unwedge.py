@@ -30,7 +30,6 @@ import numpy as np
 
 from shared.geometry import wrap_angle
 from shared.params import doc
-from shared.perception import graze_m
 
 from .base import Rule, Ruling, Situation
 from .registry import register
@@ -146,13 +145,6 @@ class Unwedge(Rule):
                 if move is not None:
                     self.facing_out = out
                     return move
-                # facing the way it came and no move fits: under noise that way is shut from
-                # here, as if the move had collided. Else it turns toward the room it sees, and
-                # at the next decision back toward where it came from, and so on (GCWorld,
-                # `--noise realistic`: at door jambs, 100-160 such turn pairs a run). Exact
-                # views keep the old rule (noise-free runs are unchanged).
-                if graze_m(s.view) > 0.0:
-                    self.no_way_out.add(out)
             else:
                 turn = min(turns, key=lambda a: abs(wrap_angle(b - turn_angle(s, a))))
                 return Ruling(mandate=turn, reason=f"wedged: turn {math.degrees(b):+.0f} deg toward where it came from")

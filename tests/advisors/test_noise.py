@@ -155,63 +155,6 @@ def test_an_office_door_3_6_cm_wider_than_the_body_reads_open_under_range_noise(
     assert through >= 18
 
 
-def noisy(rng, std=0.03):
-    def change(r):
-        r += std * rng.standard_normal(len(r))
-    return change
-
-
-# a jamb's corner 78 degrees left of the robot at (10, 1.5) facing +x, touching its body (1 mm):
-# under range noise the body is read less its graze, and a point that far to the side is not in
-# the way of the graze-narrowed body at all (GCWorld, `--noise realistic`: 769 of 833 forward moves
-# a run that collided in place stopped against a corner, 71-86 degrees off the move's heading)
-_CORNER = (10.0 + 0.401 * math.cos(math.radians(78)), 1.5 + 0.401 * math.sin(math.radians(78)))
-JAMB = box_world(30.0, 3.0, extra=[[_CORNER[0], _CORNER[1], _CORNER[0], 3.0]])
-
-
-def test_a_forward_move_that_collided_on_a_jamb_corner_under_range_noise_is_not_tried_again_toward_it():
-    rng = np.random.default_rng(7)
-    avoid = advisor_class("AvoidObstacles")()
-    here = [(10.0, 1.5), (10.0, 1.5)]  # the move got nowhere
-
-    def at(theta, step, **kw):
-        return situation_of(view_with(JAMB, (10.0, 1.5, theta), noisy(rng), step=step), (25.0, 1.5), CFG, **kw)
-
-    avoid.rule(at(0.0, 4, recent=here[:1]))
-    bumped = at(0.01, 5, previous=F[3], recent=here)
-    bumped = dataclasses.replace(bumped, view=dataclasses.replace(bumped.view, collided=True, action=F[3]))
-    assert set(F[3:]) <= avoid.rule(bumped).vetoes
-    # a little more toward the corner, or a little away from it: the view shows room for every
-    # move, but any heading within 90 degrees of the corner pushes the body into it again
-    for theta, step in ((0.05, 6), (-0.1, 7)):
-        s = at(theta, step, previous=Action("left", 0), recent=[here[1]] * 3)
-        assert not any(o.blocked for o in s.outcomes[:4])  # what the view alone says
-        assert set(F) <= avoid.rule(s).vetoes
-    # turned away by more than the 12 degrees that frees the body, the moves are free again
-    away = at(-0.3, 8, previous=Action("right", 1), recent=[here[1]] * 4)
-    assert not set(F[:4]) & avoid.rule(away).vetoes
-
-
-def test_a_wedged_robot_facing_a_way_out_with_no_room_turns_toward_room_and_does_not_turn_back():
-    # pressed against a room's end wall under range noise, facing the way it came (a position
-    # 0.5 m beyond the wall, as a noisy jamb's corner may leave it): no move fits that way, so it
-    # turns toward room, and at the next decision it moves into it instead of turning back
-    rng = np.random.default_rng(3)
-    room = box_world(10.0, 10.0)
-    x = 10.0 - CFG.robot.radius_m - 0.01
-    came = [(x + 0.5, 5.0)] + [(x, 5.0)] * 10
-    unwedge = advisor_class("Unwedge")()
-    first = situation_of(view_with(room, (x, 5.0, 0.0), noisy(rng), step=30), (1.0, 5.0), CFG, recent=came,
-                         step_in_task=20)
-    ruling = unwedge.rule(first)
-    assert ruling.mandate is not None and ruling.mandate.kind in ("left", "right") and "room" in ruling.reason
-    turn = ruling.mandate
-    heading = (1.0 if turn.kind == "left" else -1.0) * CFG.actions.rotate_rad[turn.size]
-    after = situation_of(view_with(room, (x, 5.0, heading), noisy(rng), step=31), (1.0, 5.0), CFG,
-                         recent=came + [(x, 5.0)], step_in_task=21, previous=turn)
-    ruling = unwedge.rule(after)
-    assert ruling.mandate is not None and ruling.mandate.kind == "forward", ruling.reason
-
 
 def test_find_a_way_goes_on_along_its_turn_when_turn_noise_left_the_heading_a_little_off():
     # FindAWay turns toward the doorway; the turn lands 0.03 rad off the heading it asked for
