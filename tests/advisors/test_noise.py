@@ -155,7 +155,6 @@ def test_an_office_door_3_6_cm_wider_than_the_body_reads_open_under_range_noise(
     assert through >= 18
 
 
-
 def test_find_a_way_goes_on_along_its_turn_when_turn_noise_left_the_heading_a_little_off():
     # FindAWay turns toward the doorway; the turn lands 0.03 rad off the heading it asked for
     # (turn noise): the next decision goes on along it, not a 5-degree correction
