@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from shared.messages import Action
 from shared.params import doc
 
 from .base import Rule, Ruling, Situation
@@ -80,7 +81,7 @@ class FindAWay(Rule):
         self.planned_step = -(10 ** 9)
         self.stale = True
         self.whole_at: dict[tuple[float, float], int] = {}  # when each goal was last looked for everywhere
-        self.intent: tuple[int, float, object] | None = None  # (step, heading, turn) a turn was mandated for
+        self.intent: tuple[int, float, Action] | None = None  # (step, heading, turn) a turn was mandated for
         self.poses: dict[tuple[int, int, int], int] = {}  # how often each pose recurred (cycles)
         self.history: list[tuple[int, int, int]] = []
         self.blocks = 0  # the sensed map's count of marked spots when the field was made
