@@ -1,6 +1,7 @@
 """The advisors under a real laser's faults: range noise at a doorway barely wider than the
 body, a lone spurious short beam ahead, a sector of dropouts in front of a wall."""
 
+import copy
 import dataclasses
 import math
 
@@ -152,3 +153,25 @@ def test_an_office_door_3_6_cm_wider_than_the_body_reads_open_under_range_noise(
         through += free_distance(view, CFG.robot.radius_m) > 2.0
         view = sim.act(view.step, Action("pause", 0))
     assert through >= 18
+
+
+def test_find_a_way_goes_on_along_its_turn_when_turn_noise_left_the_heading_a_little_off():
+    # FindAWay turns toward the doorway; the turn lands 0.03 rad off the heading it asked for
+    # (turn noise): the next decision goes on along it, not a 5-degree correction
+    world = box_world(20.0, 6.0, extra=[[10.0, 0.0, 10.0, 2.4], [10.0, 3.6, 10.0, 6.0]])
+    m = SensedMap(world.bounds)
+    sim = Simulator(world, CFG)
+    view = sim.reset("t", Pose(7.0, 1.0, 0.0))
+    m.observe(view)
+    way = advisor_class("FindAWay")()
+    s = situation_of(view, (15.0, 1.0), CFG, sensed=m)
+    turn = way.rule(s).mandate
+    assert turn is not None and turn.kind == "left"
+    for off in (-0.03, 0.03):
+        w = copy.deepcopy(way)
+        heading = CFG.actions.rotate_rad[turn.size] + off
+        turned = dataclasses.replace(Simulator(world, CFG).reset("t", Pose(7.0, 1.0, heading)), step=view.step + 1)
+        m2 = copy.deepcopy(m)
+        m2.observe(turned)
+        ruling = w.rule(situation_of(turned, (15.0, 1.0), CFG, sensed=m2, previous=turn))
+        assert ruling.mandate is not None and ruling.mandate.kind == "forward", ruling.reason
