@@ -23,10 +23,7 @@ import numpy as np
 
 from services.planner.core import Plan
 
-
-def route_length(points) -> float:
-    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
-    return float(np.hypot(*np.diff(p, axis=0).T).sum()) if len(p) > 1 else 0.0
+from .following import path_length
 
 
 def plan_length(plan: Plan | None, start: tuple[float, float], target: tuple[float, float]) -> float:
@@ -34,7 +31,7 @@ def plan_length(plan: Plan | None, start: tuple[float, float], target: tuple[flo
     if plan is None or not plan.waypoints:
         return math.inf
     wps = plan.waypoints
-    return math.dist(start, wps[0]) + route_length(wps) + math.dist(wps[-1], target)
+    return math.dist(start, wps[0]) + path_length(wps) + math.dist(wps[-1], target)
 
 
 def spaced(points: list[tuple[float, float]], spacing_m: float) -> list[tuple[float, float]]:
@@ -67,7 +64,7 @@ def sensed_plan(sensed, start: tuple[float, float], target: tuple[float, float],
     tail = np.hypot(pts[:, 0] - target[0], pts[:, 1] - target[1]) <= unseen_tail_m
     if bool((unseen & ~tail).any()):
         return None
-    length = route_length(route)
+    length = path_length(route)
     if length >= plan_length(plan, start, target):
         return None
     return Plan(spaced(route, spacing_m), [], "sensed", "sensed", length, version)
