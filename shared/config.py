@@ -223,6 +223,22 @@ class ExplorerConfig:
                                 ge=1, default=400)
     travel_patience: int = doc("III-C: travel gives up after this many decisions (turns included) without getting "
                                "0.5 m closer", ge=1, default=60)
+    blocked_start_m: float = doc("ours: a passage blocked (III-B: no clear step) before it has run this far was "
+                                 "not explored: its stretch is forgotten, so the hallway can be listed from its "
+                                 "other end (0 = off: it counts as explored, and hides that end)", ge=0, default=2.0)
+    blocked_within_m: float = doc("ours: ... and no stretch that starts within this distance of where it began is "
+                                  "listed again", ge=0, default=1.5)
+    travel_setback_cells: float = doc("ours: when a trip along the passage network gives up, the network edges "
+                                      "where it stopped (and those beside them, the same way) cost this many cells "
+                                      "more, so later trips go round a gap the body could not pass (0 = off: BFS "
+                                      "every time, as III-C says)", ge=0, default=25.0)
+    travel_retries: int = doc("ours: a candidate whose start a trip did not reach, because the trip gave up "
+                              "where the network is now charged, goes back on the end of the list this many "
+                              "times (0 = set aside at once, as III-C does)", ge=0, default=1)
+    travel_retrace: bool = doc("ours: a trip that starts off the passage network first retraces the robot's own "
+                               "path back onto it (not to the nearest network cell, which may be behind a wall), "
+                               "and a trip along the network that gave up does not then head straight for its "
+                               "goal (that greedy approach is how the robot ends up in rooms)", default=True)
     last_attempts: int = doc("III-C: when the list empties, trips to the farthest labelled cell to look again",
                              ge=0, default=1)
     # III-C: the skeleton

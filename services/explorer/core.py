@@ -95,6 +95,7 @@ class HLCExplorer:
         self.set_aside_in_rooms: list[Candidate] = []  # qualified stretches seen from those views
         # III-C's last attempts: where each went, when it began, and how many candidates its look found
         self.last_attempts: list[dict] = []
+        self.blocked_starts: list[tuple[float, float]] = []  # where a passage was blocked at once (ours)
         self.ended_by = ""
         self.current_passage = 0
         self._passage_heading = 0.0
@@ -262,7 +263,12 @@ class HLCExplorer:
             return "not longer than wide"
         if any(self._redundant(s, t) for t in self.considered):
             return "similar to a listed or considered candidate"
-        return self._uncovered(s)
+        return self._blocked_here(s) or self._uncovered(s)
+
+    def _blocked_here(self, s: Stretch) -> str:
+        if any(math.dist(s.start, b) <= self.x.blocked_within_m for b in self.blocked_starts):
+            return "starts where a passage was blocked at once"
+        return ""
 
     def _uncovered(self, s: Stretch) -> str:
         labels = [self.grid.label_at(*pt) for pt in s.points()]
@@ -286,7 +292,8 @@ class HLCExplorer:
 
     def _still_worth_it(self, c: Candidate) -> bool:
         """III-C: uncovered in the passage grid and dissimilar from every explored candidate."""
-        return not self._uncovered(c.stretch) and not any(self._redundant(c.stretch, t) for t in self.explored)
+        return not self._uncovered(c.stretch) and not self._blocked_here(c.stretch) and \
+            not any(self._redundant(c.stretch, t) for t in self.explored)
 
     def _redundant(self, s: Stretch, t: Stretch) -> bool:
         """III-A's similarity, except (ours, `explorer.longer_not_similar`) that a stretch reaching
@@ -353,11 +360,19 @@ class HLCExplorer:
                 attempt["candidates_found"] = len(self.candidates)
                 continue
             attempts = 0
+            setbacks = self.network.setbacks
             arrived = yield from self._travel_through_network(cand.stretch.start)
             if not arrived:
                 # pursued from elsewhere it would label some other place with this passage
-                self.events.append(f"candidate set aside: its start ({cand.stretch.start[0]:.1f}, "
-                                   f"{cand.stretch.start[1]:.1f}) was not reached")
+                where = f"({cand.stretch.start[0]:.1f}, {cand.stretch.start[1]:.1f})"
+                if self.network.setbacks > setbacks and cand.retries < self.x.travel_retries:
+                    # the trip gave up where the network has now been charged: once the rest of the
+                    # list is done, the way there may go round
+                    self.candidates.append(dataclasses.replace(cand, front=False, retries=cand.retries + 1))
+                    self.events.append(f"candidate put back at the end of the list: its start {where} "
+                                       "was not reached, the way there is charged")
+                else:
+                    self.events.append(f"candidate set aside: its start {where} was not reached")
                 continue
             ex, ey = cand.stretch.end
             p = self._view.pose
@@ -554,6 +569,16 @@ class HLCExplorer:
         record.ended_by = why
         self.events.append(f"passage {record.number} ends ({why}) after {record.length_m:.1f} m, "
                            f"{len(record.steps)} decisions")
+        if why == "blocked" and record.length_m < self.x.blocked_start_m:
+            # not explored: the way in was too narrow from here. Forget the stretch, so the hallway
+            # can be listed from its other end, but list nothing again that starts here
+            st = record.candidate.stretch
+            self.explored = [t for t in self.explored if t is not st]
+            self.considered = [t for t in self.considered if t is not st]
+            self.blocked_starts.append(st.start)
+            self.events.append(f"passage {record.number} was blocked at its start: its stretch is forgotten, "
+                               f"nothing starting within {self.x.blocked_within_m:g} m of "
+                               f"({st.start[0]:.1f}, {st.start[1]:.1f}) is listed again")
         mine = [d for d in self.points if d.passage == record.number]
         pts = np.array([[d.x, d.y, d.clearance] for d in mine])
         self.current_passage = 0
@@ -588,14 +613,57 @@ class HLCExplorer:
         Returns whether the robot got there."""
         p = self._view.pose
         if math.hypot(goal[0] - p.x, goal[1] - p.y) > self.x.near_start_m and len(self.network.graph):
-            a = self._nearest_vertex(self.grid.cell_of(p.x, p.y))
+            back = self._way_back() if self.x.travel_retrace else []
+            a = self._nearest_vertex(self.grid.cell_of(*back[-1]) if back else self.grid.cell_of(p.x, p.y))
             b = self._nearest_vertex(self.grid.cell_of(*goal))
             cells = self.network.path(a, b) or []
-            waypoints = self._waypoints(cells)
-            yield from self._goto(waypoints)
+            how = yield from self._goto(back + self._waypoints(cells))
+            if how == "no progress":
+                self._set_back(cells)
+                if self.x.travel_retrace:
+                    return False
         yield from self._goto([goal], within=self.x.start_within_m)
         p = self._view.pose
         return math.hypot(goal[0] - p.x, goal[1] - p.y) <= self.x.near_start_m
+
+    def _way_back(self) -> list[tuple[float, float]]:
+        """Off the passage network (a detour took the robot through a door): the robot's own path
+        back to the last place it stood on a network cell, newest first, a point every 0.5 m or
+        so. Empty when the robot stands on the network, or never did."""
+        graph = self.network.graph
+        if self.grid.cell_of(*self.path[-1]) in graph:
+            return []
+        out: list[tuple[float, float]] = []
+        for q in reversed(self.path[:-1]):
+            if not out or math.dist(out[-1], q) >= 0.5:
+                out.append(q)
+            if self.grid.cell_of(*q) in graph:
+                if out[-1] != q:
+                    out.append(q)
+                return out
+        return []
+
+    def _set_back(self, cells: list[tuple[int, int]]) -> None:
+        """A trip along `cells` gave up: charge the path's edges next to where the robot stopped,
+        and the network's edges beside them running the same way (a gap spans cells side by side)."""
+        if self.x.travel_setback_cells <= 0 or len(cells) < 2:
+            return
+        p = self._view.pose
+        centres = np.array([self.grid.centre(c) for c in cells])
+        k = int(np.argmin(np.hypot(centres[:, 0] - p.x, centres[:, 1] - p.y)))
+        on_path = [(cells[m], cells[m + 1]) for m in range(max(k - 1, 0), min(k + 2, len(cells) - 1))]
+        charged = set()
+        for u, v in on_path:
+            step = (v[0] - u[0], v[1] - u[1])
+            mid = ((u[0] + v[0]) / 2, (u[1] + v[1]) / 2)
+            for a in ((u[0] + di, u[1] + dj) for di in (-1, 0, 1) for dj in (-1, 0, 1)):
+                for b in ((a[0] + step[0], a[1] + step[1]), (a[0] - step[0], a[1] - step[1])):
+                    near = math.hypot((a[0] + b[0]) / 2 - mid[0], (a[1] + b[1]) / 2 - mid[1]) <= 1.0
+                    if near and self.network.graph.has_edge(a, b):
+                        charged.add((min(a, b), max(a, b)))
+        self.network.charge(sorted(charged), self.x.travel_setback_cells)
+        self.events.append(f"travel set back: {len(charged)} network edges near ({p.x:.1f}, {p.y:.1f}) "
+                           f"cost {self.x.travel_setback_cells:g} cells more")
 
     def _waypoints(self, cells: list[tuple[int, int]]) -> list[tuple[float, float]]:
         if not cells:
@@ -612,7 +680,8 @@ class HLCExplorer:
         return out
 
     def _goto(self, waypoints: list[tuple[float, float]], within: float | None = None) -> Plan:
-        """Follow waypoints, heading each time for the farthest one the view shows a clear way to."""
+        """Follow waypoints, heading each time for the farthest one the view shows a clear way to.
+        Returns how it ended: "arrived", "no progress" or "budget"."""
         self.phase = "travel"
         within = self.x.waypoint_within_m if within is None else within
         last_within = within if len(waypoints) == 1 else self.x.start_within_m
@@ -629,7 +698,7 @@ class HLCExplorer:
             while i < n and reached(i):
                 i += 1
             if i >= n:
-                return
+                return "arrived"
             while j > i and reached(j):
                 i = j  # passed a later waypoint: skip everything before it
             j = max(j, i, self._lookahead(waypoints, i))  # only ever moves on: no dithering
@@ -645,15 +714,21 @@ class HLCExplorer:
                 since += 1
                 if since > self.x.travel_patience:
                     self.events.append("travel gave up: no progress")
-                    return
+                    return "no progress"
             if abs(err) > self.x.aim_tolerance_rad:
                 yield self._turn(err)
                 continue
             moved = yield from self._step_to(target, self.x.travel_move_m)
+            q = self._view.pose
+            if moved and self.x.travel_retrace and math.hypot(q.x - p.x, q.y - p.y) < 0.02:
+                moved = ""  # the step was taken but the body did not move: pressed against a corner
             if not moved:
                 stuck += 1
                 if stuck > 2:
                     i, j, stuck = i + 1, i + 1, 0  # no way to this waypoint from here: try the next
+                    if self.x.travel_retrace and i < n:
+                        # skipping a waypoint is not getting anywhere: the patience counts on
+                        best = min(best, math.hypot(waypoints[-1][0] - p.x, waypoints[-1][1] - p.y) + (n - 1 - i))
                     continue
                 yield self._turn(math.pi / 2 if stuck % 2 else -math.pi / 2)  # look the other way
                 continue
@@ -661,6 +736,7 @@ class HLCExplorer:
             if moved == "detour":
                 j = i  # something stood in the shortcut: follow the recorded path closely again
         self.events.append("travel budget spent")
+        return "budget"
 
     def _lookahead(self, waypoints: list[tuple[float, float]], i: int, horizon: int = 40) -> int:
         """Index of the farthest of the next waypoints (in order) with a clear straight way for the body."""

@@ -159,6 +159,16 @@ class PassageNetwork:
 
     def __init__(self):
         self.graph = nx.Graph()
+        self.setbacks = 0  # how many times a trip along the network failed and charged its edges
+
+    def charge(self, edges, cost: float) -> None:
+        """A trip stopped getting anywhere along these edges: each costs `cost` cells more from
+        now on (ours), so the next path goes round where the body could not pass if any way round
+        is not much longer, and comes back only if none is. Charges add up."""
+        for u, v in edges:
+            if self.graph.has_edge(u, v):
+                self.graph.edges[u, v]["cost"] = self.graph.edges[u, v].get("cost", 1.0) + cost
+                self.setbacks += 1
 
     def add_cell(self, c: tuple[int, int]) -> None:
         self.graph.add_node(c)
@@ -176,10 +186,13 @@ class PassageNetwork:
 
     def path(self, a: tuple[int, int], b: tuple[int, int]) -> list[tuple[int, int]] | None:
         """Breadth-first search: the fewest cells from a to b (III-C: the network's heuristic
-        formation supports no admissible A* estimate)."""
+        formation supports no admissible A* estimate). Once an edge has been charged (`charge`),
+        the cheapest path instead: every other edge costs one cell."""
         if a not in self.graph or b not in self.graph:
             return None
         try:
+            if self.setbacks:
+                return nx.shortest_path(self.graph, a, b, weight="cost")  # Dijkstra; a missing cost is 1
             return nx.shortest_path(self.graph, a, b)  # unweighted: BFS
         except nx.NetworkXNoPath:
             return None

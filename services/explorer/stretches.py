@@ -60,6 +60,7 @@ class Candidate:
     features: tuple[float, ...] = ()
     front: bool = False  # went to the front of the list (average length > 2d)
     open_space: bool = False  # seen from a view the room rule called a room, listed on an open floor
+    retries: int = 0  # times listed again after a trip toward its start gave up (ours)
 
 
 def probe_headings(view: View, cfg: ExplorerConfig) -> np.ndarray:
