@@ -378,6 +378,7 @@ class RulingMsg:
     mandate: Action | None = None
     vetoes: list[Action] = dataclasses.field(default_factory=list)
     reason: str = ""
+    binding: bool = False  # the mandate stands against the earlier rulings' vetoes
 
 
 @dataclass(frozen=True)

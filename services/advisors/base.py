@@ -93,6 +93,7 @@ class Ruling:
     mandate: Action | None = None
     vetoes: frozenset[Action] = frozenset()
     reason: str = ""
+    binding: bool = False  # the mandate stands even when an earlier rule vetoed it (the authors' GetOut)
 
 
 class Advisor(ABC):

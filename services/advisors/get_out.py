@@ -11,6 +11,14 @@ confined robot instead picks the most open direction of its scan, sets a point u
 along it as its way out and keeps heading there, decision after decision, whether or not it is
 still confined, until it stands within `escape_reached_m` of the point, no forward move toward it
 is unblocked, `escape_decisions` decisions have passed, or a new target begins. Off by default.
+
+With `turns_override_vetoes` (the authors' code, on in the paper profile), a turn GetOut
+mandates stands even when an earlier rule vetoed it: their `Controller::tierOneDecision` takes
+`advisorGetOut`'s turn without consulting the vetoes, where Victory, Enforcer and BehindYou
+consult them. A turn is in place and cannot collide. Without it, a robot that drove into a slit
+barely wider than its body (every turn leaves less than AvoidObstacles' 0.1 m ahead, and
+NotOpposite forbids undoing the last one) can never turn round: SemaFORR-A on GCWorld list 2,
+seed 4, 0.2 m body, spent all 40 targets in such a slit.
 """
 
 from __future__ import annotations
@@ -41,6 +49,9 @@ class GetOut(Rule):
         escape_reached_m: float = doc("... the way-out point counts as reached this close", gt=0, default=1.0)
         escape_decisions: int = doc("... and is given up after this many decisions", ge=1, default=30)
         escape_directions: int = doc("... the scan's directions it is chosen among", ge=2, default=45)
+        turns_override_vetoes: bool = doc("a turn it mandates stands against the earlier rules' vetoes (authors' "
+                                          "code: Controller::tierOneDecision takes advisorGetOut's turn unchecked; "
+                                          "a turn is in place and cannot collide)", default=False)
 
     def __init__(self, params=None):
         super().__init__(params)
@@ -112,10 +123,12 @@ class GetOut(Rule):
         if ahead >= self.params.open_m and (best < 0 or ahead >= turned[best]) and forwards:
             action = max(forwards, key=lambda a: outcome_of(s, a).moved_m)
             return Ruling(mandate=action, reason=f"confined: open ahead ({ahead:.1f} m)")
+        binding = self.params.turns_override_vetoes
         if best >= 0 and turned[best] >= self.params.open_m:
-            return Ruling(mandate=seen[best], reason=f"confined: turn toward {turned[best]:.1f} m of room")
+            return Ruling(mandate=seen[best], reason=f"confined: turn toward {turned[best]:.1f} m of room",
+                          binding=binding)
         if not turns:
             return Ruling()
         quarter = min(turns, key=lambda a: (abs(abs(turn_angle(s, a)) - math.pi / 2),
                                             -float(free_toward(s, [turn_angle(s, a)])[0]), a.kind))
-        return Ruling(mandate=quarter, reason="confined and nothing open in view: turn 90 degrees")
+        return Ruling(mandate=quarter, reason="confined and nothing open in view: turn 90 degrees", binding=binding)

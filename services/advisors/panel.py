@@ -111,9 +111,9 @@ class Panel:
         rulings, vetoed = [], set()
         for adv in self.tier1:
             r = adv.rule(s)
-            rulings.append(RulingMsg(adv.name, r.mandate, sorted(r.vetoes, key=str), r.reason))
+            rulings.append(RulingMsg(adv.name, r.mandate, sorted(r.vetoes, key=str), r.reason, r.binding))
             vetoed |= set(r.vetoes)
-            if r.mandate is not None and r.mandate not in vetoed:
+            if r.mandate is not None and (r.binding or r.mandate not in vetoed):
                 return AdviseReply(ok=True, step=view.step, rulings=rulings, comments=[])
         s = voters_situation(s, self.cfg)
         comments = [CommentMsg(adv.name, np.asarray(adv.comment(s, self.actions), dtype="<f8").tobytes())
@@ -122,7 +122,7 @@ class Panel:
 
 
 def rulings_of(reply: AdviseReply) -> list[tuple[str, Ruling]]:
-    return [(r.advisor, Ruling(r.mandate, frozenset(r.vetoes), r.reason)) for r in reply.rulings]
+    return [(r.advisor, Ruling(r.mandate, frozenset(r.vetoes), r.reason, r.binding)) for r in reply.rulings]
 
 
 def comments_of(reply: AdviseReply, config: Config) -> list[tuple[float, np.ndarray]]:

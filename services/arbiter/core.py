@@ -3,7 +3,8 @@
 The panel (`services/advisors/panel.py`) gathers the advice: the tier-1 rulings in order up to
 the first mandate the vetoes so far leave standing, else every ruling and every tier-3 comment.
 Tier 1 decides if it can: the rulings are taken in order, their vetoes accumulate, and the
-first mandate not vetoed is the decision. Otherwise the tier-3 comments on the surviving
+first mandate not vetoed (or binding: it stands against the vetoes, as the authors' GetOut
+turn does) is the decision. Otherwise the tier-3 comments on the surviving
 actions decide; each advisor's comments are normalised to [0, 10] (its lowest to 0, its
 highest to 10, all-equal to 0), weighted, summed, and the highest total wins; ties are broken
 by a seeded generator, so the same seed makes the same choices. With no surviving move (nothing,
@@ -51,7 +52,7 @@ class Arbiter:
         vetoed: set[Action] = set()
         for name, ruling in rulings:
             vetoed |= set(ruling.vetoes)
-            if ruling.mandate is not None and ruling.mandate not in vetoed:
+            if ruling.mandate is not None and (ruling.binding or ruling.mandate not in vetoed):
                 self.stuck = 0
                 return Decision(ruling.mandate, 1, name, ruling.reason, tuple(sorted(vetoed, key=str)))
         keep = [k for k, a in enumerate(actions) if a not in vetoed]

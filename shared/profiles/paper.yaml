@@ -10,7 +10,9 @@
 advisors:
   sensed_map: false
   voters_aim_at: waypoint  # the authors' voters read Task::getX/getY: the plan's current waypoint while a plan is active
-  tier1: [Victory, AvoidObstacles, NotOpposite, BehindYou, Doorway, Enforcer, GetOut]
+  tier1: [Victory, AvoidObstacles, NotOpposite, BehindYou, Doorway, Enforcer,
+          # the authors' controller takes GetOut's turn without consulting the vetoes (Controller::tierOneDecision)
+          {name: GetOut, params: {turns_override_vetoes: true}}]
   tier3: [Greedy, ElbowRoom, BigStep, Explorer, GoAround, RegionLeaver, Enter,
           UnlikelyField, UnlikelyFieldRotation, ConveyLinear, ConveyRotation,
           TrailerLinear, TrailerRotation, LeastAngle, LeastAngleRotation]

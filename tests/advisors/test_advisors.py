@@ -136,6 +136,41 @@ def test_get_out_frees_a_confined_robot():
 
 
 
+# A notch in GCWorld's walls (gradcenter-5S.xml near (21.8, 26.7), shifted by (-20, -26)): a slit
+# 0.27 m high and 0.5 m deep between a wall and a door frame, that a 0.2 m body can drive into.
+NOTCH = box_world(4.0, 3.0, extra=[
+    [-0.075, 0.528, 1.934, 0.528], [1.934, 0.528, 2.017, 0.619], [2.017, 0.619, 2.101, 0.62],
+    [2.101, 0.62, 2.184, 0.711], [2.184, 0.711, 2.101, 0.802], [2.101, 0.802, 1.683, 0.802],
+    [1.683, 0.802, 1.682, 1.263], [1.682, 1.263, 2.101, 1.264], [2.101, 1.264, 2.184, 1.356],
+    [2.184, 1.356, 2.184, 1.448], [2.184, 1.448, 2.101, 1.539], [2.101, 1.539, 1.933, 1.632],
+    [1.933, 1.632, 1.933, 3.0]])
+
+
+@pytest.mark.parametrize("binding", [False, True])
+def test_get_out_turns_a_robot_wedged_in_a_slit_round_only_when_its_turn_overrides_the_vetoes(binding):
+    """SemaFORR-A's strand on GCWorld (list 2, seed 4, 0.2 m body): wedged in the notch, every
+    turn but 5 degrees leaves under 0.1 m ahead (AvoidObstacles) and the 5-degree one back is
+    NotOpposite's; the authors' controller takes GetOut's turn unchecked."""
+    from services.arbiter.core import Arbiter
+    from shared.config import load_config
+
+    cfg = load_config(None, ["robot.body_width_m=0.2",
+                             f"advisors.tier1.GetOut.params.turns_override_vetoes={str(binding).lower()}"], "paper")
+    view = Simulator(NOTCH, cfg).reset("t", Pose(1.838, 0.692, 0.079))
+    s = situation_of(view, (3.5, 2.5), cfg, previous=L[0], recent=[(1.838, 0.692)] * 12)
+    tier1, _ = load_advisors(cfg)
+    rulings = [(a.name, a.rule(s)) for a in tier1]
+    vetoed = set().union(*(r.vetoes for _, r in rulings))
+    assert all(a in vetoed for a in s.actions if a.kind != "pause" and a != L[0])  # wedged: hardly a move left
+    d = Arbiter(0).resolve(s.actions, rulings, [], len(cfg.actions.rotate_rad) - 1)
+    get_out = dict(rulings)["GetOut"]
+    assert get_out.mandate is not None and get_out.mandate.kind in ("left", "right") and get_out.binding == binding
+    if binding:
+        assert d.tier == 1 and d.advisor == "GetOut" and d.action == get_out.mandate
+    else:
+        assert d.advisor != "GetOut"  # its turn was vetoed: the robot stays wedged
+
+
 POCKET = box_world(30.0, 3.0, extra=[[20.0, 1.075, 30.0, 1.075], [20.0, 1.925, 30.0, 1.925]])  # 0.85 m wide
 
 

@@ -20,14 +20,14 @@ TARGET = (20.0, 1.5)
 
 
 class Mandate(Rule):
-    def __init__(self, config, action, vetoes=(), name="mandate"):
+    def __init__(self, config, action, vetoes=(), name="mandate", binding=False):
         super().__init__()
-        self.action, self.vetoes, self.name = action, frozenset(vetoes), name
+        self.action, self.vetoes, self.name, self.binding = action, frozenset(vetoes), name, binding
         self.consulted = 0
 
     def rule(self, s):
         self.consulted += 1
-        return Ruling(self.action, self.vetoes, "because")
+        return Ruling(self.action, self.vetoes, "because", self.binding)
 
 
 class Vote(Voter):
@@ -72,6 +72,16 @@ def test_the_first_surviving_mandate_decides_and_later_rules_are_not_consulted()
     d = decide(navigator([vetoer, forward, turn, after]))
     assert d.tier == 1 and d.action == left and d.advisor == "c"  # forward was vetoed first, so the next mandate wins
     assert after.consulted == 0  # the panel stops at the mandate that decides
+
+
+def test_a_binding_turn_stands_against_an_earlier_veto():
+    cfg = Config()
+    turn = Action("right", 3)
+    vetoer = Mandate(cfg, None, vetoes=[turn], name="a")
+    d = decide(navigator([vetoer, Mandate(cfg, turn, name="b"), Mandate(cfg, Action("left", 0), name="c")]))
+    assert d.advisor == "c"  # an ordinary mandate the vetoes name is passed over ...
+    d = decide(navigator([vetoer, Mandate(cfg, turn, name="b", binding=True), Mandate(cfg, Action("left", 0), name="c")]))
+    assert d.tier == 1 and d.advisor == "b" and d.action == turn  # ... a binding one decides
 
 
 def test_votes_are_normalised_per_advisor_and_weighted():
