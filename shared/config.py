@@ -238,6 +238,11 @@ class PlannerConfig:
                                        "highest s = -5 x distance + degree is the plan's endpoint", ge=0, default=5.0)
     grid_resolution_m: float = doc("IV (baseline): cell size of the metric-map A* on the true occupancy grid",
                                    gt=0, default=0.2)
+    edge_midpoint: str = doc("IV: the waypoint between an edge's two endpoints is 'the midpoint on the path between "
+                             "the regions': 'path' (halfway along the robot's own transition; the authors' "
+                             "FORRRegionList::learnExits keeps that point) or 'straight' (ours: halfway along the "
+                             "straight line between the endpoints, which may lie in a wall when the transition "
+                             "bent). 'path' in the paper profile", choices=("straight", "path"), default="straight")
 
 
 # IV: the default panel, in the authors' order; every tier-3 weight 1 as in their code
@@ -367,6 +372,19 @@ class NavigationConfig:
                                 "just reaches)", ge=0, default=0.0)
     conveyor_cell_m: float = doc("conveyors: the grid over the footprint counting trail crossings (authors' code: "
                                  "2 m cells)", gt=0, default=2.0)
+    conveyors_from_reached_only: bool = doc("conveyors count only the trails of targets that were reached (authors' "
+                                            "code: Controller::learnSpatialModel populates the conveyor grid only "
+                                            "when taskStatus, a target reached; trails, regions and exits learn "
+                                            "from every target). Off: every trail, a 750-action wander included. "
+                                            "On in the paper profile", default=False)
+    travel_regions: str = doc("how a finished target's decision points become regions: 'grow' (ours: a point "
+                              "outside every region adds its circle shrunk to the gap it leaves, so travel lays "
+                              "chains of small tangent circles) or 'replace' (the authors' code, "
+                              "FORRRegionList::learnRegionsAndExits: a circle of the point's clearance is dropped "
+                              "when it overlaps a region at least as large, else it replaces the smaller ones it "
+                              "overlaps; exploration's regions are kept). The paper's skeleton averaged 205 "
+                              "vertices at the end of a task. 'replace' in the paper profile",
+                              choices=("grow", "replace"), default="grow")
     merge_regions: bool = doc("IV, authors' code: once a target is done, regions that overlap are merged, each "
                               "group kept as its largest. Off by default: it changes the skeleton; our regions "
                               "never overlap (grow_regions shrinks each new one to its gap), so on, it merges "

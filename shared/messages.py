@@ -228,7 +228,8 @@ class RegionMsg:
 
 @dataclass(frozen=True)
 class EdgeMsg:
-    """A skeleton edge: regions a and b (indices), the shortest transition's length and endpoints."""
+    """A skeleton edge: regions a and b (indices), the shortest transition's length and endpoints,
+    and the point halfway along that transition (None when the sender did not know it)."""
 
     a: int
     b: int
@@ -237,6 +238,8 @@ class EdgeMsg:
     ay: float
     bx: float
     by: float
+    mx: float | None = None
+    my: float | None = None
 
 
 @dataclass(frozen=True)

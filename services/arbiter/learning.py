@@ -258,12 +258,26 @@ def merge_regions(regions: list[Region], within_m: float = 0.0) -> list[Region]:
 
 # -- the whole model --------------------------------------------------------------------------------
 
+def reached_its_target(trail: Trail, within_m: float) -> bool:
+    """Whether a trail ends where its target counts as reached (its last marker is where the
+    target's travel ended)."""
+    if not trail.markers:
+        return False
+    x, y = trail.markers[-1]
+    return math.hypot(x - trail.target[0], y - trail.target[1]) <= within_m
+
+
 def learn_model(version: int, regions: list[Region], paths: list[np.ndarray], trails: list[Trail], bounds,
-                door_gap_m: float, conveyor_cell_m: float, skeleton_version: int = 0) -> SpatialModel:
+                door_gap_m: float, conveyor_cell_m: float, skeleton_version: int = 0,
+                conveyors_reached_within_m: float | None = None) -> SpatialModel:
     """The model after a target: exits from every target's path ((N, 2) positions) over the
     regions as they are now (indices into this skeleton's regions), doors from them, conveyors
-    from every trail."""
+    from every trail, or, with `conveyors_reached_within_m`, only from the trails that reached
+    their target (within that distance; the authors' code counts a trail into the conveyors
+    only when its task succeeded)."""
     exits = [e for xy in paths for e in exits_of_path(xy, regions)]
+    conveyed = trails if conveyors_reached_within_m is None else \
+        [t for t in trails if reached_its_target(t, conveyors_reached_within_m)]
     return SpatialModel(version=version, exits=exits, doors=doors_of(exits, regions, door_gap_m),
-                        trails=list(trails), conveyors=conveyors_over(bounds, trails, conveyor_cell_m),
+                        trails=list(trails), conveyors=conveyors_over(bounds, conveyed, conveyor_cell_m),
                         skeleton_version=skeleton_version)

@@ -33,7 +33,8 @@ from services.advisors.base import action_set
 from services.advisors.panel import comments_of, recent_needed, rulings_of
 from services.advisors.sensed import SensedMap
 from services.arbiter.core import Arbiter, Decision
-from services.explorer.skeleton import Region, Skeleton, build_skeleton, from_message, grow_regions, to_message
+from services.explorer.skeleton import (Region, Skeleton, build_skeleton, from_message, grow_regions,
+                                       replace_regions, to_message)
 from services.planner.core import Plan, SkeletonPlanner
 from shared.config import Config
 from shared.messages import Action, AdviseReply, AdviseRequest, Point, SkeletonUpdate, View, xy_bytes
@@ -164,8 +165,12 @@ class Navigator:
         if self._travel:
             pts = np.array([[x, y, c] for x, y, c, _ in self._travel])
             x = self.cfg.explorer
-            self.regions = grow_regions(self.regions, pts, 0, x.region_min_radius_m, x.region_max_radius_m,
-                                        steps=[s for *_, s in self._travel])
+            steps = [s for *_, s in self._travel]
+            if self.cfg.navigation.travel_regions == "replace":
+                self.regions = replace_regions(self.regions, pts, x.region_min_radius_m, x.region_max_radius_m, steps)
+            else:
+                self.regions = grow_regions(self.regions, pts, 0, x.region_min_radius_m, x.region_max_radius_m,
+                                            steps=steps)
             self._travel = []
         if self.cfg.navigation.merge_regions:
             self.regions = merge_regions(self.regions, self.cfg.navigation.merge_within_m)
@@ -194,7 +199,8 @@ class Navigator:
             return
         nav = self.cfg.navigation
         self.model = learn_model(len(self.trails), list(self.skeleton.regions), self.target_paths, self.trails,
-                                 self.bounds, nav.door_gap_m, nav.conveyor_cell_m, self.skeleton.version)
+                                 self.bounds, nav.door_gap_m, nav.conveyor_cell_m, self.skeleton.version,
+                                 nav.reached_within_m if nav.conveyors_from_reached_only else None)
         if self.on_model is not None:
             self.on_model(self.model)
 

@@ -42,6 +42,7 @@ class Edge:
     distance: float
     endpoint_a: tuple[float, float]  # where the robot crossed region a's circumference
     endpoint_b: tuple[float, float]  # ... and region b's
+    midpoint: tuple[float, float] | None = None  # halfway along the path between them (None: not known)
 
 
 @dataclass
@@ -94,6 +95,34 @@ def grow_regions(regions: list[Region], points: np.ndarray, passage: int, min_ra
         if radius >= min_radius:
             out.append(Region(float(x), float(y), radius, passage, int(step)))
             centres = np.vstack([centres, [x, y, radius]])
+    return out
+
+
+def replace_regions(regions: list[Region], points: np.ndarray, min_radius: float, max_radius: float,
+                    steps: list[int] | None = None) -> list[Region]:
+    """Travel regions as the authors' code learns them (FORRRegionList::learnRegionsAndExits):
+    each decision point, in order, is a circle of its clearance (capped at `max_radius`, kept if
+    at least `min_radius`); it is dropped when it overlaps a region at least as large, else it
+    joins and every smaller region it overlaps (learned in travel) goes. Unlike `grow_regions`,
+    a circle is never shrunk to fit, so a hallway walked end to end leaves a few large circles,
+    not a chain of small tangent ones. Regions an exploration made (passage > 0) are never
+    removed: a circle that overlaps one is dropped (the skeleton HLC built stays as it was).
+    Not done here: the authors also shrink a circle to what the views taken inside it see, and
+    run the rule again backwards over the target's decision points."""
+    out = list(regions)
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    steps = list(steps) if steps is not None else [-1] * len(pts)
+    for (x, y, clear), step in zip(pts, steps):
+        radius = min(float(clear), max_radius)
+        if radius < min_radius:
+            continue
+        if out:
+            c = np.array([[r.x, r.y, r.radius, r.passage] for r in out])
+            overlap = c[:, 2] + radius - np.hypot(c[:, 0] - x, c[:, 1] - y) > 0  # FORRRegion::doIntersect
+            if np.any(overlap & ((c[:, 2] >= radius) | (c[:, 3] > 0))):
+                continue
+            out = [r for r, o in zip(out, overlap) if not o]
+        out.append(Region(float(x), float(y), radius, 0, int(step)))
     return out
 
 
@@ -167,6 +196,13 @@ def transitions(path: np.ndarray, regions: list[Region]) -> dict[tuple[int, int]
         p = path[k] + frac * (path[k + 1] - path[k])
         return (float(p[0]), float(p[1])), float(cum[k] + frac * seg_len[k])
 
+    def along(length: float) -> tuple[float, float]:
+        """The point of the path this far along it."""
+        k = int(np.clip(np.searchsorted(cum, length, side="right") - 1, 0, len(path) - 2))
+        frac = 0.0 if seg_len[k] <= 0 else min(1.0, (length - cum[k]) / seg_len[k])
+        p = path[k] + frac * (path[k + 1] - path[k])
+        return float(p[0]), float(p[1])
+
     edges: dict[tuple[int, int], Edge] = {}
     for (s0, e0, ra), (s1, e1, rb) in zip(stays[:-1], stays[1:]):
         if ra == rb:
@@ -177,7 +213,7 @@ def transitions(path: np.ndarray, regions: list[Region]) -> dict[tuple[int, int]
         a, b = (ra, rb) if ra < rb else (rb, ra)
         ea, eb = (exit_pt, entry_pt) if ra < rb else (entry_pt, exit_pt)
         if (a, b) not in edges or dist < edges[(a, b)].distance:
-            edges[(a, b)] = Edge(a, b, dist, ea, eb)
+            edges[(a, b)] = Edge(a, b, dist, ea, eb, along(0.5 * (exit_len + entry_len)))
     return edges
 
 
@@ -211,7 +247,8 @@ def to_message(skeleton: Skeleton, run_id: str, views: Callable[[int], RegionVie
             regions.append(RegionMsg(r.x, r.y, r.radius, r.passage, theta, ranges.astype("<f4").tobytes(), r.step))
     return SkeletonUpdate(
         run_id=run_id, version=skeleton.version, step=step, sim_time_s=sim_time_s, final=final, regions=regions,
-        edges=[EdgeMsg(e.a, e.b, e.distance, *e.endpoint_a, *e.endpoint_b) for e in skeleton.edges.values()],
+        edges=[EdgeMsg(e.a, e.b, e.distance, *e.endpoint_a, *e.endpoint_b,
+                       *(e.midpoint if e.midpoint is not None else (None, None))) for e in skeleton.edges.values()],
         angle_min=float(laser.angle_min) if laser is not None else 0.0,
         angle_increment=float(laser.angle_increment) if laser is not None else 0.0,
         range_max=float(laser.range_max) if laser is not None else 0.0)
@@ -221,6 +258,7 @@ def from_message(msg: SkeletonUpdate) -> tuple[Skeleton, list[RegionView | None]
     """The skeleton a message carries, and each region's view (None for a region sent without
     one), in the order of the regions. The ranges are copies: the skeleton outlives the payload."""
     regions = [Region(r.x, r.y, r.radius, r.passage, r.step) for r in msg.regions]
-    edges = {(e.a, e.b): Edge(e.a, e.b, e.distance, (e.ax, e.ay), (e.bx, e.by)) for e in msg.edges}
+    edges = {(e.a, e.b): Edge(e.a, e.b, e.distance, (e.ax, e.ay), (e.bx, e.by),
+                              (e.mx, e.my) if e.mx is not None and e.my is not None else None) for e in msg.edges}
     views = [(r.theta, np.frombuffer(r.ranges, dtype="<f4").copy()) if r.ranges else None for r in msg.regions]
     return Skeleton(regions=regions, edges=edges, version=msg.version), views

@@ -4,7 +4,9 @@ Each end of a plan is a region chosen as the paper says: the region containing t
 a region with visibility (a view recorded in it detects the point: the point lies within that
 view's measured free space), the nearest such; else the region with the highest
 s = -w x distance + degree. The plan's waypoints interleave the regions' centres with their
-connecting edges' endpoints and the midpoint of the path between regions. The planner always
+connecting edges' endpoints and the midpoint of the path between regions: the point halfway
+along the path the robot took (`planner.edge_midpoint: path`, as IV says and the authors'
+exits keep it), or halfway along the straight line between the endpoints (`straight`, ours). The planner always
 plans on the newest skeleton version it was given.
 """
 
@@ -42,7 +44,7 @@ class SkeletonModel:
     ranges: list[np.ndarray | None]  # each region's view (float32), None when it has none
     angle_min: float
     angle_increment: float
-    edges: dict[tuple[int, int], tuple[float, tuple[float, float], tuple[float, float]]]
+    edges: dict[tuple[int, int], tuple[float, tuple[float, float], tuple[float, float], tuple[float, float] | None]]
     graph: nx.Graph = field(default_factory=nx.Graph)
 
     @classmethod
@@ -53,7 +55,7 @@ class SkeletonModel:
         g = nx.Graph()
         g.add_nodes_from(range(len(centres)))
         for (a, b), e in skeleton.edges.items():
-            edges[(a, b)] = (e.distance, e.endpoint_a, e.endpoint_b)
+            edges[(a, b)] = (e.distance, e.endpoint_a, e.endpoint_b, e.midpoint)
             # through the regions: centre -> endpoint -> transition -> endpoint -> centre
             cost = centres[a, 2] + e.distance + centres[b, 2]
             g.add_edge(a, b, cost=cost)
@@ -148,11 +150,12 @@ class SkeletonPlanner:
             return None
         waypoints = [(float(c[path[0], 0]), float(c[path[0], 1]))]
         for u, v in zip(path[:-1], path[1:]):
-            if (u, v) in m.edges:
-                _, eu, ev = m.edges[(u, v)]
+            _, ea, eb, on_path = m.edges[(u, v)] if (u, v) in m.edges else m.edges[(v, u)]
+            eu, ev = (ea, eb) if (u, v) in m.edges else (eb, ea)
+            if self.cfg.edge_midpoint == "path" and on_path is not None:
+                mid = (float(on_path[0]), float(on_path[1]))
             else:
-                _, ev, eu = m.edges[(v, u)]
-            mid = ((eu[0] + ev[0]) / 2, (eu[1] + ev[1]) / 2)
+                mid = ((eu[0] + ev[0]) / 2, (eu[1] + ev[1]) / 2)
             waypoints += [eu, mid, ev, (float(c[v, 0]), float(c[v, 1]))]
         cost = float(sum(math.dist(p, q) for p, q in zip(waypoints[:-1], waypoints[1:])))
         return Plan(waypoints, [int(k) for k in path], rule_a, rule_b, cost, m.version)

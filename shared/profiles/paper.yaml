@@ -20,4 +20,8 @@ navigation:
   placeholder_first: true  # V: 40 targets; the authors' lists begin with `1 1`, the task their code explores
                            # under and drops when HLC ends (see `semaforr config`, navigation.placeholder_first)
   stall_decisions: 0  # no retrace of a stalled target (ours, services/arbiter/stall.py): the authors' GetOut is the rescue
+  travel_regions: replace  # the authors' code: a travel circle replaces smaller overlapping ones, or is dropped
+  conveyors_from_reached_only: true  # the authors' code fills the conveyor grid only from targets reached
   sensed_route: false  # no way through a sensed map (ours, services/arbiter/shortcut.py): the paper plans on the skeleton
+planner:
+  edge_midpoint: path  # IV: "the midpoint on the path between the regions"

@@ -182,6 +182,16 @@ def test_a_trail_that_doubles_back_through_a_cell_counts_it_once():
     assert counts[0, 0] == 1 and counts[1, 0] == 1 and counts.sum() == 2
 
 
+def test_a_target_wandered_for_750_actions_without_reaching_it_lays_no_conveyor_when_only_reached_ones_count():
+    reached = Trail((9.0, 1.0), ((0.5, 1.0), (9.2, 1.0)))  # ended 0.2 m from its target
+    wander = Trail((9.0, 9.0), ((0.5, 1.2), (5.0, 1.2), (5.0, 5.0), (1.0, 5.0)))  # ended 8.5 m from it
+    every = learn_model(2, [], [], [reached, wander], (0.0, 0.0, 10.0, 10.0), 1.0, 2.0)
+    only = learn_model(2, [], [], [reached, wander], (0.0, 0.0, 10.0, 10.0), 1.0, 2.0, conveyors_reached_within_m=1.0)
+    assert every.conveyors.counts[0, 0] == 2 and every.conveyors.counts[2, 2] == 1
+    assert only.conveyors.counts[0, 0] == 1 and only.conveyors.counts[2, 2] == 0  # the wander left no conveyor
+    assert only.trails == every.trails  # Trailer still follows both
+
+
 # -- merged regions ---------------------------------------------------------------------------------
 
 def test_overlapping_regions_merge_into_the_larger_and_apart_ones_stay():
@@ -193,6 +203,24 @@ def test_regions_the_skeleton_grew_never_overlap_so_nothing_merges_by_default():
     regions = [Region(0.0, 0.0, 1.0), Region(2.0, 0.0, 1.0), Region(0.0, 3.0, 0.5)]  # 0 and 1 touch
     assert merge_regions(regions) == regions
     assert merge_regions(regions, within_m=0.1) == [regions[0], regions[2]]
+
+
+def test_a_hallway_walked_end_to_end_leaves_a_few_large_circles_when_travel_regions_replace():
+    from services.explorer.skeleton import grow_regions, replace_regions
+
+    # a 3 m wide hallway walked down its middle, a decision point every 0.8 m, 1.5 m from each wall
+    walk = np.array([[0.5 + 0.8 * k, 1.5, 1.5] for k in range(20)])
+    grown = grow_regions([], walk, 0, 0.5, 6.0)
+    replaced = replace_regions([], walk, 0.5, 6.0)
+    assert len(grown) == 10 and len(replaced) == 5  # small circles squeezed into every gap, vs whole ones only
+    gaps = [math.dist((a.x, a.y), (b.x, b.y)) - a.radius - b.radius for a, b in zip(replaced, replaced[1:])]
+    assert all(r.radius == 1.5 for r in replaced) and all(g >= 0 for g in gaps)
+    # a roomier point (a junction, 2.5 m clear) replaces the smaller circles it overlaps ...
+    junction = replace_regions(replaced, np.array([[4.1, 1.5, 2.5]]), 0.5, 6.0)
+    assert [(r.x, r.radius) for r in junction] == [(replaced[3].x, 1.5), (replaced[4].x, 1.5), (4.1, 2.5)]
+    # ... but never one an exploration made: the circle that would overlap it is dropped
+    explored = [Region(4.0, 1.5, 1.0, passage=2)]
+    assert replace_regions(explored, np.array([[4.1, 1.5, 2.5]]), 0.5, 6.0) == explored
 
 
 # -- the whole model and its message ----------------------------------------------------------------

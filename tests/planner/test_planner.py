@@ -4,6 +4,7 @@ import math
 
 import networkx as nx
 import numpy as np
+import pytest
 
 from services.planner.core import SkeletonPlanner
 from services.planner.grid import GridPlanner
@@ -40,6 +41,30 @@ def test_waypoints_interleave_centres_endpoints_and_midpoints():
     assert plan.waypoints == [(1.5, 1.5), (2.5, 1.5), (3.0, 1.5), (3.5, 1.5), (4.5, 1.5),
                               (5.5, 1.5), (6.0, 1.5), (6.5, 1.5), (7.5, 1.5)]
     assert math.isclose(plan.cost_m, 6.0)
+
+
+def test_the_midpoint_of_a_transition_round_a_corner_is_on_the_robots_path_not_in_the_corner():
+    """Two rooms joined through an L of hallway: the robot left region 0 heading east, turned
+    the corner at (6, 1) and entered region 1 from below. The straight midpoint between the two
+    endpoints lies in the wall block the corner goes round; IV's "midpoint on the path" does not."""
+    from dataclasses import replace
+
+    from services.explorer.skeleton import Region, build_skeleton, to_message
+
+    regions = [Region(1.0, 1.0, 1.0, 1), Region(6.0, 6.0, 1.0, 1)]
+    path = np.array([[1.0, 1.0], [3.0, 1.0], [6.0, 1.0], [6.0, 4.0], [6.0, 6.0]])
+    sk = build_skeleton(None, regions, path)
+    edge = sk.edges[(0, 1)]
+    assert edge.endpoint_a == (2.0, 1.0) and edge.endpoint_b == (6.0, 5.0)
+    assert edge.midpoint == pytest.approx((6.0, 1.0))  # 4 m along the 8 m transition: the corner the robot turned
+    msg = to_message(sk, "t")
+    cfg = Config().planner
+    straight = SkeletonPlanner(cfg)
+    straight.update(msg)
+    assert straight.plan((1.0, 1.0), (6.0, 6.0)).waypoints[2] == (4.0, 3.0)  # ours: inside the block at the corner
+    on_path = SkeletonPlanner(replace(cfg, edge_midpoint="path"))
+    on_path.update(msg)
+    assert on_path.plan((1.0, 1.0), (6.0, 6.0)).waypoints == [(1.0, 1.0), (2.0, 1.0), (6.0, 1.0), (6.0, 5.0), (6.0, 6.0)]
 
 
 def test_a_target_seen_from_a_region_picks_that_region():
