@@ -18,7 +18,9 @@ mandates stands even when an earlier rule vetoed it: their `Controller::tierOneD
 consult them. A turn is in place and cannot collide. Without it, a robot that drove into a slit
 barely wider than its body (every turn leaves less than AvoidObstacles' 0.1 m ahead, and
 NotOpposite forbids undoing the last one) can never turn round: SemaFORR-A on GCWorld list 2,
-seed 4, 0.2 m body, spent all 40 targets in such a slit.
+seed 4, 0.2 m body, spent all 40 targets in such a slit. Its turns then keep the direction of
+the last turn (the authors' GetOut always turns right), or a confined robot with room on both
+sides swings 90 degrees left and right for ever (SemaFORR-A, list 2, seed 0: 3,725 decisions).
 """
 
 from __future__ import annotations
@@ -115,6 +117,10 @@ class GetOut(Rule):
             if going is not None:
                 return going
         turns = [a for a in s.actions if a.kind in ("left", "right")]
+        if self.params.turns_override_vetoes and s.previous is not None and s.previous.kind in ("left", "right"):
+            # its turns stand against NotOpposite, so it keeps turning the way it turned last (the
+            # authors' GetOut only ever turns right): it never undoes its own turn and swings back and forth
+            turns = [a for a in turns if a.kind == s.previous.kind]
         seen = [a for a in turns if in_field(s, turn_angle(s, a))]
         room = free_toward(s, [0.0] + [turn_angle(s, a) for a in seen])
         ahead, turned = float(room[0]), room[1:]

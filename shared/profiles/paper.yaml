@@ -10,7 +10,9 @@
 advisors:
   sensed_map: false
   voters_aim_at: waypoint  # the authors' voters read Task::getX/getY: the plan's current waypoint while a plan is active
-  tier1: [Victory, AvoidObstacles, NotOpposite, BehindYou, Doorway, Enforcer,
+  # AvoidObstacles as the authors' code rules: a forward move must clear the nearest hit within 30 degrees
+  # of the heading by 0.1 m (AgentState::maxForwardAction), a turn must face 0.1 m of laser
+  tier1: [Victory, {name: AvoidObstacles, params: {rule: laser}}, NotOpposite, BehindYou, Doorway, Enforcer,
           # the authors' controller takes GetOut's turn without consulting the vetoes (Controller::tierOneDecision)
           {name: GetOut, params: {turns_override_vetoes: true}}]
   tier3: [Greedy, ElbowRoom, BigStep, Explorer, GoAround, RegionLeaver, Enter,

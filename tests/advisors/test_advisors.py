@@ -78,6 +78,32 @@ def test_avoid_obstacles_vetoes_a_turn_that_faces_a_wall_at_its_elbow():
     assert R[3] in vetoes and L[3] not in vetoes and F[5] not in vetoes
 
 
+def test_avoid_obstacles_by_the_laser_rule_keeps_a_robot_beside_a_wall_to_short_steps():
+    from dataclasses import replace
+
+    s = situation(HALLWAY, 10.0, 0.8, 0.0)  # 0.8 m from the right-hand wall, the hallway open ahead
+    body = advisor("AvoidObstacles")
+    assert not body.rule(s).vetoes & set(F)  # the body's run ahead is clear: even 3.2 m
+    laser = advisor("AvoidObstacles")
+    laser.params = replace(laser.params, rule="laser")
+    vetoes = laser.rule(s).vetoes  # the 30-degree cone meets the wall 1.6 m off: 1.5 m clear
+    assert {F[4], F[5]} <= vetoes and not vetoes & {F[0], F[1], F[2], F[3]}
+
+
+def test_avoid_obstacles_by_the_laser_rule_lets_a_robot_in_a_slit_turn_round():
+    from dataclasses import replace
+
+    cfg = apply_overrides(Config(), ["robot.body_width_m=0.2"])
+    view = Simulator(NOTCH, cfg).reset("t", Pose(1.838, 0.692, 0.079))
+    s = situation_of(view, (3.5, 2.5), cfg, previous=F[2], recent=[(1.438, 0.696), (1.838, 0.692)])
+    rule = advisor("AvoidObstacles")
+    assert {L[3], R[3]} <= rule.rule(s).vetoes  # the body would have under 0.1 m ahead after a quarter turn
+    rule.params = replace(rule.params, rule="laser")
+    vetoes = rule.rule(s).vetoes
+    assert not vetoes & {L[3], R[3]}  # but the laser reaches 0.11-0.16 m there: the turn is allowed
+    assert set(F) <= vetoes  # and no step east, deeper into the slit
+
+
 def test_avoid_obstacles_vetoes_repeating_a_forward_move_that_just_collided_in_place():
     s = situation(HALLWAY, 10.0, 1.5, 0.0, previous=F[4], recent=[(10.0, 1.5), (10.0, 1.5)])
     assert F[4] not in advisor("AvoidObstacles").rule(s).vetoes  # no collision: the hallway is open
@@ -149,12 +175,12 @@ NOTCH = box_world(4.0, 3.0, extra=[
 @pytest.mark.parametrize("binding", [False, True])
 def test_get_out_turns_a_robot_wedged_in_a_slit_round_only_when_its_turn_overrides_the_vetoes(binding):
     """SemaFORR-A's strand on GCWorld (list 2, seed 4, 0.2 m body): wedged in the notch, every
-    turn but 5 degrees leaves under 0.1 m ahead (AvoidObstacles) and the 5-degree one back is
-    NotOpposite's; the authors' controller takes GetOut's turn unchecked."""
+    turn but 5 degrees leaves the body under 0.1 m ahead (AvoidObstacles by the body rule) and
+    the 5-degree one back is NotOpposite's; the authors' controller takes GetOut's turn unchecked."""
     from services.arbiter.core import Arbiter
     from shared.config import load_config
 
-    cfg = load_config(None, ["robot.body_width_m=0.2",
+    cfg = load_config(None, ["robot.body_width_m=0.2", "advisors.tier1.AvoidObstacles.params.rule=body",
                              f"advisors.tier1.GetOut.params.turns_override_vetoes={str(binding).lower()}"], "paper")
     view = Simulator(NOTCH, cfg).reset("t", Pose(1.838, 0.692, 0.079))
     s = situation_of(view, (3.5, 2.5), cfg, previous=L[0], recent=[(1.838, 0.692)] * 12)
@@ -169,6 +195,20 @@ def test_get_out_turns_a_robot_wedged_in_a_slit_round_only_when_its_turn_overrid
         assert d.tier == 1 and d.advisor == "GetOut" and d.action == get_out.mandate
     else:
         assert d.advisor != "GetOut"  # its turn was vetoed: the robot stays wedged
+
+
+def test_get_out_whose_turns_override_the_vetoes_keeps_turning_one_way_in_open_space():
+    """Confined in the middle of a room, with more room a quarter turn either way than ahead: a
+    turn that NotOpposite cannot stop must not undo the last one, or it swings back and forth."""
+    from dataclasses import replace
+
+    rule = advisor("GetOut")
+    rule.params = replace(rule.params, turns_override_vetoes=True)
+    jitter = [(10.0 + 0.2 * math.cos(k), 5.0 + 0.2 * math.sin(k)) for k in range(12)]
+    wide = box_world(20.0, 10.0)  # 5 m ahead (facing +y) and 10 m to either side
+    first = rule.rule(situation(wide, 10.0, 5.0, math.pi / 2, recent=jitter, previous=L[3]))
+    assert first.binding and first.mandate.kind == "left"  # right has as much room, but that would undo the turn
+    assert rule.rule(situation(wide, 10.0, 5.0, math.pi / 2, recent=jitter, previous=R[3])).mandate.kind == "right"
 
 
 POCKET = box_world(30.0, 3.0, extra=[[20.0, 1.075, 30.0, 1.075], [20.0, 1.925, 30.0, 1.925]])  # 0.85 m wide
