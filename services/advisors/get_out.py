@@ -12,7 +12,7 @@ along it as its way out and keeps heading there, decision after decision, whethe
 still confined, until it stands within `escape_reached_m` of the point, no forward move toward it
 is unblocked, `escape_decisions` decisions have passed, or a new target begins. Off by default.
 
-With `turns_override_vetoes` (the authors' code, on in the paper profile), a turn GetOut
+With `turns_override_vetoes` (the authors' code; off in both profiles, see below), a turn GetOut
 mandates stands even when an earlier rule vetoed it: their `Controller::tierOneDecision` takes
 `advisorGetOut`'s turn without consulting the vetoes, where Victory, Enforcer and BehindYou
 consult them. A turn is in place and cannot collide. Without it, a robot that drove into a slit
@@ -21,6 +21,10 @@ NotOpposite forbids undoing the last one) can never turn round: SemaFORR-A on GC
 seed 4, 0.2 m body, spent all 40 targets in such a slit. Its turns then keep the direction of
 the last turn (the authors' GetOut always turns right), or a confined robot with room on both
 sides swings 90 degrees left and right for ever (SemaFORR-A, list 2, seed 0: 3,725 decisions).
+Even so it is off in the paper profile: the authors' GetOut, after four quarter turns, retraces
+the robot's trail, and ours has no such retrace, so with AvoidObstacles' laser rule a robot in
+a corner turned a quarter at a time for whole tasks (GCWorld list 1, seed 0, both navigators);
+the laser rule alone lets the robot in the slit turn round.
 """
 
 from __future__ import annotations

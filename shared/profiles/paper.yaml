@@ -13,8 +13,11 @@ advisors:
   # AvoidObstacles as the authors' code rules: a forward move must clear the nearest hit within 30 degrees
   # of the heading by 0.1 m (AgentState::maxForwardAction), a turn must face 0.1 m of laser
   tier1: [Victory, {name: AvoidObstacles, params: {rule: laser}}, NotOpposite, BehindYou, Doorway, Enforcer,
-          # the authors' controller takes GetOut's turn without consulting the vetoes (Controller::tierOneDecision)
-          {name: GetOut, params: {turns_override_vetoes: true}}]
+          GetOut]
+# GetOut.params.turns_override_vetoes (the authors' controller takes GetOut's turn unchecked) stays off:
+# their GetOut spins right and then retraces its trail, ours picks a turn toward room and has no
+# retrace, and with its turns unvetoable it spun in place for whole tasks (GCWorld list 1, seed 0,
+# both navigators). With the laser rule above, the slit that stranded SemaFORR-A no longer traps it.
   tier3: [Greedy, ElbowRoom, BigStep, Explorer, GoAround, RegionLeaver, Enter,
           UnlikelyField, UnlikelyFieldRotation, ConveyLinear, ConveyRotation,
           TrailerLinear, TrailerRotation, LeastAngle, LeastAngleRotation]
