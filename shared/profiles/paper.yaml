@@ -10,7 +10,14 @@
 advisors:
   sensed_map: false
   voters_aim_at: waypoint  # the authors' voters read Task::getX/getY: the plan's current waypoint while a plan is active
-  tier1: [Victory, AvoidObstacles, NotOpposite, BehindYou, Doorway, Enforcer, GetOut]
+  # AvoidObstacles as the authors' code rules: a forward move must clear the nearest hit within 30 degrees
+  # of the heading by 0.1 m (AgentState::maxForwardAction), a turn must face 0.1 m of laser
+  tier1: [Victory, {name: AvoidObstacles, params: {rule: laser}}, NotOpposite, BehindYou, Doorway, Enforcer,
+          GetOut]
+# GetOut.params.turns_override_vetoes (the authors' controller takes GetOut's turn unchecked) stays off:
+# their GetOut spins right and then retraces its trail, ours picks a turn toward room and has no
+# retrace, and with its turns unvetoable it spun in place for whole tasks (GCWorld list 1, seed 0,
+# both navigators). With the laser rule above, the slit that stranded SemaFORR-A no longer traps it.
   tier3: [Greedy, ElbowRoom, BigStep, Explorer, GoAround, RegionLeaver, Enter,
           UnlikelyField, UnlikelyFieldRotation, ConveyLinear, ConveyRotation,
           TrailerLinear, TrailerRotation, LeastAngle, LeastAngleRotation]
@@ -18,4 +25,8 @@ navigation:
   placeholder_first: true  # V: 40 targets; the authors' lists begin with `1 1`, the task their code explores
                            # under and drops when HLC ends (see `semaforr config`, navigation.placeholder_first)
   stall_decisions: 0  # no retrace of a stalled target (ours, services/arbiter/stall.py): the authors' GetOut is the rescue
+  travel_regions: replace  # the authors' code: a travel circle replaces smaller overlapping ones, or is dropped
+  conveyors_from_reached_only: true  # the authors' code fills the conveyor grid only from targets reached
   sensed_route: false  # no way through a sensed map (ours, services/arbiter/shortcut.py): the paper plans on the skeleton
+planner:
+  edge_midpoint: path  # IV: "the midpoint on the path between the regions"
