@@ -24,19 +24,10 @@ from shared.messages import Pose, View
 from worlds import load_world
 from worlds.model import StartPose, World
 
+from tests.helpers.explorer import config, drive, explored, outline, world
+
 
 # -- tiny worlds ------------------------------------------------------------------------------------
-
-def outline(*corners: tuple[float, float]) -> list[list[float]]:
-    """Wall segments joining the corners in order (repeat the first corner to close it)."""
-    return [[*corners[k], *corners[k + 1]] for k in range(len(corners) - 1)]
-
-
-def world(name: str, segments: list[list[float]], start: StartPose) -> World:
-    seg = np.array(segments, dtype=float)
-    xs, ys = seg[:, [0, 2]], seg[:, [1, 3]]
-    return World(name, seg, start, (float(xs.min()), float(ys.min()), float(xs.max()), float(ys.max())))
-
 
 def hallway(length: float = 40.0, width: float = 2.4, y0: float = 0.0) -> list[list[float]]:
     return outline((0, y0), (length, y0), (length, y0 + width), (0, y0 + width), (0, y0))
@@ -61,21 +52,6 @@ def hallway_into_room(hall: float = 8.0, width: float = 2.4, room: float = 20.0)
 
 def view_at(w: World, x: float, y: float, theta: float, cfg: Config) -> View:
     return Simulator(w, cfg).reset("situation", Pose(x, y, theta))
-
-
-def config(minutes: float = 3.0, **explorer) -> Config:
-    cfg = Config()
-    cfg.explorer.minutes = minutes
-    for k, v in explorer.items():
-        setattr(cfg.explorer, k, v)
-    return cfg
-
-
-def explored(w: World, cfg: Config, seed: int = 0) -> tuple[HLCExplorer, LocalSim, View]:
-    sim = LocalSim(Simulator(w, cfg), "situation")
-    explorer = HLCExplorer(w.bounds, cfg, RoomClassifier.default())
-    last = explore(sim, explorer, seed=seed)
-    return explorer, sim, last
 
 
 def cells_x(explorer: HLCExplorer, passage: int) -> np.ndarray:
@@ -219,18 +195,6 @@ def test_occupancy_mapping_marks_a_doorway_open_and_a_wall_obstructed():
 
 
 # -- III-C: travel through the passage network -----------------------------------------------------
-
-def drive(sim: LocalSim, explorer: HLCExplorer, view: View, plan) -> View:
-    """Run one of the explorer's plans (a generator of actions) against the simulator to its end."""
-    try:
-        action = next(plan)
-        while True:
-            view = sim.act(view.step, action)
-            explorer._record(view)
-            action = plan.send(view)
-    except StopIteration:
-        return view
-
 
 def test_bfs_travel_reaches_a_candidates_start():
     explorer, sim, last = explored(load_world("small-office"), config())

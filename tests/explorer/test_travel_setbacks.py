@@ -19,7 +19,7 @@ from services.simulator.core import Simulator
 from shared.messages import Pose
 from worlds.model import StartPose
 
-from .test_situations import config, drive, explored, outline, world
+from tests.helpers.explorer import config, drive, explored, outline, world
 
 
 def hallways_round_a_block():
