@@ -354,6 +354,12 @@ class AdvisorsConfig:
                              "the subgoal; the authors' code: Task::getX/getY answer the current waypoint "
                              "while a plan is active, and Greedy, Enter, RegionLeaver... read them)",
                              choices=("target", "waypoint"), default="target")
+    steer: str = doc("how Victory, Enforcer and GetOut head for a point: 'nearest' (ours: the rotation nearest "
+                     "the bearing once it is off by half the smallest one, then the longest unblocked move) or "
+                     "'authors' (AgentState::moveTowards: the largest rotation short of the bearing once it is off "
+                     "by more than the smallest one, so a turn never overshoots into a correction NotOpposite "
+                     "forbids, then the longest move the vetoes so far leave standing, as their maxForwardAction "
+                     "caps it)", choices=("nearest", "authors"), default="nearest")
     recent_positions: int = doc("each decision's request carries the robot's last this-many positions (Explorer's "
                                 "memory), or more when an advisor looks further back (GetOut's "
                                 "confined_decisions)", ge=1, default=30)

@@ -75,20 +75,43 @@ def visible(s: Situation, point: tuple[float, float], slack_m: float) -> tuple[b
 def head_for(s: Situation, b: float, dist: float) -> tuple[Action | None, str]:
     """The action that best heads for a point at bearing `b`, `dist` away: the rotation that most
     reduces a bearing error above half the smallest rotation, else the longest unblocked forward
-    move that does not overshoot (the shortest unblocked one when every move would)."""
+    move that does not overshoot (the shortest unblocked one when every move would).
+
+    With `Situation.steer == "authors"` (AgentState::moveTowards): a turn once the bearing is off
+    by more than the smallest rotation, the largest rotation toward it that does not pass it, and
+    only actions the rules consulted before leave standing (`Situation.vetoed`)."""
+    if s.steer == "authors":
+        return _head_for_authors(s, b, dist)
     half = min(s.body.rotate_rad) / 2.0
     if abs(b) > half:
         turns = [a for a in s.actions if a.kind in ("left", "right")]
         if turns:
             best = min(turns, key=lambda a: abs(wrap_angle(b - turn_angle(s, a))))
             return best, f"turn {math.degrees(b):+.0f} deg off"
+    return _forward_toward(s, dist, frozenset())
+
+
+def _forward_toward(s: Situation, dist: float, vetoed: frozenset) -> tuple[Action | None, str]:
+    """The longest unblocked forward move not in `vetoed` that does not overshoot `dist` (the
+    shortest such move when every one would)."""
     forwards = [(s.body.forward_m[a.size], a) for a in s.actions
-                if a.kind == "forward" and not outcome_of(s, a).blocked]
+                if a.kind == "forward" and not outcome_of(s, a).blocked and a not in vetoed]
     if not forwards:
-        return None, "no unblocked forward move"
+        return None, "no unblocked forward move" + (" left standing" if vetoed else "")
     fitting = [fa for fa in forwards if fa[0] <= dist + 1e-9]
     length, action = max(fitting, key=lambda fa: fa[0]) if fitting else min(forwards, key=lambda fa: fa[0])
     return action, f"{length:g} m toward it, {dist:.2f} m away"
+
+
+def _head_for_authors(s: Situation, b: float, dist: float) -> tuple[Action | None, str]:
+    if abs(b) > min(s.body.rotate_rad) + 1e-9:
+        kind = "left" if b > 0 else "right"
+        short = [a for a in s.actions if a.kind == kind and s.body.rotate_rad[a.size] <= abs(b) + 1e-9]
+        standing = [a for a in short if a not in s.vetoed]
+        if not standing:
+            return None, f"every turn short of {math.degrees(b):+.0f} deg is vetoed"
+        return max(standing, key=lambda a: s.body.rotate_rad[a.size]), f"turn {math.degrees(b):+.0f} deg off"
+    return _forward_toward(s, dist, s.vetoed)
 
 
 def visible_points(s: Situation, points: np.ndarray, slack_m: float,

@@ -78,6 +78,8 @@ class Situation:
     step_in_task: int = 0
     sensed: object | None = None  # the robot's own occupancy (`SensedMap`), when the navigator keeps one
     model: SpatialModel | None = None  # exits, doors, trails and conveyors learned in travel (shared.spatial)
+    steer: str = "nearest"  # advisors.steer: how head_for heads for a point (services.advisors._steer)
+    vetoed: frozenset = frozenset()  # the vetoes of the tier-1 rules consulted before this one
 
     @property
     def pose(self):

@@ -39,7 +39,7 @@ def situation(view: View, target: tuple[float, float], config: Config, actions: 
     body = body_of(config)
     actions = action_set(body) if actions is None else actions
     return Situation(view, target, body, actions, predict(view, actions, body), config.navigation.reached_within_m,
-                     config.advisors.waypoint_visited_m, **kw)
+                     config.advisors.waypoint_visited_m, **{"steer": config.advisors.steer, **kw})
 
 
 def situation_for(req: AdviseRequest, view: View, config: Config, actions: list[Action],
@@ -110,6 +110,7 @@ class Panel:
         s = situation_for(req, view, self.cfg, self.actions, self.sensed, self.model)
         rulings, vetoed = [], set()
         for adv in self.tier1:
+            s.vetoed = frozenset(vetoed)
             r = adv.rule(s)
             rulings.append(RulingMsg(adv.name, r.mandate, sorted(r.vetoes, key=str), r.reason, r.binding))
             vetoed |= set(r.vetoes)

@@ -6,12 +6,12 @@ import math
 import numpy as np
 import pytest
 
-from services.advisors.base import Situation
-from services.advisors.panel import load_advisors, situation as situation_of
+from services.advisors.base import Ruling, Situation
+from services.advisors.panel import Panel, load_advisors, situation as situation_of
 from services.advisors.registry import advisor_class
 from services.simulator.core import Simulator
 from shared.config import Config, ConfigError, apply_overrides
-from shared.messages import Action, Pose
+from shared.messages import Action, AdviseRequest, Point, Pose
 from tests.helpers.simulation import box_world
 
 CFG = Config()
@@ -142,6 +142,52 @@ def test_enforcer_skips_to_the_farthest_of_the_next_waypoints_in_sight():
     assert "waypoint 0" in ruling.reason
     s = situation(ROOM, 5.0, 5.0, math.pi / 4, waypoints=plan["waypoints"], next_waypoint=3)
     assert advisor("Enforcer").rule(s).mandate is None  # the plan is done
+
+
+def test_enforcer_steering_as_the_authors_never_turns_past_a_waypoint_70_degrees_to_the_left():
+    # a waypoint 70 degrees left: ours takes the nearest rotation (90, 20 past it, and NotOpposite then
+    # forbids the turn back), the authors' moveTowards the largest one short of it (45)
+    at = (5.0 + 4.0 * math.cos(math.radians(70)), 5.0 + 4.0 * math.sin(math.radians(70)))
+    assert advisor("Enforcer").rule(situation(ROOM, 5.0, 5.0, 0.0, waypoints=[at])).mandate == L[3]
+    s = situation(ROOM, 5.0, 5.0, 0.0, waypoints=[at], steer="authors")
+    assert advisor("Enforcer").rule(s).mandate == L[2]
+    # within the smallest rotation (5 degrees) of the bearing it goes straight on (ours turns 5 degrees)
+    near = (5.0 + 4.0 * math.cos(math.radians(4)), 5.0 + 4.0 * math.sin(math.radians(4)))
+    assert advisor("Enforcer").rule(situation(ROOM, 5.0, 5.0, 0.0, waypoints=[near])).mandate == L[0]
+    assert advisor("Enforcer").rule(situation(ROOM, 5.0, 5.0, 0.0, waypoints=[near], steer="authors")).mandate \
+        == F[5]
+
+
+def test_enforcer_steering_as_the_authors_takes_the_longest_move_an_earlier_veto_leaves_standing():
+    plan = dict(waypoints=[(12.0, 5.0)], steer="authors")
+    s = situation(ROOM, 5.0, 5.0, 0.0, **plan)
+    assert advisor("Enforcer").rule(s).mandate == F[5]
+    s = situation(ROOM, 5.0, 5.0, 0.0, vetoed=frozenset(F[3:]), **plan)  # AvoidObstacles' cone said 0.4 m at most
+    assert advisor("Enforcer").rule(s).mandate == F[2]
+    # every turn short of the bearing vetoed: no mandate (the authors' Enforcer makes no decision then)
+    s = situation(ROOM, 5.0, 5.0, -math.pi / 2, vetoed=frozenset(L), **plan)
+    ruling = advisor("Enforcer").rule(s)
+    assert ruling.mandate is None
+
+
+def test_the_panel_shows_each_rule_the_vetoes_of_the_rules_before_it():
+    seen = []
+
+    class Spy:
+        name = "Spy"
+
+        def rule(self, s):
+            seen.append(s.vetoed)
+            return Ruling()
+
+    panel = Panel(CFG, HALLWAY.bounds)
+    panel.tier1 = [advisor_class("NotOpposite")(), Spy()]
+    panel.tier1[0].name = "NotOpposite"
+    sim = Simulator(HALLWAY, CFG)
+    sim.reset("t", Pose(10.0, 1.5, 0.0))
+    view = sim.act(0, L[1])
+    panel.advise(AdviseRequest("t", view.step, Point(25.0, 1.5), b"", 0, 1, b"", b""), view)
+    assert seen == [frozenset(R)]
 
 
 def test_enforcer_ignores_a_waypoint_behind_a_wall():
