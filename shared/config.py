@@ -417,6 +417,9 @@ class NavigationConfig:
                                "progress_cell_m or a waypoint passed; the robot then retraces its own trail out "
                                "(services/arbiter/stall.py). 0 = never", ge=0, default=40)
     progress_cell_m: float = doc("... the cells of that test", gt=0, default=1.0)
+    spin_retrace_rad: float = doc("once the robot has turned this far where it stands (within 5 cm), it retraces "
+                                  "its own trail out as a stalled one does (the authors' GetOut retraces after four "
+                                  "quarter turns in place got it nowhere: 2 pi). 0 = never", ge=0, default=0.0)
     retrace_m: float = doc("a stalled robot walks back along its trail until this far beyond the stalled area "
                            "(twice as far at each further stall of the target)", gt=0, default=3.0)
     sensed_route: bool = doc("ours: when a target begins, the way through the robot's own sensed map (cells its "

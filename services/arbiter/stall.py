@@ -55,6 +55,39 @@ class ProgressWatch:
         self.waypoint = next_waypoint
 
 
+class SpinWatch:
+    """Per target: how far the robot has turned where it stands since it last moved. The authors'
+    GetOut, once its four quarter turns in place got the robot nowhere, retraces the trail
+    (Tier1Advisor::advisorGetOut); a robot whose rules keep turning it, each toward something the
+    next one turns it away from, turns a full circle and more without a forward move that counts.
+    Poses only, so a restarted arbiter that replays the target's views spins at the same steps."""
+
+    def __init__(self, full_rad: float, moved_m: float = 0.05):
+        self.full_rad = float(full_rad)
+        self.moved_m = float(moved_m)
+        self.begin()
+
+    def begin(self) -> None:
+        self.anchor: tuple[float, float] | None = None
+        self.heading = 0.0
+        self.turned = 0.0
+        self.spins = 0
+
+    def observe(self, x: float, y: float, theta: float) -> bool:
+        """Note the robot's pose after a decision; whether it has now turned `full_rad` in place."""
+        if self.anchor is None or math.hypot(x - self.anchor[0], y - self.anchor[1]) > self.moved_m:
+            self.anchor, self.heading, self.turned = (x, y), theta, 0.0
+            return False
+        step = (theta - self.heading + math.pi) % (2.0 * math.pi) - math.pi
+        self.turned += abs(step)
+        self.heading = theta
+        return 0.0 < self.full_rad <= self.turned
+
+    def retraced(self) -> None:
+        self.turned = 0.0
+        self.spins += 1
+
+
 def retrace_waypoints(path: np.ndarray, recent: int, back_m: float, spacing_m: float = 0.4) -> list[tuple[float, float]]:
     """The way back along `path` ((N, 2) positions, oldest first) out of the area of its last
     `recent` positions: from the position it entered that area by, back to the first one

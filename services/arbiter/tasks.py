@@ -42,11 +42,12 @@ from shared.spatial import SpatialModel, Trail
 
 from .learning import TargetPath, clean_trail, learn_model, merge_regions
 from .shortcut import sensed_plan
-from .stall import ProgressWatch, retrace_waypoints
+from .stall import ProgressWatch, SpinWatch, retrace_waypoints
 
 
 ENCLOSED_EVERY = 50  # how often (actions) a target is checked for being walled off in the sensed map
 WAYPOINTS_AHEAD = 10  # how far along the plan a reached waypoint passes the ones before it
+SPIN_AREA = 10  # a robot that spun in place retraces out of the area of its last this-many positions (GetOut's)
 
 
 @dataclass
@@ -148,6 +149,7 @@ class Navigator:
         self.learn_s: list[float] = []  # wall time of each target's learning (skeleton and model)
         self._trail: list[tuple[float, float, float, np.ndarray]] = []  # this target's (x, y, heading, ranges)
         self.watch = ProgressWatch(config.navigation.stall_decisions, config.navigation.progress_cell_m)
+        self.spin = SpinWatch(config.navigation.spin_retrace_rad)
 
     # -- the model --------------------------------------------------------------------------------
 
@@ -234,6 +236,7 @@ class Navigator:
         self.plan_s.append(time.perf_counter() - t1)
         self.next_waypoint = 0
         self.watch.begin(0)
+        self.spin.begin()
         if self.plan is not None:
             self._record.plan_regions = len(self.plan.regions)
             self._record.plan_rules = (self.plan.start_rule, self.plan.target_rule)
@@ -339,12 +342,22 @@ class Navigator:
     def _watch_progress(self, p, actions: int, path: list[tuple[float, float]]) -> None:
         """A stalled target changes strategy: the plan gets the way back along the robot's own
         trail in front of its remaining waypoints (`services.arbiter.stall`)."""
+        nav = self.cfg.navigation
+        if self.spin.observe(p.x, p.y, p.theta):
+            # turned a full circle where it stands: back out along its own trail (the authors' GetOut)
+            back = nav.retrace_m * 2.0 ** self.spin.spins
+            self.spin.retraced()
+            self._retrace(retrace_waypoints(np.asarray(path, dtype=np.float64), SPIN_AREA, back))
+            return
         if not self.watch.observe(p.x, p.y, actions, self.next_waypoint):
             return
-        nav = self.cfg.navigation
         back = nav.retrace_m * 2.0 ** self.watch.stalls
         way = retrace_waypoints(np.asarray(path, dtype=np.float64), nav.stall_decisions, back)
         self.watch.retraced(actions, 0)
+        self._retrace(way)
+
+    def _retrace(self, way: list[tuple[float, float]]) -> None:
+        """The way back goes in front of the plan's remaining waypoints."""
         if not way:
             return
         rest = list(self.plan.waypoints[self.next_waypoint:]) if self.plan is not None else []

@@ -7,7 +7,7 @@ import numpy as np
 
 from services.advisors.base import Rule, Ruling
 from services.advisors.panel import Panel
-from services.arbiter.stall import ProgressWatch, retrace_waypoints, retrace_waypoints_reference
+from services.arbiter.stall import ProgressWatch, SpinWatch, retrace_waypoints, retrace_waypoints_reference
 from services.arbiter.tasks import Navigator
 from services.simulator.core import Simulator
 from shared.config import Config
@@ -92,5 +92,42 @@ def test_a_navigator_whose_rules_spin_it_in_place_retraces_its_trail_and_keeps_t
 
     # a restarted arbiter replaying the same views makes the same change of plan at the same step
     again = Navigator(cfg, lambda req, v: None, path=nav.path[:len(nav.path)])
+    again.resume((20.0, 1.5), views[0], views[1:])
+    assert again.plan.waypoints == nav.plan.waypoints and again._record.retraces == 1
+
+
+def test_a_robot_turning_where_it_stands_has_spun_once_its_turns_add_up_to_a_full_circle():
+    watch = SpinWatch(full_rad=2.0 * math.pi)
+    assert not watch.observe(10.0, 1.5, 0.0)
+    headings = [math.pi / 2, math.pi, -math.pi / 2]  # three quarter turns left (through the wrap at pi)
+    assert not any(watch.observe(10.0, 1.5, th) for th in headings)
+    assert watch.observe(10.01, 1.5, 0.0)  # the fourth, with a centimetre of drift: a full circle in place
+    watch.retraced()
+    assert not watch.observe(10.0, 1.5, math.pi / 2)
+    # swinging back and forth adds up too; a move of more than 5 cm starts afresh
+    assert not watch.observe(10.2, 1.5, math.pi / 2)
+    assert not any(watch.observe(10.2, 1.5, th) for th in [0.0, math.pi / 2, 0.0])
+    assert watch.observe(10.2, 1.5, math.pi / 2)
+    assert not SpinWatch(full_rad=0.0).observe(10.0, 1.5, 0.0)  # off
+
+
+def test_a_navigator_that_spins_a_full_circle_in_place_retraces_its_trail_at_once():
+    cfg = Config()
+    cfg.navigation.stall_decisions = 0
+    cfg.navigation.spin_retrace_rad = 2.0 * math.pi
+    nav, sim, view = spinning_navigator(cfg)  # turns of 90 degrees left, for ever
+    nav.begin((20.0, 1.5), view)
+    views = [view]
+    for _ in range(4):
+        views.append(sim.act(views[-1].step, nav.decide(views[-1])))
+    assert nav._record.retraces == 0
+    views.append(sim.act(views[-1].step, nav.decide(views[-1])))  # the fifth decision sees four quarter turns
+    assert nav._record.retraces == 1 and nav.plan.start_rule == "retrace"
+    # out of the area of its last 10 positions (GetOut's confinement): five spun at (10, 1.5), five of the trail
+    way = nav.plan.waypoints
+    assert way[0] == (7.5, 1.5) and way[1] == (7.0, 1.5) and way[-1][0] <= 7.5 - cfg.navigation.retrace_m
+
+    # a restarted arbiter's path holds every view up to the current one (the last, not yet decided on)
+    again = Navigator(cfg, lambda req, v: None, path=nav.path + [(views[-1].pose.x, views[-1].pose.y)])
     again.resume((20.0, 1.5), views[0], views[1:])
     assert again.plan.waypoints == nav.plan.waypoints and again._record.retraces == 1
