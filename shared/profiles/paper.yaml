@@ -10,6 +10,9 @@
 advisors:
   sensed_map: false
   voters_aim_at: waypoint  # the authors' voters read Task::getX/getY: the plan's current waypoint while a plan is active
+  # Victory, Enforcer and GetOut head for a point as AgentState::moveTowards does: the largest rotation short of the
+  # bearing (never past it, into a correction NotOpposite forbids) and the longest move the vetoes so far leave
+  steer: authors
   # AvoidObstacles as the authors' code rules: a forward move must clear the nearest hit within 30 degrees
   # of the heading by 0.1 m (AgentState::maxForwardAction), a turn must face 0.1 m of laser
   tier1: [Victory, {name: AvoidObstacles, params: {rule: laser}}, NotOpposite, BehindYou, Doorway, Enforcer,

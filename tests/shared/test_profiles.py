@@ -25,6 +25,7 @@ def test_the_paper_profile_keeps_no_sensed_map_and_none_of_our_rescues():
     assert all(e.weight == 1.0 for e in cfg.advisors.tier3)
     assert cfg.robot.body_width_m == 0.8 and cfg.laser.beams == 660 and cfg.laser.range_max_m == 25.0
     assert cfg.advisors.voters_aim_at == "waypoint" and cfg.navigation.placeholder_first  # the authors' code
+    assert cfg.advisors.steer == "authors" and Config().advisors.steer == "nearest"  # AgentState::moveTowards
     assert Config().advisors.voters_aim_at == "target" and not Config().navigation.placeholder_first
 
 
