@@ -108,12 +108,13 @@ class Panel:
         Both wirings ask this panel, so both consult the same advisors on the same decisions."""
         self.observe(view)
         s = situation_for(req, view, self.cfg, self.actions, self.sensed, self.model)
-        rulings, vetoed = [], set()
+        rulings, vetoed = [], frozenset()
         for adv in self.tier1:
-            s.vetoed = frozenset(vetoed)
+            s.vetoed = vetoed  # what the rules before this one vetoed
             r = adv.rule(s)
             rulings.append(RulingMsg(adv.name, r.mandate, sorted(r.vetoes, key=str), r.reason, r.binding))
-            vetoed |= set(r.vetoes)
+            if r.vetoes:
+                vetoed = vetoed | r.vetoes
             if r.mandate is not None and (r.binding or r.mandate not in vetoed):
                 return AdviseReply(ok=True, step=view.step, rulings=rulings, comments=[])
         s = voters_situation(s, self.cfg)

@@ -23,6 +23,8 @@ import math
 
 import numpy as np
 
+from shared.geometry import wrap_angle
+
 
 class ProgressWatch:
     """Per target: the cells stood in, and when progress was last made."""
@@ -74,12 +76,11 @@ class SpinWatch:
         self.spins = 0
 
     def observe(self, x: float, y: float, theta: float) -> bool:
-        """Note the robot's pose after a decision; whether it has now turned `full_rad` in place."""
+        """Note the robot's pose at a decision; whether it has now turned `full_rad` in place."""
         if self.anchor is None or math.hypot(x - self.anchor[0], y - self.anchor[1]) > self.moved_m:
             self.anchor, self.heading, self.turned = (x, y), theta, 0.0
             return False
-        step = (theta - self.heading + math.pi) % (2.0 * math.pi) - math.pi
-        self.turned += abs(step)
+        self.turned += abs(wrap_angle(theta - self.heading))
         self.heading = theta
         return 0.0 < self.full_rad <= self.turned
 

@@ -340,8 +340,9 @@ class Navigator:
         self._pass_waypoints(p)
 
     def _watch_progress(self, p, actions: int, path: list[tuple[float, float]]) -> None:
-        """A stalled target changes strategy: the plan gets the way back along the robot's own
-        trail in front of its remaining waypoints (`services.arbiter.stall`)."""
+        """A stalled target, or a robot that has spun a full circle in place, changes strategy: the
+        plan gets the way back along the robot's own trail in front of its remaining waypoints
+        (`services.arbiter.stall`)."""
         nav = self.cfg.navigation
         if self.spin.observe(p.x, p.y, p.theta):
             # turned a full circle where it stands: back out along its own trail (the authors' GetOut)
