@@ -360,6 +360,15 @@ class AdvisorsConfig:
                      "by more than the smallest one, so a turn never overshoots into a correction NotOpposite "
                      "forbids, then the longest move the vetoes so far leave standing, as their maxForwardAction "
                      "caps it)", choices=("nearest", "authors"), default="nearest")
+    voters_expect: str = doc("where the tier-3 voters take each action to leave the robot: 'ours' (a turn leaves it "
+                             "where it stands, facing the new heading; each model-based voter's linear form judges the "
+                             "forward moves and its rotation form the turns) or 'authors' (their tier 3 as it runs: "
+                             "Tier3Advisor::allAdvice always sets inRotateMode, so only the rotation forms comment, "
+                             "each on every action, at AgentState::getExpectedPositionAfterAction: a forward move's "
+                             "outcome, a turn's point at the body's free run along its new heading up to the "
+                             "second-longest forward move, 1.6 m; Greedy, RegionLeaver and Enter drop their facing "
+                             "terms and GoAround votes as GoAroundRotation)",
+                             choices=("ours", "authors"), default="ours")
     recent_positions: int = doc("each decision's request carries the robot's last this-many positions (Explorer's "
                                 "memory), or more when an advisor looks further back (GetOut's "
                                 "confined_decisions)", ge=1, default=30)

@@ -28,14 +28,16 @@ Where an action leaves the robot, for a form to judge:
 
 from __future__ import annotations
 
+import math
 from abc import abstractmethod
 from typing import ClassVar
 
 import numpy as np
 
+from shared.geometry import wrap_angle
 from shared.messages import Action
 
-from .base import Situation, Voter
+from .base import Outcome, Situation, Voter
 from ._steer import bearing, free_toward, in_field, outcomes_for, turn_angle
 
 LINEAR, ROTATION = "linear", "rotation"
@@ -46,12 +48,21 @@ def judged_by(form: str, action: Action) -> bool:
 
 
 class TwoForms(Voter):
-    """A tier-3 voter in one of its two forms (`form`, set by each registered subclass)."""
+    """A tier-3 voter in one of its two forms (`form`, set by each registered subclass).
+
+    With `advisors.voters_expect: authors` (their tier 3 as it runs) the linear form is silent and
+    the rotation form judges every action, each at its expected position (`expected_outcomes`),
+    by the linear form's measure."""
 
     form: ClassVar[str] = LINEAR
 
     def comment(self, s: Situation, actions) -> np.ndarray:
         out = np.zeros(len(actions))
+        if s.expect == "authors":
+            if self.form == LINEAR:
+                return out
+            scores = self.judge(s, list(actions))
+            return out if scores is None else np.asarray(scores, dtype=np.float64)
         mine = [k for k, a in enumerate(actions) if judged_by(self.form, a)]
         if not mine:
             return out
@@ -89,10 +100,33 @@ def turn_runs(s: Situation, actions: list[Action], look_ahead_m: float) -> tuple
     return s.pose.theta + angles, np.minimum(free, look_ahead_m)
 
 
+def authors_look_ahead(s: Situation) -> float:
+    """How far the authors' code looks along a turn's new heading: the second-longest forward move
+    (AgentState::afterAngularMove: move[numMoves - 2], 1.6 m), or the shortest when there are two."""
+    f = s.body.forward_m
+    return float(f[-2] if len(f) > 2 else f[0])
+
+
+def expected_outcomes(s: Situation) -> list:
+    """Where each action of `s` leaves the robot as the authors' tier 3 expects it
+    (AgentState::getExpectedPositionAfterAction): a forward move at its predicted outcome, a turn
+    at the body's free run along its new heading up to `authors_look_ahead` (a heading outside
+    the laser's arc: where it stands), pause where it stands."""
+    turns = [k for k, a in enumerate(s.actions) if a.kind in ("left", "right")]
+    out = list(s.outcomes)
+    if turns:
+        heading, run = turn_runs(s, [s.actions[k] for k in turns], authors_look_ahead(s))
+        p = s.pose
+        for k, th, r in zip(turns, heading.tolist(), run.tolist()):
+            out[k] = Outcome(p.x + r * math.cos(th), p.y + r * math.sin(th), wrap_angle(th), r, False)
+    return out
+
+
 def ends(s: Situation, actions: list[Action], form: str, look_ahead_m: float) -> np.ndarray:
     """(n, 2) where each action of the form leaves the robot: a forward move's predicted
-    outcome, or a turn's look-ahead point (`turn_runs`)."""
-    if form == LINEAR:
+    outcome, or a turn's look-ahead point (`turn_runs`); with the authors' expectation every
+    action's expected position (`expected_outcomes`)."""
+    if form == LINEAR or s.expect == "authors":
         return np.array([(o.x, o.y) for o in outcomes_for(s, actions)], dtype=np.float64).reshape(-1, 2)
     heading, run = turn_runs(s, actions, look_ahead_m)
     p = s.pose
@@ -102,7 +136,7 @@ def ends(s: Situation, actions: list[Action], form: str, look_ahead_m: float) ->
 def toward(s: Situation, actions: list[Action], form: str, point: tuple[float, float]) -> np.ndarray:
     """How well each action heads for `point`: a forward move scores minus its outcome's
     distance from it, a turn minus the new heading's bearing error to it (radians)."""
-    if form == LINEAR:
+    if form == LINEAR or s.expect == "authors":
         e = ends(s, actions, form, 0.0)
         return -np.hypot(e[:, 0] - point[0], e[:, 1] - point[1])
     p = s.pose

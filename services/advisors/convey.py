@@ -31,7 +31,7 @@ class _Convey(TwoForms):
         conveyors = s.model.conveyors if s.model is not None else None
         if conveyors is None or not conveyors.counts.size or int(conveyors.counts.max()) <= 0:
             return None
-        if self.form == LINEAR:
+        if self.form == LINEAR or s.expect == "authors":
             e = ends(s, actions, LINEAR, 0.0)
             return conveyors.strengths(e[:, 0], e[:, 1])
         p, step = s.pose, conveyors.cell_m / 2.0

@@ -37,7 +37,7 @@ class Enter(Voter):
         for a, o in zip(actions, outcomes_for(s, actions)):
             d = math.hypot(o.x - cx, o.y - cy)
             score = -d - max(0.0, d - radius)
-            if a.kind != "forward":
+            if a.kind != "forward" and s.expect != "authors":
                 score -= self.params.facing_weight * abs(bearing(o.x, o.y, o.theta, (cx, cy)))
             out.append(score)
         return np.array(out, dtype=np.float64)

@@ -26,7 +26,7 @@ class Greedy(Voter):
         out = []
         for a, o in zip(actions, outcomes_for(s, actions)):
             score = -math.hypot(tx - o.x, ty - o.y)
-            if a.kind != "forward":
+            if a.kind != "forward" and s.expect != "authors":
                 score -= self.params.facing_weight * abs(bearing(o.x, o.y, o.theta, s.target))
             out.append(score)
         return np.array(out, dtype=np.float64)

@@ -17,6 +17,7 @@ from shared.messages import Action, AdviseReply, AdviseRequest, CommentMsg, Ruli
 from shared.spatial import SpatialModel
 
 from .base import Advisor, Body, Ruling, Situation, action_set, predict
+from ._forms import expected_outcomes
 from .registry import advisor_class
 from .sensed import SensedMap
 
@@ -56,7 +57,9 @@ def voters_situation(s: Situation, config: Config) -> Situation:
     plan's next unvisited waypoint stands for the target while there is one (IV: waypoints are
     "intermediate subgoals on the way to a target"); tier 1 keeps the task's own target."""
     if config.advisors.voters_aim_at == "waypoint" and s.next_waypoint < len(s.waypoints):
-        return replace(s, target=tuple(s.waypoints[s.next_waypoint]))
+        s = replace(s, target=tuple(s.waypoints[s.next_waypoint]))
+    if config.advisors.voters_expect == "authors":  # the authors' expected positions (services.advisors._forms)
+        s = replace(s, outcomes=expected_outcomes(s), expect="authors")
     return s
 
 

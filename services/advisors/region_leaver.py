@@ -37,7 +37,7 @@ class RegionLeaver(Voter):
         for a, o in zip(actions, outcomes_for(s, actions)):
             d = math.hypot(o.x - cx, o.y - cy)
             score = d
-            if a.kind != "forward" and d > 1e-6:  # face away from the centre: toward the point beyond us
+            if a.kind != "forward" and s.expect != "authors" and d > 1e-6:  # face away from the centre: toward the point beyond us
                 away = (2 * o.x - cx, 2 * o.y - cy)
                 score -= self.params.facing_weight * abs(bearing(o.x, o.y, o.theta, away))
             out.append(score)

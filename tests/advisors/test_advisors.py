@@ -437,3 +437,53 @@ def test_once_every_waypoint_is_visited_the_voters_head_for_the_target_again():
 
     s = situation(ROOM, 10.0, 10.0, 0.0, target=(18.0, 10.0), waypoints=[(10.0, 16.0)], next_waypoint=1)
     assert voters_situation(s, apply_overrides(Config(), ["advisors.voters_aim_at=waypoint"])).target == (18.0, 10.0)
+
+
+# -- the authors' tier 3 as it runs (advisors.voters_expect: authors) --------------------------
+
+AUTHORS = apply_overrides(Config(), ["advisors.voters_expect=authors"])
+
+
+def _as_the_authors_expect(s):
+    from services.advisors.panel import voters_situation
+
+    return voters_situation(s, AUTHORS)
+
+
+def test_as_the_authors_expect_a_turn_leaves_the_robot_up_to_1_6_m_along_its_new_heading():
+    s = _as_the_authors_expect(situation(ROOM, 10.0, 10.0, 0.0))
+    turn = s.outcomes[s.actions.index(L[3])]  # 90 degrees left, 10 m of open room that way
+    assert (turn.x, turn.y, turn.moved_m) == (pytest.approx(10.0), pytest.approx(11.6), pytest.approx(1.6))
+    assert s.outcomes[s.actions.index(F[2])] == situation(ROOM, 10.0, 10.0, 0.0).outcomes[s.actions.index(F[2])]
+    near_wall = _as_the_authors_expect(situation(HALLWAY, 10.0, 1.0, 0.0))  # the wall 1 m to the right
+    assert near_wall.outcomes[near_wall.actions.index(R[3])].moved_m == pytest.approx(0.6, abs=1e-3)  # body 0.8 m
+
+
+def test_as_the_authors_expect_greedy_turns_toward_a_target_to_the_side_rather_than_step_past_it():
+    s = situation(ROOM, 10.0, 10.0, 0.0, target=(10.0, 18.0))  # the target 8 m to the left
+    authors = dict(zip(s.actions, advisor("Greedy").comment(_as_the_authors_expect(s), s.actions)))
+    assert max(authors, key=authors.get) == L[3]  # 1.6 m along the new heading: 6.4 m from the target
+    assert authors[L[3]] == pytest.approx(-6.4) and authors[PAUSE] == pytest.approx(-8.0)
+
+
+def test_as_the_authors_expect_only_the_rotation_form_of_a_model_voter_speaks_and_on_every_action():
+    from services.advisors._forms import LINEAR, ROTATION, TwoForms
+
+    class Toward(TwoForms):  # minus the distance from each action's end to (10, 18)
+        def judge(self, s, actions):
+            from services.advisors._forms import toward
+            return toward(s, actions, self.form, (10.0, 18.0))
+
+    s = _as_the_authors_expect(situation(ROOM, 10.0, 10.0, 0.0, target=(10.0, 18.0)))
+    linear, rotation = type("L", (Toward,), {"form": LINEAR})(), type("R", (Toward,), {"form": ROTATION})()
+    assert not linear.comment(s, s.actions).any()
+    c = dict(zip(s.actions, rotation.comment(s, s.actions)))
+    assert c[F[5]] == pytest.approx(-math.hypot(3.2, 8.0)) and c[L[3]] == pytest.approx(-6.4)
+    assert max(c, key=c.get) == L[3]
+
+
+def test_as_the_authors_expect_go_around_always_leans_toward_the_roomier_half_of_the_scan():
+    open_ahead = _as_the_authors_expect(situation(HALLWAY, 10.0, 1.0, 0.0))  # more room on the left
+    c = comments("GoAround", open_ahead)
+    assert c[L[3]] > c[L[0]] > c[F[0]] == 0.0 > c[R[0]] > c[R[3]]
+    assert c[PAUSE] == 0.0
