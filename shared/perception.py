@@ -157,21 +157,24 @@ def free_distances(view: View, radius: float, directions: np.ndarray, offset: fl
     the disc starts that far to the left of the robot across each direction (right if negative).
     A point behind the centre (along the direction) never stops it.
 
-    Several advisors ask the same question of the same view (straight ahead and each turn's
-    heading, in AvoidObstacles and FindAWay), so the answers to the last view's questions are
-    kept: a question asked again gets a copy of the same computed answer.
+    Several advisors ask about the same directions of the same view (straight ahead and each
+    turn's heading, in the outcomes, AvoidObstacles, GetOut and the rotation forms), so the last
+    view's answers are kept per direction: a question computes only the directions not asked
+    before (each direction's answer is its own row of `_free_distances`, whatever else is asked
+    with it, so the answer is the same either way).
     """
     directions = np.atleast_1d(np.asarray(directions, dtype=np.float64))
     if _FREE[0] is not view.ranges or _FREE[1] != (view.angle_min, view.angle_increment, view.range_max):
         _FREE[:] = [view.ranges, (view.angle_min, view.angle_increment, view.range_max), {}]
-    key = (float(radius), float(offset), directions.shape, directions.tobytes())
-    answer = _FREE[2].get(key)
-    if answer is None:
-        answer = _FREE[2][key] = _free_distances(view, radius, directions, offset)
-    return answer.copy()
+    known = _FREE[2].setdefault((float(radius), float(offset)), {})
+    wanted = directions.ravel().tolist()
+    new = [d for d in dict.fromkeys(wanted) if d not in known]
+    if new:
+        known.update(zip(new, _free_distances(view, radius, np.array(new), offset).tolist()))
+    return np.array([known[d] for d in wanted], dtype=np.float64).reshape(directions.shape)
 
 
-_FREE: list = [None, None, {}]  # the view asked last (ranges, angles), {(radius, offset, directions): distances}
+_FREE: list = [None, None, {}]  # the view asked last (ranges, angles), {(radius, offset): {direction: distance}}
 
 
 def _free_distances(view: View, radius: float, directions: np.ndarray, offset: float = 0.0) -> np.ndarray:

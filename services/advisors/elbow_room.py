@@ -22,9 +22,6 @@ class ElbowRoom(Voter):
             return np.zeros(len(actions))
         p = s.pose
         c, si = math.cos(p.theta), math.sin(p.theta)
-        out = []
-        for o in outcomes_for(s, actions):
-            dx, dy = o.x - p.x, o.y - p.y
-            local = np.array([c * dx + si * dy, -si * dx + c * dy])  # the outcome in the robot frame
-            out.append(float(np.hypot(*(pts - local).T).min()))
-        return np.array(out, dtype=np.float64)
+        o = np.array([(q.x - p.x, q.y - p.y) for q in outcomes_for(s, actions)], dtype=np.float64).reshape(-1, 2)
+        local = np.stack([c * o[:, 0] + si * o[:, 1], -si * o[:, 0] + c * o[:, 1]], axis=1)  # in the robot frame
+        return np.hypot(pts[None, :, 0] - local[:, None, 0], pts[None, :, 1] - local[:, None, 1]).min(axis=1)

@@ -40,6 +40,16 @@ def normalise(comments: np.ndarray) -> np.ndarray:
     return 10.0 * (c - lo) / (hi - lo)
 
 
+def normalised(rows: np.ndarray) -> np.ndarray:
+    """`normalise` of each row of a 2-D array (the same floats, in one pass)."""
+    lo, hi = rows.min(axis=1), rows.max(axis=1)
+    flat = ~np.isfinite(lo) | ~np.isfinite(hi) | (hi - lo <= 1e-12)
+    span = np.where(flat, 1.0, hi - lo)
+    out = 10.0 * (rows - np.where(flat, 0.0, lo)[:, None]) / span[:, None]
+    out[flat] = 0.0
+    return out
+
+
 class Arbiter:
     def __init__(self, seed: int = 0):
         self.rng = np.random.default_rng(seed)
@@ -64,8 +74,10 @@ class Arbiter:
         self.stuck = 0
         survivors = [actions[k] for k in keep]
         totals = np.zeros(len(keep))
-        for weight, c in comments:
-            totals += weight * normalise(c[keep])
+        if comments:  # every advisor's comments normalised at once (`normalise`, row by row), summed in order
+            rows = normalised(np.stack([np.asarray(c, dtype=np.float64)[keep] for _, c in comments]))
+            for (weight, _), row in zip(comments, rows):
+                totals += weight * row
         best = np.flatnonzero(totals >= totals.max() - 1e-9)
         k = int(best[0]) if len(best) == 1 else int(self.rng.choice(best))
         return Decision(survivors[k], 3, "vote", f"{len(best)} tied at {totals.max():.2f}" if len(best) > 1

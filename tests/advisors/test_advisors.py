@@ -305,6 +305,19 @@ def test_elbow_room_keeps_away_from_a_wall_ahead():
     assert c[L[3]] == pytest.approx(c[PAUSE])
 
 
+def test_elbow_room_is_each_outcomes_distance_to_the_nearest_hit_point_as_a_loop_finds_it():
+    from shared.perception import scan_points
+
+    s = situation(HALLWAY, 27.5, 0.9, 0.6)  # near a corner, heading into it at an angle
+    p, pts = s.pose, scan_points(s.view)
+    slow = []
+    for o in s.outcomes:  # the outcome in the robot frame, then the nearest end point, one by one
+        dx, dy = o.x - p.x, o.y - p.y
+        lx, ly = math.cos(p.theta) * dx + math.sin(p.theta) * dy, -math.sin(p.theta) * dx + math.cos(p.theta) * dy
+        slow.append(min(math.hypot(x - lx, y - ly) for x, y in pts))
+    assert advisor("ElbowRoom").comment(s, s.actions).tolist() == pytest.approx(slow, abs=1e-12)
+
+
 def test_big_step_prefers_the_longest_move():
     c = comments("BigStep", situation(HALLWAY, 2.0, 1.5, 0.0))
     assert max(c, key=c.get) == F[5] and c[L[0]] == 0.0 and c[F[4]] > c[F[3]]

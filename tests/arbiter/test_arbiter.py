@@ -9,7 +9,7 @@ import numpy as np
 
 from services.advisors.base import Rule, Ruling, Voter
 from services.advisors.panel import Panel
-from services.arbiter.core import Decision, normalise
+from services.arbiter.core import Decision, normalise, normalised
 from services.arbiter.tasks import Navigator
 from services.simulator.core import Simulator
 from shared.config import AdvisorEntry, Config
@@ -93,6 +93,16 @@ def test_votes_are_normalised_per_advisor_and_weighted():
     small = Vote(cfg, {a: 0.0, b: 0.001}, name="small")
     d = decide(navigator(tier3=[(big, 1.0), (small, 3.0)]))  # ... weights do
     assert d.tier == 3 and d.action == b
+
+
+def test_all_advisors_normalised_at_once_give_the_floats_of_one_advisor_at_a_time():
+    rng = np.random.default_rng(3)
+    rows = rng.normal(size=(12, 9)) * rng.uniform(0.001, 1000.0, size=(12, 1))
+    rows[2] = 7.0  # no opinion
+    rows[5, 3] = np.inf  # a comment that is not a number: that advisor is left out
+    rows[8, 0] = np.nan
+    rows[10] = rows[10, 0] + np.arange(9) * 1e-14  # flat within rounding
+    assert normalised(rows).tolist() == [normalise(r).tolist() for r in rows]
 
 
 def test_ties_break_the_same_way_for_the_same_seed():

@@ -74,7 +74,9 @@ def test_the_arbiter_pauses_while_the_advisors_are_gone_and_the_task_still_ends(
     targets = tmp_path / "three.conf"
     targets.write_text(THREE)
     run = "no-advisors"
-    common = ["--run", run, "--connect", endpoint, "--set", "navigation.actions_per_target=60"]
+    # the arbiter waits bus.rejoin_timeout_s once for the lost advisors, then pauses without them
+    common = ["--run", run, "--connect", endpoint, "--set", "navigation.actions_per_target=60",
+              "--set", "bus.rejoin_timeout_s=3"]
     procs = [spawn(["simulator", "--world", "small-office", "--run", run, "--listen", endpoint])]
     try:
         s = session_to(endpoint)

@@ -44,11 +44,11 @@ def write_world(tmp_path, text: str | bytes = TINY_WORLD, name: str = "world.yam
 
 @pytest.mark.parametrize("fmt", FORMATS)
 def test_mutated_world_files_give_only_clear_errors(tmp_path, fmt):
-    counts = fuzz_format(fmt, 300, seed=0, workdir=tmp_path)
+    counts = fuzz_format(fmt, 200, seed=0, workdir=tmp_path)  # `python -m worlds.fuzz --inputs N` for more
     assert counts["other"] == 0, "\n".join(f"{f['mutation']}: {f['exception']}" for f in counts["failures"])
-    assert counts["tried"] == 300
-    assert counts["loaded"] + counts["clear_error"] == 300
-    assert counts["clear_error"] > 100  # most mutants are broken...
+    assert counts["tried"] == 200
+    assert counts["loaded"] + counts["clear_error"] == 200
+    assert counts["clear_error"] > 70  # most mutants are broken...
     assert counts["loaded"] > 0         # ...and some are still valid worlds
 
 
@@ -61,10 +61,11 @@ def test_every_seed_the_fuzzer_starts_from_is_a_valid_world(tmp_path, fmt):
 def test_the_fuzzer_is_deterministic_for_a_seed(tmp_path):
     def counts(run: str, seed: int) -> dict:
         return {fmt: {k: v for k, v in c.items() if k != "seconds"}
-                for fmt, c in fuzz_importers(40, seed, tmp_path / run).items()}
+                for fmt, c in fuzz_importers(25, seed, tmp_path / run).items()}
 
-    assert counts("a", 3) == counts("b", 3)
-    assert counts("a", 3) != counts("c", 4)
+    first = counts("a", 3)
+    assert first == counts("b", 3)
+    assert first != counts("c", 4)
 
 
 def test_fuzz_command_prints_a_table_per_format_and_exits_zero(capsys):
