@@ -360,15 +360,18 @@ class AdvisorsConfig:
                      "by more than the smallest one, so a turn never overshoots into a correction NotOpposite "
                      "forbids, then the longest move the vetoes so far leave standing, as their maxForwardAction "
                      "caps it)", choices=("nearest", "authors"), default="nearest")
-    voters_expect: str = doc("where the tier-3 voters take each action to leave the robot: 'ours' (a turn leaves it "
-                             "where it stands, facing the new heading; each model-based voter's linear form judges the "
-                             "forward moves and its rotation form the turns) or 'authors' (their tier 3 as it runs: "
-                             "Tier3Advisor::allAdvice always sets inRotateMode, so only the rotation forms comment, "
-                             "each on every action, at AgentState::getExpectedPositionAfterAction: a forward move's "
-                             "outcome, a turn's point at the body's free run along its new heading up to the "
-                             "second-longest forward move, 1.6 m; Greedy, RegionLeaver and Enter drop their facing "
-                             "terms and GoAround votes as GoAroundRotation)",
-                             choices=("ours", "authors"), default="ours")
+    tier3_mode: str = doc("how tier 3 votes: 'ours' (every surviving action at once; a turn leaves the robot where "
+                          "it stands, facing the new heading; each model-based voter's linear form judges the forward "
+                          "moves and its rotation form the turns), 'authors' (their tier 3 as their code runs: "
+                          "Tier3Advisor::allAdvice always sets inRotateMode, so only the rotation forms comment, each "
+                          "on every action, at AgentState::getExpectedPositionAfterAction: a forward move's outcome, a "
+                          "turn's point at the body's free run along its new heading up to the second-longest forward "
+                          "move, 1.6 m; Greedy, RegionLeaver and Enter drop their facing terms and GoAround votes as "
+                          "GoAroundRotation) or 'alternate' (as 'authors', with the alternation their Controller has "
+                          "commented out: after a forward move or a pause the vote chooses a heading, among the turns "
+                          "and no turn, judged at their look-ahead points; after a turn, or when no turn wins, a move, "
+                          "among the forward moves and pause)",
+                          choices=("ours", "authors", "alternate"), default="ours")
     recent_positions: int = doc("each decision's request carries the robot's last this-many positions (Explorer's "
                                 "memory), or more when an advisor looks further back (GetOut's "
                                 "confined_decisions)", ge=1, default=30)

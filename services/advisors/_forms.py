@@ -50,7 +50,7 @@ def judged_by(form: str, action: Action) -> bool:
 class TwoForms(Voter):
     """A tier-3 voter in one of its two forms (`form`, set by each registered subclass).
 
-    With `advisors.voters_expect: authors` (their tier 3 as it runs) the linear form is silent and
+    With `advisors.tier3_mode: authors` (their tier 3 as it runs) the linear form is silent and
     the rotation form judges every action, each at its expected position (`expected_outcomes`),
     by the linear form's measure."""
 
@@ -107,12 +107,21 @@ def authors_look_ahead(s: Situation) -> float:
     return float(f[-2] if len(f) > 2 else f[0])
 
 
-def expected_outcomes(s: Situation) -> list:
+def heading_first(previous: Action | None) -> bool:
+    """With `advisors.tier3_mode: alternate`, whether this decision's vote chooses a heading first
+    (after a forward move, a pause or nothing) rather than a move (after a turn)."""
+    return previous is None or previous.kind not in ("left", "right")
+
+
+def expected_outcomes(s: Situation, pause_looks_ahead: bool = False) -> list:
     """Where each action of `s` leaves the robot as the authors' tier 3 expects it
     (AgentState::getExpectedPositionAfterAction): a forward move at its predicted outcome, a turn
     at the body's free run along its new heading up to `authors_look_ahead` (a heading outside
-    the laser's arc: where it stands), pause where it stands."""
-    turns = [k for k, a in enumerate(s.actions) if a.kind in ("left", "right")]
+    the laser's arc: where it stands), pause where it stands, or, with `pause_looks_ahead`
+    (pause standing for "no turn" while the vote chooses a heading, their rotation by 0), along
+    the current heading as a turn would be."""
+    turns = [k for k, a in enumerate(s.actions) if a.kind in ("left", "right")
+             or (pause_looks_ahead and a.kind == "pause")]
     out = list(s.outcomes)
     if turns:
         heading, run = turn_runs(s, [s.actions[k] for k in turns], authors_look_ahead(s))

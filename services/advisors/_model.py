@@ -34,3 +34,17 @@ def markers(model: SpatialModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         a = np.array(pts, dtype=np.float64).reshape(-1, 4)
         return a[:, :2].copy(), a[:, 2].astype(int), a[:, 3].astype(int)
     return _kept("markers", model, make)
+
+
+_DECISION: dict[str, tuple] = {}  # what -> (situation, key, answer): the decision asked last, held
+
+
+def once_per_decision(what: str, s, key, make):
+    """`make()` once per situation and key: both forms of an advisor ask the same question of
+    one decision's situation (the panel gives every voter the same one)."""
+    last = _DECISION.get(what)
+    if last is not None and last[0] is s and last[1] == key:
+        return last[2]
+    answer = make()
+    _DECISION[what] = (s, key, answer)
+    return answer

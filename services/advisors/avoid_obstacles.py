@@ -35,6 +35,18 @@ from .registry import register
 from ._steer import free_toward, in_field, turn_angle
 
 
+_CONES: dict[tuple, np.ndarray] = {}  # (angle_min, angle_increment, beams, sweep) -> the beams within the cone
+
+
+def _cone(v, sweep_rad: float) -> np.ndarray:
+    """Which beams lie within `sweep_rad` of the heading (a laser keeps its beams: computed once)."""
+    key = (v.angle_min, v.angle_increment, v.beams, sweep_rad)
+    if key not in _CONES:
+        _CONES.clear()
+        _CONES[key] = np.abs(v.angles()) <= sweep_rad
+    return _CONES[key]
+
+
 @register("AvoidObstacles")
 class AvoidObstacles(Rule):
     @dataclass
@@ -62,13 +74,14 @@ class AvoidObstacles(Rule):
         """The authors' vetoes: forward moves not shorter than the cone's nearest hit less the
         margin; turns toward less than the look-ahead of laser."""
         v, p = s.view, self.params
-        r, ang = v.ranges_array(), v.angles()
-        cone = r[np.abs(ang) <= p.sweep_rad]
+        r = v.ranges_array()
+        cone = r[_cone(v, p.sweep_rad)]
         clear = (float(cone.min()) if cone.size else float(v.range_max)) - p.sweep_margin_m
         vetoes = {a for a in s.actions if a.kind == "forward" and s.body.forward_m[a.size] >= clear}
+        last = len(r) - 1
         for a in s.actions:
             if a.kind in ("left", "right") and in_field(s, turn_angle(s, a)):
-                k = int(np.clip(round((turn_angle(s, a) - v.angle_min) / v.angle_increment), 0, len(r) - 1))
+                k = min(max(int(round((turn_angle(s, a) - v.angle_min) / v.angle_increment)), 0), last)
                 if float(r[max(0, k - 2):k + 3].min()) < p.look_ahead_m:
                     vetoes.add(a)
         return vetoes

@@ -80,7 +80,7 @@ class Situation:
     model: SpatialModel | None = None  # exits, doors, trails and conveyors learned in travel (shared.spatial)
     steer: str = "nearest"  # advisors.steer: how head_for heads for a point (services.advisors._steer)
     vetoed: frozenset = frozenset()  # the vetoes of the tier-1 rules consulted before this one
-    expect: str = "ours"  # advisors.voters_expect: where the voters take each action to leave the robot
+    expect: str = "ours"  # where the voters take each action to leave the robot: "ours" or "authors" (advisors.tier3_mode)
 
     @property
     def pose(self):

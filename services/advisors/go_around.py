@@ -4,7 +4,7 @@ Blocked: the body has less than 0.5 m ahead. Each turn then scores the body's fr
 its new heading (a heading outside the laser's arc scores 0); other actions score 0. When not
 blocked the advisor has no opinion (all 0).
 
-With `advisors.voters_expect: authors` it votes as the authors' GoAroundRotation does, always: a
+With `advisors.tier3_mode: authors` it votes as the authors' GoAroundRotation does, always: a
 forward move or pause 0, a turn toward the side whose half of the scan has the longer mean range
 (rotation index, from 1) / (the range straight ahead, at least 0.1 m), a turn the other way minus
 that; after normalisation that is a steady lean toward the roomier side, strongest when blocked.

@@ -25,6 +25,7 @@ from shared.params import doc
 
 from .registry import register
 from ._forms import LINEAR, ROTATION, TwoForms, toward
+from ._model import once_per_decision
 from ._regions import holding
 
 
@@ -35,7 +36,11 @@ class _LeastAngle(TwoForms):
                                 "its exits", default=True)
 
     def way_out(self, s) -> tuple[float, float] | None:
-        """The door or exit of the robot's region nearest the target's direction, or None."""
+        """The door or exit of the robot's region nearest the target's direction, or None (both
+        forms ask it of the same decision: found once)."""
+        return once_per_decision("least_angle", s, self.params, lambda: self._way_out(s))
+
+    def _way_out(self, s) -> tuple[float, float] | None:
         if s.model is None or len(s.regions) == 0:
             return None
         p = s.pose

@@ -17,7 +17,7 @@ from shared.messages import Action, AdviseReply, AdviseRequest, CommentMsg, Ruli
 from shared.spatial import SpatialModel
 
 from .base import Advisor, Body, Ruling, Situation, action_set, predict
-from ._forms import expected_outcomes
+from ._forms import expected_outcomes, heading_first
 from .registry import advisor_class
 from .sensed import SensedMap
 
@@ -58,8 +58,10 @@ def voters_situation(s: Situation, config: Config) -> Situation:
     "intermediate subgoals on the way to a target"); tier 1 keeps the task's own target."""
     if config.advisors.voters_aim_at == "waypoint" and s.next_waypoint < len(s.waypoints):
         s = replace(s, target=tuple(s.waypoints[s.next_waypoint]))
-    if config.advisors.voters_expect == "authors":  # the authors' expected positions (services.advisors._forms)
-        s = replace(s, outcomes=expected_outcomes(s), expect="authors")
+    mode = config.advisors.tier3_mode
+    if mode != "ours":  # the authors' expected positions (services.advisors._forms)
+        heading = mode == "alternate" and heading_first(s.previous)
+        s = replace(s, outcomes=expected_outcomes(s, pause_looks_ahead=heading), expect="authors")
     return s
 
 

@@ -24,8 +24,15 @@ from shared.params import doc
 
 from .registry import register
 from ._forms import LINEAR, ROTATION, TwoForms, ends
-from ._model import dead_ends
+from ._model import dead_ends, once_per_decision
 from ._regions import holding
+
+
+def _dead_regions(s) -> np.ndarray:
+    """(n, 3) the skeleton regions the model calls dead ends that do not hold the target."""
+    regions = np.asarray(s.regions, dtype=np.float64).reshape(-1, 3)
+    theirs = set(holding(regions, *s.target).tolist())
+    return regions[sorted(i for i in dead_ends(s.model) - theirs if 0 <= i < len(regions))]
 
 
 class _UnlikelyField(TwoForms):
@@ -38,14 +45,11 @@ class _UnlikelyField(TwoForms):
     def judge(self, s, actions):
         if s.model is None or len(s.regions) == 0:
             return None
-        regions = np.asarray(s.regions, dtype=np.float64).reshape(-1, 3)
-        theirs = set(holding(regions, *s.target).tolist())
-        dead = sorted(i for i in dead_ends(s.model) - theirs if 0 <= i < len(regions))
-        if not dead:
+        r = once_per_decision("unlikely_field", s, None, lambda: _dead_regions(s))
+        if not len(r):
             return None
         e = ends(s, actions, self.form, self.params.look_ahead_m if self.form == ROTATION else 0.0)
         pts = np.vstack([e, [[s.pose.x, s.pose.y]]])
-        r = regions[dead]
         depth = r[:, 2][None, :] + self.params.margin_m - np.hypot(pts[:, None, 0] - r[None, :, 0],
                                                                   pts[:, None, 1] - r[None, :, 1])
         penalty = np.clip(depth, 0.0, None).sum(axis=1)

@@ -14,7 +14,7 @@ decision: it turns 90 degrees, which cannot collide (a turn is in place), whatev
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -29,7 +29,8 @@ class Decision:
     advisor: str  # who decided (tier 1), or "vote", or "fallback"
     reason: str
     vetoed: tuple[Action, ...] = ()
-    totals: tuple[float, ...] = ()  # tier 3: the summed votes of the surviving actions, in order
+    totals: tuple[float, ...] = ()  # tier 3: the summed votes of the actions voted among, in order
+    among: tuple[Action, ...] = ()  # tier 3 in stages: the actions the deciding vote was among (() = every survivor)
 
 
 def normalise(comments: np.ndarray) -> np.ndarray:
@@ -56,9 +57,17 @@ class Arbiter:
         self.stuck = 0  # consecutive decisions with no surviving action
 
     def resolve(self, actions: list[Action], rulings: list[tuple[str, Ruling]],
-                comments: list[tuple[float, np.ndarray]], big_turn: int) -> Decision:
+                comments: list[tuple[float, np.ndarray]], big_turn: int,
+                stages: tuple[frozenset[str], ...] = ()) -> Decision:
         """Tier 1 in order (vetoes accumulate, the first mandate not vetoed decides), else the
-        weighted vote over the surviving actions; `comments` hold one strength per action."""
+        weighted vote over the surviving actions; `comments` hold one strength per action.
+
+        With `stages` (sets of action kinds, `advisors.tier3_mode: alternate`) the vote is taken
+        among the survivors of each stage's kinds in turn: a stage with no survivor but pause is
+        passed over, and a pause that wins a stage before the last passes to the next (pause
+        stands for "no turn" while choosing a heading, and only while a move of the next stage
+        survives; the next stage then moves, pause left out); with no stage left, among every
+        survivor."""
         vetoed: set[Action] = set()
         for name, ruling in rulings:
             vetoed |= set(ruling.vetoes)
@@ -72,6 +81,24 @@ class Arbiter:
                 return Decision(Action("pause", 0), 0, "fallback", "no move survived tier 1: pause")
             return Decision(Action("left", big_turn), 0, "fallback", "still no action: escape by turning about")
         self.stuck = 0
+        vetoes = tuple(sorted(vetoed, key=str))
+        passed = False  # a stage's pause ("no turn") passed the choice on to this one
+        for n, kinds in enumerate(stages):
+            among = [k for k in keep if actions[k].kind in kinds]
+            if passed or (n < len(stages) - 1 and not any(actions[k].kind in stages[n + 1]
+                                                          and actions[k].kind != "pause" for k in keep)):
+                among = [k for k in among if actions[k].kind != "pause"]  # no waiting once "no turn" is chosen
+            if all(actions[k].kind == "pause" for k in among):
+                continue
+            d = self._vote(actions, among, comments, vetoes)
+            passed = d.action.kind == "pause"
+            if not passed or n == len(stages) - 1:
+                return replace(d, among=tuple(actions[k] for k in among),
+                               reason=f"{d.reason} among {'/'.join(sorted(kinds))}")
+        return self._vote(actions, keep, comments, vetoes)
+
+    def _vote(self, actions: list[Action], keep: list[int], comments: list[tuple[float, np.ndarray]],
+              vetoes: tuple[Action, ...]) -> Decision:
         survivors = [actions[k] for k in keep]
         totals = np.zeros(len(keep))
         if comments:  # every advisor's comments normalised at once (`normalise`, row by row), summed in order
@@ -81,5 +108,4 @@ class Arbiter:
         best = np.flatnonzero(totals >= totals.max() - 1e-9)
         k = int(best[0]) if len(best) == 1 else int(self.rng.choice(best))
         return Decision(survivors[k], 3, "vote", f"{len(best)} tied at {totals.max():.2f}" if len(best) > 1
-                        else f"won with {totals.max():.2f}", tuple(sorted(vetoed, key=str)),
-                        tuple(float(v) for v in totals))
+                        else f"won with {totals.max():.2f}", vetoes, tuple(float(v) for v in totals))

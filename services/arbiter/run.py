@@ -105,9 +105,10 @@ def travel_log(rec, nav: Navigator, cfg: Config, robot: bool = True, world: Worl
             if world is not None:
                 rec.metric(COVERAGE, coverage_of(world, nav.skeleton))
         votes = ()
-        if d.totals:  # the totals are the surviving actions', in the action set's order
+        if d.totals:  # the totals are those of the actions voted among, in the action set's order
             survived = iter(d.totals)
-            votes = [(name, 0.0 if x in d.vetoed else next(survived)) for name, x in zip(names, nav.actions)]
+            counted = set(d.among) if d.among else set(nav.actions) - set(d.vetoed)
+            votes = [(name, next(survived) if x in counted else 0.0) for name, x in zip(names, nav.actions)]
         rec.decision(d.tier, d.advisor, str(d.action), d.reason, d.totals, votes)
         if nav.decision_s:
             rec.metric(DECISION_MS, 1000.0 * nav.decision_s[-1])

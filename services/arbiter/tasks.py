@@ -32,6 +32,7 @@ from typing import Callable
 from services.advisors.base import action_set
 from services.advisors.panel import comments_of, recent_needed, rulings_of
 from services.advisors.sensed import SensedMap
+from services.advisors._forms import heading_first
 from services.arbiter.core import Arbiter, Decision
 from services.explorer.skeleton import (Region, Skeleton, build_skeleton, from_message, grow_regions,
                                        replace_regions, to_message)
@@ -90,7 +91,8 @@ def credits_of(decision: Decision, actions: list[Action], reply: AdviseReply | N
     if decision.tier != 3 or reply is None:
         return []
     vetoed = set(decision.vetoed)
-    keep = [k for k, a in enumerate(actions) if a not in vetoed]
+    keep = ([actions.index(a) for a in decision.among] if decision.among
+            else [k for k, a in enumerate(actions) if a not in vetoed])
     chosen = keep.index(actions.index(decision.action))
     out = []
     for c in reply.comments:
@@ -310,7 +312,7 @@ class Navigator:
             decision = Decision(Action("pause", 0), 0, "fallback", f"no advice for this decision ({why}): pause")
         else:
             decision = self.arbiter.resolve(self.actions, rulings_of(reply), comments_of(reply, self.cfg),
-                                            len(self.cfg.actions.rotate_rad) - 1)
+                                            len(self.cfg.actions.rotate_rad) - 1, self._stages(view))
         self.decision_s.append(time.perf_counter() - t0)
         self.last_decision = decision
         self.last_credits = credits_of(decision, self.actions, reply)
@@ -320,6 +322,16 @@ class Navigator:
             rec.credits[c] = rec.credits.get(c, 0) + 1
         self.decisions_by_tier[decision.tier] = self.decisions_by_tier.get(decision.tier, 0) + 1
         return decision.action
+
+    def _stages(self, view: View) -> tuple[frozenset[str], ...]:
+        """The vote's stages (`Arbiter.resolve`): with `advisors.tier3_mode: alternate`, a heading
+        (turns, or pause for no turn) then a move after a forward move or a pause, only a move
+        after a turn (the authors' Controller, commented out there: rotate mode after a forward
+        move or pause, linear mode after a turn); none otherwise."""
+        if self.cfg.advisors.tier3_mode != "alternate":
+            return ()
+        move = frozenset({"forward", "pause"})
+        return (frozenset({"left", "right", "pause"}), move) if heading_first(view.action) else (move,)
 
     def _observe(self, view: View) -> None:
         p = view.pose

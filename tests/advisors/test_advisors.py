@@ -452,9 +452,9 @@ def test_once_every_waypoint_is_visited_the_voters_head_for_the_target_again():
     assert voters_situation(s, apply_overrides(Config(), ["advisors.voters_aim_at=waypoint"])).target == (18.0, 10.0)
 
 
-# -- the authors' tier 3 as it runs (advisors.voters_expect: authors) --------------------------
+# -- the authors' tier 3 as it runs (advisors.tier3_mode: authors) --------------------------
 
-AUTHORS = apply_overrides(Config(), ["advisors.voters_expect=authors"])
+AUTHORS = apply_overrides(Config(), ["advisors.tier3_mode=authors"])
 
 
 def _as_the_authors_expect(s):
@@ -500,3 +500,15 @@ def test_as_the_authors_expect_go_around_always_leans_toward_the_roomier_half_of
     c = comments("GoAround", open_ahead)
     assert c[L[3]] > c[L[0]] > c[F[0]] == 0.0 > c[R[0]] > c[R[3]]
     assert c[PAUSE] == 0.0
+
+
+def test_choosing_a_heading_no_turn_is_judged_at_the_point_ahead_and_after_a_turn_pause_stays_put():
+    from services.advisors.panel import voters_situation
+
+    alternate = apply_overrides(Config(), ["advisors.tier3_mode=alternate"])
+    after_move = voters_situation(situation(ROOM, 10.0, 10.0, 0.0, previous=F[3]), alternate)
+    pause = after_move.outcomes[after_move.actions.index(PAUSE)]
+    assert (pause.x, pause.y) == (pytest.approx(11.6), pytest.approx(10.0))  # rotation by 0, 1.6 m ahead
+    after_turn = voters_situation(situation(ROOM, 10.0, 10.0, 0.0, previous=L[1]), alternate)
+    pause = after_turn.outcomes[after_turn.actions.index(PAUSE)]
+    assert (pause.x, pause.y, pause.moved_m) == (10.0, 10.0, 0.0)  # choosing a move: pause is no move

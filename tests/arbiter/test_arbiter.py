@@ -130,3 +130,48 @@ def test_a_robot_left_only_the_pause_escapes_instead_of_pausing_forever():
     decisions = [decide(nav) for _ in range(3)]
     assert decisions[0].action == Action("pause", 0)
     assert all(d.tier == 0 and d.action.kind == "left" for d in decisions[1:])
+
+
+# -- the authors' alternation (advisors.tier3_mode: alternate) ----------------------------------
+
+HEADING, MOVE = frozenset({"left", "right", "pause"}), frozenset({"forward", "pause"})
+
+
+def _staged(scores: dict, stages, vetoes=()):
+    from services.arbiter.core import Arbiter
+
+    acts = actions()
+    comments = [(1.0, np.array([scores.get(a, 0.0) for a in acts]))]
+    rulings = [("veto", Ruling(None, frozenset(vetoes)))] if vetoes else []
+    return Arbiter(0).resolve(acts, rulings, comments, 3, stages)
+
+
+def test_after_a_move_the_vote_chooses_a_heading_though_a_forward_move_scores_highest():
+    d = _staged({Action("forward", 5): 9.0, Action("left", 2): 5.0, Action("pause", 0): 1.0}, (HEADING, MOVE))
+    assert d.tier == 3 and d.action == Action("left", 2)
+    assert set(d.among) == {a for a in actions() if a.kind in HEADING} and len(d.totals) == len(d.among)
+
+
+def test_no_turn_passes_the_choice_to_a_move_and_the_robot_does_not_wait():
+    d = _staged({Action("pause", 0): 9.0, Action("forward", 3): 5.0, Action("left", 0): 1.0}, (HEADING, MOVE))
+    assert d.action == Action("forward", 3) and Action("pause", 0) not in d.among
+
+
+def test_after_a_turn_the_vote_chooses_among_the_moves_only():
+    d = _staged({Action("left", 3): 9.0, Action("forward", 1): 5.0}, (MOVE,))
+    assert d.action == Action("forward", 1)
+
+
+def test_with_every_forward_move_vetoed_the_heading_vote_must_turn():
+    forward = [a for a in actions() if a.kind == "forward"]
+    d = _staged({Action("pause", 0): 9.0, Action("right", 1): 2.0}, (HEADING, MOVE), vetoes=forward)
+    assert d.action == Action("right", 1)
+
+
+def test_the_navigator_alternates_only_when_the_config_asks():
+    scores = {Action("forward", 5): 9.0, Action("left", 2): 5.0}
+    nav, view = navigator(tier3=[(Vote(Config(), scores), 1.0)])
+    assert decide((nav, view)).action == Action("forward", 5)  # ours: every survivor at once
+    nav, view = navigator(tier3=[(Vote(Config(), scores), 1.0)])
+    nav.cfg.advisors.tier3_mode = "alternate"  # the stand-ins are not registered: set, not validated
+    assert decide((nav, view)).action == Action("left", 2)  # the first view follows no turn: a heading first
