@@ -66,8 +66,9 @@ class Arbiter:
         among the survivors of each stage's kinds in turn: a stage with no survivor but pause is
         passed over, and a pause that wins a stage before the last passes to the next (pause
         stands for "no turn" while choosing a heading, and only while a move of the next stage
-        survives; the next stage then moves, pause left out); with no stage left, among every
-        survivor."""
+        survives); the last stage leaves pause out, so it moves (a pause there looped: after a
+        turn the short moves left lost to waiting, and the heading vote turned back); with no
+        stage left, among every survivor."""
         vetoed: set[Action] = set()
         for name, ruling in rulings:
             vetoed |= set(ruling.vetoes)
@@ -82,17 +83,15 @@ class Arbiter:
             return Decision(Action("left", big_turn), 0, "fallback", "still no action: escape by turning about")
         self.stuck = 0
         vetoes = tuple(sorted(vetoed, key=str))
-        passed = False  # a stage's pause ("no turn") passed the choice on to this one
         for n, kinds in enumerate(stages):
             among = [k for k in keep if actions[k].kind in kinds]
-            if passed or (n < len(stages) - 1 and not any(actions[k].kind in stages[n + 1]
-                                                          and actions[k].kind != "pause" for k in keep)):
-                among = [k for k in among if actions[k].kind != "pause"]  # no waiting once "no turn" is chosen
-            if all(actions[k].kind == "pause" for k in among):
+            if n == len(stages) - 1 or not any(actions[k].kind in stages[n + 1] and actions[k].kind != "pause"
+                                               for k in keep):
+                among = [k for k in among if actions[k].kind != "pause"]  # the last stage moves; no waiting
+            if not among:
                 continue
             d = self._vote(actions, among, comments, vetoes)
-            passed = d.action.kind == "pause"
-            if not passed or n == len(stages) - 1:
+            if d.action.kind != "pause" or n == len(stages) - 1:
                 return replace(d, among=tuple(actions[k] for k in among),
                                reason=f"{d.reason} among {'/'.join(sorted(kinds))}")
         return self._vote(actions, keep, comments, vetoes)

@@ -157,9 +157,12 @@ def test_no_turn_passes_the_choice_to_a_move_and_the_robot_does_not_wait():
     assert d.action == Action("forward", 3) and Action("pause", 0) not in d.among
 
 
-def test_after_a_turn_the_vote_chooses_among_the_moves_only():
+def test_after_a_turn_the_vote_chooses_among_the_moves_only_and_does_not_wait():
     d = _staged({Action("left", 3): 9.0, Action("forward", 1): 5.0}, (MOVE,))
     assert d.action == Action("forward", 1)
+    # waiting that every voter prefers to the short moves left would loop: turn, wait, turn back
+    d = _staged({Action("pause", 0): 9.0, Action("forward", 0): 2.0}, (MOVE,))
+    assert d.action == Action("forward", 0)
 
 
 def test_with_every_forward_move_vetoed_the_heading_vote_must_turn():
