@@ -369,8 +369,10 @@ class AdvisorsConfig:
                           "move, 1.6 m; Greedy, RegionLeaver and Enter drop their facing terms and GoAround votes as "
                           "GoAroundRotation) or 'alternate' (as 'authors', with the alternation their Controller has "
                           "commented out: after a forward move or a pause the vote chooses a heading, among the turns "
-                          "and no turn, judged at their look-ahead points; after a turn, or when no turn wins, a move, "
-                          "among the forward moves and pause)",
+                          "and no turn (while a forward move survives), judged at their look-ahead points; after a "
+                          "turn, or when no turn wins, a move, among the forward moves (pause is left out: the "
+                          "authors' move of 0 m let a turn-wait-turn-back cycle run; with no forward move left, "
+                          "among every survivor)",
                           choices=("ours", "authors", "alternate"), default="ours")
     recent_positions: int = doc("each decision's request carries the robot's last this-many positions (Explorer's "
                                 "memory), or more when an advisor looks further back (GetOut's "
