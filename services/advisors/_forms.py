@@ -80,23 +80,15 @@ class TwoForms(Voter):
         None when the advisor has no opinion in this situation."""
 
 
-_FREE: list = []  # [view, body radius, directions, free runs]: the turns asked of the view last
-
-
 def turn_runs(s: Situation, actions: list[Action], look_ahead_m: float) -> tuple[np.ndarray, np.ndarray]:
     """(new headings, free runs): each turn's heading in the world frame, and how far the body
     could travel along it in this view, capped at `look_ahead_m` (0 outside the laser's arc).
-    Every rotation form asks this of the same view, so the last view's runs are kept."""
+    Every rotation form asks this of the same view: `free_distances` keeps each direction's run."""
     angles = np.array([turn_angle(s, a) for a in actions], dtype=np.float64)
-    key = tuple(angles.tolist())
-    if _FREE and _FREE[0] is s.view and _FREE[1] == s.body.radius_m and _FREE[2] == key:
-        free = _FREE[3]
-    else:
-        free = np.zeros(len(actions))
-        seen = np.array([in_field(s, float(t)) for t in angles], dtype=bool)
-        if seen.any():
-            free[seen] = free_toward(s, angles[seen])
-        _FREE[:] = [s.view, s.body.radius_m, key, free]
+    free = np.zeros(len(actions))
+    seen = np.array([in_field(s, float(t)) for t in angles], dtype=bool)
+    if seen.any():
+        free[seen] = free_toward(s, angles[seen])
     return s.pose.theta + angles, np.minimum(free, look_ahead_m)
 
 
