@@ -239,6 +239,12 @@ class ExplorerConfig:
                                "path back onto it (not to the nearest network cell, which may be behind a wall), "
                                "and a trip along the network that gave up does not then head straight for its "
                                "goal (that greedy approach is how the robot ends up in rooms)", default=True)
+    travel_back_off: bool = doc("ours: a travel step after which the body did not move, with the view showing a "
+                                "wall touching it, turns to the heading nearest the way on that leads away from "
+                                "the contact and steps (a body pressed against a corner can move neither toward "
+                                "it nor along the wall; under noise it meets one often)", default=True)
+    touch_m: float = doc("ours: a beam end within the body's radius plus this is touching it", ge=0, default=0.05)
+    back_off_m: float = doc("ours: how far a back-off steps (at most)", gt=0, default=0.4)
     last_attempts: int = doc("III-C: when the list empties, trips to the farthest labelled cell to look again",
                              ge=0, default=1)
     # III-C: the skeleton

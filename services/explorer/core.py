@@ -25,7 +25,7 @@ import numpy as np
 from shared.config import Config
 from shared.geometry import wrap_angle
 from shared.messages import Action, SkeletonUpdate, View
-from shared.perception import free_distance, free_distances, robust_ranges
+from shared.perception import free_distance, free_distances, robust_ranges, scan_points
 
 from .features import sector_masks, view_features
 from .grid import OBSTRUCTED, PassageGrid, PassageNetwork, occupancy_counts, unobstructed
@@ -56,6 +56,9 @@ class PassageRecord:
     steps: list[int] = field(default_factory=list)
     length_m: float = 0.0
     ended_by: str = ""
+
+
+BACK_OFF_AWAY = math.radians(20.0)  # a back-off heading leaves the contact at least this far off square
 
 
 def circular_mean(angles) -> float:
@@ -730,6 +733,8 @@ class HLCExplorer:
                         # skipping a waypoint is not getting anywhere: the patience counts on
                         best = min(best, math.hypot(waypoints[-1][0] - p.x, waypoints[-1][1] - p.y) + (n - 1 - i))
                     continue
+                if self.x.travel_back_off and (yield from self._back_off(target)):
+                    continue
                 yield self._turn(math.pi / 2 if stuck % 2 else -math.pi / 2)  # look the other way
                 continue
             stuck = 0
@@ -737,6 +742,34 @@ class HLCExplorer:
                 j = i  # something stood in the shortcut: follow the recorded path closely again
         self.events.append("travel budget spent")
         return "budget"
+
+    def _back_off(self, target: tuple[float, float]) -> Generator[Action, View, bool]:
+        """A body pressed against a wall's corner (under noise it can touch one: the views read the
+        walls a few centimetres off) cannot move toward it at all, nor along the wall it touches.
+        Turn to the heading nearest the target's bearing that leads away from the contact (at
+        least `BACK_OFF_AWAY` off it) and step: the next step toward the target then clears it.
+        False when the view shows nothing touching the body."""
+        pts = scan_points(self._view)
+        if not len(pts):
+            return False
+        d = np.hypot(pts[:, 0], pts[:, 1])
+        k = int(np.argmin(d))
+        if d[k] > self.radius + self.x.touch_m:
+            return False
+        contact = math.atan2(pts[k, 1], pts[k, 0])  # robot frame
+        p = self._view.pose
+        bearing = wrap_angle(math.atan2(target[1] - p.y, target[0] - p.x) - p.theta)
+        headings = np.arange(-math.pi, math.pi, math.radians(5.0))
+        away = np.cos(headings - contact) <= -math.sin(BACK_OFF_AWAY)
+        off = np.where(away, np.abs(wrap_angle(headings - bearing)), np.inf)
+        goal = wrap_angle(p.theta + float(headings[int(np.argmin(off))]))
+        for _ in range(4):
+            err = wrap_angle(goal - self._view.pose.theta)
+            if abs(err) <= self.x.aim_tolerance_rad / 2:
+                break
+            yield self._turn(err)
+        yield self._forward(self.x.back_off_m) or Action("forward", 0)
+        return True
 
     def _lookahead(self, waypoints: list[tuple[float, float]], i: int, horizon: int = 40) -> int:
         """Index of the farthest of the next waypoints (in order) with a clear straight way for the body."""

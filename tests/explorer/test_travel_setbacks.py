@@ -143,3 +143,31 @@ def test_a_long_passage_that_ends_blocked_still_counts_as_explored():
     explorer._close_passage("blocked")
     assert west_end in explorer.explored and west_end in explorer.considered
     assert explorer.blocked_starts == []
+
+
+def pressed_against_a_jamb(back_off: bool):
+    """A room 10 x 6 m with a jamb (x = 5, from the south wall up to y = 3). The body (0.8 m) stands
+    just east of the jamb's end, touching it 70 degrees to the left of its heading (west), and is
+    to travel west at y = 3.4: any move west or along the jamb brings the disc onto its corner."""
+    walls = outline((0, 0), (10, 0), (10, 6), (0, 6), (0, 0)) + [[5.0, 0.0, 5.0, 3.0]]
+    w = world("jamb", walls, StartPose(8.0, 4.0, 0.0))
+    cfg = config(travel_back_off=back_off)
+    sim = LocalSim(Simulator(w, cfg), "situation")
+    explorer = HLCExplorer(w.bounds, cfg, RoomClassifier.default())
+    touch = math.radians(70.0)
+    view = sim.reset(start=Pose(5.0 + 0.4005 * math.cos(touch), 3.0 + 0.4005 * math.sin(touch), math.pi))
+    explorer._record(view)
+    return explorer, sim, view
+
+
+def test_a_body_pressed_against_a_jambs_corner_backs_off_and_travels_on_past_it():
+    explorer, sim, view = pressed_against_a_jamb(back_off=True)
+    end = drive(sim, explorer, view, explorer._goto([(1.0, 3.4)], within=0.5))
+    assert math.dist((end.pose.x, end.pose.y), (1.0, 3.4)) <= 0.5
+    assert min(y for _, y in explorer.path) > 3.0  # it went over the jamb's end, not through it
+
+
+def test_without_the_back_off_a_body_pressed_against_a_corner_never_leaves_it():
+    explorer, sim, view = pressed_against_a_jamb(back_off=False)
+    end = drive(sim, explorer, view, explorer._goto([(1.0, 3.4)], within=0.5))
+    assert math.dist((end.pose.x, end.pose.y), (view.pose.x, view.pose.y)) < 0.05
