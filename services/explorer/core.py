@@ -406,6 +406,14 @@ class HLCExplorer:
         size = int(np.argmin(np.abs(rot - abs(err))))
         return Action("left" if err > 0 else "right", size)
 
+    def _face(self, goal: float) -> Generator[Action, View, None]:
+        """Turn (at most four turns) until the heading is within half the aim tolerance of `goal`."""
+        for _ in range(4):
+            err = wrap_angle(goal - self._view.pose.theta)
+            if abs(err) <= self.x.aim_tolerance_rad / 2:
+                break
+            yield self._turn(err)
+
     def _forward(self, want_m: float, direction: float = 0.0) -> Action | None:
         room = free_distance(self._view, self.radius, direction) - self.cfg.robot.move_margin_m
         limit = min(want_m, room)
@@ -535,11 +543,7 @@ class HLCExplorer:
             k = int(np.argmin(score))
             heading, step_len, kind = float(headings[k]), float(step[k]), "detour"
         goal = wrap_angle(p.theta + heading)
-        for _ in range(4):
-            err = wrap_angle(goal - self._view.pose.theta)
-            if abs(err) <= self.x.aim_tolerance_rad / 2:
-                break
-            yield self._turn(err)
+        yield from self._face(goal)
         action = self._forward(step_len) or self._forward(smallest)
         if action is None:
             # turns come in fixed sizes: the robot may face a degree or two off `goal`, into what
@@ -763,11 +767,7 @@ class HLCExplorer:
         away = np.cos(headings - contact) <= -math.sin(BACK_OFF_AWAY)
         off = np.where(away, np.abs(wrap_angle(headings - bearing)), np.inf)
         goal = wrap_angle(p.theta + float(headings[int(np.argmin(off))]))
-        for _ in range(4):
-            err = wrap_angle(goal - self._view.pose.theta)
-            if abs(err) <= self.x.aim_tolerance_rad / 2:
-                break
-            yield self._turn(err)
+        yield from self._face(goal)
         yield self._forward(self.x.back_off_m) or Action("forward", 0)
         return True
 
