@@ -33,7 +33,10 @@ def running_median(r: np.ndarray, half: int = MEDIAN_HALF) -> np.ndarray:
     """The median of each value and its `half` neighbours each side (the ends repeated). For five
     values (half 2) a selection network of minima and maxima over shifted copies, which picks
     the same element a sort would (no arithmetic: the same floats); else a partition."""
-    padded = np.pad(np.asarray(r, dtype=np.float64), half, mode="edge")
+    r = np.asarray(r, dtype=np.float64)
+    if len(r) == 0:
+        return r.copy()
+    padded = np.concatenate((np.full(half, r[0]), r, np.full(half, r[-1])))  # np.pad's "edge", without its overhead
     if half == 2 and not np.isnan(padded).any():
         n = len(padded) - 4
         a, b, c, d, e = (padded[k:k + n] for k in range(5))
@@ -64,6 +67,18 @@ MEDIAN5_STD = 0.536  # the std of the median of five independent normal draws, i
 GRAZE_SIGMAS = 2.0  # see `graze_m`
 
 
+def median_of(values: np.ndarray) -> float:
+    """`np.median` of a non-empty 1-D array, to the bit (the middle element, or the mean of the
+    middle two: their sum halved, as `np.mean` computes it), by one partition and without
+    `np.median`'s overhead, which is most of its cost on a scan's few hundred values."""
+    n = len(values)
+    k = n // 2
+    if n % 2:
+        return float(np.partition(values, k)[k])
+    part = np.partition(values, (k - 1, k))
+    return float((part[k - 1] + part[k]) / 2.0)
+
+
 def noise_estimate(ranges: np.ndarray, median: np.ndarray, range_max: float) -> float:
     """A robust estimate of the range noise's standard deviation: the median of the residuals
     from the running median that are not 0, over beams whose window returned. Residuals that are
@@ -76,7 +91,7 @@ def noise_estimate(ranges: np.ndarray, median: np.ndarray, range_max: float) -> 
     residual = residual[residual > 0]
     if len(residual) < NOISY_SHARE * max(1, int(ok.sum())):
         return 0.0
-    sigma = _MAD_TO_SIGMA * float(np.median(residual))
+    sigma = _MAD_TO_SIGMA * median_of(residual)
     return sigma if sigma >= EXACT_BELOW_M else 0.0
 
 
@@ -179,15 +194,15 @@ _FREE: list = [None, None, {}]  # the view asked last (ranges, angles), {(radius
 
 def _free_distances(view: View, radius: float, directions: np.ndarray, offset: float = 0.0) -> np.ndarray:
     """`free_distances` computed: every direction against every hit point."""
-    pts = scan_points(view)
+    px, py, neg_px = _columns(view)
     radius = max(0.0, radius - graze_m(view))
     directions = np.atleast_1d(np.asarray(directions, dtype=np.float64))
     out = np.full(directions.shape, float(view.range_max))
-    if len(pts) == 0:
+    if len(px) == 0:
         return out
     c, s = np.cos(directions)[:, None], np.sin(directions)[:, None]
-    along = pts[:, 0][None, :] * c + pts[:, 1][None, :] * s
-    across = -pts[:, 0][None, :] * s + pts[:, 1][None, :] * c - offset
+    along = px * c + py * s
+    across = neg_px * s + py * c - offset
     half_chord = np.sqrt(np.maximum(radius * radius - across * across, 0.0))
     # a point is met while the centre travels (along - half_chord, along + half_chord); one whose
     # whole chord lies behind the centre is never touched by moving forward, and neither is one
@@ -195,6 +210,19 @@ def _free_distances(view: View, radius: float, directions: np.ndarray, offset: f
     blocking = (np.abs(across) < radius) & (along + half_chord > 0) & (along > 0)
     stop = np.where(blocking, along - half_chord, np.inf)
     return np.minimum(out, np.maximum(stop.min(axis=1), 0.0))
+
+
+_COLUMNS: list = [None, None]  # the points asked last, and their (x, y, -x) columns (contiguous)
+
+
+def _columns(view: View) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The hit points' x, y and -x (`scan_points`) as contiguous rows, kept for the last view's
+    points: every direction asked about a view multiplies them."""
+    pts = scan_points(view)
+    if _COLUMNS[0] is not pts:
+        px = np.ascontiguousarray(pts[:, 0])
+        _COLUMNS[:] = [pts, (px, np.ascontiguousarray(pts[:, 1]), -px)]
+    return _COLUMNS[1]
 
 
 def free_distances_offsets(view: View, radius: float, directions: np.ndarray, offsets: list[float]) -> np.ndarray:

@@ -72,6 +72,16 @@ def visible(s: Situation, point: tuple[float, float], slack_m: float) -> tuple[b
     return bool(free_toward(s, [b])[0] >= dist - slack_m), b, dist
 
 
+def look_toward(s: Situation, points) -> None:
+    """Compute at once the body's free runs toward several points in the laser's arc: the view's
+    answers are kept per direction (`free_distances`), so `visible` then finds each of them (the
+    same answers, one kernel call instead of one per point)."""
+    p = s.pose
+    ds = [b for b in (bearing(p.x, p.y, p.theta, q) for q in points) if in_field(s, b)]
+    if len(ds) > 1:
+        free_toward(s, ds)
+
+
 def head_for(s: Situation, b: float, dist: float) -> tuple[Action | None, str]:
     """The action that best heads for a point at bearing `b`, `dist` away: the rotation that most
     reduces a bearing error above half the smallest rotation, else the longest unblocked forward

@@ -13,7 +13,7 @@ from shared.params import doc
 
 from .base import Rule, Ruling, Situation
 from .registry import register
-from ._steer import head_for, next_unvisited, visible
+from ._steer import head_for, look_toward, next_unvisited, visible
 
 
 @register("Enforcer")
@@ -29,7 +29,9 @@ class Enforcer(Rule):
         if k >= len(s.waypoints):
             return Ruling()
         # the farthest of the next few waypoints in sight (a plan's waypoints lie about 1 m apart)
-        for j in range(min(len(s.waypoints), k + self.params.skip_ahead) - 1, k - 1, -1):
+        ahead = range(min(len(s.waypoints), k + self.params.skip_ahead) - 1, k - 1, -1)
+        look_toward(s, [s.waypoints[j] for j in ahead])
+        for j in ahead:
             seen, b, dist = visible(s, s.waypoints[j], self.params.reach_slack_m)
             if seen:
                 action, why = head_for(s, b, dist)

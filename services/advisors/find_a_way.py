@@ -162,36 +162,41 @@ class FindAWay(Rule):
         if self._cycling(s):
             self._block_ahead(s, field)
             return Ruling(reason=f"going round in circles on the way to {what}: marked the spot, routing around")
-        lengths = np.asarray(s.body.forward_m, dtype=np.float64)
+        lengths = [float(v) for v in s.body.forward_m]
+        margin = s.body.move_margin_m
         turns = [a for a in s.actions if a.kind in ("left", "right")]
         headings = [0.0] + [turn_angle(s, a) for a in turns]
         seen = [h for h in headings if in_field(s, h)]
-        room = dict(zip(seen, free_toward(s, seen))) if seen else {}
-        ends = []  # (action, rel, xs, ys): where each action would leave the robot
+        room = dict(zip(seen, free_toward(s, seen).tolist())) if seen else {}
+        # where each action would leave the robot: (action, rel, first end, ends); plain floats,
+        # the same operations element by element as on arrays, a few dozen of them
+        ends, xs, ys = [], [p.x], [p.y]
         for a in s.actions:
             if a.kind == "forward":
-                rel, along = 0.0, [min(lengths[a.size], max(0.0, room.get(0.0, 0.0) - s.body.move_margin_m))]
+                rel, along = 0.0, [min(lengths[a.size], max(0.0, room.get(0.0, 0.0) - margin))]
             elif a.kind in ("left", "right") and turn_angle(s, a) in room:
                 rel = turn_angle(s, a)
-                along = np.minimum(lengths, max(0.0, room[rel] - s.body.move_margin_m))
+                reach = max(0.0, room[rel] - margin)
+                along = [min(v, reach) for v in lengths]
             else:
                 continue
-            along = np.asarray(along, dtype=np.float64)
-            if not (along > 1e-3).any():
+            if not any(v > 1e-3 for v in along):
                 continue
             th = p.theta + rel
-            ends.append((a, rel, p.x + along * math.cos(th), p.y + along * math.sin(th)))
+            c, sn = math.cos(th), math.sin(th)
+            ends.append((a, rel, len(xs), len(along)))
+            xs += [p.x + v * c for v in along]
+            ys += [p.y + v * sn for v in along]
         # one look-up in the field for the robot's cell and every end (the same values one at a time)
-        costs = field.at(np.concatenate([[p.x]] + [e[2] for e in ends]), np.concatenate([[p.y]] + [e[3] for e in ends]))
-        here = float(costs[0])
+        costs = field.at(np.array(xs), np.array(ys)).tolist()
+        here = costs[0]
         best, best_value, best_end = None, here - self.params.gain_m, None
-        at = 1
-        for a, rel, xs, ys in ends:
-            values = costs[at:at + len(xs)] + self.params.turn_cost * abs(rel)
-            at += len(xs)
-            k = int(np.argmin(values))
+        for a, rel, at, n in ends:
+            extra = self.params.turn_cost * abs(rel)
+            values = [v + extra for v in costs[at:at + n]]
+            k = values.index(min(values))  # the first of the cheapest, as argmin takes it
             if values[k] < best_value - 1e-9:
-                best, best_value, best_end = a, float(values[k]), (float(xs[k]), float(ys[k]))
+                best, best_value, best_end = a, values[k], (xs[at + k], ys[at + k])
         # the turn it mandated was taken (an exact turn lands on the heading to the last bit; a
         # noisy one near it: without the tolerance, every turn under turn noise was followed by
         # 5-degree corrections chasing the noise, 761 of them in a GCWorld run)

@@ -87,6 +87,10 @@ class SensedMap:
         self.clearance, self.wall_margin, self.wall_cost = float(clearance_m), float(wall_margin_m), float(wall_cost)
         self.unknown_cost, self.margin = float(unknown_cost), float(window_margin_m)
         self.stride = max(1, int(beam_stride))  # every stride-th beam marks the cells it crossed
+        k = int(math.ceil(self.clearance / self.cell))
+        dr, dc = [v.ravel() for v in np.meshgrid(np.arange(-k, k + 1), np.arange(-k, k + 1), indexing="ij")]
+        near = np.hypot(dr, dc) * self.cell <= self.clearance
+        self._disk = (dr[near], dc[near])  # the (row, col) offsets of the cells within the clearance of a cell
         self.views = 0
         self.last_step = -1
 
@@ -205,11 +209,7 @@ class SensedMap:
         """Whether every point still keeps the route's clearance from what is known now."""
         if not points:
             return True
-        k = int(math.ceil(self.clearance / self.cell))
-        d = np.arange(-k, k + 1)
-        dr, dc = [v.ravel() for v in np.meshgrid(d, d, indexing="ij")]
-        disk = np.hypot(dr, dc) * self.cell <= self.clearance
-        dr, dc = dr[disk], dc[disk]
+        dr, dc = self._disk
         pts = np.asarray(points, dtype=np.float64)
         rr, cc = self.cell_of(pts[:, 0], pts[:, 1])
         rr, cc = (rr[:, None] + dr[None, :]).ravel(), (cc[:, None] + dc[None, :]).ravel()
@@ -337,22 +337,28 @@ class CostField:
 
     def downhill(self, start: tuple[float, float], limit: int = 100000) -> list[tuple[float, float]]:
         """Cell centres from `start` down the field to the goal (first = the start's cell; none
-        when the start lies off the window)."""
+        when the start lies off the window). At most `limit` cells: the walk stays within
+        `limit` cells of the start, so it reads only that part of the field (as Python floats,
+        the same values: stepping cell by cell through a numpy array costs a lookup each)."""
         r, c = (int(v) - o for v, o in zip(self.sensed.cell_of(*start), self.corner))
         h, w = self.dist.shape
         out = []
         if not (0 <= r < h and 0 <= c < w):
             return out  # the start lies off this field's window (a kept field, from elsewhere)
+        r0, c0 = max(0, r - limit), max(0, c - limit)
+        dist = self.dist[r0:min(h, r + limit + 1), c0:min(w, c + limit + 1)].tolist()
+        r, c, h, w = r - r0, c - c0, len(dist), len(dist[0])
+        orow, ocol = self.corner[0] + r0, self.corner[1] + c0
         for _ in range(limit):
-            out.append(self.sensed.centre(r + self.corner[0], c + self.corner[1]))
-            here = self.dist[r, c]
+            out.append(self.sensed.centre(r + orow, c + ocol))
+            here = dist[r][c]
             if here <= 0.0:
                 break
             best, nxt = here, None
             for dr, dc in _NEIGHBOURS:
                 rr, cc = r + dr, c + dc
-                if 0 <= rr < h and 0 <= cc < w and self.dist[rr, cc] < best:
-                    best, nxt = self.dist[rr, cc], (rr, cc)
+                if 0 <= rr < h and 0 <= cc < w and dist[rr][cc] < best:
+                    best, nxt = dist[rr][cc], (rr, cc)
             if nxt is None:
                 break
             r, c = nxt

@@ -66,6 +66,20 @@ def test_a_way_to_the_next_room_goes_through_the_doorway():
     assert crossing and all(2.4 + 0.3 < p[1] < 3.6 - 0.3 for p in crossing)  # through the door, clear of its jambs
 
 
+def test_a_short_walk_down_the_field_takes_the_first_cells_of_the_whole_walk():
+    """`downhill` with a limit reads only the field near the start: the cells it walks are the
+    first ones of the unbounded walk, from starts on both sides of the doorway."""
+    m = SensedMap(TWO_ROOMS.bounds)
+    for v in views(TWO_ROOMS, [(3.0, 3.0, 0.0), (8.0, 3.0, 0.0)]):
+        m.observe(v)
+    field = m.cost_to_go((3.0, 3.0), (15.0, 1.0), 0.8)
+    for start in ((3.0, 3.0), (9.2, 2.9), (6.0, 5.1)):
+        whole = field.downhill(start)
+        assert len(whole) > 30
+        for limit in (1, 2, 7, 20, len(whole) + 5):
+            assert field.downhill(start, limit=limit) == whole[:limit]
+
+
 def test_a_target_behind_a_wall_seen_whole_is_enclosed_and_one_behind_unseen_space_is_not():
     closed = SensedMap(CLOSED.bounds)
     for v in views(CLOSED, [(3.0, 3.0, 0.0), (8.0, 1.0, 0.0), (8.0, 5.0, 0.0)]):

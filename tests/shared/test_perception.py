@@ -61,6 +61,15 @@ def test_the_running_median_matches_its_per_beam_reference():
         assert np.array_equal(running_median(w), running_median_reference(w)), window
 
 
+def test_the_median_of_a_scans_residuals_is_numpys_median_to_the_bit():
+    from shared.perception import median_of
+
+    rng = np.random.default_rng(11)
+    for n in list(range(1, 40)) + [599, 600, 660]:
+        for values in (np.abs(rng.normal(0.0, 0.03, n)), np.round(rng.random(n), 1)):  # ties too
+            assert median_of(values) == float(np.median(values)), n
+
+
 def test_an_exact_scan_keeps_its_own_ranges():
     from shared.perception import robust_ranges
 
