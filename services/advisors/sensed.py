@@ -36,20 +36,24 @@ _NEIGHBOURS = [(0, 1), (1, 0), (1, 1), (1, -1), (0, -1), (-1, 0), (-1, -1), (-1,
 
 def grid_graph(passable: np.ndarray, cost: np.ndarray, cell_m: float) -> csr_matrix:
     """The 8-connected graph of a grid's passable cells: an edge costs its length times the mean
-    of its two cells' costs. Built straight in CSR form (eight slots a cell, missing edges as
-    explicit zeros removed), which skips the sort a COO matrix would need."""
+    of its two cells' costs. Built straight in CSR form (eight slots a cell, in column order;
+    missing edges as explicit zeros, removed), which skips the sort a COO matrix would need: the
+    weights neighbour by neighbour into contiguous planes, the columns as each cell's index plus
+    the neighbour's offset (clipped at the edges, where the weight is 0), 32-bit indices when they
+    fit (scipy would otherwise scan and convert them)."""
     h, w = passable.shape
     n = h * w
-    idx = np.arange(n).reshape(h, w)
-    cols = np.zeros((h, w, 8), dtype=np.int64)
-    data = np.zeros((h, w, 8))
-    for k, (dr, dc) in enumerate(sorted(_NEIGHBOURS)):
+    offsets = sorted(_NEIGHBOURS)
+    data = np.zeros((8, h, w))
+    for k, (dr, dc) in enumerate(offsets):
         a = (slice(max(0, -dr), h - max(0, dr)), slice(max(0, -dc), w - max(0, dc)))
         b = (slice(max(0, dr), h - max(0, -dr)), slice(max(0, dc), w - max(0, -dc)))
-        both = passable[a] & passable[b]
-        cols[a + (k,)] = idx[b]
-        data[a + (k,)] = (0.5 * math.hypot(dr, dc) * cell_m) * (cost[a] + cost[b]) * both
-    graph = csr_matrix((data.ravel(), cols.ravel(), np.arange(0, 8 * n + 1, 8)), shape=(n, n))
+        data[(k,) + a] = (0.5 * math.hypot(dr, dc) * cell_m) * (cost[a] + cost[b]) * (passable[a] & passable[b])
+    itype = np.int32 if 8 * n < 2 ** 31 - 1 else np.int64
+    step = np.array([dr * w + dc for dr, dc in offsets], dtype=itype)
+    cols = (np.arange(n, dtype=itype)[:, None] + step[None, :]).ravel()
+    np.clip(cols, 0, n - 1, out=cols)
+    graph = csr_matrix((data.transpose(1, 2, 0).ravel(), cols, np.arange(0, 8 * n + 1, 8, dtype=itype)), shape=(n, n))
     graph.eliminate_zeros()
     return graph
 

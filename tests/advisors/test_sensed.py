@@ -111,7 +111,7 @@ def test_the_grid_graph_kernel_has_exactly_the_reference_edges_and_weights():
     fast = grid_graph(passable, cost, 0.1).tocoo()
     got = {(int(i), int(j)): float(v) for i, j, v in zip(fast.row, fast.col, fast.data)}
     want = grid_graph_reference(passable, cost, 0.1)
-    assert got.keys() == want.keys() and all(math.isclose(got[k], want[k]) for k in want)
+    assert got.keys() == want.keys() and all(got[k] == want[k] for k in want)  # the same floats
 
 
 def test_a_spurious_short_reading_in_open_space_is_crossed_out_by_the_beams_around_it():
