@@ -190,11 +190,14 @@ def transitions(path: np.ndarray, regions: list[Region]) -> dict[tuple[int, int]
     seg_len = np.hypot(*(path[1:] - path[:-1]).T)
     cum = np.concatenate([[0.0], np.cumsum(seg_len)])
 
-    def at(time: float) -> tuple[tuple[float, float], float]:
-        k = min(int(math.floor(time)), len(path) - 2)
-        frac = time - k
-        p = path[k] + frac * (path[k + 1] - path[k])
-        return (float(p[0]), float(p[1])), float(cum[k] + frac * seg_len[k])
+    def at(times: list[float]) -> tuple[list[tuple[float, float]], list[float]]:
+        """Where the path is at each time (segment index + fraction), and how far along it: every
+        stay's ends at once, with the same operations on each as one at a time."""
+        t = np.asarray(times, dtype=np.float64)
+        k = np.minimum(np.floor(t).astype(np.int64), len(path) - 2)
+        frac = t - k
+        p = path[k] + frac[:, None] * (path[k + 1] - path[k])
+        return list(zip(p[:, 0].tolist(), p[:, 1].tolist())), (cum[k] + frac * seg_len[k]).tolist()
 
     def along(length: float) -> tuple[float, float]:
         """The point of the path this far along it."""
@@ -203,12 +206,14 @@ def transitions(path: np.ndarray, regions: list[Region]) -> dict[tuple[int, int]
         p = path[k] + frac * (path[k + 1] - path[k])
         return float(p[0]), float(p[1])
 
+    exits, exit_lens = at([e for _, e, _ in stays[:-1]])
+    entries, entry_lens = at([s for s, _, _ in stays[1:]])
     edges: dict[tuple[int, int], Edge] = {}
-    for (s0, e0, ra), (s1, e1, rb) in zip(stays[:-1], stays[1:]):
+    for i, ((s0, e0, ra), (s1, e1, rb)) in enumerate(zip(stays[:-1], stays[1:])):
         if ra == rb:
             continue  # left and came back: no transition
-        exit_pt, exit_len = at(e0)
-        entry_pt, entry_len = at(s1)
+        exit_pt, exit_len = exits[i], exit_lens[i]
+        entry_pt, entry_len = entries[i], entry_lens[i]
         dist = max(0.0, entry_len - exit_len)
         a, b = (ra, rb) if ra < rb else (rb, ra)
         ea, eb = (exit_pt, entry_pt) if ra < rb else (entry_pt, exit_pt)
