@@ -27,6 +27,28 @@ from pathlib import Path
 from shared.messages import MessageError, RunOrder, RunOutcome, decode, encode
 
 
+# Dask starts its workers with MALLOC_TRIM_THRESHOLD_=65536 (`distributed.nanny.pre-spawn-environ`),
+# which hands freed memory back to the system at once. Set explicitly, it also fixes glibc's mmap
+# threshold at 128 kB, so every array larger than that (a route's cost field, a scan's samples) is
+# mapped afresh and faulted in page by page: a GCWorld experiment spent a quarter of its CPU in the
+# kernel (761 s of 3,012) and its runs took about twice their in-process wall time. Unset, a
+# worker allocates as `semaforr run` does (docs/RESULTS.md, "Experiment workers' memory").
+WORKER_MALLOC = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
+
+
+def local_cluster(workers: int, env: dict | None = None):
+    """A local Dask cluster of `workers` processes, one thread each, no memory limit (a nanny would
+    otherwise restart a worker at 95% of total / workers), allocating as a plain process does
+    (`WORKER_MALLOC`); `env`'s PYTHONPATH, when it has one, is the workers' too."""
+    import dask
+    from distributed import LocalCluster
+
+    worker_env = {"PYTHONPATH": env["PYTHONPATH"]} if env and env.get("PYTHONPATH") else {}
+    with dask.config.set(WORKER_MALLOC):
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, memory_limit=0,
+                            dashboard_address=":0", env=worker_env)
+
+
 def dashboard_line(link: str | None, local: bool) -> str:
     """What to print about the dashboard: its address, and whether it can draw anything."""
     if not link:
@@ -47,17 +69,13 @@ def run_on_cluster(world: str, todo: list, runs_dir: Path, address: str | None, 
     they end. Returns the peak resident memory (MB) each worker reported."""
     if not todo:
         return []
-    from distributed import Client, LocalCluster, as_completed
+    from distributed import Client, as_completed
 
     from .worker import run_order
 
     local = None
     if address is None:
-        # no memory limit: a worker's nanny would otherwise restart a worker at 95% of
-        # total / jobs, which the old worker processes never did
-        worker_env = {"PYTHONPATH": env["PYTHONPATH"]} if env and env.get("PYTHONPATH") else {}
-        local = LocalCluster(n_workers=max(1, min(jobs, len(todo))), threads_per_worker=1, processes=True,
-                             memory_limit=0, dashboard_address=":0", env=worker_env)
+        local = local_cluster(max(1, min(jobs, len(todo))), env)
         address = local.scheduler_address
     peaks: dict[str, float] = {}
     try:

@@ -65,6 +65,20 @@ def test_a_run_on_the_local_cluster_is_the_run_of_one_process(tmp_path):
 
 
 @pytest.mark.integration
+def test_a_local_clusters_workers_allocate_memory_as_a_plain_process_does(monkeypatch):
+    # Dask's own default gives its workers MALLOC_TRIM_THRESHOLD_=65536, which made GCWorld runs
+    # fault every large array in page by page (a quarter of the experiment's CPU in the kernel)
+    from distributed import Client
+
+    from services.experiment.cluster import local_cluster
+
+    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+    with local_cluster(1) as cluster, Client(cluster) as client:
+        seen = client.run(lambda: os.environ.get("MALLOC_TRIM_THRESHOLD_"))
+    assert list(seen.values()) == [None]
+
+
+@pytest.mark.integration
 def test_a_worker_killed_mid_experiment_has_its_run_retried_and_every_run_is_kept_once(tmp_path):
     from distributed import Client, LocalCluster
 
