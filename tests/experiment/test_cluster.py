@@ -80,12 +80,13 @@ def test_a_local_clusters_workers_allocate_memory_as_a_plain_process_does(monkey
 
 @pytest.mark.integration
 def test_a_worker_killed_mid_experiment_has_its_run_retried_and_every_run_is_kept_once(tmp_path):
-    from distributed import Client, LocalCluster
+    from distributed import Client
+
+    from services.experiment.cluster import local_cluster
 
     ends: list[tuple[int, int]] = []  # (done, reached) as each run ends
     killed: dict = {}
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, memory_limit=0,
-                      dashboard_address=":0") as cluster, Client(cluster) as client:
+    with local_cluster(2) as cluster, Client(cluster) as client:
 
         def kill_one_mid_run() -> None:
             deadline = time.monotonic() + 120
