@@ -324,7 +324,10 @@ class AdviseRequest:
     (which the advisors receive on `sim/view`). `waypoints` (the plan, in order) and `recent`
     (the robot's last positions, oldest first) are float64 (x, y) pairs and `regions` float64
     (x, y, radius) triples: a plan has hundreds of waypoints, and packed arrays decode ~30x faster
-    than a list of maps (version 2; version 1 sent lists of points)."""
+    than a list of maps (version 2; version 1 sent lists of points). `enclosure_m` > 0 asks first
+    whether the walls the robot has seen close every way from where it stands to within that
+    distance of the target (the advisors own the sensed map; the reply's `enclosed`); 0, the
+    default, asks nothing."""
 
     KIND: ClassVar[str] = "advise_request"
     VERSION: ClassVar[int] = 2
@@ -336,10 +339,13 @@ class AdviseRequest:
     step_in_task: int = 0
     recent: bytes = b""
     regions: bytes = b""
+    enclosure_m: float = 0.0
 
     def check(self) -> None:
         if self.step < 0 or self.next_waypoint < 0 or self.step_in_task < 0:
             raise MessageError(self.KIND, "step", "step, next_waypoint and step_in_task must be >= 0")
+        if not (math.isfinite(self.enclosure_m) and self.enclosure_m >= 0.0):
+            raise MessageError(self.KIND, "enclosure_m", f"must be finite and >= 0, got {self.enclosure_m!r}")
         for name in ("waypoints", "recent"):
             raw = getattr(self, name)
             _whole(self.KIND, name, raw, 16, "(x, y) float64 pairs")
@@ -394,7 +400,9 @@ class CommentMsg:
 
 @dataclass(frozen=True)
 class AdviseReply:
-    """The advisors' answer for one decision: every tier-1 ruling in order, every tier-3 comment."""
+    """The advisors' answer for one decision: every tier-1 ruling in order, every tier-3 comment.
+    `enclosed`: the request asked (`enclosure_m`) and the seen walls enclose the target; such a
+    reply carries no advice (the target is given up)."""
 
     KIND: ClassVar[str] = "advise_reply"
     VERSION: ClassVar[int] = 1
@@ -403,6 +411,7 @@ class AdviseReply:
     error: str = ""
     rulings: list[RulingMsg] = dataclasses.field(default_factory=list)
     comments: list[CommentMsg] = dataclasses.field(default_factory=list)
+    enclosed: bool = False
 
     def check(self) -> None:
         for k, c in enumerate(self.comments):

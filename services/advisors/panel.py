@@ -110,8 +110,13 @@ class Panel:
         far leave standing (it decides: later rulings could not change that), else every tier-1
         ruling and every tier-3 comment on every action. FORR consults advisors this way, and it
         spares the costly ones (FindAWay's searches) on the decisions a cheaper rule settles.
-        Both wirings ask this panel, so both consult the same advisors on the same decisions."""
+        Both wirings ask this panel, so both consult the same advisors on the same decisions.
+        A request that asks about enclosure (`enclosure_m`) whose target the seen walls enclose
+        gets `enclosed` and no advice."""
         self.observe(view)
+        if (req.enclosure_m > 0.0 and self.sensed is not None
+                and self.sensed.enclosed((view.pose.x, view.pose.y), (req.target.x, req.target.y), req.enclosure_m)):
+            return AdviseReply(ok=True, step=view.step, enclosed=True)
         s = situation_for(req, view, self.cfg, self.actions, self.sensed, self.model)
         rulings, vetoed = [], frozenset()
         for adv in self.tier1:

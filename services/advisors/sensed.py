@@ -71,6 +71,45 @@ def grid_graph_reference(passable: np.ndarray, cost: np.ndarray, cell_m: float) 
     return out
 
 
+def dilate_disk(mask: np.ndarray, disk: np.ndarray) -> np.ndarray:
+    """`ndimage.binary_dilation(mask, structure=disk)` (outside the grid counts as empty) for a
+    structure symmetric about its centre whose every row is one centred run, as a disk's rows
+    are: each row's run is a horizontal running maximum, and the rows are those maxima shifted
+    up and down. A few passes over the grid instead of one per structure cell (5 x 5: 18 ms to
+    under 2 ms on GCWorld's 694 x 1095 cells)."""
+    k = disk.shape[0] // 2
+    out = np.zeros(mask.shape, dtype=bool)
+    h = mask.shape[0]
+    runs: dict[int, np.ndarray] = {}
+    for dr in range(-k, k + 1):
+        row = disk[dr + k]
+        if not row.any() or abs(dr) >= h:
+            continue
+        w = int(row.sum()) // 2
+        if w not in runs:
+            runs[w] = ndimage.maximum_filter1d(mask, 2 * w + 1, axis=1, mode="constant", cval=0) if w else mask
+        run = runs[w]
+        # structure row dr marks the cell dr rows below as reached from this one
+        if dr >= 0:
+            out[dr:] |= run[:h - dr]
+        else:
+            out[:h + dr] |= run[-dr:]
+    return out
+
+
+def _is_row_runs(disk: np.ndarray) -> bool:
+    """Whether `dilate_disk` holds for this structure: odd, square, symmetric, each row one centred run."""
+    n = disk.shape[0]
+    if disk.ndim != 2 or disk.shape[1] != n or n % 2 == 0 or not (disk == disk[::-1, ::-1]).all():
+        return False
+    for row in disk:
+        w = int(row.sum()) // 2
+        c = n // 2
+        if row.sum() and (row.sum() % 2 == 0 or not row[c - w:c + w + 1].all()):
+            return False
+    return True
+
+
 class SensedMap:
     def __init__(self, bounds: tuple[float, float, float, float], cell_m: float = 0.1, free_range_m: float = 10.0,
                  clearance_m: float = 0.3, wall_margin_m: float = 0.7, wall_cost: float = 3.0,
@@ -231,7 +270,8 @@ class SensedMap:
         k = int(math.ceil(self.clearance / self.cell))
         d = np.arange(-k, k + 1)
         disk = np.hypot(*np.meshgrid(d, d, indexing="ij")) * self.cell <= self.clearance
-        passable = ~ndimage.binary_dilation(self.hit, structure=disk)
+        passable = ~(dilate_disk(self.hit, disk) if _is_row_runs(disk)
+                     else ndimage.binary_dilation(self.hit, structure=disk))
         passable[max(0, sr - 1):sr + 2, max(0, sc - 1):sc + 2] = True
         labels, _ = ndimage.label(passable, structure=np.ones((3, 3), dtype=bool))
         m = int(math.ceil(within_m / self.cell))

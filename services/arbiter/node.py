@@ -1,7 +1,9 @@
 """The arbiter node: the controller of a task over Zenoh.
 
-It follows `sim/view` from the first view on (the exploration path and the sensed map come
-from there) and `explorer/skeleton` until the final version, then runs the `Navigator` over
+It follows `sim/view` from the first view on (the exploration path comes from there, and,
+with `navigation.sensed_route` on, a sensed map of its own; the advisors own the sensed map and
+answer whether the seen walls enclose a target) and `explorer/skeleton` until the final
+version, then runs the `Navigator` over
 the targets: plans from `planner/plan` (the skeleton learned during travel goes to
 `planner/learned` first), advice from `advisors/advise` for each step (each new version of the
 spatial model learned in travel goes to `advisors/learned` first, and is published on
@@ -290,7 +292,9 @@ class ArbiterNode(Node):
             if not bus.wait_for_liveliness(self.session, k.alive(name), wait_s):
                 raise RuntimeError(f"no {name} alive on {k.alive(name)} after {wait_s:g} s")
         bounds = sim.info().bounds
-        followed = Followed(sensed_map(cfg, bounds))
+        # the advisors keep the sensed map (FindAWay, and the enclosure question every
+        # ENCLOSED_EVERY actions); the arbiter keeps one only for the sensed-map shortcut
+        followed = Followed(sensed_map(cfg, bounds) if cfg.navigation.sensed_route else None)
         where = None
         if self.journal_path and self.resume:
             where = read_journal(self.journal_path, k.run_id, sim.status()[1], decision_digest(cfg))

@@ -128,7 +128,7 @@ class Navigator:
         self.decision_s: list[float] = []  # wall time of each decision (advice + arbitration), for benchmarks
         self.final_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
         self.laser = None
-        self.sensed = sensed  # the robot's own occupancy (FindAWay routes through it)
+        self.sensed = sensed  # the robot's own occupancy, for the sensed-map shortcut (the advisors keep theirs)
         self.records: list[TargetRecord] = []
         self.plan: Plan | None = None
         self.next_waypoint = 0
@@ -300,12 +300,15 @@ class Navigator:
             return self._end(view, True, "")
         if rec.actions >= nav.actions_per_target:
             return self._end(view, False, f"not reached within {nav.actions_per_target} actions")
-        if (self.sensed is not None and rec.actions % ENCLOSED_EVERY == ENCLOSED_EVERY - 1
-                and self.sensed.enclosed((p.x, p.y), rec.target, 0.8 * nav.reached_within_m)):
-            return self._end(view, False, "no way to the target: the walls the robot has seen enclose it")
         self._watch_progress(p, rec.actions, self.path)
+        # every ENCLOSED_EVERY actions the advisors, who keep the sensed map, are asked first
+        # whether the walls the robot has seen enclose the target
+        enclosure = (0.8 * nav.reached_within_m if self.cfg.advisors.sensed_map
+                     and rec.actions % ENCLOSED_EVERY == ENCLOSED_EVERY - 1 else 0.0)
         t0 = time.perf_counter()
-        reply = self.advise(self._request(view), view)
+        reply = self.advise(self._request(view, enclosure), view)
+        if reply is not None and reply.ok and reply.enclosed:
+            return self._end(view, False, "no way to the target: the walls the robot has seen enclose it")
         if reply is None or not reply.ok:
             self.missing_advice += 1
             why = reply.error if reply is not None else "no reply"
@@ -393,10 +396,11 @@ class Navigator:
             while self.next_waypoint < len(wps) and math.dist(wps[self.next_waypoint], (p.x, p.y)) <= within:
                 self.next_waypoint += 1
 
-    def _request(self, view: View) -> AdviseRequest:
+    def _request(self, view: View, enclosure_m: float = 0.0) -> AdviseRequest:
         recent = self.path[-self.recent_positions:]
         return AdviseRequest(self.run_id, view.step, Point(*self._record.target), self._packed_waypoints(),
-                             self.next_waypoint, self._record.actions, xy_bytes(recent), self._packed_regions())
+                             self.next_waypoint, self._record.actions, xy_bytes(recent), self._packed_regions(),
+                             enclosure_m)
 
     def _packed_waypoints(self) -> bytes:
         """The plan's waypoints as a request carries them, packed once per plan: a plan is

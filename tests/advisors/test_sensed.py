@@ -91,6 +91,22 @@ def test_a_target_behind_a_wall_seen_whole_is_enclosed_and_one_behind_unseen_spa
     assert not glimpse.enclosed((3.0, 3.0), (15.0, 3.0), 0.8)
 
 
+def test_advisors_asked_about_a_target_behind_a_wall_seen_whole_answer_enclosed_and_give_no_advice():
+    from services.advisors.panel import Panel
+    from shared.messages import AdviseRequest, Point
+
+    panel = Panel(CFG, CLOSED.bounds)
+    seen = views(CLOSED, [(3.0, 3.0, 0.0), (8.0, 1.0, 0.0), (8.0, 5.0, 0.0)])
+    for v in seen[:-1]:
+        panel.observe(v)
+    behind = panel.advise(AdviseRequest("t", seen[-1].step, Point(15.0, 3.0), enclosure_m=0.8), seen[-1])
+    assert behind.ok and behind.enclosed and not behind.rulings and not behind.comments
+    here = panel.advise(AdviseRequest("t", seen[-1].step, Point(5.0, 3.0), enclosure_m=0.8), seen[-1])
+    assert not here.enclosed and here.rulings  # in the robot's own room: advice as usual
+    unasked = panel.advise(AdviseRequest("t", seen[-1].step, Point(15.0, 3.0)), seen[-1])
+    assert not unasked.enclosed and unasked.rulings  # not asked: the advisors do not check
+
+
 def test_find_a_way_turns_toward_the_doorway_for_a_target_in_the_next_room():
     m = SensedMap(TWO_ROOMS.bounds)
     sim = Simulator(TWO_ROOMS, CFG)
@@ -112,6 +128,26 @@ def test_the_grid_graph_kernel_has_exactly_the_reference_edges_and_weights():
     got = {(int(i), int(j)): float(v) for i, j, v in zip(fast.row, fast.col, fast.data)}
     want = grid_graph_reference(passable, cost, 0.1)
     assert got.keys() == want.keys() and all(got[k] == want[k] for k in want)  # the same floats
+
+
+def test_the_disk_dilation_kernel_grows_walls_exactly_as_scipys_binary_dilation():
+    from scipy import ndimage
+
+    from services.advisors.sensed import _is_row_runs, dilate_disk
+
+    rng = np.random.default_rng(7)
+    for clearance, cell in [(0.3, 0.1), (0.35, 0.1), (0.45, 0.1), (0.2, 0.05), (0.05, 0.1), (0.4, 0.1)]:
+        k = int(math.ceil(clearance / cell))
+        d = np.arange(-k, k + 1)
+        disk = np.hypot(*np.meshgrid(d, d, indexing="ij")) * cell <= clearance
+        assert _is_row_runs(disk)
+        for shape, density in [((40, 57), 0.02), ((31, 8), 0.2), ((3, 5), 0.5)]:
+            mask = rng.random(shape) < density
+            mask[0, 0] = mask[-1, -1] = True  # walls on the grid's edge grow only inward
+            assert np.array_equal(dilate_disk(mask, disk), ndimage.binary_dilation(mask, structure=disk))
+    ring = np.ones((5, 5), dtype=bool)
+    ring[2, 2] = False
+    assert not _is_row_runs(ring)  # not a disk: the sensed map falls back to scipy's
 
 
 def test_a_spurious_short_reading_in_open_space_is_crossed_out_by_the_beams_around_it():

@@ -22,15 +22,17 @@ THREE = "8.709 6.13\n19.163 15.5\n6.21 3.1\n"
 
 
 TARGETS = [(8.709, 6.13), (19.163, 15.5), (6.21, 3.1)]  # THREE, as numbers
+OFF_MAP = (-50.0, -50.0)  # outside every wall: the advisors' sensed map shows it enclosed
 
 
 def _over_zenoh_and_in_one_process(tmp_path, sets: list[str] = ()) -> tuple[dict, dict]:
-    """The same short task (small-office, 3 simulated minutes of exploration) as five services
+    """The same short task (small-office, 3 simulated minutes of exploration, THREE and then a
+    target off the map) as five services
     over Zenoh and in one process, under the same `--set`s: (remote result, local result)."""
     from shared.config import apply_overrides
 
-    targets = tmp_path / "three.conf"
-    targets.write_text(THREE)
+    targets = tmp_path / "four.conf"
+    targets.write_text(THREE + f"{OFF_MAP[0]} {OFF_MAP[1]}\n")
     out = tmp_path / "zenoh.json"
     done = subprocess.run([sys.executable, "-m", "services.cli", "run", "small-office", "--targets", str(targets),
                            "--explore-minutes", "3", "--transport", "zenoh", "--json", str(out),
@@ -38,7 +40,7 @@ def _over_zenoh_and_in_one_process(tmp_path, sets: list[str] = ()) -> tuple[dict
                           capture_output=True, text=True, timeout=240, env=child_env())
     assert done.returncode == 0, done.stderr
     cfg = apply_overrides(Config(), ["explorer.minutes=3.0", *sets])
-    return json.loads(out.read_text()), run_task(load_world("small-office"), cfg, TARGETS, seed=0)
+    return json.loads(out.read_text()), run_task(load_world("small-office"), cfg, [*TARGETS, OFF_MAP], seed=0)
 
 
 def test_five_services_over_zenoh_reach_a_short_task_along_the_same_trajectory_as_in_one_process(tmp_path):
@@ -48,6 +50,8 @@ def test_five_services_over_zenoh_reach_a_short_task_along_the_same_trajectory_a
     assert remote["trajectory_sha256"] == local["trajectory_sha256"]
     assert remote["final_pose"] == local["final_pose"]
     assert remote["per_target"] == local["per_target"]
+    # the target off the map: the arbiter asked the advisors, who keep the sensed map, and gave it up
+    assert "no way to the target" in remote["per_target"][-1]["reason"] and remote["given_up_early"] == 1
     for key in ("decisions_by_tier", "skeleton", "travel_time_s", "distance_m", "exploration_time_s",
                 "coverage_initial", "coverage_final"):
         assert remote[key] == local[key], key
@@ -62,12 +66,13 @@ def test_an_advisor_that_reads_the_spatial_model_decides_alike_over_zenoh_and_in
     remote, local = _over_zenoh_and_in_one_process(tmp_path, CONVEYED)
     from shared.config import apply_overrides
 
-    plain = run_task(load_world("small-office"), apply_overrides(Config(), ["explorer.minutes=3.0"]), TARGETS, seed=0)
+    plain = run_task(load_world("small-office"), apply_overrides(Config(), ["explorer.minutes=3.0"]),
+                     [*TARGETS, OFF_MAP], seed=0)
     assert local["trajectory_sha256"] != plain["trajectory_sha256"]  # the model-reading voter changed the run
     assert local["votes_won"].get("Conveyed", 0) > 0
     assert remote["trajectory_sha256"] == local["trajectory_sha256"]
     assert remote["per_target"] == local["per_target"]
-    assert remote["spatial_model"] == local["spatial_model"] and local["spatial_model"]["trails"] == 3
+    assert remote["spatial_model"] == local["spatial_model"] and local["spatial_model"]["trails"] == 4
 
 
 def test_the_arbiter_pauses_while_the_advisors_are_gone_and_the_task_still_ends(tmp_path, endpoint, session_to):

@@ -111,3 +111,12 @@ def test_a_missing_field_and_an_unknown_field_are_named():
 def test_a_message_of_another_kind_is_refused():
     with pytest.raises(MessageError, match="expected 'act', got 'reset'"):
         decode(encode(ResetRequest("r")), ActRequest)
+
+
+def test_an_advise_request_from_before_the_enclosure_question_still_decodes_and_a_negative_one_is_refused():
+    from shared.messages import AdviseRequest, Point
+
+    req = AdviseRequest("r", 4, Point(1.0, 2.0))
+    assert decode(tampered(req, enclosure_m=KeyError), AdviseRequest).enclosure_m == 0.0  # asks nothing
+    with pytest.raises(MessageError, match="enclosure_m: must be finite and >= 0"):
+        decode(tampered(req, enclosure_m=-0.8), AdviseRequest)
