@@ -45,12 +45,35 @@ def cell_centres(grid: PassageGrid) -> tuple[np.ndarray, np.ndarray]:
 
 def model_cells(skeleton: Skeleton, grid: PassageGrid, centres_only: bool = False) -> np.ndarray:
     """Cells the skeleton covers: any part of the cell inside a region (or, with `centres_only`,
-    the cell's centre). The paper does not say which; both are reported."""
+    the cell's centre). The paper does not say which; both are reported. Each region is tested
+    on the cells of its bounding box (and one cell more) only: the same test on the same floats
+    as `model_cells_reference`, which tests every cell (a GCWorld skeleton's 400 regions: 21 ->
+    ~2 ms)."""
+    h = 0.0 if centres_only else grid.cell / 2
+    cx = cell_centre(grid.x0, np.arange(grid.nx), grid.cell)[:, None]
+    cy = cell_centre(grid.y0, np.arange(grid.ny), grid.cell)[None, :]
+    covered = np.zeros((grid.nx, grid.ny), dtype=bool)
+    for r in skeleton.regions:
+        reach = r.radius + h + grid.cell  # a cell whose centre is farther along an axis cannot touch
+        i0 = max(0, int(np.floor((r.x - reach - grid.x0) / grid.cell)))
+        i1 = min(grid.nx, int(np.ceil((r.x + reach - grid.x0) / grid.cell)) + 1)
+        j0 = max(0, int(np.floor((r.y - reach - grid.y0) / grid.cell)))
+        j1 = min(grid.ny, int(np.ceil((r.y + reach - grid.y0) / grid.cell)) + 1)
+        if i0 >= i1 or j0 >= j1:
+            continue
+        # nearest point of each cell to the region's centre
+        nx_ = np.clip(r.x, cx[i0:i1] - h, cx[i0:i1] + h)
+        ny_ = np.clip(r.y, cy[:, j0:j1] - h, cy[:, j0:j1] + h)
+        covered[i0:i1, j0:j1] |= (nx_ - r.x) ** 2 + (ny_ - r.y) ** 2 < r.radius ** 2
+    return covered
+
+
+def model_cells_reference(skeleton: Skeleton, grid: PassageGrid, centres_only: bool = False) -> np.ndarray:
+    """`model_cells`' definition: every region against every cell."""
     cx, cy = cell_centres(grid)
     h = 0.0 if centres_only else grid.cell / 2
     covered = np.zeros((grid.nx, grid.ny), dtype=bool)
     for r in skeleton.regions:
-        # nearest point of each cell to the region's centre
         nx_ = np.clip(r.x, cx - h, cx + h)
         ny_ = np.clip(r.y, cy - h, cy + h)
         covered |= (nx_ - r.x) ** 2 + (ny_ - r.y) ** 2 < r.radius ** 2

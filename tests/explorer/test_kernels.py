@@ -210,3 +210,20 @@ def test_cell_centres_of_an_empty_grid_are_an_empty_list_of_points():
     grid.labels[2, 3], grid.labels[0, 1] = 4, -1
     assert grid.centres(grid.passage_cells()).tolist() == [[2.5, 3.5]]
     assert grid.centres(grid.obstructed_cells()).tolist() == [[0.5, 1.5]]
+
+
+def test_the_cells_a_skeleton_covers_are_those_of_every_region_against_every_cell():
+    from services.explorer.evaluate import model_cells, model_cells_reference
+    from services.explorer.skeleton import Skeleton
+
+    rng = np.random.default_rng(11)
+    grid = PassageGrid((-3.3, 1.7, 41.0, 29.2), 1.0)
+    # regions inside, on the edge, outside the grid, and of every size (one of radius 0)
+    regions = [Region(float(x), float(y), float(r)) for x, y, r in
+               zip(rng.uniform(-8, 46, 120), rng.uniform(-4, 34, 120), rng.uniform(0.0, 6.0, 120))]
+    regions += [Region(10.0, 10.0, 0.0), Region(20.5, 15.5, 0.5), Region(-3.3, 1.7, 2.0)]
+    skeleton = Skeleton(regions=regions)
+    for centres_only in (False, True):
+        want = model_cells_reference(skeleton, grid, centres_only)
+        assert want.any() and not want.all()
+        assert np.array_equal(model_cells(skeleton, grid, centres_only), want)
