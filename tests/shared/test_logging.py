@@ -85,3 +85,27 @@ def test_a_recording_sent_in_batches_holds_the_rows_logging_each_would(tmp_path)
     each, batched = _rows(tmp_path / "each.rrd"), _rows(tmp_path / "batched.rrd")
     assert len(each["/world/robot"]) == 120 and len(each["/arbiter/votes/forward_0.4m"]) == 120
     assert batched == each
+
+
+def test_skeleton_edges_and_stretches_logged_as_arrays_are_the_strips_the_lists_give():
+    import rerun as rr
+
+    from shared.logging import _strips
+
+    rng = np.random.default_rng(2)
+    edges = [[tuple(map(float, rng.uniform(0, 50, 2))) for _ in range(4)] for _ in range(30)]
+    stretches = [(tuple(map(float, rng.uniform(0, 50, 2))), tuple(map(float, rng.uniform(0, 50, 2))))]
+    ragged = [[(0.0, 0.0), (1.0, 1.0)], [(2.0, 2.0), (3.0, 3.0), (4.0, 5.0)]]
+    for lines, points in [(edges, 4), (stretches, 2), ([], 4), (ragged, 2)]:
+        fast = rr.LineStrips2D(_strips(lines, points)).strips.as_arrow_array()
+        assert fast.equals(rr.LineStrips2D([list(s) for s in lines]).strips.as_arrow_array())
+
+
+def test_the_trail_grows_past_its_buffer_and_keeps_every_point_and_the_distance(tmp_path):
+    rec = Recording("t", rrd_path=str(tmp_path / "t.rrd"))
+    xy = np.cumsum(np.random.default_rng(4).uniform(-0.3, 0.3, (3000, 2)), axis=0)
+    for x, y in xy:
+        rec.robot(float(x), float(y), 0.0, 0.4)
+    assert np.array_equal(rec.trail, xy)
+    assert rec.distance_m == pytest.approx(float(np.hypot(*np.diff(xy, axis=0).T).sum()))
+    rec.close()
