@@ -8,8 +8,10 @@ Every key lives under `semaforr/<run_id>/`; the table of keys is `shared.keys`.
 
 from __future__ import annotations
 
+import atexit
 import json
 import logging
+import os
 import threading
 import time
 
@@ -189,12 +191,42 @@ class Presence:
         undeclare_all(self._subs)
 
 
+TRACE_ENV = "SEMAFORR_TRACE"
+_TRACE: list | None = [] if os.environ.get(TRACE_ENV) else None  # timestamps, when asked for
+
+
+def trace(kind: str, name, *times_ns: int) -> None:
+    """With `SEMAFORR_TRACE=PREFIX` in the environment, keep (kind, name, times...) and write
+    them all to PREFIX.<pid>.json at exit: how docs/eval/zenoh-profile.md times each hop of a
+    decision across processes (CLOCK_MONOTONIC, which every process on a machine shares;
+    `docs/eval/zenoh_profile.py hops PREFIX` reads them). Off, it costs one test per call."""
+    if _TRACE is not None:
+        _TRACE.append((kind, name, *times_ns))
+
+
+def now_ns() -> int:
+    return time.clock_gettime_ns(time.CLOCK_MONOTONIC)
+
+
+def _write_trace() -> None:
+    if _TRACE:
+        with open(f"{os.environ[TRACE_ENV]}.{os.getpid()}.json", "w", encoding="utf-8") as f:
+            json.dump(_TRACE, f)
+
+
+if _TRACE is not None:
+    atexit.register(_write_trace)
+
+
 def request(session: zenoh.Session, key: str, payload: bytes, timeout_s: float) -> bytes:
     """One get with one expected reply; raises RequestTimeout or RuntimeError on an error reply."""
     deadline = time.monotonic() + timeout_s
+    t0 = now_ns() if _TRACE is not None else 0
     replies = session.get(key, payload=payload, encoding=MSGPACK, timeout=timeout_s)
     for reply in replies:
         if reply.ok is not None:
+            if _TRACE is not None:
+                trace("request", key.rsplit("/", 2)[-2] + "/" + key.rsplit("/", 1)[-1], t0, now_ns())
             return bytes(reply.ok.payload.to_bytes())
         raise RuntimeError(f"{key}: error reply: {reply.err.payload.to_bytes()!r}")
     waited = timeout_s - max(0.0, deadline - time.monotonic())

@@ -8,6 +8,9 @@
     python docs/eval/zenoh_profile.py codec
         each message of a decision encoded and decoded, median ms, on the requests, replies and
         views of a short in-process run on GCWorld (../shared/worlds/gradcenter-5)
+    python docs/eval/zenoh_profile.py hops PREFIX
+        each hop of the lock-step exchange (request, handler, reply, the arbiter between them),
+        from the timestamps every process kept in a run under `SEMAFORR_TRACE=PREFIX`
 
 An evaluation helper, not part of the system: nothing imports it.
 """
@@ -108,10 +111,60 @@ def codec() -> None:
               f"{median_ms(lambda b: decode(b, cls), payloads):.3f} |")
 
 
+def hops(prefix: str) -> None:
+    """Each hop of the lock-step exchange, from the timestamps every process of one run kept
+    (`SEMAFORR_TRACE=PREFIX semaforr run ... --transport zenoh`): median, mean and total."""
+    import glob
+    import json
+
+    import numpy as np
+
+    by = {}
+    for path in glob.glob(f"{prefix}.*.json"):
+        rows = json.load(open(path, encoding="utf-8"))
+        names = {(r[0], r[1]) for r in rows if isinstance(r[1], str)}
+        who = ("arbiter" if ("request", "advisors/advise") in names else "simulator" if ("answer", "act") in names
+               else "advisors" if ("answer", "advise") in names else "explorer" if ("request", "sim/act") in names
+               else path)
+        by[who] = rows
+
+    def pick(who, kind, name):
+        return np.array([r[2:] for r in by.get(who, []) if r[0] == kind and r[1] == name], dtype=np.float64) / 1e6
+
+    def line(label, ms):
+        if len(ms):
+            print(f"| {label} | {np.median(ms):.3f} | {ms.mean():.3f} | {ms.sum() / 1e3:.1f} |")
+
+    sim = pick("simulator", "answer", "act")
+    explore, task = pick("explorer", "request", "sim/act"), pick("arbiter", "request", "sim/act")
+    print("| hop | median ms | mean ms | total s |\n|---|---|---|---|")
+    for phase, req, ans in (("exploration", explore, sim[:len(explore)]), ("task", task, sim[len(explore):])):
+        if not len(req) or len(ans) != len(req):
+            continue
+        line(f"{phase}: sim/act round trip", req[:, 1] - req[:, 0])
+        line(f"{phase}: request to the simulator's handler", ans[:, 0] - req[:, 0])
+        line(f"{phase}: the simulator's handler (motion, laser, sim/view put)", ans[:, 2] - ans[:, 1])
+        line(f"{phase}: reply sent to reply taken", req[:, 1] - ans[:, 3])
+    adv, ans = pick("arbiter", "request", "advisors/advise"), pick("advisors", "answer", "advise")
+    if len(adv) and len(ans) == len(adv):
+        line("task: advisors/advise round trip", adv[:, 1] - adv[:, 0])
+        line("task: request to the advisors' handler", ans[:, 0] - adv[:, 0])
+        line("task: waiting for the advisors' lock (a view being observed)", ans[:, 1] - ans[:, 0])
+        line("task: the advisors' handler (the panel)", ans[:, 2] - ans[:, 1])
+        line("task: reply sent to reply taken", adv[:, 1] - ans[:, 3])
+        line("task: the arbiter, act reply to advise request", adv[1:, 0] - task[:-1, 1])
+        line("task: the arbiter, advice to act request", task[:, 0] - adv[:, 1])
+    views = np.array([r[2:] for r in by.get("advisors", []) if r[0] == "view"], dtype=np.float64) / 1e6
+    if len(views):
+        line("every view: the advisors observe it (decode, sensed map)", views[:, 1] - views[:, 0])
+
+
 if __name__ == "__main__":
     if sys.argv[1:2] == ["spy"]:
         spy(sys.argv[2], int(sys.argv[3]), float(sys.argv[4]) if len(sys.argv) > 4 else 250.0)
     elif sys.argv[1:2] == ["codec"]:
         codec()
+    elif sys.argv[1:2] == ["hops"]:
+        hops(sys.argv[2])
     else:
         sys.exit(__doc__)

@@ -18,6 +18,7 @@ import dataclasses
 import logging
 import threading
 
+from shared import bus
 from shared.node import Node, Refused
 from shared.config import Config, decision_digest
 from shared.journal import Journal, records
@@ -122,10 +123,12 @@ class AdvisorsNode(Node):
                 self.counters.count("dropped", "internal error on a view")
 
     def _take_view(self, payload: bytes) -> None:
+        t0 = bus.now_ns() if bus._TRACE is not None else 0
         view = self.take(payload, View, "view")
         if view is not None:
             self._observe(view)
             self.arrived.notify_all()
+            bus.trace("view", view.step, t0, bus.now_ns())
 
     def _journaled(self, episode: str) -> tuple[dict[int, AdviseRequest], dict]:
         """The requests answered before in this run and simulator episode, by step (the journal),

@@ -78,3 +78,27 @@ def test_an_action_outside_the_action_set_gets_a_clear_refusal(world_file, endpo
     stats = decode(bus.request(session, bus.Keys("oos").sim_stats, b"", 5.0), NodeStats)
     assert stats.refused == 2 and stats.dropped == 0
     assert client.act(view.step, Action("pause", 0)).step == 1
+
+
+def test_a_traced_simulator_writes_when_each_act_arrived_was_answered_and_replied(world_file, endpoint, tmp_path,
+                                                                                  session_to):
+    import json
+    import os
+
+    from services.launch import spawn, stop
+
+    prefix = tmp_path / "trace"
+    proc = spawn(["simulator", "--world", world_file, "--run", "itest", "--listen", endpoint],
+                 env={**os.environ, bus.TRACE_ENV: str(prefix)})
+    try:
+        client = SimClient(session_to(endpoint), "itest")
+        client.wait_ready()
+        view = client.reset(seed=3)
+        for action in random_actions(12, seed=2):
+            view = client.act(view.step, action)
+    finally:
+        stop(proc)
+    (path,) = tmp_path.glob("trace.*.json")
+    acts = [r for r in json.loads(path.read_text()) if r[:2] == ["answer", "act"]]
+    assert len(acts) == 12
+    assert all(arrived <= locked <= answered <= replied for *_, arrived, locked, answered, replied in acts)
