@@ -76,7 +76,7 @@ def dilate_disk(mask: np.ndarray, disk: np.ndarray) -> np.ndarray:
     structure symmetric about its centre whose every row is one centred run, as a disk's rows
     are: each row's run is a horizontal running maximum, and the rows are those maxima shifted
     up and down. A few passes over the grid instead of one per structure cell (5 x 5: 18 ms to
-    under 2 ms on GCWorld's 694 x 1095 cells)."""
+    3.3 ms on GCWorld's 694 x 1095 cells)."""
     k = disk.shape[0] // 2
     out = np.zeros(mask.shape, dtype=bool)
     h = mask.shape[0]
