@@ -188,6 +188,10 @@ class ExplorerConfig:
     open_floor_after: int = doc("III-B (ours): decision points before a floor can be judged open for the widening "
                                 "rule (a room seen from a hallway's first views is not an open floor)",
                                 ge=0, default=100)
+    open_floor_novelty: float = doc("III-C (ours): on an open floor a candidate is still worth exploring only when "
+                                    "at least this share of the cells along its stretch (one a metre) belong to no "
+                                    "passage yet: across open space many stretches end in the same corners, and "
+                                    "each repeat costs a crossing of the floor (0: off)", ge=0, le=1, default=0.5)
     similar_within_m: float = doc("III-A: two stretches are similar when within 1 m ...", ge=0, default=1.0)
     similar_overlap: float = doc("III-A: ... with an Allen-relation overlap of at least 1/3 of their mean length",
                                  ge=0, le=1, default=1.0 / 3.0)

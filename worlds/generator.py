@@ -1169,15 +1169,17 @@ def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="python -m worlds.generator",
                                  description="Write a seeded office floor as a native world YAML file.")
     ap.add_argument("--seed", type=int, required=True)
-    ap.add_argument("--width", type=float, default=110.0, help="metres (office only)")
-    ap.add_argument("--height", type=float, default=70.0, help="metres (office only)")
+    ap.add_argument("--width", type=float, default=None, help="metres (office: 110, open-plan: 60)")
+    ap.add_argument("--height", type=float, default=None, help="metres (office: 70, open-plan: 40)")
     ap.add_argument("--name", default=None)
-    ap.add_argument("--kind", choices=("office", "corridor", "t-junction"), default="office")
+    ap.add_argument("--kind", choices=("office", "open-plan", "corridor", "t-junction"), default="office")
     ap.add_argument("--out", required=True, help="the .yaml file to write")
     args = ap.parse_args(argv)
     from .native import save_native
     if args.kind == "office":
-        world = generate_office(args.seed, args.width, args.height, name=args.name)
+        world = generate_office(args.seed, args.width or 110.0, args.height or 70.0, name=args.name)
+    elif args.kind == "open-plan":
+        world = generate_open_plan(args.seed, args.width or 60.0, args.height or 40.0, name=args.name)
     elif args.kind == "corridor":
         world = generate_corridor(args.seed, name=args.name or "corridor")
     else:

@@ -294,9 +294,26 @@ class HLCExplorer:
             self.candidates.append(c)
 
     def _still_worth_it(self, c: Candidate) -> bool:
-        """III-C: uncovered in the passage grid and dissimilar from every explored candidate."""
-        return not self._uncovered(c.stretch) and not self._blocked_here(c.stretch) and \
-            not any(self._redundant(c.stretch, t) for t in self.explored)
+        """III-C: uncovered in the passage grid and dissimilar from every explored candidate; on
+        an open floor (ours) also mostly new: see `novelty`."""
+        if self._uncovered(c.stretch) or self._blocked_here(c.stretch) or \
+                any(self._redundant(c.stretch, t) for t in self.explored):
+            return False
+        if self.x.open_floor_novelty > 0 and (c.open_space or self._judged_open()):
+            return self.novelty(c.stretch) >= self.x.open_floor_novelty
+        return True
+
+    def _judged_open(self) -> bool:
+        return len(self.points) >= self.x.open_floor_after and self._open_floor()
+
+    def novelty(self, s: Stretch) -> float:
+        """The share of the cells along the stretch, one a metre from its start to its end, that
+        no passage has labelled yet (a passage labels the cells up to 2 m beside its way)."""
+        n = max(1, int(s.length // self.grid.cell))
+        c, sn = math.cos(s.direction), math.sin(s.direction)
+        fresh = sum(self.grid.label_at(s.start[0] + k * s.length / n * c, s.start[1] + k * s.length / n * sn) == 0
+                    for k in range(n + 1))
+        return fresh / (n + 1)
 
     def _redundant(self, s: Stretch, t: Stretch) -> bool:
         """III-A's similarity, except (ours, `explorer.longer_not_similar`) that a stretch reaching
@@ -483,7 +500,7 @@ class HLCExplorer:
             # (which see far to the side) do not end a hallway that begins there
             # across open space (a stretch the room rule set aside, or anywhere on a floor judged
             # open over enough views) it is wide from the start: no widening marks a room there
-            open_space = cand.open_space or (len(self.points) >= self.x.open_floor_after and self._open_floor())
+            open_space = cand.open_space or self._judged_open()
             if (len(max_widths) > self.x.widening_after and not open_space
                     and record.length_m + front_max < self.x.widening_factor * float(np.median(max_widths))):
                 self._close_passage("widening")

@@ -16,7 +16,7 @@ from services.explorer.features import view_features
 from services.explorer.grid import OBSTRUCTED, PassageGrid, occupancy_counts, unobstructed
 from services.explorer.rooms import RoomClassifier
 from services.explorer.run import explore
-from services.explorer.stretches import Candidate, find_stretches, similar
+from services.explorer.stretches import Candidate, Stretch, find_stretches, similar
 from services.simulator.client import LocalSim
 from services.simulator.core import Simulator
 from shared.config import Config
@@ -311,3 +311,24 @@ def test_open_hall_with_pillars_is_explored_though_every_view_looks_like_a_room(
 def test_hallway_views_are_not_an_open_floor():
     explorer, _, _ = explored(world("hall", hallway(), StartPose(2, 1.2)), config(minutes=2.0))
     assert not explorer._open_floor() and not explorer.set_aside_in_rooms
+
+
+def test_on_an_open_floor_a_stretch_mostly_along_explored_passages_is_not_worth_another_crossing():
+    # across open space many stretches end in the same corners: one whose start, midpoint and
+    # end are still unlabelled (so III-A's test passes it) may run along passages for most of its
+    # length; crossing the floor again for it is what kept the ring round an atrium unexplored
+    cfg = config()
+    explorer = HLCExplorer((0.0, 0.0, 30.0, 20.0), cfg, RoomClassifier.default())
+    for i in [*range(2, 12), *range(15, 25)]:
+        explorer.grid.labels[i, 9:12] = 1
+    along = Stretch((1.5, 10.5), 0.0, 25.0, 3.0, 25.0)
+    assert [explorer.grid.label_at(*pt) for pt in along.points()] == [0, 0, 0]
+    fresh = Stretch((1.5, 4.5), 0.0, 25.0, 3.0, 25.0)
+    assert explorer.novelty(along) < 0.3 and explorer.novelty(fresh) == 1.0
+    pose = Pose(1.5, 10.5, 0.0)
+    assert not explorer._still_worth_it(Candidate(along, pose, 0, open_space=True))
+    assert explorer._still_worth_it(Candidate(fresh, pose, 0, open_space=True))
+    # a floor of hallways keeps the paper's rule: only start, midpoint and end count
+    assert explorer._still_worth_it(Candidate(along, pose, 0))
+    cfg.explorer.open_floor_novelty = 0.0
+    assert explorer._still_worth_it(Candidate(along, pose, 0, open_space=True))

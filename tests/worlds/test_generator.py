@@ -314,3 +314,14 @@ def test_open_plan_floor_has_an_atrium_pillars_and_its_main_circulation_as_truth
     assert all(reach.at(x, y) for pts in w.targets.values() for x, y in pts)
     # few walls: pillars, desks and partitions, no rooms
     assert len(w.segments) < 400 and not [a for a in w.areas if a.kind == "room"]
+
+
+def test_cli_writes_an_open_plan_floor_at_its_own_default_size(tmp_path):
+    from worlds.generator import generate_open_plan
+
+    out = tmp_path / "open.yaml"
+    main(["--kind", "open-plan", "--seed", "2", "--out", str(out)])
+    world, made = load_native(out), generate_open_plan(2)
+    assert (world.width_m, world.height_m) == (60.0, 40.0)
+    assert np.allclose(world.segments, made.segments) and world.targets == made.targets
+    assert {a.name for a in world.areas if a.kind == "hallway"} == {a.name for a in made.areas}
