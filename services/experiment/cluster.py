@@ -87,7 +87,7 @@ def run_on_cluster(world: str, todo: list, runs_dir: Path, address: str | None, 
             by_key = {}
             futures = []
             for k, (spec, payload) in enumerate(zip(todo, orders(world, todo, explore_minutes, extra))):
-                # earlier runs first (a repetition's tasks share an exploration a worker keeps)
+                # earlier runs first (a task's runs share the scorer's fields for its targets)
                 fut = client.submit(run_order, payload, key=f"run-{token}-{spec.name}", pure=False,
                                     priority=len(todo) - k)
                 by_key[fut.key] = spec

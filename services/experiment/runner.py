@@ -40,7 +40,11 @@ class RunSpec:
 
 
 def plan_runs(tasks: list[str], repeats: int, seed: int) -> list[RunSpec]:
-    return [RunSpec(nav, task, r, seed + r) for r in range(repeats) for task in tasks for nav in NAVIGATORS]
+    """Task by task, each task's repetitions, both navigators. A task's runs come together so the
+    scorer's shortest-way fields for its targets (`spl.Geodesics`, the newest KEEP kept) are
+    computed once, not once per repetition; a worker keeps each seed's exploration, so the order
+    costs no exploring."""
+    return [RunSpec(nav, task, r, seed + r) for task in tasks for r in range(repeats) for nav in NAVIGATORS]
 
 
 def run_argv(world: str, spec: RunSpec, out: Path, explore_minutes: float | None, extra: list[str]) -> list[str]:

@@ -112,3 +112,18 @@ def test_an_experiment_over_zenoh_gives_the_runs_of_the_in_process_one(tmp_path)
         assert zenoh["transport"] == "zenoh" and local["transport"] == "local"
         assert zenoh["trajectory_sha256"] == local["trajectory_sha256"]
         assert zenoh["per_target"] == local["per_target"]  # reachability, SPL, plans and directions too
+
+
+def test_a_tasks_runs_come_together_so_the_scorer_computes_its_targets_ways_once():
+    from services.experiment.runner import plan_runs
+    from services.experiment.spl import KEEP
+
+    specs = plan_runs(["list-1", "list-2", "list-3"], 4, 10)
+    assert len(specs) == 3 * 4 * 2 and len({s.name for s in specs}) == len(specs)
+    tasks = [s.task for s in specs]
+    # each task's 8 runs in one block: its targets' fields, computed for its first run, are kept
+    # (the newest KEEP) until its last; repetition r still runs with seed 10 + r
+    assert tasks == sorted(tasks, key=["list-1", "list-2", "list-3"].index)
+    assert all(s.seed == 10 + s.repeat for s in specs) and KEEP >= 41  # the paper's lists have 41 entries
+    assert [(s.navigator, s.repeat) for s in specs[:4]] == [("semaforr", 0), ("semaforr-a", 0), ("semaforr", 1),
+                                                            ("semaforr-a", 1)]
