@@ -115,7 +115,8 @@ class Panel:
         gets `enclosed` and no advice."""
         self.observe(view)
         if (req.enclosure_m > 0.0 and self.sensed is not None
-                and self.sensed.enclosed((view.pose.x, view.pose.y), (req.target.x, req.target.y), req.enclosure_m)):
+                and self.sensed.enclosed((view.pose.x, view.pose.y), (req.target.x, req.target.y), req.enclosure_m,
+                                         max(0.0, self.cfg.robot.radius_m - self.cfg.advisors.enclosure_margin_m))):
             return AdviseReply(ok=True, step=view.step, enclosed=True)
         s = situation_for(req, view, self.cfg, self.actions, self.sensed, self.model)
         rulings, vetoed = [], frozenset()

@@ -260,16 +260,19 @@ class SensedMap:
         rr, cc = rr[keep], cc[keep]
         return not bool((self.hit[rr, cc] | self.blocked[rr, cc]).any())
 
-    def enclosed(self, start: tuple[float, float], goal: tuple[float, float], within_m: float) -> bool:
-        """Whether the walls the robot has seen (not the tight spots it marked) close every way
-        from `start` to within `within_m` of `goal`, unseen cells counting as open; a goal off
-        the map is enclosed. Connected components of the cells the body's centre may occupy."""
+    def enclosed(self, start: tuple[float, float], goal: tuple[float, float], within_m: float,
+                 clearance_m: float | None = None) -> bool:
+        """Whether the walls the robot has seen (not the tight spots it marked), grown by
+        `clearance_m` (default: the routes' clearance), close every way from `start` to within
+        `within_m` of `goal`, unseen cells counting as open; a goal off the map is enclosed.
+        Connected components of the cells the body's centre may occupy."""
         (sr, sc) = (int(v) for v in self.cell_of(*start))
         if not self.inside(sr, sc):
             return False
-        k = int(math.ceil(self.clearance / self.cell))
+        grow = self.clearance if clearance_m is None else float(clearance_m)
+        k = int(math.ceil(grow / self.cell))
         d = np.arange(-k, k + 1)
-        disk = np.hypot(*np.meshgrid(d, d, indexing="ij")) * self.cell <= self.clearance
+        disk = np.hypot(*np.meshgrid(d, d, indexing="ij")) * self.cell <= grow
         passable = ~(dilate_disk(self.hit, disk) if _is_row_runs(disk)
                      else ndimage.binary_dilation(self.hit, structure=disk))
         passable[max(0, sr - 1):sr + 2, max(0, sc - 1):sc + 2] = True
