@@ -397,9 +397,9 @@ class AdvisorsConfig:
     enclosure_margin_m: float = doc("ours: every 50 actions a target is given up as walled off when the walls the "
                                     "robot has seen, each grown by the body's radius less this margin, leave no way "
                                     "to it (unseen cells count as open). The 0.8 m body: grown by 0.35 m, walls "
-                                    "close a gap of at most six free 0.1 m cells (under 0.7 m as sensed), while a "
-                                    "door the body passes (0.8 m) leaves seven, wherever its jambs fall in their "
-                                    "cells", ge=0, default=0.05)
+                                    "close a gap of at most six free 0.1 m cells (a door up to about 0.6 m wide), "
+                                    "while a door the body passes (0.8 m) leaves eight or nine wherever its jambs "
+                                    "fall in their cells; grown by 0.4 m they would close some", ge=0, default=0.05)
     sensed_occupied_ratio: float = doc("ours: a sensed cell is believed occupied once beams ended in it and their "
                                        "count is at least this share of its hits and passes (under range noise the "
                                        "free cell before a wall is hit by a few beams and crossed by many more)",

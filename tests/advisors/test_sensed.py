@@ -107,6 +107,27 @@ def test_advisors_asked_about_a_target_behind_a_wall_seen_whole_answer_enclosed_
     assert not unasked.enclosed and unasked.rulings  # not asked: the advisors do not check
 
 
+def test_a_room_behind_a_door_too_narrow_for_the_body_is_walled_off_and_one_it_passes_never_is():
+    # the body is 0.8 m wide; the routes keep its centre 0.3 m from walls, so a 0.55 m door stays
+    # open to them, and the enclosure check grows the seen walls by the radius less 5 cm instead.
+    # Wherever the door's jambs fall in their 0.1 m cells, a door the body passes stays open
+    from services.advisors.panel import Panel
+    from shared.messages import AdviseRequest, Point
+
+    def asked(door_m: float, low: float):
+        world = box_world(20.0, 6.0, extra=[[10.0, 0.0, 10.0, low], [10.0, low + door_m, 10.0, 6.0]])
+        panel = Panel(CFG, world.bounds)
+        seen = views(world, [(3.0, 3.0, 0.0), (8.0, 1.0, 0.0), (8.0, 5.0, 0.0), (9.0, 3.0, 0.0)])
+        for v in seen[:-1]:
+            panel.observe(v)
+        reply = panel.advise(AdviseRequest("t", seen[-1].step, Point(15.0, 3.0), enclosure_m=0.8), seen[-1])
+        return reply.enclosed, panel.sensed.enclosed((9.0, 3.0), (15.0, 3.0), 0.8)
+
+    for low in (2.6, 2.63, 2.65, 2.68):
+        assert asked(0.55, low) == (True, False)  # walled off; by the routes' clearance it was not
+        assert asked(0.8, low) == (False, False) and asked(0.82, low) == (False, False)
+
+
 def test_find_a_way_turns_toward_the_doorway_for_a_target_in_the_next_room():
     m = SensedMap(TWO_ROOMS.bounds)
     sim = Simulator(TWO_ROOMS, CFG)
