@@ -1167,7 +1167,7 @@ def truth_grid(world: World, cell_m: float = 1.0) -> tuple[np.ndarray, tuple[flo
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="python -m worlds.generator",
-                                 description="Write a seeded office floor as a native world YAML file.")
+                                 description="Write a seeded floor (office, open-plan, corridor or T-junction) as a native world YAML file.")
     ap.add_argument("--seed", type=int, required=True)
     ap.add_argument("--width", type=float, default=None, help="metres (office: 110, open-plan: 60)")
     ap.add_argument("--height", type=float, default=None, help="metres (office: 70, open-plan: 40)")
