@@ -208,6 +208,11 @@ def now_ns() -> int:
     return time.clock_gettime_ns(time.CLOCK_MONOTONIC)
 
 
+def stamp() -> int:
+    """`now_ns()` while tracing, else 0 (no clock read on an untraced hot path)."""
+    return now_ns() if _TRACE is not None else 0
+
+
 def _write_trace() -> None:
     if _TRACE:
         with open(f"{os.environ[TRACE_ENV]}.{os.getpid()}.json", "w", encoding="utf-8") as f:
@@ -221,7 +226,7 @@ if _TRACE is not None:
 def request(session: zenoh.Session, key: str, payload: bytes, timeout_s: float) -> bytes:
     """One get with one expected reply; raises RequestTimeout or RuntimeError on an error reply."""
     deadline = time.monotonic() + timeout_s
-    t0 = now_ns() if _TRACE is not None else 0
+    t0 = stamp()
     replies = session.get(key, payload=payload, encoding=MSGPACK, timeout=timeout_s)
     for reply in replies:
         if reply.ok is not None:

@@ -122,9 +122,9 @@ class Node:
         of `refused`) refused, each answered with `refusal(why)` (None: a Zenoh error reply); any
         other exception is a bug, logged, counted as refused and answered the same way, and the
         node goes on serving."""
-        t_in = bus.now_ns() if bus._TRACE is not None else 0
+        t_in = bus.stamp()
         with query, (self.lock if locked else contextlib.nullcontext()):
-            t_lock = bus.now_ns() if bus._TRACE is not None else 0
+            t_lock = bus.stamp()
             self.count("received")
             try:
                 payload = query.payload.to_bytes() if query.payload is not None else b""
@@ -147,9 +147,9 @@ class Node:
             if isinstance(reply, _ErrorReply):
                 query.reply_err(reply.text.encode())
             else:
-                t_done = bus.now_ns() if bus._TRACE is not None else 0
+                t_done = bus.stamp()
                 bus.reply(query, reply)
-                if bus._TRACE is not None:  # arrived, lock taken, answered, reply sent
+                if t_in:  # tracing: arrived, lock taken, answered, reply sent
                     bus.trace("answer", str(query.key_expr).rsplit("/", 1)[-1], t_in, t_lock, t_done, bus.now_ns())
 
     def count(self, kind: str, error: str = "") -> None:

@@ -123,12 +123,12 @@ class AdvisorsNode(Node):
                 self.counters.count("dropped", "internal error on a view")
 
     def _take_view(self, payload: bytes) -> None:
-        t0 = bus.now_ns() if bus._TRACE is not None else 0
+        t0 = bus.stamp()
         view = self.take(payload, View, "view")
         if view is not None:
             self._observe(view)
             self.arrived.notify_all()
-            bus.trace("view", view.step, t0, bus.now_ns())
+            bus.trace("view", view.step, t0, bus.stamp())
 
     def _journaled(self, episode: str) -> tuple[dict[int, AdviseRequest], dict]:
         """The requests answered before in this run and simulator episode, by step (the journal),
