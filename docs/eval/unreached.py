@@ -18,12 +18,7 @@ import collections
 import numpy as np
 from PIL import Image, ImageDraw
 
-from services.advisors.panel import Panel
 from services.arbiter import run as wiring
-from services.arbiter.tasks import Navigator
-from services.planner.core import SkeletonPlanner
-from services.simulator.client import LocalSim
-from services.simulator.core import Simulator
 from shared.config import load_config
 from worlds import load_world
 
@@ -60,12 +55,7 @@ def main(argv: list[str] | None = None) -> None:
     world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
     target = (args.x, args.y)
     explored = wiring.explore(world, cfg, args.seed, args.ablation)
-    core = Simulator(world, cfg)
-    core.set_state(explored.sim_state)
-    sim = LocalSim(core, "unreached")
-    panel = Panel(cfg, world.bounds, sensed=explored.sensed)
-    nav = Navigator(cfg, panel.advise, SkeletonPlanner(cfg.planner), seed=args.seed, skeleton=explored.final,
-                    path=explored.path, sensed=panel.sensed, run_id="unreached", bounds=world.bounds)
+    sim, panel, nav = wiring.wire_travel(world, cfg, explored, args.seed, "unreached")
     view = explored.view
     nav.begin(target, view)
     deciders: collections.Counter = collections.Counter()

@@ -169,6 +169,20 @@ def explore(world: World, cfg: Config, seed: int = 0, ablation: bool = False, ru
     return Explored(sim.core.state(), view, followed.path, followed.sensed, final, done, samples)
 
 
+def wire_travel(world: World, cfg: Config, explored: Explored, seed: int = 0, run_id: str = "run",
+                show_model=None) -> tuple[LocalSim, Panel, Navigator]:
+    """The simulator where `explored` left it (used as it is: copy it first to keep it), the
+    advisors' panel holding its sensed map, and the navigator over both, in one process."""
+    core = Simulator(world, cfg)
+    core.set_state(explored.sim_state)
+    sim = LocalSim(core, run_id)
+    panel = Panel(cfg, world.bounds, sensed=explored.sensed)
+    nav = Navigator(cfg, panel.advise, SkeletonPlanner(cfg.planner), seed=seed, skeleton=explored.final,
+                    path=explored.path, sensed=panel.sensed, run_id=run_id, bounds=world.bounds,
+                    on_model=learned_to(panel.learned, show_model))
+    return sim, panel, nav
+
+
 def run_task(world: World, cfg: Config, targets: list[tuple[float, float]], seed: int = 0,
              ablation: bool = False, run_id: str = "run", progress=None, recording=None,
              explored: Explored | None = None) -> dict:
@@ -182,13 +196,8 @@ def run_task(world: World, cfg: Config, targets: list[tuple[float, float]], seed
         mine = explored
     else:
         mine = copy.deepcopy(explored)
-    core = Simulator(world, cfg)
-    core.set_state(mine.sim_state)
-    sim = LocalSim(core, run_id)
-    panel = Panel(cfg, world.bounds, sensed=mine.sensed)
-    nav = Navigator(cfg, panel.advise, SkeletonPlanner(cfg.planner), seed=seed, skeleton=mine.final, path=mine.path,
-                    sensed=panel.sensed, run_id=run_id, bounds=world.bounds,
-                    on_model=learned_to(panel.learned, recording.spatial_model if recording is not None else None))
+    sim, panel, nav = wire_travel(world, cfg, mine, seed, run_id,
+                                  recording.spatial_model if recording is not None else None)
     show = travel_log(recording, nav, cfg, world=world) if recording is not None else None
     result = travel(world, cfg, nav, mine.view, targets, lambda v, a: sim.act(v.step, a), mine.explore, t_wall,
                     seed, ablation, progress, show, coverage=mine.coverage)
