@@ -58,6 +58,30 @@ def grid_graph(passable: np.ndarray, cost: np.ndarray, cell_m: float) -> csr_mat
     return graph
 
 
+_FORWARD = [(0, 1), (1, -1), (1, 0), (1, 1)]  # each undirected grid edge once, from its earlier cell
+
+
+def grid_graph_half(passable: np.ndarray, cost: np.ndarray, cell_m: float) -> csr_matrix:
+    """`grid_graph`'s edges each once, from the earlier of its two cells (row-major): the upper
+    triangle of that symmetric matrix, for Dijkstra with `directed=False`. An edge's weight is
+    the same float both ways (the sum of the two costs commutes), so the distances are
+    `grid_graph`'s to the last bit, from half the matrix (four planes instead of eight)."""
+    h, w = passable.shape
+    n = h * w
+    data = np.zeros((4, h, w))
+    for k, (dr, dc) in enumerate(_FORWARD):
+        a = (slice(max(0, -dr), h - max(0, dr)), slice(max(0, -dc), w - max(0, dc)))
+        b = (slice(max(0, dr), h - max(0, -dr)), slice(max(0, dc), w - max(0, -dc)))
+        data[(k,) + a] = (0.5 * math.hypot(dr, dc) * cell_m) * (cost[a] + cost[b]) * (passable[a] & passable[b])
+    itype = np.int32 if 4 * n < 2 ** 31 - 1 else np.int64
+    step = np.array([dr * w + dc for dr, dc in _FORWARD], dtype=itype)
+    cols = (np.arange(n, dtype=itype)[:, None] + step[None, :]).ravel()
+    np.clip(cols, 0, n - 1, out=cols)
+    graph = csr_matrix((data.transpose(1, 2, 0).ravel(), cols, np.arange(0, 4 * n + 1, 4, dtype=itype)), shape=(n, n))
+    graph.eliminate_zeros()
+    return graph
+
+
 def grid_graph_reference(passable: np.ndarray, cost: np.ndarray, cell_m: float) -> dict:
     """`grid_graph`'s definition, one edge at a time: {(from, to): weight}."""
     h, w = passable.shape
@@ -335,8 +359,8 @@ class SensedMap:
         goals = goals[labels.ravel()[goals] == mine]
         if len(goals) == 0:
             return None
-        graph = grid_graph(labels == mine, cost, self.cell)
-        dist = dijkstra(graph, directed=True, indices=goals, min_only=True).reshape(h, w)
+        graph = grid_graph_half(labels == mine, cost, self.cell)
+        dist = dijkstra(graph, directed=False, indices=goals, min_only=True).reshape(h, w)
         if not np.isfinite(dist[lr, lc]):
             return None
         return CostField(self, (r0, c0), dist, int(hit.sum()))

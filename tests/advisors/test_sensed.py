@@ -151,6 +151,28 @@ def test_the_grid_graph_kernel_has_exactly_the_reference_edges_and_weights():
     assert got.keys() == want.keys() and all(got[k] == want[k] for k in want)  # the same floats
 
 
+def test_the_half_grid_graph_holds_each_reference_edge_once_and_gives_the_same_distances_to_the_bit():
+    from scipy.sparse.csgraph import dijkstra
+
+    from services.advisors.sensed import grid_graph, grid_graph_half, grid_graph_reference
+
+    rng = np.random.default_rng(11)
+    for shape in [(9, 13), (1, 7), (7, 1), (2, 2), (40, 31)]:
+        passable = rng.random(shape) > 0.3
+        cost = 1.0 + 3.0 * rng.random(shape)
+        half = grid_graph_half(passable, cost, 0.1).tocoo()
+        got = {(int(i), int(j)): float(v) for i, j, v in zip(half.row, half.col, half.data)}
+        want = grid_graph_reference(passable, cost, 0.1)
+        assert all(i < j for i, j in got)  # each edge from its earlier cell only
+        assert set(got) | {(j, i) for i, j in got} == set(want)
+        assert all(got[k] == want[k] == want[k[::-1]] for k in got)  # the same float both ways
+        goals = np.flatnonzero(passable.ravel())[:3]
+        if len(goals):
+            full = dijkstra(grid_graph(passable, cost, 0.1), directed=True, indices=goals, min_only=True)
+            fast = dijkstra(grid_graph_half(passable, cost, 0.1), directed=False, indices=goals, min_only=True)
+            assert np.array_equal(full, fast)  # equal to the last bit, inf where no way
+
+
 def test_the_disk_dilation_kernel_grows_walls_exactly_as_scipys_binary_dilation():
     from scipy import ndimage
 
