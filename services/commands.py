@@ -28,7 +28,7 @@ def cmd_up(args) -> int:
     """
     from services import launch
     from shared.logging import merge_rrd
-    from worlds import load_world, read_targets
+    from worlds import load_world, task_targets
 
     t0 = time.perf_counter()
     cfg = console.config_of(args, ("--minutes", "explorer.minutes", args.minutes))
@@ -51,7 +51,7 @@ def cmd_up(args) -> int:
         plan.rerun_connect = web.proxy
         console.say(f"watch it live: {web.page}")
     rrd = str(Path(args.rrd).resolve())
-    n_targets = len(read_targets(world, targets, cfg.navigation.placeholder_first))
+    n_targets = len(task_targets(world, targets, cfg.navigation))
     # this process watches the services' tokens only to start them in order; the explorer leaving
     # when exploration ends is no news to a person (a failed run raises with the service's output)
     logging.getLogger("semaforr.bus").setLevel(logging.ERROR)

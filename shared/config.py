@@ -416,6 +416,11 @@ class NavigationConfig:
                                   "theirs) begin with `1 1`, the task their code explores under and ends when HLC "
                                   "ends (Controller::updateState, finishTask once highwayFinished == 1); V's task "
                                   "is the 40 targets after it. On in the paper profile", default=False)
+    authors_placeholder: bool = doc("a list from a SemaFORR target file (target*.conf, by path or as a Menge world's "
+                                    "list) whose first entry is exactly `1 1` begins with the authors' placeholder: "
+                                    "left out, as their code and the paper's 40-target task leave it out (see "
+                                    "placeholder_first). Other lists are kept whole; false travels to `1 1` as well",
+                                    default=True)
     # the spatial model learned in travel (IV; the pieces are the authors' code's: services/arbiter/learning.py)
     door_gap_m: float = doc("doors: exits of one region no more than this far apart along its circle are one door "
                             "(ours: about the 0.8 m body of V plus a margin)", gt=0, default=1.0)

@@ -88,25 +88,41 @@ def check_start(world: World, body_radius: float) -> None:
 
 
 __all__ = ["Area", "LaserSpec", "StartPose", "World", "WorldError", "load_world", "builtin_names",
-           "check_start", "read_targets", "DEFAULT_WORLD"]
+           "check_start", "read_targets", "task_targets", "AUTHORS_PLACEHOLDER", "DEFAULT_WORLD"]
 
 
-def read_targets(world: World, spec: str, placeholder_first: bool = False) -> list[tuple[float, float]]:
+AUTHORS_PLACEHOLDER = (1.0, 1.0)  # every authors' target40test-N.conf begins with it: the task their code explores under
+
+
+def task_targets(world: World, spec: str, navigation) -> list[tuple[float, float]]:
+    """The targets of a run's task: `read_targets` under a config's `navigation` section."""
+    return read_targets(world, spec, navigation.placeholder_first, navigation.authors_placeholder)
+
+
+def read_targets(world: World, spec: str, placeholder_first: bool = False,
+                 authors_placeholder: bool = False) -> list[tuple[float, float]]:
     """A world's named target list, or a SemaFORR target file (one `x y` per line).
     `placeholder_first` (`navigation.placeholder_first`): the list's first entry is the authors'
-    exploration placeholder, not a target, and is left out."""
+    exploration placeholder, not a target, and is left out. `authors_placeholder`
+    (`navigation.authors_placeholder`): the same, only for a list from a SemaFORR target file
+    (`.conf`, by path or as a Menge world's list) whose first entry is exactly `1 1`, the
+    authors' convention; any other list is kept whole."""
     from .menge import read_targets as read_conf
 
     if spec in world.targets:
         targets = list(world.targets[spec])
+        from_conf = Path(world.source).suffix.lower() == ".xml"  # a Menge world's lists are its target*.conf
     elif not Path(spec).exists():
         names = ", ".join(world.targets) or "none"
         raise WorldError(spec, "<targets>", f"no such file, and not a target list of {world.name} ({names})")
     else:
         targets = read_conf(Path(spec))
+        from_conf = Path(spec).suffix.lower() == ".conf"
     if placeholder_first:
         if len(targets) < 2:
             raise WorldError(spec, "<targets>", f"navigation.placeholder_first leaves out the first entry, and the "
                              f"list has {len(targets)}: no target would remain")
+        targets = targets[1:]
+    elif authors_placeholder and from_conf and len(targets) >= 2 and targets[0] == AUTHORS_PLACEHOLDER:
         targets = targets[1:]
     return targets

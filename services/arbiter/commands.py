@@ -15,7 +15,7 @@ def cmd_arbiter(args) -> int:
     then run the task against the running services; write the run's JSON."""
     from shared import bus
     from shared.logging import Recording, kept_path
-    from worlds import load_world, read_targets
+    from worlds import load_world, task_targets
 
     from services.simulator.client import SimRefused
 
@@ -25,7 +25,7 @@ def cmd_arbiter(args) -> int:
     cfg = console.config_of(args)
     console.client_bus(cfg, args)
     world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
-    targets = read_targets(world, args.targets or next(iter(world.targets), ""), cfg.navigation.placeholder_first)
+    targets = task_targets(world, args.targets or next(iter(world.targets), ""), cfg.navigation)
     rec = Recording(args.run, rrd_path=kept_path(args.rrd) if args.resume else args.rrd,
                     connect_url=args.rerun_connect or "", batch_views=cfg.log.batch_views)
     rec.walls(world.segments)
@@ -55,11 +55,11 @@ def cmd_arbiter(args) -> int:
 
 
 def cmd_run(args) -> int:
-    from worlds import load_world, read_targets
+    from worlds import load_world, task_targets
 
     cfg = console.config_of(args, ("--explore-minutes", "explorer.minutes", args.explore_minutes))
     world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
-    targets = read_targets(world, args.targets, cfg.navigation.placeholder_first)
+    targets = task_targets(world, args.targets, cfg.navigation)
     web = console.WebViewer() if args.serve_web else None
     if web is not None:
         console.say(f"watch it live: {web.page}")
@@ -126,14 +126,14 @@ def _minutes(minutes: float | None) -> list[str]:
 def cmd_bench_decide(args) -> int:
     """Decisions (advisors + arbiter) and a whole run, in one process and (with --zenoh) over Zenoh."""
     from services import launch
-    from worlds import load_world, read_targets
+    from worlds import load_world, task_targets
 
     from .run import run_task
 
     cfg = console.config_of(args, ("--minutes", "explorer.minutes", args.minutes))
     world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
     spec = args.targets or next(iter(world.targets), "")
-    local = run_task(world, cfg, read_targets(world, spec, cfg.navigation.placeholder_first), seed=args.seed)
+    local = run_task(world, cfg, task_targets(world, spec, cfg.navigation), seed=args.seed)
     keep = ("targets_total", "targets_reached", "wall_time_s", "decision_ms", "planning_time_s", "trajectory_sha256")
     out = {"world": world.name, "targets": spec, "local": {k: local[k] for k in keep}}
     if args.zenoh:

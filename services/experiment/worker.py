@@ -59,12 +59,12 @@ def _setup(order: RunOrder) -> dict:
 def run_one(order: RunOrder) -> dict:
     """The run's JSON (as `semaforr run --json` writes it) for one order, in this process."""
     from services.arbiter.run import explore, run_task
-    from worlds import read_targets
+    from worlds import task_targets
 
     with _lock:
         setup = _setup(order)
         world, cfg = setup["world"], setup["cfg"]
-        targets = read_targets(world, order.targets, cfg.navigation.placeholder_first)
+        targets = task_targets(world, order.targets, cfg.navigation)
         explored = None
         if not order.ablation:
             if order.seed not in setup["kept"]:  # a few MB each (GCWorld's sensed map is 2.3 MB)
