@@ -16,8 +16,9 @@ could not know): the spot is marked in the sensed map and every later way goes a
 
 The field is recomputed when the goal changes, when the robot nears the window's edge, when walls
 seen since cross the way just ahead, or after `replan_decisions` decisions (also how long a goal
-with no way to it waits before it is looked for again); the schedule depends only on
-what the robot saw and did, so runs repeat exactly.
+with no way to it waits before it is looked for again: a waypoint with none is skipped for that
+long, and the target's way kept meanwhile); the schedule depends only on what the robot saw and
+did, so runs repeat exactly.
 """
 
 from __future__ import annotations
@@ -85,6 +86,8 @@ class FindAWay(Rule):
         self.poses: dict[tuple[int, int, int], int] = {}  # how often each pose recurred (cycles)
         self.history: list[tuple[int, int, int]] = []
         self.blocks = 0  # the sensed map's count of marked spots when the field was made
+        self.no_way: dict[tuple[float, float], int] = {}  # waypoints found with no way to them, and when
+        self.no_way_target: tuple[float, float] | None = None  # the target those waypoints belong to
 
     def _refresh(self, s: Situation, goal) -> None:
         p, step, sensed = s.pose, s.view.step, s.sensed
@@ -151,9 +154,15 @@ class FindAWay(Rule):
         if s.sensed is None:
             return Ruling()
         goal, what = goal_of(s)
+        target, step = tuple(s.target), s.view.step
+        if self.no_way_target != target:
+            self.no_way, self.no_way_target = {}, target
+        if goal != target and 0 <= step - self.no_way.get(goal, -(10 ** 9)) < self.params.replan_decisions:
+            goal, what = target, "the target"  # that waypoint had no way lately: keep to the target's
         self._refresh(s, goal)
-        if self.field is None and goal != tuple(s.target):  # no way to the waypoint: head for the target
-            goal, what = tuple(s.target), "the target"
+        if self.field is None and goal != target:  # no way to the waypoint: head for the target
+            self.no_way[goal] = step  # and look for one again only after replan_decisions decisions,
+            goal, what = target, "the target"  # so the target's way is kept meanwhile, not redone each time
             self._refresh(s, goal)
         field = self.field
         if field is None:

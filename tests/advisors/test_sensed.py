@@ -221,3 +221,30 @@ def test_an_exact_wall_stays_whole_however_often_it_is_seen_edge_on():
     row = int(m.cell_of(0.5, 6.04)[0])
     c0, c1 = int(m.cell_of(2.0, 0)[1]), int(m.cell_of(8.0, 0)[1])
     assert m.hit[row, c0:c1].mean() > 0.95
+
+
+def test_a_waypoint_walled_off_is_looked_for_again_only_after_the_replan_wait_while_the_targets_way_is_kept():
+    # the plan's next waypoint lies in the closed room; the target is in the robot's own room
+    m = SensedMap(CLOSED.bounds)
+    sim = Simulator(CLOSED, CFG)
+    way, asked = FindAWay(), []
+    search = m.cost_to_go
+
+    def counted(start, goal, *args, **kwargs):
+        asked.append(tuple(goal))
+        return search(start, goal, *args, **kwargs)
+
+    m.cost_to_go = counted
+    rulings = []
+    for k in range(12):
+        view = dataclasses.replace(sim.reset("t", Pose(3.0 + 0.05 * k, 3.0, 0.0)), step=k)
+        m.observe(view)
+        s = situation(view, (7.0, 1.0), CFG, sensed=m, waypoints=[(15.0, 3.0)], next_waypoint=0)
+        rulings.append(way.rule(s))
+    assert asked.count((15.0, 3.0)) == 3  # once: the window, the wider one, the whole map
+    assert asked.count((7.0, 1.0)) == 1  # the target's way, made once and kept
+    assert all("the target" in r.reason for r in rulings)
+    way.params.replan_decisions = 12  # the wait is over: the waypoint is looked for again
+    view = dataclasses.replace(sim.reset("t", Pose(3.6, 3.0, 0.0)), step=12)
+    way.rule(situation(view, (7.0, 1.0), CFG, sensed=m, waypoints=[(15.0, 3.0)], next_waypoint=0))
+    assert asked.count((15.0, 3.0)) == 5  # the window and the wider one (the whole map waits whole_every)
