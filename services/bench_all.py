@@ -36,7 +36,7 @@ def bench_all(world_spec: str, targets: str, cfg, seed: int = 0, zenoh: bool = T
     """`config_args`: the --config / --set flags the services over Zenoh and the measured run get."""
     from services.arbiter.run import run_task
     from services.launch import Plan, run_system
-    from worlds import read_targets
+    from worlds import task_targets
     from services.explorer.bench import explore_once
     from services.planner.bench import bench_plan
     from services.simulator.bench import bench_laser
@@ -58,7 +58,7 @@ def bench_all(world_spec: str, targets: str, cfg, seed: int = 0, zenoh: bool = T
     rows.append(("plan on the skeleton, median", f"{pl['skeleton']['median_ms']:.3f}", "ms"))
     rows.append(("plan on the grid baseline, median", f"{pl['grid']['median_ms']:.3f}", "ms"))
     progress("a whole run in one process ...")
-    tl = read_targets(world, targets)
+    tl = task_targets(world, targets, cfg.navigation)
     local = run_task(world, cfg, tl, seed=seed)
     rows.append(("decision (advisors + arbiter), median", f"{local['decision_ms']['median']:.3f}", "ms"))
     rows.append(("decision, p95", f"{local['decision_ms']['p95']:.3f}", "ms"))

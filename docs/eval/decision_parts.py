@@ -32,7 +32,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
 from services import console  # noqa: E402
 from shared.config import noise_overrides  # noqa: E402
-from worlds import load_world, read_targets  # noqa: E402
+from worlds import load_world, task_targets  # noqa: E402
 
 
 def config(noise):
@@ -46,7 +46,7 @@ def parts(args) -> None:
 
     cfg = config(args.noise)
     world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
-    targets = read_targets(world, args.targets)
+    targets = task_targets(world, args.targets, cfg.navigation)  # as `semaforr run` reads them
     clock = time.process_time
     current: dict[str, float] = collections.defaultdict(float)
     rows: list[dict] = []
