@@ -36,8 +36,13 @@ def outcome_of(s: Situation, action: Action) -> Outcome:
 
 
 def outcomes_for(s: Situation, actions: list[Action]) -> list[Outcome]:
-    index = {a: k for k, a in enumerate(s.actions)}
+    if _PLACES[0] is not s:  # every voter asks this of one decision's situation: index its actions once
+        _PLACES[:] = [s, {a: k for k, a in enumerate(s.actions)}]
+    index = _PLACES[1]
     return [s.outcomes[index[a]] for a in actions]
+
+
+_PLACES: list = [None, {}]  # the situation asked last (held), and each of its actions' place in it
 
 
 def turn_angle(s: Situation, action: Action) -> float:
