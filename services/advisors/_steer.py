@@ -102,8 +102,29 @@ def head_for(s: Situation, b: float, dist: float) -> tuple[Action | None, str]:
         turns = [a for a in s.actions if a.kind in ("left", "right")]
         if turns:
             best = min(turns, key=lambda a: abs(wrap_angle(b - turn_angle(s, a))))
-            return best, f"turn {math.degrees(b):+.0f} deg off"
+            if _runs_free(s, turn_angle(s, best), dist) or not _runs_free(s, 0.0, dist):
+                return best, f"turn {math.degrees(b):+.0f} deg off"
+            # the heading nearest the bearing would stop the body at once (a jamb or a wall beside
+            # a doorway barely wider than the body, met at the angle the turns allow) and this one
+            # runs free toward the point: go on along it rather than turn into the wall
+    elif not _runs_free(s, 0.0, dist):
+        # ahead stops the body at once, though the bearing is within half a turn: the turn to the
+        # other side of the bearing, if it runs free, is the way through
+        side = [a for a in s.actions if a.kind == ("left" if b > 0 else "right")]
+        if side:
+            turn = min(side, key=lambda a: s.body.rotate_rad[a.size])
+            if _runs_free(s, turn_angle(s, turn), dist):
+                return turn, f"turn {math.degrees(b):+.0f} deg off: straight on meets a wall at once"
     return _forward_toward(s, dist, frozenset())
+
+
+def _runs_free(s: Situation, rel: float, dist: float) -> bool:
+    """Whether the body, turned by `rel` (robot frame), could make at least the shortest forward
+    move toward a point `dist` away (or reach it), by this view."""
+    if not in_field(s, rel):
+        return False
+    need = min(dist, min(s.body.forward_m) + s.body.move_margin_m)
+    return float(free_toward(s, [rel])[0]) >= need - 1e-9
 
 
 def _forward_toward(s: Situation, dist: float, vetoed: frozenset) -> tuple[Action | None, str]:

@@ -512,3 +512,31 @@ def test_choosing_a_heading_no_turn_is_judged_at_the_point_ahead_and_after_a_tur
     after_turn = voters_situation(situation(ROOM, 10.0, 10.0, 0.0, previous=L[1]), alternate)
     pause = after_turn.outcomes[after_turn.actions.index(PAUSE)]
     assert (pause.x, pause.y, pause.moved_m) == (10.0, 10.0, 0.0)  # choosing a move: pause is no move
+
+
+def _office_door_world():
+    """GCWorld's office door (list 4's (84, 25), moved to the origin): a 0.37 m thick wall with a
+    0.836 m doorway, whose left jamb is the end of a partition running on down into the office."""
+    left = [[0, 6.184, 3.546, 6.184], [3.546, 6.184, 3.546, 6.554], [3.546, 6.554, 0, 6.554]]
+    right = [[4.382, 6.184, 10, 6.184], [4.382, 6.554, 4.382, 6.184], [10, 6.554, 4.382, 6.554]]
+    partition = [[3.126, 2.04, 3.126, 6.184], [3.546, 2.04, 3.546, 6.184], [3.126, 2.04, 3.546, 2.04]]
+    return box_world(10.0, 10.0, extra=left + right + partition)
+
+
+def test_a_robot_in_an_office_doorway_barely_wider_than_it_goes_through_on_the_heading_that_runs_free():
+    # the body is 0.8 m wide, the door 0.836 m; the turns allow headings 5 degrees apart from the
+    # start heading, here 0.53 degrees past straight down. Straight on, the body slides into the
+    # partition within half a metre; 4.47 degrees the other way it clears both jambs. Aiming
+    # always at the heading nearest the target's bearing, Victory turned back into the partition
+    # and the robot stayed wedged for 750 actions; it now keeps to the heading that runs free
+    world, cfg = _office_door_world(), Config()
+    sim = Simulator(world, cfg)
+    view = sim.reset("t", Pose(3.95, 6.57, -math.pi / 2 - 0.0092))
+    target, victory = (4.0, 3.0), advisor_class("Victory")()
+    for _ in range(40):
+        if math.hypot(view.pose.x - target[0], view.pose.y - target[1]) <= cfg.navigation.reached_within_m:
+            break
+        ruling = victory.rule(situation_of(view, target, cfg))
+        assert ruling.mandate is not None, ruling.reason
+        view = sim.act(view.step, ruling.mandate)
+    assert math.hypot(view.pose.x - target[0], view.pose.y - target[1]) <= cfg.navigation.reached_within_m
