@@ -38,6 +38,7 @@ from shared.geometry import wrap_angle
 from shared.messages import Action
 
 from .base import Outcome, Situation, Voter
+from ._model import once_per_decision
 from ._steer import bearing, free_toward, in_field, outcomes_for, turn_angle
 
 LINEAR, ROTATION = "linear", "rotation"
@@ -80,26 +81,13 @@ class TwoForms(Voter):
         None when the advisor has no opinion in this situation."""
 
 
-def _kept(what: str, s: Situation, actions: list[Action], extra, make):
-    """`make()` once per situation, actions and `extra`: the forms of several voters ask the same
-    question of one decision's situation (the arrays answered are read, never written)."""
-    key = (tuple(actions), extra)
-    last = _ASKED.get(what)
-    if last is not None and last[0] is s and last[1] == key:
-        return last[2]
-    answer = make()
-    _ASKED[what] = (s, key, answer)
-    return answer
-
-
-_ASKED: dict = {}  # what -> (situation, (actions, extra), answer), for the situation asked last
-
-
 def turn_runs(s: Situation, actions: list[Action], look_ahead_m: float) -> tuple[np.ndarray, np.ndarray]:
     """(new headings, free runs): each turn's heading in the world frame, and how far the body
     could travel along it in this view, capped at `look_ahead_m` (0 outside the laser's arc).
     Every rotation form asks this of the same view: `free_distances` keeps each direction's run."""
-    return _kept("turn_runs", s, actions, float(look_ahead_m), lambda: _turn_runs(s, actions, look_ahead_m))
+    # the forms of several voters ask this of one decision's situation (the arrays are read, never written)
+    return once_per_decision("turn_runs", s, (tuple(actions), float(look_ahead_m)),
+                             lambda: _turn_runs(s, actions, look_ahead_m))
 
 
 def _turn_runs(s: Situation, actions: list[Action], look_ahead_m: float) -> tuple[np.ndarray, np.ndarray]:
@@ -147,8 +135,8 @@ def ends(s: Situation, actions: list[Action], form: str, look_ahead_m: float) ->
     outcome, or a turn's look-ahead point (`turn_runs`); with the authors' expectation every
     action's expected position (`expected_outcomes`)."""
     if form == LINEAR or s.expect == "authors":
-        return _kept("ends", s, actions, None, lambda: np.array([(o.x, o.y) for o in outcomes_for(s, actions)],
-                                                                dtype=np.float64).reshape(-1, 2))
+        return once_per_decision("ends", s, tuple(actions), lambda: np.array(
+            [(o.x, o.y) for o in outcomes_for(s, actions)], dtype=np.float64).reshape(-1, 2))
     heading, run = turn_runs(s, actions, look_ahead_m)
     p = s.pose
     return np.stack([p.x + run * np.cos(heading), p.y + run * np.sin(heading)], axis=1)
