@@ -41,21 +41,7 @@ def grid_graph(passable: np.ndarray, cost: np.ndarray, cell_m: float) -> csr_mat
     weights neighbour by neighbour into contiguous planes, the columns as each cell's index plus
     the neighbour's offset (clipped at the edges, where the weight is 0), 32-bit indices when they
     fit (scipy would otherwise scan and convert them)."""
-    h, w = passable.shape
-    n = h * w
-    offsets = sorted(_NEIGHBOURS)
-    data = np.zeros((8, h, w))
-    for k, (dr, dc) in enumerate(offsets):
-        a = (slice(max(0, -dr), h - max(0, dr)), slice(max(0, -dc), w - max(0, dc)))
-        b = (slice(max(0, dr), h - max(0, -dr)), slice(max(0, dc), w - max(0, -dc)))
-        data[(k,) + a] = (0.5 * math.hypot(dr, dc) * cell_m) * (cost[a] + cost[b]) * (passable[a] & passable[b])
-    itype = np.int32 if 8 * n < 2 ** 31 - 1 else np.int64
-    step = np.array([dr * w + dc for dr, dc in offsets], dtype=itype)
-    cols = (np.arange(n, dtype=itype)[:, None] + step[None, :]).ravel()
-    np.clip(cols, 0, n - 1, out=cols)
-    graph = csr_matrix((data.transpose(1, 2, 0).ravel(), cols, np.arange(0, 8 * n + 1, 8, dtype=itype)), shape=(n, n))
-    graph.eliminate_zeros()
-    return graph
+    return _graph_of(passable, cost, cell_m, sorted(_NEIGHBOURS))
 
 
 _FORWARD = [(0, 1), (1, -1), (1, 0), (1, 1)]  # each undirected grid edge once, from its earlier cell
@@ -66,18 +52,24 @@ def grid_graph_half(passable: np.ndarray, cost: np.ndarray, cell_m: float) -> cs
     triangle of that symmetric matrix, for Dijkstra with `directed=False`. An edge's weight is
     the same float both ways (the sum of the two costs commutes), so the distances are
     `grid_graph`'s to the last bit, from half the matrix (four planes instead of eight)."""
+    return _graph_of(passable, cost, cell_m, _FORWARD)
+
+
+def _graph_of(passable: np.ndarray, cost: np.ndarray, cell_m: float, offsets: list) -> csr_matrix:
+    """The CSR graph of the passable cells' edges to these neighbour offsets (see `grid_graph`)."""
     h, w = passable.shape
-    n = h * w
-    data = np.zeros((4, h, w))
-    for k, (dr, dc) in enumerate(_FORWARD):
+    n, k_all = h * w, len(offsets)
+    data = np.zeros((k_all, h, w))
+    for k, (dr, dc) in enumerate(offsets):
         a = (slice(max(0, -dr), h - max(0, dr)), slice(max(0, -dc), w - max(0, dc)))
         b = (slice(max(0, dr), h - max(0, -dr)), slice(max(0, dc), w - max(0, -dc)))
         data[(k,) + a] = (0.5 * math.hypot(dr, dc) * cell_m) * (cost[a] + cost[b]) * (passable[a] & passable[b])
-    itype = np.int32 if 4 * n < 2 ** 31 - 1 else np.int64
-    step = np.array([dr * w + dc for dr, dc in _FORWARD], dtype=itype)
+    itype = np.int32 if k_all * n < 2 ** 31 - 1 else np.int64
+    step = np.array([dr * w + dc for dr, dc in offsets], dtype=itype)
     cols = (np.arange(n, dtype=itype)[:, None] + step[None, :]).ravel()
     np.clip(cols, 0, n - 1, out=cols)
-    graph = csr_matrix((data.transpose(1, 2, 0).ravel(), cols, np.arange(0, 4 * n + 1, 4, dtype=itype)), shape=(n, n))
+    graph = csr_matrix((data.transpose(1, 2, 0).ravel(), cols, np.arange(0, k_all * n + 1, k_all, dtype=itype)),
+                       shape=(n, n))
     graph.eliminate_zeros()
     return graph
 
