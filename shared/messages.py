@@ -52,6 +52,14 @@ def _finite(kind: str, where: str, raw: bytes, dtype: str) -> None:
         raise MessageError(kind, where, "contains NaN or infinite values")
 
 
+def _pairs(kind: str, where: str, raw: bytes, what: str, items: str) -> None:
+    """`raw` must hold at most MAX_ITEMS whole, finite float64 pairs."""
+    _whole(kind, where, raw, 16, what)
+    if len(raw) > 16 * MAX_ITEMS:
+        raise MessageError(kind, where, f"{len(raw) // 16} {items} (at most {MAX_ITEMS})")
+    _finite(kind, where, raw, "<f8")
+
+
 ACTION_KINDS = ("forward", "left", "right", "pause")
 
 
@@ -293,13 +301,38 @@ class Point:
 
 @dataclass(frozen=True)
 class PlanRequest:
-    """Ask the planner for a plan from `start` to `target` on its newest skeleton."""
+    """Ask the planner for a plan from `start` to `target` on its newest skeleton. `start_legs`
+    and `end_legs` (ours, `navigation.plan_ends: sensed`) are float64 (region, cost) pairs: the
+    cost of the way between each end and the regions near it, through the robot's sensed map;
+    with them the planner takes the ends that make the whole way cheapest. Empty (the default,
+    and what version 1 sent): the paper's endpoint rules."""
 
     KIND: ClassVar[str] = "plan_request"
     VERSION: ClassVar[int] = 1
     run_id: str
     start: Point
     target: Point
+    start_legs: bytes = b""
+    end_legs: bytes = b""
+
+    def check(self) -> None:
+        for name in ("start_legs", "end_legs"):
+            raw = getattr(self, name)
+            _pairs(self.KIND, name, raw, "(region, cost) float64 pairs", "legs")
+            legs = np.frombuffer(raw, dtype="<f8").reshape(-1, 2)
+            if len(legs) and ((legs[:, 0] < 0).any() or (legs[:, 0] != np.floor(legs[:, 0])).any()
+                              or (legs[:, 1] < 0).any()):
+                raise MessageError(self.KIND, name, "regions must be whole numbers >= 0 and costs >= 0")
+
+    def legs(self) -> tuple[dict[int, float], dict[int, float]]:
+        """(start legs, end legs) as region -> cost."""
+        return tuple({int(k): float(v) for k, v in np.frombuffer(raw, dtype="<f8").reshape(-1, 2).tolist()}
+                     for raw in (self.start_legs, self.end_legs))
+
+
+def legs_bytes(legs: dict[int, float] | None) -> bytes:
+    """Region -> cost as the float64 (region, cost) pairs a `PlanRequest` carries."""
+    return np.asarray(sorted((legs or {}).items()), dtype="<f8").reshape(-1, 2).tobytes()
 
 
 @dataclass(frozen=True)
@@ -347,11 +380,7 @@ class AdviseRequest:
         if not (math.isfinite(self.enclosure_m) and self.enclosure_m >= 0.0):
             raise MessageError(self.KIND, "enclosure_m", f"must be finite and >= 0, got {self.enclosure_m!r}")
         for name in ("waypoints", "recent"):
-            raw = getattr(self, name)
-            _whole(self.KIND, name, raw, 16, "(x, y) float64 pairs")
-            if len(raw) > 16 * MAX_ITEMS:
-                raise MessageError(self.KIND, name, f"{len(raw) // 16} points (at most {MAX_ITEMS})")
-            _finite(self.KIND, name, raw, "<f8")
+            _pairs(self.KIND, name, getattr(self, name), "(x, y) float64 pairs", "points")
         _whole(self.KIND, "regions", self.regions, 24, "(x, y, radius) float64 triples")
         _finite(self.KIND, "regions", self.regions, "<f8")
 

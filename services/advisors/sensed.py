@@ -312,17 +312,19 @@ class SensedMap:
         return r0, r1, c0, c1
 
     def cost_to_go(self, start: tuple[float, float], goal: tuple[float, float], within_m: float = 0.5,
-                   whole: bool = False, margin_m: float | None = None, clearance_m: float | None = None):
+                   whole: bool = False, margin_m: float | None = None, clearance_m: float | None = None,
+                   marked: bool = True):
         """The cheapest cost from every cell of a window around `start` and `goal` (`margin_m`
         beyond both, default `window_margin_m`; the whole map with `whole`) to within `within_m` of `goal` (a `CostField`), or None when known
-        walls close every way."""
+        walls close every way. `marked`: the spots marked too tight close ways too (they are the
+        advisors' own: a copy of the map kept elsewhere from the same views has none)."""
         (sr, sc), (gr, gc) = [tuple(int(v) for v in self.cell_of(*pt)) for pt in (start, goal)]
         if not self.inside(sr, sc):
             return None
         r0, r1, c0, c1 = ((0, self.shape[0], 0, self.shape[1]) if whole
                           else self._window((sr, sc), (gr, gc), (self.margin if margin_m is None else margin_m)
                                             + within_m))
-        hit = self.hit[r0:r1, c0:c1] | self.blocked[r0:r1, c0:c1]
+        hit = self.hit[r0:r1, c0:c1] | self.blocked[r0:r1, c0:c1] if marked else self.hit[r0:r1, c0:c1]
         h, w = hit.shape
         clear = ndimage.distance_transform_edt(~hit) * self.cell if hit.any() else np.full(hit.shape, np.inf)
         passable = clear > (self.clearance if clearance_m is None else clearance_m)

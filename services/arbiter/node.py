@@ -37,13 +37,13 @@ from shared.logging import COVERAGE, Recording
 from shared.node import Node
 from shared.messages import (AdviseReply, AdviseRequest, DecisionRecord, MessageError, ModelReply, PlanReply,
                              PlanRequest, Point, SkeletonRequest, SkeletonUpdate, SpatialModelUpdate, View, decode,
-                             encode)
+                             encode, legs_bytes)
 from shared.spatial import SpatialModel
 
 from .journal import read_journal, take_up
 from .following import Followed
 from .run import coverage_of, learned_to, travel, travel_log
-from .tasks import Navigator
+from .tasks import Navigator, plans_by_sensed_map
 
 log = logging.getLogger("semaforr.arbiter")
 
@@ -112,8 +112,10 @@ class RemotePlanner:
         except (bus.RequestTimeout, RuntimeError, MessageError) as exc:
             log.warning("the planner did not take skeleton version %d: %s", msg.version, exc)
 
-    def plan(self, start: tuple[float, float], target: tuple[float, float]) -> Plan | None:
-        req = PlanRequest(self.keys.run_id, Point(*start), Point(*target))
+    def plan(self, start: tuple[float, float], target: tuple[float, float],
+             start_legs: dict[int, float] | None = None, end_legs: dict[int, float] | None = None) -> Plan | None:
+        req = PlanRequest(self.keys.run_id, Point(*start), Point(*target), legs_bytes(start_legs),
+                          legs_bytes(end_legs))
 
         def ask() -> PlanReply:
             if self.latest is not None and self._generation() != self.sent_generation:
@@ -293,8 +295,9 @@ class ArbiterNode(Node):
                 raise RuntimeError(f"no {name} alive on {k.alive(name)} after {wait_s:g} s")
         bounds = sim.info().bounds
         # the advisors keep the sensed map (FindAWay, and the enclosure question every
-        # ENCLOSED_EVERY actions); the arbiter keeps one only for the sensed-map shortcut
-        followed = Followed(sensed_map(cfg, bounds) if cfg.navigation.sensed_route else None)
+        # ENCLOSED_EVERY actions); the arbiter keeps one only to plan by it (the plan's ends, the
+        # sensed-map shortcut)
+        followed = Followed(sensed_map(cfg, bounds) if plans_by_sensed_map(cfg) else None)
         where = None
         if self.journal_path and self.resume:
             where = read_journal(self.journal_path, k.run_id, sim.status()[1], decision_digest(cfg))

@@ -42,7 +42,7 @@ from shared.messages import Action, AdviseReply, AdviseRequest, Point, SkeletonU
 from shared.spatial import SpatialModel, Trail
 
 from .learning import TargetPath, clean_trail, learn_model, merge_regions
-from .shortcut import sensed_plan
+from .shortcut import legs_of, sensed_plan
 from .stall import ProgressWatch, SpinWatch, retrace_waypoints
 
 
@@ -100,6 +100,12 @@ def credits_of(decision: Decision, actions: list[Action], reply: AdviseReply | N
         if v.max() - v.min() > 1e-12 and v[chosen] >= v.max() - 1e-12:
             out.append(f"vote:{c.advisor}")
     return out
+
+
+def plans_by_sensed_map(config: Config) -> bool:
+    """Whether the navigator plans by the robot's sensed map (the plan's ends, the shortcut)."""
+    nav = config.navigation
+    return config.advisors.sensed_map and (nav.sensed_route or nav.plan_ends == "sensed")
 
 
 class Navigator:
@@ -233,7 +239,7 @@ class Navigator:
         self.planner.update(self.skeleton_update())
         p = view.pose
         t1 = time.perf_counter()
-        self.plan = plan if planned else self._shortcut((p.x, p.y), target, self.planner.plan((p.x, p.y), target))
+        self.plan = plan if planned else self._shortcut((p.x, p.y), target, self._plan((p.x, p.y), tuple(map(float, target))))
         self.update_s.append(t1 - t0)
         self.plan_s.append(time.perf_counter() - t1)
         self.next_waypoint = 0
@@ -245,6 +251,21 @@ class Navigator:
             self._record.waypoints = [(float(x), float(y)) for x, y in self.plan.waypoints]
         self._record.heading = float(p.theta)
         return self.plan
+
+    def _plan(self, start: tuple[float, float], target: tuple[float, float]) -> Plan | None:
+        """The planner's plan; with `navigation.plan_ends: sensed` its ends are the regions whose
+        ways through the sensed map to the start and to the target, plus the way on the skeleton
+        between them, cost least (the planner chooses, from the legs found here)."""
+        nav = self.cfg.navigation
+        if self.sensed is None or nav.plan_ends != "sensed" or not self.skeleton.regions:
+            return self.planner.plan(start, target)
+        centres = np.array([[r.x, r.y] for r in self.skeleton.regions], dtype=np.float64)
+        # the spots the advisors marked too tight are left out: the map this navigator holds over
+        # Zenoh is its own, from the same views, without them; in one process it is the advisors'
+        here = self.sensed.cost_to_go(start, start, 0.3, margin_m=nav.plan_ends_margin_m, marked=False)
+        there = self.sensed.cost_to_go(target, target, 0.8 * nav.reached_within_m, margin_m=nav.plan_ends_margin_m,
+                                       marked=False)
+        return self.planner.plan(start, target, legs_of(here, centres), legs_of(there, centres))
 
     def _shortcut(self, start: tuple[float, float], target: tuple[float, float], plan: Plan | None) -> Plan | None:
         """The sensed map's way instead of the plan when it is shorter (`services.arbiter.shortcut`)."""

@@ -133,21 +133,34 @@ class SkeletonPlanner:
         score = -self.cfg.score_distance_weight * dist + m.degree()
         return int(np.argmax(score)), "score"  # argmax: ties go to the lowest index, the same every time
 
-    def plan(self, start: tuple[float, float], target: tuple[float, float]) -> Plan | None:
+    def plan(self, start: tuple[float, float], target: tuple[float, float],
+             start_legs: dict[int, float] | None = None, end_legs: dict[int, float] | None = None) -> Plan | None:
+        """The plan from `start` to `target`. Each end is the region its rule chooses (above), or,
+        given legs (ours: region -> cost of the way between the point and that region's centre,
+        from the robot's sensed map), whichever region makes that leg plus the way on the
+        skeleton cheapest: one search from all start regions to all end regions at once."""
         m = self.model
         a, b = self.endpoint(start), self.endpoint(target)
         if m is None or a is None or b is None:
             return None
         (sa, rule_a), (sb, rule_b) = a, b
         c = m.centres
+        n = len(c)
+        sources = {k: v for k, v in (start_legs or {}).items() if 0 <= k < n and math.isfinite(v)}
+        sinks = {k: v for k, v in (end_legs or {}).items() if 0 <= k < n and math.isfinite(v)}
+        if sources or sinks:
+            path = self._cheapest(sources or {sa: 0.0}, sinks or {sb: 0.0})
+            if path is None:
+                return None
+            rule_a, rule_b = ("sensed" if sources else rule_a), ("sensed" if sinks else rule_b)
+        else:
+            def h(u: int, v: int) -> float:  # straight line between centres: never more than the cost
+                return float(math.hypot(c[u, 0] - c[v, 0], c[u, 1] - c[v, 1]))
 
-        def h(u: int, v: int) -> float:  # straight line between centres: never more than the cost
-            return float(math.hypot(c[u, 0] - c[v, 0], c[u, 1] - c[v, 1]))
-
-        try:
-            path = nx.astar_path(m.graph, sa, sb, heuristic=h, weight="cost")
-        except nx.NetworkXNoPath:
-            return None
+            try:
+                path = nx.astar_path(m.graph, sa, sb, heuristic=h, weight="cost")
+            except nx.NetworkXNoPath:
+                return None
         waypoints = [(float(c[path[0], 0]), float(c[path[0], 1]))]
         for u, v in zip(path[:-1], path[1:]):
             _, ea, eb, on_path = m.edges[(u, v)] if (u, v) in m.edges else m.edges[(v, u)]
@@ -159,3 +172,18 @@ class SkeletonPlanner:
             waypoints += [eu, mid, ev, (float(c[v, 0]), float(c[v, 1]))]
         cost = float(sum(math.dist(p, q) for p, q in zip(waypoints[:-1], waypoints[1:])))
         return Plan(waypoints, [int(k) for k in path], rule_a, rule_b, cost, m.version)
+
+    def _cheapest(self, sources: dict[int, float], sinks: dict[int, float]) -> list[int] | None:
+        """The regions of the cheapest way from any source (at its leg's cost) over the skeleton
+        to any sink (plus its leg's cost): Dijkstra from a point joined to every source to a point
+        joined to every sink. Ties go the same way every time (insertion order)."""
+        g = self.model.graph.copy()
+        first, last = -1, -2
+        for k in sorted(sources):
+            g.add_edge(first, k, cost=sources[k])
+        for k in sorted(sinks):
+            g.add_edge(k, last, cost=sinks[k])
+        try:
+            return [int(k) for k in nx.dijkstra_path(g, first, last, weight="cost")[1:-1]]
+        except nx.NetworkXNoPath:
+            return None

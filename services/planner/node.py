@@ -73,7 +73,7 @@ class PlannerNode(Node):
         return taken
 
     def _on_plan(self, req: PlanRequest) -> PlanReply:
-        reply = reply_for(self.core.plan((req.start.x, req.start.y), (req.target.x, req.target.y)))
+        reply = reply_for(self.core.plan((req.start.x, req.start.y), (req.target.x, req.target.y), *req.legs()))
         self._plans.put(encode(PlanRecord(req, reply)))
         return reply
 

@@ -31,5 +31,6 @@ navigation:
   travel_regions: replace  # the authors' code: a travel circle replaces smaller overlapping ones, or is dropped
   conveyors_from_reached_only: true  # the authors' code fills the conveyor grid only from targets reached
   sensed_route: false  # no way through a sensed map (ours, services/arbiter/shortcut.py): the paper plans on the skeleton
+  plan_ends: rules  # IV's endpoint rules (contains, visible, score), not the sensed map's ways to the regions (ours)
 planner:
   edge_midpoint: path  # IV: "the midpoint on the path between the regions"

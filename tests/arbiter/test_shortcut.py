@@ -85,3 +85,38 @@ def test_the_paper_profile_and_the_default_plan_on_the_skeleton_alone():
     assert load_config(profile="paper").navigation.sensed_route is False
     assert load_config().navigation.sensed_route is False
     assert load_config(overrides=["navigation.sensed_route=true"]).navigation.sensed_route is True
+
+
+def test_a_target_in_an_office_whose_door_faces_away_is_planned_to_the_region_outside_its_door():
+    """An office (walls round x 4-7, y 3-7) in a seen 10 m room; its door is in its top wall.
+    The skeleton has a region below the office, the nearest to the target as the crow flies, which
+    the paper's score picks (a plan that ends at the office's back wall), and one above it, outside
+    the door. With `plan_ends: sensed` the plan does not end below the office: from there the way
+    in runs round it. It ends where the way to the door is cheapest: outside the door, or the
+    start's own region, whose way up the office's side to the door costs about as much."""
+    from services.arbiter.tasks import Navigator
+    from shared.messages import EdgeMsg, RegionMsg, SkeletonUpdate
+
+    sensed = room()
+    x = lambda v: int(round(v / 0.1))  # noqa: E731
+    sensed.hit[x(3.0), x(4.0):x(7.0) + 1] = True  # bottom wall
+    sensed.hit[x(3.0):x(7.0) + 1, x(4.0)] = True  # left
+    sensed.hit[x(3.0):x(7.0) + 1, x(7.0)] = True  # right
+    sensed.hit[x(7.0), x(4.0):x(5.0)] = True  # top, open between x = 5 and 6.2
+    sensed.hit[x(7.0), x(6.2):x(7.0) + 1] = True
+    regions = [RegionMsg(1.5, 1.5, 1.0), RegionMsg(5.5, 1.5, 1.0), RegionMsg(5.5, 8.5, 1.0), RegionMsg(1.5, 8.5, 1.0)]
+    edges = [EdgeMsg(0, 1, 2.0, 2.5, 1.5, 4.5, 1.5), EdgeMsg(0, 3, 5.0, 1.5, 2.5, 1.5, 7.5),
+             EdgeMsg(3, 2, 2.0, 2.5, 8.5, 4.5, 8.5)]
+    skeleton = SkeletonUpdate("t", 1, 0, 0.0, regions, edges, True)
+    start, target = (1.5, 1.5), (5.5, 4.0)
+
+    def plan_of(config):
+        nav = Navigator(config, lambda *a: None, skeleton=skeleton, sensed=sensed)
+        nav.planner.update(nav.skeleton_update())  # as a target's beginning hands it over
+        return nav._plan(start, target)
+
+    by_rules = plan_of(load_config(overrides=["navigation.plan_ends=rules"]))
+    assert by_rules.regions == [0, 1] and by_rules.target_rule == "score"
+    plan = plan_of(load_config())
+    assert plan.regions[-1] in (0, 2) and plan.target_rule == "sensed"
+    assert load_config(profile="paper").navigation.plan_ends == "rules"

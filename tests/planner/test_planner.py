@@ -147,3 +147,27 @@ def test_grid_baseline_goes_round_a_wall_and_counts_its_graph():
     length = sum(math.dist(p, q) for p, q in zip(path[:-1], path[1:]))
     assert length > 2 * math.hypot(8.0, 7.0) - 1.0
     assert grid.vertices > 3000 and grid.edges > 3 * grid.vertices
+
+
+def test_a_target_whose_door_opens_on_a_far_corridor_is_planned_to_the_region_its_way_leads_from():
+    """A loop of four regions; the target sits nearest region 3 as the crow flies (the paper's
+    score picks it), but its office's door opens beside region 1, and the sensed map's way from
+    region 3 runs the long way round (14 m) while from region 1 it is 2 m. With the legs, the plan
+    ends at region 1, the cheaper whole way, and it starts where the start's leg is cheapest."""
+    regions = [RegionMsg(x, y, 0.5) for x, y in [(0, 0), (8, 0), (8, 8), (0, 8)]]
+    edges = [EdgeMsg(0, 1, 7.0, 0.5, 0, 7.5, 0), EdgeMsg(1, 2, 7.0, 8, 0.5, 8, 7.5),
+             EdgeMsg(2, 3, 7.0, 7.5, 8, 0.5, 8), EdgeMsg(3, 0, 7.0, 0, 7.5, 0, 0.5)]
+    p = planner(SkeletonUpdate("t", 1, 0, 0.0, regions, edges, True))
+    start, target = (0.2, 0.1), (3.0, 5.0)
+    assert p.endpoint(target) == (3, "score")
+    by_rules = p.plan(start, target)
+    assert by_rules.regions == [0, 3] and by_rules.target_rule == "score"
+    plan = p.plan(start, target, {0: 0.2}, {3: 14.0, 1: 2.0})
+    assert plan.regions == [0, 1] and (plan.start_rule, plan.target_rule) == ("sensed", "sensed")
+    # a start leg that makes region 3 cheaper to begin from moves the start there instead
+    assert p.plan(start, target, {0: 30.0, 3: 1.0}, {3: 14.0, 1: 2.0}).regions == [3]
+    # legs only at one end: the other keeps its rule
+    assert p.plan(start, target, None, {1: 2.0}).start_rule == "contains"
+    # legs to no region of the skeleton (or unreachable): no plan by legs, as with no way on the skeleton
+    two = SkeletonUpdate("t", 1, 0, 0.0, [RegionMsg(0, 0, 1.0), RegionMsg(10, 0, 1.0)], [], True)
+    assert planner(two).plan((0, 0), (10, 0), {0: 0.0}, {1: 1.0}) is None

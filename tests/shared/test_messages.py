@@ -120,3 +120,19 @@ def test_an_advise_request_from_before_the_enclosure_question_still_decodes_and_
     assert decode(tampered(req, enclosure_m=KeyError), AdviseRequest).enclosure_m == 0.0  # asks nothing
     with pytest.raises(MessageError, match="enclosure_m: must be finite and >= 0"):
         decode(tampered(req, enclosure_m=-0.8), AdviseRequest)
+
+
+def test_a_plan_request_carries_its_legs_and_one_without_them_still_decodes():
+    from shared.messages import PlanRequest, Point, legs_bytes
+
+    req = PlanRequest("r", Point(1.0, 2.0), Point(9.0, 2.0), legs_bytes({3: 1.25, 0: 4.0}), legs_bytes({7: 0.5}))
+    back = decode(encode(req), PlanRequest)
+    assert back.legs() == ({0: 4.0, 3: 1.25}, {7: 0.5})
+    plain = decode(tampered(req, start_legs=KeyError, end_legs=KeyError), PlanRequest)
+    assert plain.legs() == ({}, {})  # a request from before the legs: the paper's endpoint rules
+    for bad, why in ((legs_bytes({2: 1.0})[:-3], "is not \\(region, cost\\) float64 pairs"),
+                     (np.array([[1.5, 2.0]], "<f8").tobytes(), "whole numbers"),
+                     (np.array([[1.0, -2.0]], "<f8").tobytes(), "costs >= 0"),
+                     (np.array([[1.0, np.inf]], "<f8").tobytes(), "NaN or infinite")):
+        with pytest.raises(MessageError, match=f"end_legs: .*{why}"):
+            decode(tampered(req, end_legs=bad), PlanRequest)
