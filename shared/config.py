@@ -394,6 +394,9 @@ class AdvisorsConfig:
                                "it): cell size", gt=0, default=0.1)
     sensed_clearance_m: float = doc("the sensed map's routes keep the body's centre this far from every cell "
                                     "believed occupied", ge=0, default=0.3)
+    sensed_unknown_cost: float = doc("the sensed map's routes (FindAWay's ways, a plan's sensed ends): a step "
+                                     "through a cell the laser has not seen costs this many times a seen one",
+                                     ge=1, default=2.0)
     enclosure_margin_m: float = doc("ours: every 50 actions a target is given up as walled off when the walls the "
                                     "robot has seen, each grown by the body's radius less this margin, leave no way "
                                     "to it (unseen cells count as open). The 0.8 m body: grown by 0.35 m, walls "

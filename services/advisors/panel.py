@@ -25,7 +25,7 @@ from .sensed import SensedMap
 def sensed_map(config: Config, bounds) -> SensedMap | None:
     """The robot's own occupancy grid, or None where the config keeps none (the paper's profile)."""
     a = config.advisors
-    return (SensedMap(bounds, a.sensed_cell_m, clearance_m=a.sensed_clearance_m,
+    return (SensedMap(bounds, a.sensed_cell_m, clearance_m=a.sensed_clearance_m, unknown_cost=a.sensed_unknown_cost,
                       occupied_ratio=a.sensed_occupied_ratio) if a.sensed_map else None)
 
 

@@ -16,7 +16,10 @@ even when that view shows none: under range noise a way barely wider than the bo
 from one view to the next (GCWorld, `--noise realistic`: 908 turns a target in a 0.835 m gap,
 never a move). The place itself is marked as
 a tight spot in the sensed map (as FindAWay marks the spots it finds too tight), so that no
-later way leads back into it. It stands before
+later way leads back into it. A forward move that collides in place touched something within 90
+degrees of its heading, whatever the scan showed (the beams pass either side of a wall's end that
+points at the robot: Hunter list 5, seed 0, 7,500 actions between two such headings); while the
+robot stands there, moves go only along headings at least `contact_clear_rad` from each of those. It stands before
 AvoidObstacles in tier 1: its moves are checked here with a 1 cm margin instead of 5 cm, and it
 only speaks when every other rule has already left the robot standing still.
 """
@@ -56,6 +59,11 @@ class Unwedge(Rule):
         away_turn_rad: float = doc("after a move that collided in place, only turns at least this large are "
                                    "considered (not straight ahead again, nor a sliver off it)", ge=0,
                                    le=math.pi, default=math.radians(40))
+        contact_clear_rad: float = doc("a forward move that collided in place touched something within 90 degrees "
+                                       "of its heading: while the robot stands at that spot, it moves only along "
+                                       "headings at least this far from every heading that collided there (a "
+                                       "wall's thin end the laser's beams pass by stops the body where the scan "
+                                       "shows room)", ge=0, le=math.pi, default=math.pi / 2)
 
     @classmethod
     def recent_needed(cls, params) -> int:
@@ -67,6 +75,8 @@ class Unwedge(Rule):
         self.facing_out: tuple[float, float] | None = None  # the way out the last move headed for
         self.no_way_out: set[tuple[float, float]] = set()  # ways out whose move collided in place
         self.turned_to: tuple[int, float, float] | None = None  # (step, heading, room) of a turn toward room
+        self.collided_at: tuple[float, float] | None = None  # where forward moves collided in place
+        self.collided_headings: list[float] = []  # ... and their headings (world frame)
 
     def wedged(self, s: Situation) -> bool:
         n = self.params.wedged_decisions
@@ -83,12 +93,30 @@ class Unwedge(Rule):
                 return x, y
         return None
 
+    def _note_contact(self, s: Situation, bumped: bool) -> None:
+        """Keep the headings whose forward moves collided in place at this spot; forget them once
+        the robot stands elsewhere."""
+        p, spot = s.pose, self.collided_at
+        if spot is not None and math.hypot(p.x - spot[0], p.y - spot[1]) > self.params.still_m:
+            self.collided_at, self.collided_headings = None, []
+        if bumped:
+            self.collided_at = self.collided_at or (p.x, p.y)
+            self.collided_headings.append(p.theta)
+
+    def clear_of_contact(self, heading: float) -> bool:
+        """Whether a move along this world heading keeps `contact_clear_rad` from every heading
+        that collided in place here (the body touched something within 90 degrees of each)."""
+        need = self.params.contact_clear_rad - 1e-9
+        return all(abs(wrap_angle(heading - f)) >= need for f in self.collided_headings)
+
     def _forward(self, s: Situation, limit: float) -> Ruling | None:
         """The longest forward move that fits the room ahead by `fit_m` and stays within `limit`;
         none when a forward move from here just collided without getting anywhere (the laser
         sees hit points, not surfaces: a wall grazed edge-on stops the body where it showed room)."""
         prev = s.previous
         if s.view.collided and prev is not None and prev.kind == "forward":
+            return None
+        if not self.clear_of_contact(s.pose.theta):
             return None
         room = float(free_toward(s, [0.0])[0])
         sizes = [(s.body.forward_m[a.size], a) for a in s.actions if a.kind == "forward"]
@@ -106,7 +134,8 @@ class Unwedge(Rule):
         turned, self.turned_to = self.turned_to, None
         if turned is None or bumped or turned[0] != s.view.step - 1:
             return None
-        if abs(wrap_angle(s.pose.theta - turned[1])) > self.params.commit_heading_rad:
+        if abs(wrap_angle(s.pose.theta - turned[1])) > self.params.commit_heading_rad or \
+                not self.clear_of_contact(s.pose.theta):
             return None
         fits = [(s.body.forward_m[a.size], a) for a in s.actions if a.kind == "forward"
                 and s.body.forward_m[a.size] + self.params.fit_m <= turned[2]]
@@ -131,10 +160,12 @@ class Unwedge(Rule):
         turns = [a for a in s.actions if a.kind in ("left", "right")]
         out = self.way_out(s)
         bumped = s.view.collided and s.previous is not None and s.previous.kind == "forward"
+        self._note_contact(s, bumped)
         if bumped and out is not None and self.facing_out == out:
             self.no_way_out.add(out)  # the way it came collided: look for room elsewhere instead
         self.facing_out = None
-        if out in self.no_way_out:
+        if out in self.no_way_out or (out is not None and not self.clear_of_contact(
+                math.atan2(out[1] - s.pose.y, out[0] - s.pose.x))):
             out = None
         if out is not None and turns:
             p = s.pose
@@ -159,6 +190,8 @@ class Unwedge(Rule):
         seen = [a for a in turns if in_field(s, turn_angle(s, a))]
         if bumped:  # not straight ahead again, nor a sliver off it: that is where the body just stopped
             seen = [a for a in seen if abs(turn_angle(s, a)) >= self.params.away_turn_rad]
+        clear = [a for a in seen if self.clear_of_contact(p.theta + turn_angle(s, a))]
+        seen = clear or seen  # facing away from what it touched, where a turn can; else as before
         if seen:  # the turn that faces the most room, if a move would fit there
             room = free_toward(s, [turn_angle(s, a) for a in seen])
             k = int(np.argmax(room))

@@ -403,6 +403,30 @@ def test_unwedge_does_not_repeat_a_back_out_move_that_collided_in_place():
     assert mandate is not None and mandate.kind in ("left", "right") and mandate.size >= 2  # turn well away
 
 
+def test_a_robot_touching_a_thin_wall_end_the_laser_passes_by_backs_away_from_it():
+    """Hunter list 5, seed 0 (`f47c684`): the body stood touching the end of a wall that points
+    at it. The laser's beams pass either side of a wall end-on, so every heading with a forward
+    component toward the end showed metres of room, and every move along one stopped at once;
+    Unwedge turned between two of them for 7,500 actions (11 targets). A move that collides in
+    place touched something within 90 degrees of its heading: once two have, it moves along a
+    heading at least 90 degrees from both."""
+    world = box_world(10.0, 6.0, extra=[[2.5, 3.0, 9.0, 3.0]])  # a wall whose end points west
+    sim = Simulator(world, CFG)
+    view = sim.reset("t", Pose(2.5 - CFG.robot.radius_m - 2e-4, 3.0, math.radians(70)))
+    unwedge, previous = advisor("Unwedge"), None
+    recent = [(view.pose.x, view.pose.y)] * 10
+    for step in range(12):
+        s = situation_of(view, (8.0, 5.0), CFG, recent=recent[-10:], previous=previous, step_in_task=20 + step)
+        previous = unwedge.rule(s).mandate
+        assert previous is not None  # wedged all along, so Unwedge decides
+        view = sim.act(view.step, previous)
+        recent.append((view.pose.x, view.pose.y))
+        if math.hypot(view.pose.x - recent[0][0], view.pose.y - recent[0][1]) > 0.3:
+            break
+    assert math.hypot(view.pose.x - recent[0][0], view.pose.y - recent[0][1]) > 0.3, unwedge.collided_headings
+    assert len(unwedge.collided_headings) >= 1  # it learnt from a move that went nowhere
+
+
 def test_get_out_with_a_committed_escape_keeps_heading_for_its_way_out_once_free():
     from dataclasses import replace
 
