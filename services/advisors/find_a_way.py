@@ -10,7 +10,11 @@ target once the plan is done (or when there is none).
 From the cost to go toward the goal (a `CostField`), every action is judged by where it would
 leave the robot: a forward move where the body stops in this view, a turn where the body would
 stop after it and one forward move in the new heading (the authors' "turn, then look ahead").
-The action whose end costs least wins, if it gains anything. When none gains, the way is too
+The action whose end costs least wins, if it gains anything, of those the rules before it left
+standing: a mandate of a vetoed one is lost to the vote (GCWorld list 2, seed 0: the way ran
+3.2 m south, AvoidObstacles struck the 3.2 m move while the 1.6 m one gained too, and the vote
+took the robot back east into the dead end it had just left, twice). When only vetoed actions
+gain, it leaves the decision to the vote, as before. When none gains, the way is too
 tight for the body just ahead (a doorway narrower than the body, which the routes' clearance
 could not know): the spot is marked in the sensed map and every later way goes around it.
 
@@ -199,12 +203,17 @@ class FindAWay(Rule):
         # one look-up in the field for the robot's cell and every end (the same values one at a time)
         costs = field.at(np.array(xs), np.array(ys)).tolist()
         here = costs[0]
+        # the best action, and the best of those the rules before this one left standing (a
+        # mandate of a vetoed action would be lost to the vote)
         best, best_value, best_end = None, here - self.params.gain_m, None
+        any_gain = False
         for a, rel, at, n in ends:
             extra = self.params.turn_cost * abs(rel)
             values = [v + extra for v in costs[at:at + n]]
             k = values.index(min(values))  # the first of the cheapest, as argmin takes it
-            if values[k] < best_value - 1e-9:
+            if values[k] < here - self.params.gain_m - 1e-9:
+                any_gain = True
+            if a not in s.vetoed and values[k] < best_value - 1e-9:
                 best, best_value, best_end = a, values[k], (xs[at + k], ys[at + k])
         # the turn it mandated was taken (an exact turn lands on the heading to the last bit; a
         # noisy one near it: without the tolerance, every turn under turn noise was followed by
@@ -215,7 +224,7 @@ class FindAWay(Rule):
         self.intent = None
         if committed and (best is None or best.kind != "forward"):
             # the last decision turned to go this way: go, if the view lets the body gain at all
-            fwd = [a for a in s.actions if a.kind == "forward"]
+            fwd = [a for a in s.actions if a.kind == "forward" and a not in s.vetoed]
             ends = [(a, min(lengths[a.size], max(0.0, room.get(0.0, 0.0) - s.body.move_margin_m))) for a in fwd]
             gains = [(float(field.at(p.x + d * math.cos(p.theta), p.y + d * math.sin(p.theta))[0]), a)
                      for a, d in ends if d > 1e-3]
@@ -227,6 +236,8 @@ class FindAWay(Rule):
                 self.intent = (s.view.step, p.theta + turn_angle(s, best), best)
             return Ruling(mandate=best, reason=f"way to {what}: {here:.1f} -> {best_value:.1f} to go, "
                                                 f"via ({best_end[0]:.1f}, {best_end[1]:.1f})")
+        if any_gain:  # only vetoed moves gain (a longer move than the margins allow): no spot to mark
+            return Ruling(reason=f"the way to {what}: every action that gains is vetoed")
         # nothing gains: the way is too tight for the body just ahead, or lies behind the robot
         way = field.downhill((p.x, p.y), limit=int(self.params.probe_m / s.sensed.cell) + 2)
         if not way:  # a field kept from elsewhere does not reach the robot: look again next time
@@ -237,7 +248,7 @@ class FindAWay(Rule):
             self._block_ahead(s, field)
             return Ruling(reason=f"the way to {what} is too tight for the body here: marked, routing around")
         if abs(b) > min(s.body.rotate_rad):
-            turn = min(turns, key=lambda a: (abs(bearing(0.0, 0.0, turn_angle(s, a), (math.cos(b), math.sin(b)))),
+            turn = min([a for a in turns if a not in s.vetoed] or turns, key=lambda a: (abs(bearing(0.0, 0.0, turn_angle(s, a), (math.cos(b), math.sin(b)))),
                                              a.kind, a.size))
             return Ruling(mandate=turn, reason=f"turn to the way to {what} ({math.degrees(b):+.0f} deg)")
         return Ruling(reason=f"the way to {what} gains nothing from here")

@@ -280,7 +280,10 @@ def test_a_short_run_in_the_small_office_consults_the_whole_catalogue(monkeypatc
             return replies[-1]
 
     monkeypatch.setattr(arbiter_run, "Panel", Recording)
-    tier1 = TIER1[:TIER1.index("Enforcer")] + ["BehindYou", "Doorway"] + TIER1[TIER1.index("Enforcer"):]
+    # without FindAWay, which takes nearly every decision in the small office since it chooses among
+    # the actions the rules before it leave standing, so that the vote is reached in five targets
+    tier1 = TIER1[:TIER1.index("Enforcer")] + ["BehindYou", "Doorway"] + \
+        [name for name in TIER1[TIER1.index("Enforcer"):] if name != "FindAWay"]
     cfg = apply_overrides(Config(), ["explorer.minutes=1", "navigation.actions_per_target=150",
                                      f"advisors.tier1=[{', '.join(tier1)}]",
                                      f"advisors.tier3=[{', '.join(TIER3 + VOTERS)}]"])

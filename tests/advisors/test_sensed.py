@@ -139,6 +139,24 @@ def test_find_a_way_turns_toward_the_doorway_for_a_target_in_the_next_room():
     assert "the target" in ruling.reason
 
 
+def test_find_a_way_whose_best_move_an_earlier_rule_vetoed_takes_the_best_move_left_standing():
+    """GCWorld list 2, seed 0: the way ran 3.2 m ahead, AvoidObstacles struck the 3.2 m move, and
+    FindAWay's mandate of it was lost to the vote, which took the robot back into a dead end.
+    FindAWay now judges only what the rules before it left standing; when nothing standing gains,
+    it leaves the decision to the vote without marking the spot as too tight."""
+    m = SensedMap(TWO_ROOMS.bounds)
+    view = Simulator(TWO_ROOMS, CFG).reset("t", Pose(7.0, 1.0, 0.0))
+    m.observe(view)
+    s = situation(view, (15.0, 1.0), CFG, sensed=m)
+    first = FindAWay().rule(s).mandate
+    assert first is not None
+    second = FindAWay().rule(dataclasses.replace(s, vetoed=frozenset({first})))
+    assert second.mandate is not None and second.mandate != first and "the target" in second.reason
+    none_left = FindAWay().rule(dataclasses.replace(s, vetoed=frozenset(s.actions)))
+    assert none_left.mandate is None and "vetoed" in none_left.reason
+    assert m.blocks == 0  # a spot marked too tight would close the way through the door
+
+
 def test_the_grid_graph_kernel_has_exactly_the_reference_edges_and_weights():
     from services.advisors.sensed import grid_graph, grid_graph_reference
 
