@@ -474,8 +474,8 @@ class NavigationConfig:
                          "else the nearest that sees it, else the best by distance and degree) or 'sensed' (ours: "
                          "whichever regions make the way through the robot's own sensed map between the point and "
                          "the region's centre, plus the way on the skeleton, cheapest; an end with no such region "
-                         "within plan_ends_margin_m keeps the rule's; needs advisors.sensed_map). On GCWorld (10 + 10 runs) "
-                         "it raised SemaFORR's SPL from 0.77 to 0.84. 'rules' in the paper profile", choices=("rules", "sensed"), default="sensed")
+                         "within plan_ends_margin_m keeps the rule's; needs advisors.sensed_map). On GCWorld (25 + 25 runs, "
+                         "docs/RESULTS.md) it raised SemaFORR's SPL from 0.77 to 0.82. 'rules' in the paper profile", choices=("rules", "sensed"), default="sensed")
     plan_ends_margin_m: float = doc("... the sensed-map ways to regions are looked for this far around each end",
                                     gt=0, default=15.0)
 
