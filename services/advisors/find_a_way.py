@@ -16,7 +16,10 @@ standing: a mandate of a vetoed one is lost to the vote (GCWorld list 2, seed 0:
 took the robot back east into the dead end it had just left, twice). When only vetoed actions
 gain, it leaves the decision to the vote, as before. When none gains, the way is too
 tight for the body just ahead (a doorway narrower than the body, which the routes' clearance
-could not know): the spot is marked in the sensed map and every later way goes around it.
+could not know): the spot is marked in the sensed map and every later way goes around it. The
+marks are forgotten when they close every way, and when the robot has got no nearer its target
+for `forget_after` decisions since a spot was marked during the target (a doorway met at a bad
+angle, marked, and then the target sought round the floor).
 
 The field is recomputed when the goal changes, when the robot nears the window's edge, when walls
 seen since cross the way just ahead, or after `replan_decisions` decisions (also how long a goal
@@ -78,6 +81,10 @@ class FindAWay(Rule):
         commit_heading_rad: float = doc("after its turn was taken, the robot goes on along it when its heading is "
                                         "within this of the one turned to (turn noise: 3 stds of 0.03 rad)",
                                         ge=0, le=math.pi, default=0.1)
+        forget_after: int = doc("when the way to the target has not got shorter than its best by forget_gain_m for "
+                                "this many decisions, and spots were marked too tight during this target, the marks "
+                                "are forgotten and the way looked for again (0: never)", ge=0, default=150)
+        forget_gain_m: float = doc("... by this much (metres of cost to go)", ge=0, default=1.0)
 
     def __init__(self, params=None):
         super().__init__(params)
@@ -92,6 +99,8 @@ class FindAWay(Rule):
         self.blocks = 0  # the sensed map's count of marked spots when the field was made
         self.no_way: dict[tuple[float, float], int] = {}  # waypoints found with no way to them, and when
         self.no_way_target: tuple[float, float] | None = None  # the target those waypoints belong to
+        # the target's shortest way to go so far, when it was, and the sensed map's marks when the target began
+        self.best_to_go, self.best_step, self.blocks_begun = math.inf, 0, 0
 
     def _refresh(self, s: Situation, goal) -> None:
         p, step, sensed = s.pose, s.view.step, s.sensed
@@ -132,6 +141,24 @@ class FindAWay(Rule):
             field = sensed.cost_to_go((p.x, p.y), goal, within, whole=True)
         return field
 
+    def _forget(self, s: Situation, to_go: float) -> bool:
+        """A robot that wanders: the way to the target has not got shorter for `forget_after`
+        decisions, and the spots marked too tight during this target may have closed its short
+        way (a doorway taken at a bad angle; GCWorld list 4, seed 0: a target 10 m away, 495 m of
+        travel round the rooms after the door was marked). Forget the marks, as `_search` does
+        when they close every way, and look again; the door is then tried from another side."""
+        step, sensed = s.view.step, s.sensed
+        if to_go < self.best_to_go - self.params.forget_gain_m:
+            self.best_to_go, self.best_step = to_go, step
+            return False
+        if not (0 < self.params.forget_after <= step - self.best_step) or sensed.blocks <= self.blocks_begun \
+                or not sensed.blocked.any():
+            return False
+        sensed.blocked[:] = False
+        sensed.blocks += 1  # the ways may have changed: every field made before is stale
+        self.best_to_go, self.best_step, self.blocks_begun, self.stale = math.inf, step, sensed.blocks, True
+        return True
+
     def _cycling(self, s: Situation) -> bool:
         """Whether this pose already recurred twice in the last `cycle_decisions` decisions."""
         p = s.pose
@@ -161,6 +188,7 @@ class FindAWay(Rule):
         target, step = tuple(s.target), s.view.step
         if self.no_way_target != target:
             self.no_way, self.no_way_target = {}, target
+            self.best_to_go, self.best_step, self.blocks_begun = math.inf, step, s.sensed.blocks
         if goal != target and 0 <= step - self.no_way.get(goal, -(10 ** 9)) < self.params.replan_decisions:
             goal, what = target, "the target"  # that waypoint had no way lately: keep to the target's
         self._refresh(s, goal)
@@ -203,6 +231,9 @@ class FindAWay(Rule):
         # one look-up in the field for the robot's cell and every end (the same values one at a time)
         costs = field.at(np.array(xs), np.array(ys)).tolist()
         here = costs[0]
+        if goal == target and self._forget(s, here):
+            return Ruling(reason=f"no nearer {what} in {self.params.forget_after} decisions since spots were "
+                                 "marked too tight: forgot the marks, looking for the way again")
         # the best action, and the best of those the rules before this one left standing (a
         # mandate of a vetoed action would be lost to the vote)
         best, best_value, best_end = None, here - self.params.gain_m, None

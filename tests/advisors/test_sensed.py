@@ -157,6 +157,28 @@ def test_find_a_way_whose_best_move_an_earlier_rule_vetoed_takes_the_best_move_l
     assert m.blocks == 0  # a spot marked too tight would close the way through the door
 
 
+def test_a_robot_no_nearer_its_target_long_after_marking_a_doorway_forgets_the_mark_and_looks_again():
+    """GCWorld list 4, seed 0: the target 10 m away through a door; the body met the door at a bad
+    angle, FindAWay marked it too tight, and the robot went 495 m round the rooms in 750 actions.
+    When the way to the target has not got shorter for `forget_after` decisions and spots were marked
+    during this target, the marks are forgotten and the way looked for again. (A mark that closes
+    every way is forgotten by the search itself; this one leaves the door open.)"""
+    m, sim = SensedMap(TWO_ROOMS.bounds), Simulator(TWO_ROOMS, CFG)
+    m.observe(sim.reset("t", Pose(7.0, 1.0, 0.0)))
+    way = FindAWay()
+    way.params = dataclasses.replace(way.params, forget_after=5)
+
+    def at(step):  # turning on the spot, a little more each decision (no pose recurs: not a cycle)
+        view = dataclasses.replace(sim.reset("t", Pose(7.0, 1.0, 0.02 * step)), step=step)
+        return situation(view, (15.0, 1.0), CFG, sensed=m)
+
+    way.rule(at(1))  # the target begins: no marks yet
+    m.block(9.0, 4.5, 0.3)  # a spot marked too tight (as FindAWay or Unwedge would); the door stays open
+    reasons = [way.rule(at(k)).reason for k in range(2, 12)]
+    assert not m.blocked.any() and any("forgot the marks" in r for r in reasons)
+    assert "forgot" not in reasons[-1]  # once: the best way to go starts afresh
+
+
 def test_the_grid_graph_kernel_has_exactly_the_reference_edges_and_weights():
     from services.advisors.sensed import grid_graph, grid_graph_reference
 

@@ -38,7 +38,11 @@ def test_main_job_runs_five_services_and_writes_one_recording_with_votes_and_pla
     assert {"/world/walls", "/world/robot", "/world/robot/scan", "/world/robot/trail", "/model/regions",
             "/model/passages", "/plan/waypoints", "/plan/target", "/arbiter/events", "/metrics/coverage",
             "/metrics/decision_ms", "/metrics/distance_m", "/model/ended"} <= paths
-    assert {"/arbiter/votes/forward_0.8m", "/arbiter/votes/left_45deg"} <= paths  # one bar per action, by name
+    bars = {p for p in paths if p.startswith("/arbiter/votes/")}
+    if summary["decisions_by_tier"].get("3", 0):  # one bar per action, by name, once the vote has decided
+        assert {"/arbiter/votes/forward_0.8m", "/arbiter/votes/left_45deg"} <= bars
+    else:  # tier 1 decided every time (FindAWay chooses among the moves left standing): no vote to show
+        assert not bars and summary["decisions_by_tier"]["1"] > 0
 
 
 def _every_topic_of_the_ros2_bag_decodes_with_foxglove_decoder(bag):
