@@ -12,7 +12,7 @@ from services.launch import child_env
 pytestmark = pytest.mark.integration
 
 
-def test_main_job_runs_five_services_and_writes_one_recording_with_votes_and_plans(tmp_path):
+def test_main_job_runs_five_services_and_writes_one_recording_with_plans_and_any_votes(tmp_path):
     rrd, bag, result = tmp_path / "up.rrd", tmp_path / "up-ros2.mcap", tmp_path / "up.json"
     targets = tmp_path / "two.conf"
     targets.write_text("6.21 3.1\n16.426 6.002\n")
