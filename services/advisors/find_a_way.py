@@ -137,7 +137,7 @@ class FindAWay(Rule):
         if field is None and sensed.blocked.any():
             # the tight spots marked so far close every way: one of them may have been a
             # doorway taken at a bad angle, so forget them and look again
-            sensed.blocked[:] = False
+            sensed.forget_blocks()
             field = sensed.cost_to_go((p.x, p.y), goal, within, whole=True)
         return field
 
@@ -154,7 +154,7 @@ class FindAWay(Rule):
         if not (0 < self.params.forget_after <= step - self.best_step) or sensed.blocks <= self.blocks_begun \
                 or not sensed.blocked.any():
             return False
-        sensed.blocked[:] = False
+        sensed.forget_blocks()
         sensed.blocks += 1  # the ways may have changed: every field made before is stale
         self.best_to_go, self.best_step, self.blocks_begun, self.stale = math.inf, step, sensed.blocks, True
         return True
@@ -279,7 +279,8 @@ class FindAWay(Rule):
             self._block_ahead(s, field)
             return Ruling(reason=f"the way to {what} is too tight for the body here: marked, routing around")
         if abs(b) > min(s.body.rotate_rad):
-            turn = min([a for a in turns if a not in s.vetoed] or turns, key=lambda a: (abs(bearing(0.0, 0.0, turn_angle(s, a), (math.cos(b), math.sin(b)))),
-                                             a.kind, a.size))
+            standing = [a for a in turns if a not in s.vetoed] or turns
+            turn = min(standing, key=lambda a: (abs(bearing(0.0, 0.0, turn_angle(s, a), (math.cos(b), math.sin(b)))),
+                                                a.kind, a.size))
             return Ruling(mandate=turn, reason=f"turn to the way to {what} ({math.degrees(b):+.0f} deg)")
         return Ruling(reason=f"the way to {what} gains nothing from here")

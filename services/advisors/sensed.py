@@ -264,6 +264,10 @@ class SensedMap:
                 if math.hypot(dr, dc) * self.cell <= radius_m + 1e-9 and self.inside(rr + dr, cc + dc):
                     self.blocked[rr + dr, cc + dc] = True
 
+    def forget_blocks(self) -> None:
+        """Forget every spot marked too tight (one may have been a doorway met at a bad angle)."""
+        self.blocked[:] = False
+
     def clear_along(self, points: list[tuple[float, float]]) -> bool:
         """Whether every point still keeps the route's clearance from what is known now."""
         if not points:
