@@ -229,8 +229,74 @@ def free_distances_offsets(view: View, radius: float, directions: np.ndarray, of
     """`free_distances` for several sideways offsets at once: (len(offsets), len(directions)).
 
     The projections of the hit points on each direction are shared by every offset, which is
-    what makes probing from beside the robot cheap.
+    what makes probing from beside the robot cheap. Only the hits ahead of the robot within the
+    widest offset's band (radius + |offset|) across a direction can stop a disc along it, so
+    each offset is computed on those alone (about a tenth of a scan's points in a hallway): the
+    same float32 operations on the same points as `free_distances_offsets_reference`, which
+    computes every point, and so the same distances to the bit.
     """
+    pts = scan_points(view)
+    radius = max(0.0, radius - graze_m(view))
+    directions = np.atleast_1d(np.asarray(directions, dtype=np.float64))
+    out = np.full((len(offsets), len(directions)), float(view.range_max))
+    if len(pts) == 0 or not len(offsets) or not len(directions):
+        return out
+    # a point that stops a disc offset by `off` has |across0 - off| < radius, so |across0| is
+    # under radius + |off| (float32 rounding of a few micrometres, well inside the millimetre)
+    band = radius + max(abs(float(o)) for o in offsets) + 1e-3
+    rows, cols = _near_band(pts, directions, band)
+    c, s = np.cos(directions), np.sin(directions)
+    px, py = pts[:, 0][cols], pts[:, 1][cols]
+    along = (px * c[rows] + py * s[rows]).astype(np.float32)  # the dense form's floats, element by element
+    across0 = (-px * s[rows] + py * c[rows]).astype(np.float32)
+    keep = (along > 0) & (np.abs(across0) < band)
+    rows, ahead, side = rows[keep], along[keep], across0[keep]
+    if not len(rows):
+        return out
+    # every offset at once, (offsets, pairs); then the nearest stop of each direction's pairs
+    across = side[None, :] - np.asarray(offsets, dtype=np.float32)[:, None]
+    half_chord = np.sqrt(np.maximum(np.float32(radius * radius) - across * across, 0.0))
+    stop = np.where((np.abs(across) < radius) & (ahead + half_chord > 0), ahead - half_chord, np.inf)
+    first = np.concatenate(([0], np.flatnonzero(np.diff(rows)) + 1))  # `rows` is sorted
+    nearest = np.full(out.shape, np.inf, dtype=np.float32)
+    nearest[:, rows[first]] = np.minimum.reduceat(stop, first, axis=1)
+    return np.minimum(out, np.maximum(nearest, 0.0))
+
+
+def _near_band(pts: np.ndarray, directions: np.ndarray, band: float) -> tuple[np.ndarray, np.ndarray]:
+    """(direction, point) index pairs, sorted by direction, that hold every pair whose point lies
+    ahead of the robot along the direction and within `band` across it: a point at range r and
+    bearing phi is within asin(band / r) of such a direction (any within 90 degrees when r <=
+    band), widened by a milliradian. Directions are matched modulo 2 pi."""
+    r = np.hypot(pts[:, 0], pts[:, 1])
+    phi = np.arctan2(pts[:, 1], pts[:, 0])
+    half = np.where(r > band, np.arcsin(np.minimum(band / np.maximum(r, 1e-12), 1.0)), 0.5 * np.pi) + 1e-3
+    order = np.argsort(directions, kind="stable")
+    sorted_dirs = directions[order]
+    firsts, counts, owners = [], [], []
+    for shift in (-2.0 * np.pi, 0.0, 2.0 * np.pi):
+        lo = np.searchsorted(sorted_dirs, phi + shift - half, side="left")
+        hi = np.searchsorted(sorted_dirs, phi + shift + half, side="right")
+        n = hi - lo
+        some = n > 0
+        firsts.append(lo[some])
+        counts.append(n[some])
+        owners.append(np.flatnonzero(some))
+    first, count, owner = (np.concatenate(a) for a in (firsts, counts, owners))
+    total = int(count.sum())
+    if total == 0:
+        return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
+    starts = np.repeat(first, count)
+    within = np.arange(total) - np.repeat(np.cumsum(count) - count, count)
+    rows = order[starts + within]
+    cols = np.repeat(owner, count)
+    by_row = np.argsort(rows, kind="stable")
+    return rows[by_row], cols[by_row]
+
+
+def free_distances_offsets_reference(view: View, radius: float, directions: np.ndarray,
+                                     offsets: list[float]) -> np.ndarray:
+    """`free_distances_offsets` over every hit point and direction (the dense form it is checked against)."""
     pts = scan_points(view)
     radius = max(0.0, radius - graze_m(view))
     directions = np.atleast_1d(np.asarray(directions, dtype=np.float64))

@@ -123,3 +123,30 @@ def test_a_question_asked_again_of_the_same_view_gets_the_answer_a_fresh_call_gi
     assert np.array_equal(free_distances(view, 0.3, ask, 0.1), perception._free_distances(view, 0.3, ask, 0.1))
     moved = Simulator(world, Config()).reset("t", Pose(2.0, 2.0, 0.3))
     assert not np.array_equal(free_distances(moved, 0.4, ask), free_distances(view, 0.4, ask))
+
+
+def test_probing_from_beside_the_robot_over_the_near_band_gives_the_dense_answer_to_the_bit():
+    from shared.perception import free_distances_offsets, free_distances_offsets_reference
+
+    cfg = Config()
+    worlds = [cluttered_world(), box_world(10.0, 6.0, extra=[[5.0, 0.0, 5.0, 2.5], [5.0, 3.5, 5.0, 6.0]])]
+    rng = np.random.default_rng(11)
+    directions = np.linspace(-2.3, 2.3, 131)
+    checked = 0
+    for world, (w, h) in zip(worlds, ((40, 30), (10, 6))):
+        sim = Simulator(world, cfg)
+        tried = 0
+        while tried < 15:
+            x, y, th = rng.uniform(0.5, w - 0.5), rng.uniform(0.5, h - 0.5), rng.uniform(-np.pi, np.pi)
+            if sim.clearance(x, y) < sim.radius + 0.05:
+                continue
+            view = sim.reset("r", Pose(x, y, th))
+            shuffled = rng.uniform(-np.pi - 0.2, np.pi + 0.2, 60)  # unsorted, some past +-pi
+            for radius, offsets in ((0.3, [0.0, 0.2, 0.4, -0.2, -0.4]), (0.25, [0.0]), (0.4, [1.5, -0.1])):
+                for asked in (directions, shuffled, np.array([0.0])):
+                    fast = free_distances_offsets(view, radius, asked, offsets)
+                    dense = free_distances_offsets_reference(view, radius, asked, offsets)
+                    assert np.array_equal(fast, dense)
+                    checked += int((fast < view.range_max).sum())
+            tried += 1
+    assert checked > 1000  # the probes met walls, not only open range
