@@ -39,6 +39,10 @@ def zenoh_config(bus: BusConfig) -> zenoh.Config:
         listen = ["tcp/127.0.0.1:0"]
     cfg.insert_json5("listen/endpoints", json.dumps(listen))
     cfg.insert_json5("connect/endpoints", json.dumps(list(bus.connect)))
+    # a peer whose endpoint is not listening yet (services started together) tries again soon:
+    # Zenoh's default waits 1 s, then 2, then 4
+    cfg.insert_json5("connect/retry", json.dumps({"period_init_ms": 50, "period_max_ms": 500,
+                                                  "period_increase_factor": 1.5}))
     cfg.insert_json5("scouting/multicast/enabled", "true" if bus.multicast_scouting else "false")
     if bus.security:  # this service's user, password and TLS files (docs/SECURITY.md)
         from .security import apply_client, load_security
