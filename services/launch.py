@@ -210,7 +210,7 @@ class System:
         self.procs[name] = spawn(self.commands[name])
         if self.session is None:  # the simulator listens on the endpoint: connect once it is started
             self.session = connect(self.plan.endpoint)
-            self.presence = bus.Presence(self.session, self.plan.run_id, [SERVICES[n].token for n in ORDER])
+            self.presence = bus.Presence(self.session, self.plan.run_id, [SERVICES[n].token for n in ORDER], warn=False)
 
     def wait_up(self, name: str, timeout_s: float | None = None) -> None:
         if not self.presence.wait(SERVICES[name].token, self.up_timeout_s if timeout_s is None else timeout_s):

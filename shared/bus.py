@@ -122,8 +122,11 @@ class Presence:
     `generation(name)` counts the token's appearances, so a client knows a service restarted
     (and lost what it was sent) even when it missed the gap."""
 
-    def __init__(self, session: zenoh.Session, run_id: str, services, step=lambda: -1):
+    def __init__(self, session: zenoh.Session, run_id: str, services, step=lambda: -1, warn: bool = True):
+        """`warn`: a service lost or back is a warning (a launcher, which sees its processes
+        exit, logs it at debug level: every run's explorer and arbiter leave when done)."""
         self.step = step
+        self._say = log.warning if warn else log.debug
         self.cond = threading.Condition()
         self.alive: dict[str, bool] = {s: False for s in services}
         self.generations: dict[str, int] = {s: 0 for s in services}
@@ -147,10 +150,10 @@ class Presence:
                         t, step = self.lost_at.pop(service)
                         self.faults.append({"service": service, "lost_at_step": step,
                                             "back_after_s": round(now - t, 3), "back_at_step": self.step()})
-                        log.warning("%s is back after %.2f s", service, now - t)
+                        self._say("%s is back after %.2f s", service, now - t)
                 elif self.generations[service] and service not in self.retired:
                     self.lost_at[service] = (now, self.step())
-                    log.warning("%s is gone (liveliness lost) at step %d", service, self.step())
+                    self._say("%s is gone (liveliness lost) at step %d", service, self.step())
                 self.cond.notify_all()
         return on_sample
 
