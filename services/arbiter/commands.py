@@ -145,6 +145,7 @@ def cmd_bench_decide(args) -> int:
         out["zenoh_overhead_ms_per_decision"] = {
             "median": round(remote["decision_ms"]["median"] - local["decision_ms"]["median"], 3),
             "p95": round(remote["decision_ms"]["p95"] - local["decision_ms"]["p95"], 3)}
+        out["zenoh_wall_ratio"] = round(remote["wall_time_s"] / max(local["wall_time_s"], 1e-9), 3)
     print(json.dumps(out, indent=2))
     return 0
 

@@ -138,3 +138,18 @@ def test_a_malformed_advise_request_is_counted_and_the_advisors_keep_serving(end
     assert reply.comments == []
     stats = decode(bus.request(s, keys.advisors_stats, b"", 10.0), NodeStats)
     assert stats.dropped == 4 and stats.served == 1
+
+
+def test_the_decision_bench_over_zenoh_runs_both_wirings_to_the_same_trajectory_and_says_what_zenoh_costs(tmp_path):
+    targets = tmp_path / "three.conf"
+    targets.write_text(THREE)
+    done = subprocess.run([sys.executable, "-m", "services.cli", "bench", "decide", "small-office", "--targets",
+                           str(targets), "--minutes", "1", "--zenoh"],
+                          capture_output=True, text=True, timeout=240, env=child_env())
+    assert done.returncode == 0, done.stderr[-2000:]
+    out = json.loads(done.stdout[done.stdout.index("{"):])
+    assert out["same_trajectory"] is True
+    assert out["local"]["targets_reached"] == out["zenoh"]["targets_reached"] == 3
+    assert out["local"]["decision_ms"]["n"] == out["zenoh"]["decision_ms"]["n"] > 0
+    assert out["zenoh_wall_ratio"] == pytest.approx(out["zenoh"]["wall_time_s"] / out["local"]["wall_time_s"], abs=1e-3)
+    assert "gone (liveliness lost)" not in done.stderr  # the explorer and the arbiter leave when done: no fault
