@@ -18,8 +18,8 @@ import zenoh
 
 from shared import bus, keys
 from shared.fuzz import garbage
-from shared.messages import (ActRequest, Action, AdviseRequest, DoorMsg, EdgeMsg, ExitMsg, HistoryRequest, NodeStats,
-                             PlanRequest, Point, Pose, RegionMsg, ResetRequest, SkeletonRequest, SkeletonUpdate,
+from shared.messages import (ActRequest, Action, AdviseRequest, DoorMsg, EdgeMsg, ExitMsg, HistoryRequest, LegsRequest,
+                             NodeStats, PlanRequest, Point, Pose, RegionMsg, ResetRequest, SkeletonRequest, SkeletonUpdate,
                              SpatialModelUpdate, TrailMsg, View, decode, xy_bytes)
 
 from .faults import Drill
@@ -42,6 +42,7 @@ def templates(run_id: str) -> dict[type, object]:
         SkeletonRequest: SkeletonRequest(run_id),
         AdviseRequest: AdviseRequest(run_id, 3, Point(8.0, 5.0), xy_bytes([(6.0, 5.0)]), 0, 1, xy_bytes([(5.0, 5.0)]),
                                      np.zeros((1, 3), "<f8").tobytes()),
+        LegsRequest: LegsRequest(run_id, 3, Point(5.0, 5.0), Point(8.0, 5.0), xy_bytes([(5.0, 5.0), (8.0, 5.0)])),
         View: view,
         SpatialModelUpdate: SpatialModelUpdate(run_id, 1, 2, [ExitMsg(6.0, 5.0, 0, 1), ExitMsg(6.0, 5.2, 0, 1)],
                                                [DoorMsg(0, 6.0, 5.1, 0.2, [0, 1])],

@@ -15,7 +15,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .messages import (ActRequest, AdviseReply, AdviseRequest, DecisionRecord, History, HistoryRequest, ModelReply,
+from .messages import (ActRequest, AdviseReply, AdviseRequest, DecisionRecord, History, HistoryRequest, LegsReply,
+                       LegsRequest, ModelReply,
                        NodeStats, PlanRecord, PlanReply, PlanRequest, ResetRequest, SimReply, SkeletonRequest,
                        SkeletonUpdate, SpatialModelUpdate, View, WorldInfo)
 
@@ -78,6 +79,8 @@ TABLE: tuple[Key, ...] = (
        note="learned in travel -> ok, the version now held"),
     _k("advisors_advise", QUERYABLE, "advisors", AdviseRequest, AdviseReply,
        note="for the view of that step; with `enclosure_m`, first whether the seen walls enclose the target"),
+    _k("advisors_legs", QUERYABLE, "advisors", LegsRequest, LegsReply,
+       note="a plan's legs through the sensed map at the view of that step (`navigation.plan_ends: sensed`)"),
     _k("advisors_stats", QUERYABLE, "advisors", reply=NodeStats),
     _k("advisors_alive", LIVELINESS, "advisors", note="token while the advisors serve"),
     _k("advisors_advice", PUBLISHER, "advisors", AdviseReply, note="every answer given, so a recording holds them"),

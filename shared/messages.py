@@ -316,23 +316,81 @@ class PlanRequest:
     end_legs: bytes = b""
 
     def check(self) -> None:
-        for name in ("start_legs", "end_legs"):
-            raw = getattr(self, name)
-            _pairs(self.KIND, name, raw, "(region, cost) float64 pairs", "legs")
-            legs = np.frombuffer(raw, dtype="<f8").reshape(-1, 2)
-            if len(legs) and ((legs[:, 0] < 0).any() or (legs[:, 0] != np.floor(legs[:, 0])).any()
-                              or (legs[:, 1] < 0).any()):
-                raise MessageError(self.KIND, name, "regions must be whole numbers >= 0 and costs >= 0")
+        _check_legs(self.KIND, self.start_legs, self.end_legs)
 
     def legs(self) -> tuple[dict[int, float], dict[int, float]]:
         """(start legs, end legs) as region -> cost."""
-        return tuple({int(k): float(v) for k, v in np.frombuffer(raw, dtype="<f8").reshape(-1, 2).tolist()}
-                     for raw in (self.start_legs, self.end_legs))
+        return _legs_of(self.start_legs, self.end_legs)
+
+
+def _check_legs(kind: str, start_legs: bytes, end_legs: bytes) -> None:
+    for name, raw in (("start_legs", start_legs), ("end_legs", end_legs)):
+        _pairs(kind, name, raw, "(region, cost) float64 pairs", "legs")
+        legs = np.frombuffer(raw, dtype="<f8").reshape(-1, 2)
+        if len(legs) and ((legs[:, 0] < 0).any() or (legs[:, 0] != np.floor(legs[:, 0])).any()
+                          or (legs[:, 1] < 0).any()):
+            raise MessageError(kind, name, "regions must be whole numbers >= 0 and costs >= 0")
+
+
+def _legs_of(*raws: bytes) -> tuple[dict[int, float], ...]:
+    return tuple({int(k): float(v) for k, v in np.frombuffer(raw, dtype="<f8").reshape(-1, 2).tolist()}
+                 for raw in raws)
 
 
 def legs_bytes(legs: dict[int, float] | None) -> bytes:
     """Region -> cost as the float64 (region, cost) pairs a `PlanRequest` carries."""
     return np.asarray(sorted((legs or {}).items()), dtype="<f8").reshape(-1, 2).tobytes()
+
+
+@dataclass(frozen=True)
+class LegsRequest:
+    """The arbiter asks the advisors, who keep the robot's sensed map, for a plan's legs (ours,
+    `navigation.plan_ends: sensed`) at the view of `step`: the cost of the way through the sensed
+    map from `start` to each region centre (`centres`, float64 (x, y) pairs, the skeleton's
+    regions in order), searched `margin_m` around it, and from each centre to within
+    `target_within_m` of `target`; the robot stands within `start_within_m` of `start`."""
+
+    KIND: ClassVar[str] = "legs_request"
+    VERSION: ClassVar[int] = 1
+    run_id: str
+    step: int
+    start: Point
+    target: Point
+    centres: bytes = b""
+    start_within_m: float = 0.3
+    target_within_m: float = 0.8
+    margin_m: float = 15.0
+
+    def check(self) -> None:
+        _at_least(self.KIND, "step", self.step, 0)
+        _pairs(self.KIND, "centres", self.centres, "(x, y) float64 pairs", "centres")
+        for name in ("start_within_m", "target_within_m", "margin_m"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise MessageError(self.KIND, name, f"must be finite and > 0, got {value!r}")
+
+    def centre_array(self) -> np.ndarray:
+        return np.frombuffer(self.centres, dtype="<f8").reshape(-1, 2)
+
+
+@dataclass(frozen=True)
+class LegsReply:
+    """A plan's legs (as `PlanRequest` carries them: float64 (region, cost) pairs, the regions a way
+    reaches), or why there are none."""
+
+    KIND: ClassVar[str] = "legs_reply"
+    VERSION: ClassVar[int] = 1
+    ok: bool
+    step: int = 0
+    start_legs: bytes = b""
+    end_legs: bytes = b""
+    error: str = ""
+
+    def check(self) -> None:
+        _check_legs(self.KIND, self.start_legs, self.end_legs)
+
+    def legs(self) -> tuple[dict[int, float], dict[int, float]]:
+        return _legs_of(self.start_legs, self.end_legs)
 
 
 @dataclass(frozen=True)
@@ -665,7 +723,8 @@ MESSAGES: dict[str, type] = {c.KIND: c for c in (Action, View, ResetRequest, Act
                                                   SkeletonUpdate, SkeletonRequest, WorldInfo, PlanRequest,
                                                   PlanReply, AdviseRequest, AdviseReply, DecisionRecord,
                                                   PlanRecord, HistoryRequest, History,
-                                                  SpatialModelUpdate, ModelReply, RunOrder, RunOutcome)}
+                                                  SpatialModelUpdate, ModelReply, LegsRequest, LegsReply,
+                                                  RunOrder, RunOutcome)}
 M = TypeVar("M")
 
 

@@ -22,11 +22,12 @@ from shared import bus
 from shared.node import Node, Refused
 from shared.config import Config, decision_digest
 from shared.journal import Journal, records
-from shared.messages import (AdviseReply, AdviseRequest, MessageError, ModelReply, SpatialModelUpdate, View, decode,
-                             encode)
+from shared.messages import (AdviseReply, AdviseRequest, LegsReply, LegsRequest, MessageError, ModelReply,
+                             SpatialModelUpdate, View, decode, encode, legs_bytes)
 from shared.spatial import SpatialModel
 
 from .panel import Panel
+from .sensed import plan_legs
 
 log = logging.getLogger("semaforr.advisors")
 
@@ -84,6 +85,7 @@ class AdvisorsNode(Node):
         self._advice = self.publisher(k.advisors_advice)
         self.serves(k.advisors_advise, AdviseRequest, self._advise, lambda why: AdviseReply(ok=False, error=why))
         self.serves(k.advisors_learned, SpatialModelUpdate, self._learned, lambda why: ModelReply(ok=False, error=why))
+        self.serves(k.advisors_legs, LegsRequest, self._legs, lambda why: LegsReply(ok=False, error=why))
         self.hold_token()
         if sim is not None:
             self.watch_simulator()
@@ -199,21 +201,41 @@ class AdvisorsNode(Node):
         for old in [s for s in self.views if s < self.last_step - KEEP_VIEWS]:
             del self.views[old]
 
-    def _advise(self, req: AdviseRequest) -> bytes:
-        """The panel's answer for the view of the request's step, once that view has come (called
-        under the lock, which waiting for the view lets go of, so views keep coming in). The
-        answer is encoded once, for the reply and for `advisors/advice`."""
-        self.arrived.wait_for(lambda: req.step in self.views, self.cfg.bus.request_timeout_s)
-        view = self.views.get(req.step)
+    def _view_of(self, step: int, refusal) -> View:
+        """The view of `step`, once it has come (called under the lock, which waiting lets go of,
+        so views keep coming in); refused with `refusal(why)` if it does not come in time."""
+        self.arrived.wait_for(lambda: step in self.views, self.cfg.bus.request_timeout_s)
+        view = self.views.get(step)
         if view is None:
-            why = f"no view of step {req.step} arrived"
-            raise Refused(why, AdviseReply(ok=False, step=req.step, error=why))
+            why = f"no view of step {step} arrived"
+            raise Refused(why, refusal(why))
+        return view
+
+    def _advise(self, req: AdviseRequest) -> bytes:
+        """The panel's answer for the view of the request's step, once that view has come. The
+        answer is encoded once, for the reply and for `advisors/advice`."""
+        view = self._view_of(req.step, lambda why: AdviseReply(ok=False, step=req.step, error=why))
         if self.pending is not None and self.pending[0].step == req.step:
             self.pending = None  # asked again: answered once, now
         self._note(req)
         reply = encode(self.panel.advise(req, view))
         self._advice.put(reply)
         return reply
+
+    def _legs(self, req: LegsRequest) -> LegsReply:
+        """A plan's legs through the sensed map as it is at the view of the request's step (views
+        up to that step, as the arbiter has them: it asks when a target begins, before it acts).
+        Asking changes nothing the advisors keep, so it is not journaled."""
+        self._view_of(req.step, lambda why: LegsReply(ok=False, step=req.step, error=why))
+        if self.last_step > req.step:
+            why = f"the sensed map has views past step {req.step} (up to {self.last_step})"
+            raise Refused(why, LegsReply(ok=False, step=req.step, error=why))
+        sensed = self.panel.sensed
+        if sensed is None:  # advisors.sensed_map off: no legs, the planner takes its endpoint rules
+            return LegsReply(ok=True, step=req.step)
+        start, end = plan_legs(sensed, (req.start.x, req.start.y), (req.target.x, req.target.y), req.centre_array(),
+                               req.start_within_m, req.target_within_m, req.margin_m)
+        return LegsReply(ok=True, step=req.step, start_legs=legs_bytes(start), end_legs=legs_bytes(end))
 
     def _learned(self, msg: SpatialModelUpdate) -> ModelReply:
         """A version of the spatial model learned in travel: journaled, then what every later

@@ -432,3 +432,25 @@ class CostField:
                 break
             r, c = nxt
         return out
+
+
+def legs_of(field, centres: np.ndarray) -> dict[int, float]:
+    """Region -> the cost field's value at its centre, for the regions a way reaches (none
+    without a field): a plan's legs between a point and the regions near it."""
+    if field is None or not len(centres):
+        return {}
+    cost = field.at(centres[:, 0], centres[:, 1])
+    return {int(k): float(cost[k]) for k in np.flatnonzero(np.isfinite(cost))}
+
+
+def plan_legs(sensed: SensedMap, start: tuple[float, float], target: tuple[float, float], centres: np.ndarray,
+              start_within_m: float, target_within_m: float, margin_m: float) -> tuple[dict[int, float],
+                                                                                       dict[int, float]]:
+    """A plan's legs through the sensed map (`navigation.plan_ends: sensed`): region -> the cost
+    of the way from `start` to its centre, and from its centre to within `target_within_m` of
+    `target`, each searched `margin_m` around its end. The spots the advisors marked too tight
+    are left out (`marked=False`): the legs depend on the views alone, whichever map of them
+    answers."""
+    here = sensed.cost_to_go(start, start, start_within_m, margin_m=margin_m, marked=False)
+    there = sensed.cost_to_go(target, target, target_within_m, margin_m=margin_m, marked=False)
+    return legs_of(here, centres), legs_of(there, centres)

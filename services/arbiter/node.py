@@ -35,7 +35,8 @@ from shared.config import Config, decision_digest
 from shared.journal import Journal
 from shared.logging import COVERAGE, Recording
 from shared.node import Node
-from shared.messages import (AdviseReply, AdviseRequest, DecisionRecord, MessageError, ModelReply, PlanReply,
+from shared.messages import (AdviseReply, AdviseRequest, DecisionRecord, LegsReply, LegsRequest, MessageError,
+                             ModelReply, PlanReply,
                              PlanRequest, Point, SkeletonRequest, SkeletonUpdate, SpatialModelUpdate, View, decode,
                              encode, legs_bytes)
 from shared.spatial import SpatialModel
@@ -245,6 +246,20 @@ class ArbiterNode(Node):
             return AdviseReply(ok=False, step=req.step, error=why)
         return reply
 
+    def _legs(self, req: LegsRequest) -> tuple[dict[int, float], dict[int, float]] | None:
+        """A plan's legs from the advisors, who keep the sensed map; None (the planner's endpoint
+        rules) when they cannot say."""
+        def ask() -> LegsReply:
+            return decode(bus.request(self.session, self.keys.advisors_legs, encode(req),
+                                      self.cfg.bus.request_timeout_s), LegsReply)
+
+        reply, why = self.patience.ask("advisors", ask)
+        if reply is None or not reply.ok:
+            log.warning("step %d: no legs for the plan (%s); its ends by the endpoint rules", req.step,
+                        why or reply.error)
+            return None
+        return reply.legs()
+
     def _snapshot(self) -> SkeletonUpdate | None:
         """The skeleton a restarted arbiter takes up: the planner's (explored and learned), else
         the explorer's newest."""
@@ -294,10 +309,11 @@ class ArbiterNode(Node):
             if not bus.wait_for_liveliness(self.session, k.alive(name), wait_s):
                 raise RuntimeError(f"no {name} alive on {k.alive(name)} after {wait_s:g} s")
         bounds = sim.info().bounds
-        # the advisors keep the sensed map (FindAWay, and the enclosure question every
-        # ENCLOSED_EVERY actions); the arbiter keeps one only to plan by it (the plan's ends, the
-        # sensed-map shortcut)
-        followed = Followed(sensed_map(cfg, bounds) if plans_by_sensed_map(cfg) else None)
+        # the advisors keep the sensed map (FindAWay, the enclosure question every ENCLOSED_EVERY
+        # actions, and a plan's legs, asked on `advisors/legs`); the arbiter keeps one of its own
+        # only for the sensed-map shortcut (navigation.sensed_route, off by default)
+        followed = Followed(sensed_map(cfg, bounds) if plans_by_sensed_map(cfg) and cfg.navigation.sensed_route
+                            else None)
         where = None
         if self.journal_path and self.resume:
             where = read_journal(self.journal_path, k.run_id, sim.status()[1], decision_digest(cfg))
@@ -325,7 +341,7 @@ class ArbiterNode(Node):
             skeleton = self._snapshot()
         nav = Navigator(cfg, self._advise, RemotePlanner(self.session, k, cfg.bus.request_timeout_s, self.patience),
                         seed=self.seed, skeleton=skeleton, path=followed.path, sensed=followed.sensed,
-                        run_id=k.run_id, bounds=bounds,
+                        run_id=k.run_id, bounds=bounds, legs=self._legs,
                         on_model=learned_to(self.remote_model.hand, self._publish_model, self.rec.spatial_model))
         result = self._travel(sim, nav, followed.last, where, history, explore, t_wall)
         self.session.put(k.arbiter_result, json.dumps(result).encode())

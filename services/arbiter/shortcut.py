@@ -50,15 +50,6 @@ def spaced(points: list[tuple[float, float]], spacing_m: float) -> list[tuple[fl
     return out
 
 
-def legs_of(field, centres: np.ndarray) -> dict[int, float]:
-    """Region -> the cost field's value at its centre, for the regions a way reaches (none
-    without a field): a plan's legs between a point and the regions near it."""
-    if field is None or not len(centres):
-        return {}
-    cost = field.at(centres[:, 0], centres[:, 1])
-    return {int(k): float(cost[k]) for k in np.flatnonzero(np.isfinite(cost))}
-
-
 def sensed_plan(sensed, start: tuple[float, float], target: tuple[float, float], plan: Plan | None,
                 within_m: float, spacing_m: float, unseen_tail_m: float, clearance_m: float,
                 version: int) -> Plan | None:

@@ -31,18 +31,19 @@ from typing import Callable
 
 from services.advisors.base import action_set
 from services.advisors.panel import comments_of, recent_needed, rulings_of
-from services.advisors.sensed import SensedMap
+from services.advisors.sensed import SensedMap, plan_legs
 from services.advisors._forms import heading_first
 from services.arbiter.core import Arbiter, Decision
 from services.explorer.skeleton import (Region, Skeleton, build_skeleton, from_message, grow_regions,
                                        replace_regions, to_message)
 from services.planner.core import Plan, SkeletonPlanner
 from shared.config import Config
-from shared.messages import Action, AdviseReply, AdviseRequest, Point, SkeletonUpdate, View, xy_bytes
+from shared.messages import (Action, AdviseReply, AdviseRequest, LegsRequest, Point, SkeletonUpdate, View,
+                             xy_bytes)
 from shared.spatial import SpatialModel, Trail
 
 from .learning import TargetPath, clean_trail, learn_model, merge_regions
-from .shortcut import legs_of, sensed_plan
+from .shortcut import sensed_plan
 from .stall import ProgressWatch, SpinWatch, retrace_waypoints
 
 
@@ -79,6 +80,8 @@ def skeleton_from_update(msg: SkeletonUpdate) -> tuple[Skeleton, dict[int, tuple
 
 
 Advise = Callable[[AdviseRequest, View], "AdviseReply | None"]
+# a plan's (start legs, end legs) from whoever keeps the sensed map; None when there are none
+Legs = Callable[[LegsRequest], "tuple[dict[int, float], dict[int, float]] | None"]
 
 
 def credits_of(decision: Decision, actions: list[Action], reply: AdviseReply | None) -> list[str]:
@@ -112,13 +115,15 @@ class Navigator:
     def __init__(self, config: Config, advise: Advise, planner=None, seed: int = 0,
                  skeleton: SkeletonUpdate | None = None, path: list[tuple[float, float]] | None = None,
                  sensed: SensedMap | None = None, run_id: str = "run", bounds=None,
-                 on_model: Callable[[SpatialModel], None] | None = None):
+                 on_model: Callable[[SpatialModel], None] | None = None, legs: Legs | None = None):
         """`advise(request, view)`: the advisors' reply (None when there is none); `planner`: an
         object with `update(SkeletonUpdate)` and `plan(start, target) -> Plan | None` (default:
         the skeleton planner core); `skeleton`: the explorer's final skeleton (None: SemaFORR-A);
         `path`: every position the robot has had so far; `bounds`: the footprint (xmin, ymin,
         xmax, ymax) the conveyor grid covers; `on_model(model)`: told each new version of the
-        spatial model learned in travel, right after the target that taught it."""
+        spatial model learned in travel, right after the target that taught it; `legs(request)`:
+        a plan's legs through the sensed map from whoever keeps it (`navigation.plan_ends:
+        sensed`; None when there are none; default: from `sensed`, the one in this process)."""
         self.cfg = config
         self.advise = advise
         self.run_id = run_id
@@ -134,7 +139,8 @@ class Navigator:
         self.decision_s: list[float] = []  # wall time of each decision (advice + arbitration), for benchmarks
         self.final_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
         self.laser = None
-        self.sensed = sensed  # the robot's own occupancy, for the sensed-map shortcut (the advisors keep theirs)
+        self.sensed = sensed  # the robot's own occupancy (the advisors' in one process; over Zenoh, for the shortcut)
+        self.legs = legs if legs is not None else (self._legs_here if sensed is not None else None)
         self.records: list[TargetRecord] = []
         self.plan: Plan | None = None
         self.next_waypoint = 0
@@ -239,7 +245,8 @@ class Navigator:
         self.planner.update(self.skeleton_update())
         p = view.pose
         t1 = time.perf_counter()
-        self.plan = plan if planned else self._shortcut((p.x, p.y), target, self._plan((p.x, p.y), tuple(map(float, target))))
+        self.plan = plan if planned else self._shortcut((p.x, p.y), target,
+                                                             self._plan((p.x, p.y), tuple(map(float, target)), view.step))
         self.update_s.append(t1 - t0)
         self.plan_s.append(time.perf_counter() - t1)
         self.next_waypoint = 0
@@ -252,20 +259,24 @@ class Navigator:
         self._record.heading = float(p.theta)
         return self.plan
 
-    def _plan(self, start: tuple[float, float], target: tuple[float, float]) -> Plan | None:
+    def _plan(self, start: tuple[float, float], target: tuple[float, float], step: int = 0) -> Plan | None:
         """The planner's plan; with `navigation.plan_ends: sensed` its ends are the regions whose
         ways through the sensed map to the start and to the target, plus the way on the skeleton
-        between them, cost least (the planner chooses, from the legs found here)."""
+        between them, cost least (the planner chooses, from the legs asked of `legs` at the view of `step`)."""
         nav = self.cfg.navigation
-        if self.sensed is None or nav.plan_ends != "sensed" or not self.skeleton.regions:
+        if self.legs is None or nav.plan_ends != "sensed" or not self.skeleton.regions:
             return self.planner.plan(start, target)
         centres = np.array([[r.x, r.y] for r in self.skeleton.regions], dtype=np.float64)
-        # the spots the advisors marked too tight are left out: the map this navigator holds over
-        # Zenoh is its own, from the same views, without them; in one process it is the advisors'
-        here = self.sensed.cost_to_go(start, start, 0.3, margin_m=nav.plan_ends_margin_m, marked=False)
-        there = self.sensed.cost_to_go(target, target, 0.8 * nav.reached_within_m, margin_m=nav.plan_ends_margin_m,
-                                       marked=False)
-        return self.planner.plan(start, target, legs_of(here, centres), legs_of(there, centres))
+        req = LegsRequest(self.run_id, step, Point(*start), Point(*target), xy_bytes(centres), 0.3,
+                          0.8 * nav.reached_within_m, nav.plan_ends_margin_m)
+        legs = self.legs(req)
+        if legs is None:  # nobody to ask (the advisors gone): the paper's endpoint rules
+            return self.planner.plan(start, target)
+        return self.planner.plan(start, target, *legs)
+
+    def _legs_here(self, req: LegsRequest) -> tuple[dict[int, float], dict[int, float]]:
+        return plan_legs(self.sensed, (req.start.x, req.start.y), (req.target.x, req.target.y), req.centre_array(),
+                         req.start_within_m, req.target_within_m, req.margin_m)
 
     def _shortcut(self, start: tuple[float, float], target: tuple[float, float], plan: Plan | None) -> Plan | None:
         """The sensed map's way instead of the plan when it is shorter (`services.arbiter.shortcut`)."""

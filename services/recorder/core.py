@@ -4,7 +4,8 @@ in which order, and how it answers for the services it stands in for.
 A replay runs the recorded run again around the services under test. Samples of the keys
 chosen (`only`) are published in recorded order. With `serve` it also stands in for the
 simulator (`sim`: reset, act, info, history), the planner (`planner`: plan, learned) and the
-advisors (`advisors`: advise, from the recorded `advisors/advice`; each spatial model handed on
+advisors (`advisors`: advise, from the recorded `advisors/advice`; a plan's legs, from the recorded
+plan requests; each spatial model handed on
 `advisors/learned` is acknowledged), and answers from the recording: an act at step N gets the recorded view N+1 (and publishes it on
 `sim/view`, as the simulator does), a plan request gets the next recorded plan. A view that
 answered a recorded arbiter decision is held back until the live arbiter asks for it, so the
@@ -17,8 +18,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from shared.bag import BagSample
-from shared.messages import (AdviseReply, AdviseRequest, DecisionRecord, History, MessageError, PlanRecord,
-                             PlanReply, PlanRequest, View, WorldInfo, decode)
+from shared.messages import (AdviseReply, AdviseRequest, DecisionRecord, History, LegsReply, LegsRequest, MessageError,
+                             PlanRecord, PlanReply, PlanRequest, View, WorldInfo, decode)
 
 SERVABLE = ("sim", "planner", "advisors")
 
@@ -147,6 +148,19 @@ class ReplayScript:
         return rec.reply
 
     # -- standing in for the advisors -------------------------------------------------------------
+
+    def legs(self, req: LegsRequest) -> LegsReply:
+        """A plan's legs: those the next recorded plan request carried (the arbiter asks for them
+        just before it asks for that plan)."""
+        if self.plan_index >= len(self.plans):
+            return self._diverged(f"legs before plan {self.plan_index + 1}: the recording has {len(self.plans)} plans")
+        rec = self.plans[self.plan_index].request
+        if max(abs(req.start.x - rec.start.x), abs(req.start.y - rec.start.y), abs(req.target.x - rec.target.x),
+               abs(req.target.y - rec.target.y)) > 1e-9:
+            return self._diverged(f"legs before plan {self.plan_index + 1}: asked from ({req.start.x:.3f}, "
+                                  f"{req.start.y:.3f}) to ({req.target.x:.3f}, {req.target.y:.3f}); the recording "
+                                  f"planned from ({rec.start.x:.3f}, {rec.start.y:.3f})")
+        return LegsReply(ok=True, step=req.step, start_legs=rec.start_legs, end_legs=rec.end_legs)
 
     def advise(self, req: AdviseRequest) -> AdviseReply:
         reply = self.advice.get(req.step)

@@ -19,8 +19,8 @@ from shared import bus
 from shared.node import Node
 from shared.bag import BagWriter
 from shared.config import Config
-from shared.messages import (ActRequest, AdviseReply, AdviseRequest, HistoryRequest, MessageError, ModelReply, NodeStats,
-                             PlanReply, PlanRequest, ResetRequest, SimReply, SkeletonUpdate, SpatialModelUpdate, View,
+from shared.messages import (ActRequest, AdviseReply, AdviseRequest, HistoryRequest, LegsReply, LegsRequest,
+                             MessageError, ModelReply, NodeStats, PlanReply, PlanRequest, ResetRequest, SimReply, SkeletonUpdate, SpatialModelUpdate, View,
                              decode)
 
 from .core import Diverged, ReplayScript
@@ -100,6 +100,7 @@ class ReplayNode(Node):
                     (k.sim_info, None, lambda _: self.script.info()),
                     (k.sim_history, HistoryRequest, self._on_history)],
             "advisors": [(k.advisors_advise, AdviseRequest, self.script.advise),
+                         (k.advisors_legs, LegsRequest, self.script.legs),
                          (k.advisors_learned, SpatialModelUpdate, lambda msg: ModelReply(ok=True, version=msg.version))],
             "planner": [(k.planner_plan, PlanRequest, self._on_plan),
                         (k.planner_learned, SkeletonUpdate, lambda msg: PlanReply(ok=True,
@@ -240,6 +241,8 @@ def _step_of(payload: bytes) -> int:
 def _refusal(key: str, error: str):
     if key.endswith("advisors/learned"):
         return ModelReply(ok=False, error=error)
+    if key.endswith("advisors/legs"):
+        return LegsReply(ok=False, error=error)
     if key.endswith(("/plan", "/learned")):
         return PlanReply(ok=False, error=error)
     if key.endswith("/advise"):

@@ -136,3 +136,21 @@ def test_a_plan_request_carries_its_legs_and_one_without_them_still_decodes():
                      (np.array([[1.0, np.inf]], "<f8").tobytes(), "NaN or infinite")):
         with pytest.raises(MessageError, match=f"end_legs: .*{why}"):
             decode(tampered(req, end_legs=bad), PlanRequest)
+
+
+def test_a_legs_question_names_the_centres_the_advisors_cost_and_a_bad_one_names_its_field():
+    from shared.messages import LegsReply, LegsRequest, Point, legs_bytes, xy_bytes
+
+    req = LegsRequest("r", 12, Point(1.0, 2.0), Point(9.0, 2.0), xy_bytes([(3.0, 2.0), (7.0, 2.5)]), 0.3, 0.8, 15.0)
+    back = decode(encode(req), LegsRequest)
+    assert back.step == 12 and back.centre_array().tolist() == [[3.0, 2.0], [7.0, 2.5]]
+    reply = decode(encode(LegsReply(True, 12, legs_bytes({1: 2.5}), legs_bytes({0: 6.0, 1: 2.0}))), LegsReply)
+    assert reply.legs() == ({1: 2.5}, {0: 6.0, 1: 2.0})
+    for field, bad, why in (("centres", xy_bytes([(1.0, np.nan)]), "NaN or infinite"),
+                            ("centres", b"\0" * 12, "is not \\(x, y\\) float64 pairs"),
+                            ("margin_m", -1.0, "finite and > 0"), ("target_within_m", np.inf, "finite number"),
+                            ("step", -1, ">= 0")):
+        with pytest.raises(MessageError, match=f"{field}: .*{why}"):
+            decode(tampered(req, **{field: bad}), LegsRequest)
+    with pytest.raises(MessageError, match="start_legs: .*costs >= 0"):
+        decode(tampered(LegsReply(True, 1), start_legs=np.array([[1.0, -2.0]], "<f8").tobytes()), LegsReply)
