@@ -60,10 +60,12 @@ def spawn(argv: list[str], env: dict | None = None) -> subprocess.Popen:
     return proc
 
 
-def stop(proc: subprocess.Popen, timeout_s: float = 10.0) -> str:
-    """SIGTERM (then SIGKILL after `timeout_s`); everything the process printed."""
+def stop(proc: subprocess.Popen, timeout_s: float = 10.0, signalled: bool = False) -> str:
+    """SIGTERM (then SIGKILL after `timeout_s`); everything the process printed. `signalled`:
+    the SIGTERM was sent already (several processes told at once), only wait."""
     if proc.poll() is None:
-        proc.send_signal(signal.SIGTERM)
+        if not signalled:
+            proc.send_signal(signal.SIGTERM)
         try:
             proc.wait(timeout_s)
         except subprocess.TimeoutExpired:
@@ -161,6 +163,8 @@ ORDER = ("simulator", "recorder", "planner", "advisors", "arbiter", "explorer")
 # stopped last to first, but the recorder just before the simulator: everything is in, and its
 # footer is written before the simulator's views stop
 STOP_ORDER = ("explorer", "arbiter", "advisors", "planner", "recorder", "simulator")
+# ... in these waves: the services of a wave are told to stop together and waited for together
+STOP_WAVES = (("explorer", "arbiter", "advisors", "planner"), ("recorder",), ("simulator",))
 
 
 class System:
@@ -223,11 +227,11 @@ class System:
         except subprocess.TimeoutExpired:
             raise TimeoutError(f"the {name} did not finish within {timeout_s:g} s") from None
 
-    def stop(self, name: str) -> str:
+    def stop(self, name: str, signalled: bool = False) -> str:
         proc = self.procs.get(name)
         if proc is None:
             return ""
-        out = stop(proc)
+        out = stop(proc, signalled=signalled)
         self.outputs.setdefault(name, []).append(out)
         return out
 
@@ -235,7 +239,13 @@ class System:
         if self.presence is not None:  # first: services stopped on purpose are not "gone"
             self.presence.undeclare()
             self.presence = None
-        outs = {name: self.stop(name) for name in STOP_ORDER if name in self.procs}
+        outs: dict[str, str] = {}
+        for wave in STOP_WAVES:
+            names = [n for n in wave if n in self.procs]
+            for name in names:  # each is told first, so their shutdowns overlap
+                if self.procs[name].poll() is None:
+                    self.procs[name].send_signal(signal.SIGTERM)
+            outs.update({name: self.stop(name, signalled=True) for name in names})
         if self.session is not None:
             self.session.close()
             self.session = None
