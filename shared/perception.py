@@ -290,7 +290,8 @@ def _near_band(pts: np.ndarray, directions: np.ndarray, band: float) -> tuple[np
     within = np.arange(total) - np.repeat(np.cumsum(count) - count, count)
     rows = order[starts + within]
     cols = np.repeat(owner, count)
-    by_row = np.argsort(rows, kind="stable")
+    # stable, so the same order either way; on 16-bit keys numpy sorts by radix (~10x faster here)
+    by_row = np.argsort(rows.astype(np.int16) if len(directions) < 2 ** 15 else rows, kind="stable")
     return rows[by_row], cols[by_row]
 
 
