@@ -136,10 +136,7 @@ class ReplayScript:
         if self.plan_index >= len(self.plans):
             return self._diverged(f"plan request {self.plan_index + 1}: the recording has {len(self.plans)} plans")
         rec = self.plans[self.plan_index]
-        same = all(abs(a - b) <= 1e-9 for a, b in ((req.start.x, rec.request.start.x), (req.start.y, rec.request.start.y),
-                                                    (req.target.x, rec.request.target.x),
-                                                    (req.target.y, rec.request.target.y)))
-        if not same:
+        if not _same_ends(req, rec.request):
             return self._diverged(f"plan request {self.plan_index + 1}: from ({req.start.x:.3f}, {req.start.y:.3f}) "
                                   f"to ({req.target.x:.3f}, {req.target.y:.3f}); the recording planned from "
                                   f"({rec.request.start.x:.3f}, {rec.request.start.y:.3f}) to "
@@ -155,8 +152,7 @@ class ReplayScript:
         if self.plan_index >= len(self.plans):
             return self._diverged(f"legs before plan {self.plan_index + 1}: the recording has {len(self.plans)} plans")
         rec = self.plans[self.plan_index].request
-        if max(abs(req.start.x - rec.start.x), abs(req.start.y - rec.start.y), abs(req.target.x - rec.target.x),
-               abs(req.target.y - rec.target.y)) > 1e-9:
+        if not _same_ends(req, rec):
             return self._diverged(f"legs before plan {self.plan_index + 1}: asked from ({req.start.x:.3f}, "
                                   f"{req.start.y:.3f}) to ({req.target.x:.3f}, {req.target.y:.3f}); the recording "
                                   f"planned from ({rec.start.x:.3f}, {rec.start.y:.3f})")
@@ -172,3 +168,10 @@ class ReplayScript:
     def _diverged(self, what: str):
         self.divergences.append(what)
         raise Diverged(f"replay diverged: {what}")
+
+
+def _same_ends(asked, recorded: PlanRequest) -> bool:
+    """Whether a request (a plan's or its legs') is from and to where the recorded plan request was."""
+    return all(abs(a - b) <= 1e-9 for a, b in ((asked.start.x, recorded.start.x), (asked.start.y, recorded.start.y),
+                                                (asked.target.x, recorded.target.x),
+                                                (asked.target.y, recorded.target.y)))
