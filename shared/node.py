@@ -22,6 +22,7 @@ from typing import Callable
 import zenoh
 
 from . import bus, keys
+from .heap import keep_freed_memory
 from .config import Config
 from .messages import MessageError, NodeStats, decode
 
@@ -80,7 +81,9 @@ class Node:
     # -- declaring ------------------------------------------------------------------------------
 
     def open(self, session: zenoh.Session | None = None) -> zenoh.Session:
-        """Open the session (or take one this process already has) and serve `stats`."""
+        """Open the session (or take one this process already has) and serve `stats`. A node
+        decides in Zenoh's threads: their freed memory is kept for the next decision (`shared.heap`)."""
+        keep_freed_memory()
         self.session = session if session is not None else bus.open_session(self.cfg.bus)
         self._owns_session = session is None
         if self.service in keys.OWNERS:

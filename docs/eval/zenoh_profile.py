@@ -145,6 +145,8 @@ def hops(prefix: str) -> None:
         line(f"{phase}: request to the simulator's handler", ans[:, 0] - req[:, 0])
         line(f"{phase}: the simulator's handler (motion, laser, sim/view put)", ans[:, 2] - ans[:, 1])
         line(f"{phase}: reply sent to reply taken", req[:, 1] - ans[:, 3])
+        if phase == "exploration":
+            line("exploration: the explorer, act reply to the next act request (HLC decides)", req[1:, 0] - req[:-1, 1])
     adv, ans = pick("arbiter", "request", "advisors/advise"), pick("advisors", "answer", "advise")
     if len(adv) and len(ans) == len(adv):
         line("task: advisors/advise round trip", adv[:, 1] - adv[:, 0])

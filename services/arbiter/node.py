@@ -229,6 +229,7 @@ class ArbiterNode(Node):
         if msg is not None and msg.final:
             self.final = msg
             self.got_final.set()
+            self.views.put(None)  # wakes `_follow_exploration`, which may be waiting for a view
             if self.presence is not None:
                 self.presence.retire("explorer")
 
@@ -278,7 +279,7 @@ class ArbiterNode(Node):
             payload = self.views.get(timeout=timeout_s)
         except queue.Empty:
             return None
-        return self.take(payload, View, "view")
+        return self.take(payload, View, "view") if payload is not None else None
 
     def _follow_exploration(self, followed: Followed, timeout_s: float) -> None:
         """Every view the explorer's actions produce, up to the final skeleton's step."""
