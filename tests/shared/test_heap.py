@@ -27,6 +27,9 @@ def test_a_node_process_on_glibc_fixes_both_heap_thresholds():
     assert out.stdout.split() == ["True", "True"]
 
 
-def test_a_process_without_a_c_library_by_that_name_goes_on_with_the_default_heap(monkeypatch):
-    monkeypatch.setattr(heap.ctypes.util, "find_library", lambda name: "libnot-a-c-library.so.0")
+def test_a_process_whose_symbols_cannot_be_loaded_goes_on_with_the_default_heap(monkeypatch):
+    def no_symbols(name):
+        raise OSError("no such library")
+
+    monkeypatch.setattr(heap.ctypes, "CDLL", no_symbols)
     assert heap.keep_freed_memory() is False
