@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 from .messages import (ActRequest, AdviseReply, AdviseRequest, DecisionRecord, History, HistoryRequest, LegsReply,
                        LegsRequest, ModelReply,
-                       NodeStats, PlanRecord, PlanReply, PlanRequest, ResetRequest, SimReply, SkeletonRequest,
+                       NodeStats, PlanRecord, PlanReply, PlanRequest, ResetRequest, Seen, SimReply, SkeletonRequest,
                        SkeletonUpdate, SpatialModelUpdate, View, WorldInfo)
 
 PREFIX = "semaforr"
@@ -64,6 +64,8 @@ TABLE: tuple[Key, ...] = (
     _k("sim_world", PUBLISHER, "simulator", WorldInfo, note="at every reset, so a recording knows the footprint"),
     _k("sim_history", QUERYABLE, "simulator", HistoryRequest, History,
        note="a page of the episode's views; a restarted service rebuilds its state from them"),
+    _k("sim_seen", QUERYABLE, "simulator", reply=Seen,
+       note="the services whose tokens it sees, so their subscriptions: the explorer asks before view 0"),
     _k("explorer_skeleton", PUBLISHER, "explorer", SkeletonUpdate, note="each new version; the last is final",
        followers=("planner", "arbiter")),
     _k("explorer_snapshot", QUERYABLE, "explorer", SkeletonRequest, SkeletonUpdate, note="newest"),
@@ -98,6 +100,9 @@ TABLE: tuple[Key, ...] = (
 
 BY_NAME: dict[str, Key] = {k.name: k for k in TABLE}
 BY_PATH: dict[str, Key] = {k.path: k for k in TABLE}
+
+# the first part of every liveliness key's path (`sim`, `explorer`, ...): who holds a token
+TOKEN_HOLDERS: tuple[str, ...] = tuple(k.path.split("/")[0] for k in TABLE if k.kind == LIVELINESS)
 
 # every service that owns a key, in the table's order
 OWNERS: tuple[str, ...] = tuple(dict.fromkeys(k.owner for k in TABLE))

@@ -198,6 +198,19 @@ class NodeStats:
 
 
 @dataclass(frozen=True)
+class Seen:
+    """The services whose liveliness tokens the simulator sees (`sim/seen`). A service declares
+    its subscriptions before its token, on the same link, so a follower the simulator sees is
+    sent every view published from then on: the explorer asks before view 0 instead of waiting
+    a while and hoping."""
+
+    KIND: ClassVar[str] = "seen"
+    VERSION: ClassVar[int] = 1
+    run_id: str
+    services: list[str]
+
+
+@dataclass(frozen=True)
 class WorldInfo:
     """What the simulator tells a controller about its world: the name and the footprint only
     (the passage grid is laid over the footprint, III-B); never the walls."""
@@ -719,7 +732,7 @@ class RunOutcome:
         return json.loads(self.result_json)
 
 
-MESSAGES: dict[str, type] = {c.KIND: c for c in (Action, View, ResetRequest, ActRequest, SimReply, NodeStats,
+MESSAGES: dict[str, type] = {c.KIND: c for c in (Action, View, ResetRequest, ActRequest, SimReply, NodeStats, Seen,
                                                   SkeletonUpdate, SkeletonRequest, WorldInfo, PlanRequest,
                                                   PlanReply, AdviseRequest, AdviseReply, DecisionRecord,
                                                   PlanRecord, HistoryRequest, History,

@@ -24,7 +24,7 @@ import zenoh
 from . import bus, keys
 from .heap import keep_freed_memory
 from .config import Config
-from .messages import MessageError, NodeStats, decode
+from .messages import MessageError, NodeStats, Seen, decode
 
 log = logging.getLogger("semaforr.node")
 
@@ -76,6 +76,7 @@ class Node:
         self._entities: list = []
         self._owns_session = True
         self._sim: bus.Presence | None = None
+        self._seen: bus.Presence | None = None
         self._rejoin_s = 30.0
 
     # -- declaring ------------------------------------------------------------------------------
@@ -114,6 +115,15 @@ class Node:
         """Answer `key`'s queries with `handler(request message)` (or `handler(payload)` when
         `request` is None), see `answer`."""
         return self.queryable(key, lambda q: self.answer(q, request, handler, refusal, refused))
+
+    def serves_seen(self) -> None:
+        """Serve `sim/seen` (a simulator, or a robot standing in for one): the services whose
+        tokens this node sees. A service declares what it follows before its token, and both
+        come over the same link, so a follower seen here is sent every view put from then on."""
+        others = [s for s in keys.TOKEN_HOLDERS if s != "sim"]
+        self._seen = bus.Presence(self.session, self.keys.run_id, others, warn=False)
+        self.serves(self.keys.sim_seen, None,
+                    lambda _: Seen(self.keys.run_id, [s for s in others if self._seen.is_alive(s)]), None)
 
     # -- serving ----------------------------------------------------------------------------------
 
@@ -210,8 +220,9 @@ class Node:
     def close(self) -> None:
         self.stopped.set()
         if self.session is not None:
-            if self._sim is not None:
-                self._sim.undeclare()
+            for presence in (self._sim, self._seen):
+                if presence is not None:
+                    presence.undeclare()
             bus.undeclare_all(*reversed(self._entities))
             self._entities = []
             if self._owns_session:

@@ -9,7 +9,6 @@ through the same `ExplorerLog` hooks as the in-process wiring (`show.py`).
 from __future__ import annotations
 
 import logging
-import time
 
 from services.planner.node import snapshot_of
 from services.simulator.client import SimClient, ViewFeed
@@ -57,8 +56,8 @@ class ExplorerNode(Node):
             key = k.alive(name)
             if not bus.wait_for_liveliness(s, key, self.wait_s):
                 raise RuntimeError(f"explorer: nothing alive on {key} after {self.wait_s:g} s")
-        if waited:
-            time.sleep(0.5)  # let the simulator learn of those services' subscriptions before the first view
+        if waited:  # and the simulator has their subscriptions before it puts the first view
+            self.sim.wait_seen(waited, self.wait_s)
         self.history = self.sim.history() if resuming else []
         self._pub = self.publisher(k.explorer_skeleton)
         self.serves(k.explorer_snapshot, SkeletonRequest, lambda req: snapshot_of(req, k.run_id, self.latest), None)

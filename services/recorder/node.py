@@ -111,6 +111,8 @@ class ReplayNode(Node):
                 for key, request, handler in served:
                     self.serves(key, request, handler, lambda why, key=key: _refusal(key, why), (Diverged,))
                 self.queryable(k.stats(service), self.on_stats)
+                if service == "sim":
+                    self.serves_seen()
                 self.hold_token(k.alive(service))
         return self
 

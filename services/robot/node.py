@@ -79,6 +79,7 @@ class RobotNode(Node):
         self.serves(k.sim_info, None, lambda _: world_info_of(self.world), None)
         self.serves(k.sim_history, HistoryRequest, self._on_history,
                     lambda why: History(self.keys.run_id, -1, ok=False, error=why), (RobotRefused,))
+        self.serves_seen()
         refuse = lambda why: SimReply(ok=False, error=why)  # noqa: E731
         for key, cls, handler in ((k.sim_reset, ResetRequest, self._on_reset), (k.sim_act, ActRequest, self._on_act)):
             inbox: queue.Queue = queue.Queue()  # answered on a thread of ours, in order

@@ -14,8 +14,8 @@ import logging
 import queue
 import time
 
-from shared.messages import (ActRequest, Action, History, HistoryRequest, MessageError, Pose, ResetRequest, SimReply,
-                             View, WorldInfo, decode, encode)
+from shared.messages import (ActRequest, Action, History, HistoryRequest, MessageError, Pose, ResetRequest, Seen,
+                             SimReply, View, WorldInfo, decode, encode)
 
 from .core import ActionRefused, Simulator
 
@@ -40,6 +40,19 @@ class SimClient:
     def wait_ready(self, timeout_s: float = 20.0) -> None:
         if not self.presence.wait("sim", timeout_s):
             raise bus.RequestTimeout(f"no simulator alive on {self.keys.sim_alive} after {timeout_s:g} s")
+
+    def wait_seen(self, services, timeout_s: float) -> None:
+        """Until the simulator sees every one of `services`' tokens (`sim/seen`), so it sends
+        them every view from the next one on: asked again every 5 ms."""
+        deadline = time.monotonic() + timeout_s
+        while True:
+            missing = set(services) - set(decode(self._request(self.keys.sim_seen, b""), Seen).services)
+            if not missing:
+                return
+            if time.monotonic() > deadline:
+                raise bus.RequestTimeout(f"the simulator does not see {', '.join(sorted(missing))} after "
+                                         f"{timeout_s:g} s")
+            time.sleep(0.005)
 
     def _request(self, key: str, payload: bytes) -> bytes:
         for attempt in (0, 1):

@@ -64,6 +64,7 @@ class SimulatorNode(Node):
         self.serves(k.sim_info, None, lambda _: world_info_of(self.core.world), refuse)
         self.serves(k.sim_history, HistoryRequest, self._on_history,
                     lambda why: History(self.keys.run_id, -1, ok=False, error=why), (ActionRefused,))
+        self.serves_seen()
         self.hold_token()
         log.info("simulator serving %s on %s (world %s, %d segments)", k.run_id,
                  self.cfg.bus.listen or self.cfg.bus.connect, self.core.world.name,

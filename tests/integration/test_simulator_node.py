@@ -8,7 +8,7 @@ from services.simulator.client import SimClient, SimRefused
 from services.simulator.core import Simulator
 from shared import bus
 from shared.config import Config
-from shared.messages import Action, NodeStats, SimReply, View, decode
+from shared.messages import Action, NodeStats, Seen, SimReply, View, decode
 from tests.helpers.simulation import cluttered_world, random_actions
 from worlds import load_world
 from worlds.native import save_native
@@ -102,3 +102,34 @@ def test_a_traced_simulator_writes_when_each_act_arrived_was_answered_and_replie
     acts = [r for r in json.loads(path.read_text()) if r[:2] == ["answer", "act"]]
     assert len(acts) == 12
     assert all(arrived <= locked <= answered <= replied for *_, arrived, locked, answered, replied in acts)
+
+
+def test_a_follower_whose_token_the_simulator_sees_is_sent_view_0(world_file, endpoint, start_service, session_to):
+    """The explorer asks `sim/seen` before its first reset instead of sleeping: a service declares
+    its subscriptions before its token, on the same link, so once the simulator sees the token
+    every view it puts reaches that service."""
+    start_service("simulator", "--world", world_file, "--run", "seen", "--listen", endpoint)
+    explorer, follower = session_to(endpoint), session_to(endpoint)
+    keys = bus.Keys("seen")
+    client = SimClient(explorer, "seen")
+    client.wait_ready()
+    with pytest.raises(bus.RequestTimeout, match="does not see arbiter"):
+        client.wait_seen(["arbiter"], 0.2)  # nobody holds the arbiter's token yet
+    got: list[View] = []
+    sub = follower.declare_subscriber(keys.sim_view, lambda s: got.append(decode(s.payload.to_bytes(), View)))
+    token = follower.liveliness().declare_token(keys.alive("arbiter"))
+    client.wait_seen(["arbiter"], 10.0)
+    view = client.reset(seed=1)
+    deadline = time.monotonic() + 5.0  # delivered: only its arrival may trail the reply
+    while not got and time.monotonic() < deadline:
+        time.sleep(0.005)
+    assert [v.step for v in got] == [view.step] == [0]
+    token.undeclare()
+    sub.undeclare()
+    deadline = time.monotonic() + 5.0
+    while time.monotonic() < deadline:
+        seen = decode(bus.request(explorer, keys.sim_seen, b"", 5.0), Seen).services
+        if "arbiter" not in seen:
+            break
+        time.sleep(0.01)
+    assert "arbiter" not in seen  # a token gone is no longer seen

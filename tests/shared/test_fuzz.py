@@ -9,13 +9,14 @@ import pytest
 from services.fuzz_bus import templates
 from shared.fuzz import MUTATIONS, garbage, mutants
 from shared.messages import (AdviseReply, CommentMsg, DecisionRecord, History, MessageError, NodeStats,
-                             PlanRecord, PlanReply, PlanRequest, Point, RulingMsg, RunOrder, RunOutcome, SimReply, View,
+                             PlanRecord, PlanReply, PlanRequest, Point, RulingMsg, RunOrder, RunOutcome, Seen, SimReply, View,
                              WorldInfo, Action, decode)
 
 EXTRA = {
     "sim_reply": SimReply(True, "", templates("r")[View]),
     "node_stats": NodeStats("planner", 1, 1, 0, 0, "", 3),
     "world_info": WorldInfo("w", 0.0, 0.0, 10.0, 5.0),
+    "seen": Seen("r", ["arbiter", "advisors"]),
     "plan_reply": PlanReply(True, "", 2, [Point(1.0, 2.0)], [0, 1], "a", "b", 3.0),
     "plan_record": PlanRecord(templates("r")[PlanRequest], PlanReply(True, "", 2, [Point(1.0, 2.0)])),
     "advise_reply": AdviseReply(True, 3, "", [RulingMsg("Victory", Action("forward", 1), [], "why")],
