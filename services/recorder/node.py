@@ -193,8 +193,8 @@ class ReplayNode(Node):
 
         for svc in self.wait_for:
             self.keep(self.session.liveliness().declare_subscriber(k.alive(svc), watch(svc)))
-        if self.wait_for:
-            time.sleep(0.5)  # let the publisher learn of those services' subscriptions
+        # no settling: each service declared what it follows before its token, on the link that
+        # brought the token here, so this session delivers to it from the first sample on
         t_rec = t_wall = None
         for item in self.script.items:
             if self.stopped.is_set():
