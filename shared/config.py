@@ -262,6 +262,12 @@ class ExplorerConfig:
 class PlannerConfig:
     score_distance_weight: float = doc("IV: with no region containing or seeing a point, the region with the "
                                        "highest s = -5 x distance + degree is the plan's endpoint", ge=0, default=5.0)
+    visible_within_m: float = doc("IV (the authors' code): a region's view sees a point only within this distance "
+                                  "(their Controller: 20 m); 0: as far as the view's beams reach (the paper)",
+                                  ge=0, default=0.0)
+    score_from_edge: bool = doc("IV (the authors' code): the score's distance is from the region's edge "
+                                "(distance - radius; their Controller uses -3 x that + degree) instead of its "
+                                "centre (the paper)", default=False)
     grid_resolution_m: float = doc("IV (baseline): cell size of the metric-map A* on the true occupancy grid",
                                    gt=0, default=0.2)
     edge_midpoint: str = doc("IV: the waypoint between an edge's two endpoints is 'the midpoint on the path between "

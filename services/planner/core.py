@@ -70,9 +70,10 @@ class SkeletonModel:
         inside = np.flatnonzero(d <= self.centres[:, 2])
         return int(inside[np.argmin(d[inside])]) if inside.size else None
 
-    def seeing(self, p: tuple[float, float]) -> list[int]:
+    def seeing(self, p: tuple[float, float], within_m: float = 0.0) -> list[int]:
         """Regions whose recorded view detects p: p lies inside the view's measured free space
-        (the beam toward p, and its two neighbours, all reach past it)."""
+        (the beam toward p, and its two neighbours, all reach past it), and within `within_m` of
+        the region's centre when that is > 0."""
         views = self.view_table
         if views is None or self.angle_increment <= 0:
             return []
@@ -82,6 +83,8 @@ class SkeletonModel:
         beam = np.rint((rel - self.angle_min) / self.angle_increment).astype(np.int64)
         n = views.shape[1]
         ok = self.has_view & (beam >= 0) & (beam < n)
+        if within_m > 0:
+            ok &= dist <= within_m
         rows = np.flatnonzero(ok)
         if rows.size == 0:
             return []
@@ -125,11 +128,13 @@ class SkeletonPlanner:
         k = m.containing(p)
         if k is not None:
             return k, "contains"
-        seen = m.seeing(p)
+        seen = m.seeing(p, self.cfg.visible_within_m)
         if seen:
             d = np.hypot(m.centres[seen, 0] - p[0], m.centres[seen, 1] - p[1])
             return int(seen[int(np.argmin(d))]), "visible"
         dist = np.hypot(m.centres[:, 0] - p[0], m.centres[:, 1] - p[1])
+        if self.cfg.score_from_edge:
+            dist = dist - m.centres[:, 2]
         score = -self.cfg.score_distance_weight * dist + m.degree()
         return int(np.argmax(score)), "score"  # argmax: ties go to the lowest index, the same every time
 

@@ -79,6 +79,8 @@ def test_a_target_seen_from_a_region_picks_that_region():
     p = planner(chain(views=views, angle=angle))
     k, rule = p.endpoint((20.0, 1.5))
     assert rule == "visible" and k == 3  # the nearest of the regions that see it
+    # with a cap (the authors' code: 20 m), a region farther away than it (x = 1.5: 18.5 m) no longer sees it
+    assert 0 in p.model.seeing((20.0, 1.5)) and 0 not in p.model.seeing((20.0, 1.5), within_m=9.0)
 
 
 def test_a_target_behind_a_wall_is_not_visible():
@@ -105,6 +107,21 @@ def test_without_containment_or_visibility_the_best_score_wins():
     # s = -5 x distance + degree: a far, well-connected region loses to a near one
     k, _ = p.endpoint((1.0, -1.0))
     assert k == 0
+
+
+def test_a_target_beyond_a_big_regions_edge_goes_to_it_when_the_score_measures_from_the_edge():
+    """The authors' code scores -3 x (distance - radius) + degree: a big region whose edge is
+    nearer the target than a small region's centre wins, where the paper's -5 x distance from
+    the centre takes the small one."""
+    from dataclasses import replace
+
+    regions = [RegionMsg(0.0, 0.0, 0.5, 1), RegionMsg(8.0, 0.0, 5.0, 1)]
+    msg = SkeletonUpdate("t", 1, 0, 0.0, regions, [EdgeMsg(0, 1, 2.5, 0.5, 0.0, 3.0, 0.0)], True)
+    target = (3.5, 3.8)  # 5.2 m from region 0's centre, 5.9 m from region 1's (0.9 m from its edge)
+    assert planner(msg).endpoint(target) == (0, "score")
+    authors = SkeletonPlanner(replace(Config().planner, score_distance_weight=3.0, score_from_edge=True))
+    authors.update(msg)
+    assert authors.endpoint(target) == (1, "score")
 
 
 def test_the_planner_keeps_the_newest_skeleton_version():
