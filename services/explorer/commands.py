@@ -205,8 +205,9 @@ def add_commands(c) -> None:
                      help="do not drive: rebuild the passage grid and skeleton from the views on sim/view (a replay "
                           "or someone else's run) and publish the skeleton versions as the live explorer did")
     exn.add_argument("--wait-for", default=os.environ.get("SEMAFORR_WAIT_FOR", ""),
-                     help="comma-separated services (e.g. advisors,arbiter) whose liveliness to wait for before "
-                          "the first action: they learn from every view (env SEMAFORR_WAIT_FOR)")
+                     help="comma-separated services (e.g. advisors,arbiter) whose liveliness to wait for, here "
+                          "and at the simulator (sim/seen), before the first action: they learn from every view "
+                          "(env SEMAFORR_WAIT_FOR)")
 
     be = c.bench("explore", cmd_bench_explore, "exploration figures over seeds (seed = start heading)")
     be.add_argument("world", nargs="*", help="worlds (built-in names or paths)")
