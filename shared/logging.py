@@ -49,8 +49,22 @@ from __future__ import annotations
 
 import threading
 
+import importlib
+
 import numpy as np
-import rerun as rr
+
+
+class _Rerun:
+    """rerun-sdk, imported at its first use (~0.3 s of a service's start): a process that
+    records nothing (a bench, an experiment's worker, a service without --rrd) never pays it."""
+
+    def __getattr__(self, name: str):
+        module = importlib.import_module("rerun")
+        globals()["rr"] = module
+        return getattr(module, name)
+
+
+rr = _Rerun()
 
 APP_ID = "semaforr"
 
@@ -285,15 +299,14 @@ class Recording:
                  batch_views: int = 1):
         """`batch_views` (`log.batch_views`): the robot, scans, events, series and votes of this
         many views go out in one batch of columns (1: each as it is logged)."""
-        self.rec = rr.RecordingStream(APP_ID, recording_id=run_id)
+        self.rec = rr.RecordingStream(APP_ID, recording_id=run_id) if connect_url or rrd_path else None
         if connect_url and rrd_path:  # a file, and a viewer watching live (`up --serve-web`)
             self.rec.set_sinks(rr.FileSink(rrd_path), rr.GrpcSink(connect_url))
         elif connect_url:
             self.rec.connect_grpc(connect_url)
         elif rrd_path:
             self.rec.save(rrd_path)
-        else:
-            self.rec = None  # logging disabled: every call below is a no-op
+        # else logging is disabled: every call below is a no-op
         self._trail = np.empty((1024, 2))  # the path so far, grown by doubling (re-logged whole every trail_every)
         self._trail_n = 0
         self.trail_every = max(1, trail_every)
