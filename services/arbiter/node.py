@@ -149,14 +149,18 @@ class RemoteModel:
     def __init__(self, session: zenoh.Session, keys: bus.Keys, timeout_s: float, presence: bus.Presence | None = None):
         self.session, self.keys, self.timeout_s, self.presence = session, keys, timeout_s, presence
         self.latest: SpatialModelUpdate | None = None
+        self.payload = b""  # `latest` encoded: the bytes for advisors/learned and arbiter/model alike
         self.sent_version = -1
         self.sent_generation = -1
 
     def _generation(self) -> int:
         return self.presence.generation("advisors") if self.presence is not None else 0
 
-    def hand(self, model: SpatialModel) -> None:
+    def hand(self, model: SpatialModel) -> bytes:
+        """Take a new version; its message encoded (once, for every key that carries it)."""
         self.latest = model.to_message(self.keys.run_id)
+        self.payload = encode(self.latest)
+        return self.payload
 
     def ensure(self) -> None:
         """Send the newest version unless the advisors of this generation hold it; an advisors
@@ -164,7 +168,7 @@ class RemoteModel:
         gen = self._generation()
         if self.latest is None or (self.latest.version <= self.sent_version and gen == self.sent_generation):
             return
-        reply = decode(bus.request(self.session, self.keys.advisors_learned, encode(self.latest), self.timeout_s),
+        reply = decode(bus.request(self.session, self.keys.advisors_learned, self.payload, self.timeout_s),
                        ModelReply)
         if not reply.ok:
             raise RuntimeError(f"the advisors did not take spatial model version {self.latest.version}: "
@@ -343,14 +347,16 @@ class ArbiterNode(Node):
         nav = Navigator(cfg, self._advise, RemotePlanner(self.session, k, cfg.bus.request_timeout_s, self.patience),
                         seed=self.seed, skeleton=skeleton, path=followed.path, sensed=followed.sensed,
                         run_id=k.run_id, bounds=bounds, legs=self._legs,
-                        on_model=learned_to(self.remote_model.hand, self._publish_model, self.rec.spatial_model))
+                        on_model=learned_to(self._take_model, self.rec.spatial_model))
         result = self._travel(sim, nav, followed.last, where, history, explore, t_wall)
         self.session.put(k.arbiter_result, json.dumps(result).encode())
         bus.flush(self.session, k.sim_stats)  # the result is out before the session closes
         return result
 
-    def _publish_model(self, model: SpatialModel) -> None:
-        self._model.put(encode(model.to_message(self.keys.run_id)))
+    def _take_model(self, model: SpatialModel) -> None:
+        """A new version of the model learned in travel: for the advisors (before the next advice)
+        and on `arbiter/model`, one message encoded once."""
+        self._model.put(self.remote_model.hand(model))
 
     def _travel(self, sim: SimClient, nav: Navigator, last: View, where, history, explore, t_wall: float) -> dict:
         """Travel to the targets from `last`, journaling where the task is and publishing every decision."""
