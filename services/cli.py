@@ -94,6 +94,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from shared import cpus
+
+    try:  # first, before numpy or Zenoh start a thread: each thread they start inherits it
+        cpus.apply()
+    except cpus.PlacementError as exc:
+        print(f"semaforr: error: {exc}", file=sys.stderr)
+        return 2
     from shared.config import ConfigError, noise_overrides
     from worlds import WorldError
 

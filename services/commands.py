@@ -43,7 +43,7 @@ def cmd_up(args) -> int:
     record = args.record or (str(out / "run.mcap") if args.ros2_bag else "")
     plan = launch.Plan(args.world, targets, args.run or f"up-{uuid.uuid4().hex[:8]}",
                        config_args=console.config_args(args) + minutes, seed=args.seed, rrd=True, record=record,
-                       out=out)
+                       out=out, placement=args.placement)
     if args.listen:
         plan.endpoint = args.listen
     web = console.WebViewer() if args.serve_web else None
@@ -177,6 +177,7 @@ def add_commands(c) -> None:
     up.add_argument("--rrd", default="semaforr-up.rrd")
     up.add_argument("--run", default="", help="run id (default: a fresh one)")
     up.add_argument("--listen", default="", help="endpoint for the simulator (default: a free loopback port)")
+    console.add_placement(up)
     up.add_argument("--targets", default="", help="a target list of the world or a target file (default: its first)")
     up.add_argument("--json", default="semaforr-up.json", help="write the run's JSON here (`-`: on stdout, as before)")
     up.add_argument("--timeout", type=float, default=1800.0, help="seconds to wait for the task to finish")

@@ -78,6 +78,14 @@ def client_bus(cfg: Config, args) -> None:
     validate(cfg)
 
 
+def add_placement(parser) -> None:
+    """`--placement`, for a command that starts the services as processes (`shared.cpus`)."""
+    parser.add_argument("--placement", choices=["auto", "off"], default=os.environ.get("SEMAFORR_PLACEMENT", "auto"),
+                        help="where the services run (Linux): auto keeps the lock-step chain (simulator, explorer, "
+                             "arbiter) on one CPU and the advisors on another; off leaves it to the scheduler "
+                             "(env SEMAFORR_PLACEMENT)")
+
+
 def add_service(sub, common, name: str, func, help_text: str, until_result: bool = False):
     """A service's subcommand with the flags every service takes (each also from the environment,
     which the compose file uses)."""

@@ -6,7 +6,9 @@ line it gets from a `Plan` (what the services of one run share: world, targets, 
 endpoint, config, seed, where files go) and the liveliness token it holds. A `System` starts
 the simulator, then the others together (each waits for what it needs: the explorer for the
 tokens of the services that follow `sim/view`, before its first action); `run_system` is a
-whole run.
+whole run. With `Plan.placement` `auto` (the default; `off`, or `SEMAFORR_PLACEMENT=off`, leaves
+it to the scheduler) each service of the lock-step chain is kept on one CPU and the advisors on
+another (`shared.cpus`).
 
 `semaforr up`, `semaforr run --transport zenoh`, `semaforr bench decide --zenoh`, `bench all`,
 `bench faults` and `bench fuzz` (`services.faults.Drill`), and the integration tests all start
@@ -26,7 +28,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
-from shared import bus
+from shared import bus, cpus
 from shared.config import Config
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -106,6 +108,8 @@ class Plan:
     explorer_json: str = ""
     rerun_connect: str = ""  # with rrd: every service also streams its recording here (a live viewer)
     robot: list[str] | None = None  # a ROS 2 robot in the simulator's place: `semaforr robot` with these flags
+    # auto: the lock-step chain on one CPU and the advisors on another (shared.cpus); off: the scheduler's
+    placement: str = field(default_factory=lambda: os.environ.get("SEMAFORR_PLACEMENT", "auto"))
 
 
     @property
@@ -180,6 +184,7 @@ class System:
         if plan.robot is not None and "simulator" in self.commands:
             self.commands["simulator"] = SERVICES["robot"].argv(plan)
         self.up_timeout_s = up_timeout_s
+        self.cpus = cpus.placement(self.names, cpus.available(), plan.placement)  # SEMAFORR_CPUS of each
         self.procs: dict[str, subprocess.Popen] = {}
         self.outputs: dict[str, list[str]] = {}  # what each stopped process printed, oldest first
         self.session = None
@@ -211,7 +216,11 @@ class System:
             self.wait_up(name)
 
     def _spawn(self, name: str) -> None:
-        self.procs[name] = spawn(self.commands[name])
+        env = dict(os.environ)
+        env.pop(cpus.ENV, None)  # this process's own placement is not its services'
+        if name in self.cpus:
+            env[cpus.ENV] = self.cpus[name]
+        self.procs[name] = spawn(self.commands[name], env)
         if self.session is None:  # the simulator listens on the endpoint: connect once it is started
             self.session = connect(self.plan.endpoint)
             self.presence = bus.Presence(self.session, self.plan.run_id, [SERVICES[n].token for n in ORDER], warn=False)

@@ -95,7 +95,7 @@ def _run(args, cfg, world, targets, live: str) -> dict:
         plan = launch.Plan(args.world, args.targets, args.run or f"run-{uuid.uuid4().hex[:8]}",
                            config_args=console.config_args(args) + _minutes(args.explore_minutes),
                            seed=args.seed, ablation=args.ablation, rrd=bool(args.rrd or live), record=args.record,
-                           explorer_json=args.explorer_json, rerun_connect=live)
+                           explorer_json=args.explorer_json, rerun_connect=live, placement=args.placement)
         if args.listen:
             plan.endpoint = args.listen
         result = launch.run_system(plan)
@@ -139,7 +139,7 @@ def cmd_bench_decide(args) -> int:
     if args.zenoh:
         remote = launch.run_system(launch.Plan(args.world, spec, f"bench-{uuid.uuid4().hex[:8]}",
                                                config_args=console.config_args(args) + _minutes(args.minutes),
-                                               seed=args.seed))
+                                               seed=args.seed, placement=args.placement))
         out["zenoh"] = {k: remote[k] for k in keep}
         out["same_trajectory"] = remote["trajectory_sha256"] == local["trajectory_sha256"]
         out["zenoh_overhead_ms_per_decision"] = {
@@ -187,6 +187,7 @@ def add_commands(c) -> None:
                     help="serve Rerun's web viewer on loopback and stream the run to it live")
     rn.add_argument("--run", default="", help="run id (default: a fresh one)")
     rn.add_argument("--listen", default="", help="endpoint for the simulator (default: a free loopback port)")
+    console.add_placement(rn)
     rn.add_argument("--record", default="", help="record every sample on the bus to this MCAP file (zenoh transport)")
     rn.add_argument("--explorer-json", default="", help="the explorer's summary (passage grid digest, skeleton) here "
                                                        "(zenoh transport)")
@@ -198,3 +199,4 @@ def add_commands(c) -> None:
     bd.add_argument("--minutes", type=float, default=None, help="simulated minutes of exploration (default 20)")
     bd.add_argument("--seed", type=int, default=0)
     bd.add_argument("--zenoh", action="store_true", help="also run the five services over Zenoh and compare")
+    console.add_placement(bd)

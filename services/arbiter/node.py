@@ -339,6 +339,8 @@ class ArbiterNode(Node):
             # restarted mid-exploration with --resume: the episode's views so far come first
             followed.rebuild(sim.history() if self.resume else [])
             self._follow_exploration(followed, explore_timeout_s)
+            log.info("exploration followed to step %d: %.3f s after the run began", followed.last.step,
+                     time.perf_counter() - t_wall)
             explore = followed.explored()
             self._stop_following()  # from here on the views come back from sim/act
         skeleton = self.final if not self.ablation else None

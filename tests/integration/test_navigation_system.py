@@ -153,3 +153,29 @@ def test_the_decision_bench_over_zenoh_runs_both_wirings_to_the_same_trajectory_
     assert out["local"]["decision_ms"]["n"] == out["zenoh"]["decision_ms"]["n"] > 0
     assert out["zenoh_wall_ratio"] == pytest.approx(out["zenoh"]["wall_time_s"] / out["local"]["wall_time_s"], abs=1e-3)
     assert "gone (liveliness lost)" not in done.stderr  # the explorer and the arbiter leave when done: no fault
+
+
+def test_the_services_of_a_run_are_kept_where_the_placement_puts_them():
+    """Every thread of each service (Zenoh's and numpy's, started after the process placed
+    itself) runs where `shared.cpus.placement` says: the chain on one CPU, the advisors on
+    another, the planner anywhere; with placement off, anywhere at all."""
+    import os
+
+    from services.launch import Plan, System
+    from shared import cpus
+
+    have = cpus.available()
+    for mode in ("auto", "off"):
+        system = System(Plan("small-office", placement=mode), names=("simulator", "planner", "advisors"))
+        try:
+            system.start()
+            placed = cpus.placement(system.names, have, mode)
+            for name, proc in system.procs.items():
+                tids = os.listdir(f"/proc/{proc.pid}/task")
+                masks = {tuple(sorted(os.sched_getaffinity(int(t)))) for t in tids}
+                want = tuple(cpus.parse(placed[name])) if name in placed else tuple(have)
+                assert masks == {want}, (mode, name, masks)
+        finally:
+            system.close()
+        if mode == "auto" and len(have) >= 2:
+            assert placed == {"simulator": str(have[0]), "advisors": str(have[1])}
