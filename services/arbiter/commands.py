@@ -124,7 +124,10 @@ def _minutes(minutes: float | None) -> list[str]:
 
 
 def cmd_bench_decide(args) -> int:
-    """Decisions (advisors + arbiter) and a whole run, in one process and (with --zenoh) over Zenoh."""
+    """Decisions (advisors + arbiter) and a whole run, in one process and (with --zenoh) over Zenoh.
+    With --repeats N the two wirings run N times, alternating, and the pair whose wall-time ratio
+    is the median is the one reported (a machine whose speed drifts moves both halves of a pair
+    alike, not one): every pair's figures are listed under `pairs`."""
     from services import launch
     from worlds import load_world, task_targets
 
@@ -133,19 +136,32 @@ def cmd_bench_decide(args) -> int:
     cfg = console.config_of(args, ("--minutes", "explorer.minutes", args.minutes))
     world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
     spec = args.targets or next(iter(world.targets), "")
-    local = run_task(world, cfg, task_targets(world, spec, cfg.navigation), seed=args.seed)
     keep = ("targets_total", "targets_reached", "wall_time_s", "decision_ms", "planning_time_s", "trajectory_sha256")
-    out = {"world": world.name, "targets": spec, "local": {k: local[k] for k in keep}}
-    if args.zenoh:
-        remote = launch.run_system(launch.Plan(args.world, spec, f"bench-{uuid.uuid4().hex[:8]}",
-                                               config_args=console.config_args(args) + _minutes(args.minutes),
-                                               seed=args.seed, placement=args.placement))
-        out["zenoh"] = {k: remote[k] for k in keep}
-        out["same_trajectory"] = remote["trajectory_sha256"] == local["trajectory_sha256"]
-        out["zenoh_overhead_ms_per_decision"] = {
-            "median": round(remote["decision_ms"]["median"] - local["decision_ms"]["median"], 3),
-            "p95": round(remote["decision_ms"]["p95"] - local["decision_ms"]["p95"], 3)}
-        out["zenoh_wall_ratio"] = round(remote["wall_time_s"] / max(local["wall_time_s"], 1e-9), 3)
+    pairs = []
+    for _ in range(max(1, args.repeats)):
+        local = run_task(world, cfg, task_targets(world, spec, cfg.navigation), seed=args.seed)
+        pair = {"local": {k: local[k] for k in keep}}
+        if args.zenoh:
+            remote = launch.run_system(launch.Plan(args.world, spec, f"bench-{uuid.uuid4().hex[:8]}",
+                                                   config_args=console.config_args(args) + _minutes(args.minutes),
+                                                   seed=args.seed, placement=args.placement))
+            pair["zenoh"] = {k: remote[k] for k in keep}
+            pair["same_trajectory"] = remote["trajectory_sha256"] == local["trajectory_sha256"]
+            pair["zenoh_overhead_ms_per_decision"] = {
+                "median": round(remote["decision_ms"]["median"] - local["decision_ms"]["median"], 3),
+                "p95": round(remote["decision_ms"]["p95"] - local["decision_ms"]["p95"], 3)}
+            pair["zenoh_wall_ratio"] = round(remote["wall_time_s"] / max(local["wall_time_s"], 1e-9), 3)
+        pairs.append(pair)
+    order = sorted(range(len(pairs)), key=lambda i: pairs[i].get("zenoh_wall_ratio", pairs[i]["local"]["wall_time_s"]))
+    out = {"world": world.name, "targets": spec, **pairs[order[(len(order) - 1) // 2]]}
+    if len(pairs) > 1:
+        out["same_trajectory_every_pair"] = all(p.get("same_trajectory", True) for p in pairs) and len(
+            {p["local"]["trajectory_sha256"] for p in pairs}) == 1
+        out["pairs"] = [{"local_wall_s": p["local"]["wall_time_s"],
+                         "local_decision_median_ms": p["local"]["decision_ms"]["median"],
+                         **({"zenoh_wall_s": p["zenoh"]["wall_time_s"], "zenoh_wall_ratio": p["zenoh_wall_ratio"],
+                             "zenoh_overhead_median_ms": p["zenoh_overhead_ms_per_decision"]["median"]}
+                            if "zenoh" in p else {})} for p in pairs]
     print(json.dumps(out, indent=2))
     return 0
 
@@ -199,4 +215,7 @@ def add_commands(c) -> None:
     bd.add_argument("--minutes", type=float, default=None, help="simulated minutes of exploration (default 20)")
     bd.add_argument("--seed", type=int, default=0)
     bd.add_argument("--zenoh", action="store_true", help="also run the five services over Zenoh and compare")
+    bd.add_argument("--repeats", type=int, default=1,
+                    help="run the wirings this many times, alternating; report the pair of median wall-time ratio "
+                         "and list every pair (a machine whose speed drifts)")
     console.add_placement(bd)

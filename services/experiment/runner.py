@@ -118,6 +118,8 @@ def run_experiment(world: str, tasks: list[str], out_dir: Path, repeats: int = 5
                 spec = todo.pop(0)
                 tmp = runs_dir / f"{spec.name}.json.part"
                 more = [*(extra or []), "--transport", transport]
+                if transport == "zenoh" and jobs > 1:  # runs side by side: one chain per CPU is not theirs
+                    more += ["--placement", "off"]
                 if rrd:
                     more += ["--rrd", str(runs_dir / f"{spec.name}.rrd")]
                 with open(runs_dir / f"{spec.name}.log", "w") as log:
