@@ -26,7 +26,7 @@ log = logging.getLogger("semaforr.cpus")
 
 ENV = "SEMAFORR_CPUS"  # the CPUs of this one process (set by the launcher, or by hand)
 MODES = ("auto", "off")
-CHAIN = ("simulator", "robot", "explorer", "arbiter")  # the lock-step links: one CPU between them
+CHAIN = ("simulator", "explorer", "arbiter")  # the lock-step links (a ROS 2 robot runs in the simulator's slot)
 BESIDE = ("advisors",)  # works beside the chain (every view into the sensed map): another CPU
 
 
