@@ -80,7 +80,9 @@ def client_bus(cfg: Config, args) -> None:
 
 def add_placement(parser) -> None:
     """`--placement`, for a command that starts the services as processes (`shared.cpus`)."""
-    parser.add_argument("--placement", choices=["auto", "off"], default=os.environ.get("SEMAFORR_PLACEMENT", "auto"),
+    from shared import cpus
+
+    parser.add_argument("--placement", choices=list(cpus.MODES), default=cpus.default_mode(),
                         help="where the services run (Linux): auto keeps the lock-step chain (simulator, explorer, "
                              "arbiter) on one CPU and the advisors on another; off leaves it to the scheduler "
                              "(env SEMAFORR_PLACEMENT)")

@@ -109,7 +109,7 @@ class Plan:
     rerun_connect: str = ""  # with rrd: every service also streams its recording here (a live viewer)
     robot: list[str] | None = None  # a ROS 2 robot in the simulator's place: `semaforr robot` with these flags
     # auto: the lock-step chain on one CPU and the advisors on another (shared.cpus); off: the scheduler's
-    placement: str = field(default_factory=lambda: os.environ.get("SEMAFORR_PLACEMENT", "auto"))
+    placement: str = field(default_factory=cpus.default_mode)
 
 
     @property

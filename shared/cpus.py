@@ -25,6 +25,7 @@ from typing import Iterable, Mapping
 log = logging.getLogger("semaforr.cpus")
 
 ENV = "SEMAFORR_CPUS"  # the CPUs of this one process (set by the launcher, or by hand)
+MODE_ENV = "SEMAFORR_PLACEMENT"  # the launcher's rule, when no --placement says
 MODES = ("auto", "off")
 CHAIN = ("simulator", "explorer", "arbiter")  # the lock-step links (a ROS 2 robot runs in the simulator's slot)
 BESIDE = ("advisors",)  # works beside the chain (every view into the sensed map): another CPU
@@ -49,6 +50,11 @@ def parse(text: str) -> list[int]:
     if not cpus:
         raise PlacementError(f"{ENV}={text!r}: no CPU named")
     return cpus
+
+
+def default_mode() -> str:
+    """The launcher's placement when none is given: `SEMAFORR_PLACEMENT`, else `auto`."""
+    return os.environ.get(MODE_ENV, "auto")
 
 
 def available() -> list[int]:

@@ -47,9 +47,8 @@ Several processes may log to one recording by sharing its recording id (the run 
 
 from __future__ import annotations
 
-import threading
-
 import importlib
+import threading
 
 import numpy as np
 
