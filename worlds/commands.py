@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 
 
 def _world(args):
@@ -61,6 +62,27 @@ def cmd_world_reach(args) -> int:
     return 0
 
 
+def cmd_world_targets(args) -> int:
+    from shared.config import load_config
+
+    from . import load_world
+    from .reach import body_space
+    from .targets import TargetsError, draw_targets, write_target_files
+
+    cfg = load_config(args.config, args.set, args.profile)
+    world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
+    space = body_space(world, cfg.robot.radius_m, args.resolution)
+    try:
+        lists = draw_targets(space, (world.start.x, world.start.y), args.lists, args.count, args.seed,
+                             args.min_gap, args.start_gap)
+    except TargetsError as exc:
+        print(f"semaforr world targets: {args.world}: {exc}", file=sys.stderr)
+        return 2
+    for path in write_target_files(world, lists, args.out, args.seed, cfg.robot.body_width_m):
+        print(f"wrote {path}")
+    return 0
+
+
 def add_commands(c) -> None:
     world = c.command("world", None, "list, draw and describe worlds")
     wsub = world.add_subparsers(dest="world_command", required=True)
@@ -75,3 +97,14 @@ def add_commands(c) -> None:
     wr.add_argument("world")
     wr.add_argument("--within", type=float, default=None, help="reach rule, metres (default navigation.reached_within_m)")
     wr.add_argument("--resolution", type=float, default=0.02)
+    wt = c.command("targets", cmd_world_targets,
+                   "draw seeded target lists for a world that has none (uniform over where the body can go)",
+                   under=wsub)
+    wt.add_argument("world")
+    wt.add_argument("--out", required=True, help="folder for targets-1.conf, targets-2.conf, ...")
+    wt.add_argument("--lists", type=int, default=5)
+    wt.add_argument("--count", type=int, default=40, help="targets in each list")
+    wt.add_argument("--seed", type=int, default=0)
+    wt.add_argument("--min-gap", type=float, default=1.0, help="metres between two targets of a list")
+    wt.add_argument("--start-gap", type=float, default=2.0, help="metres from the start to any target")
+    wt.add_argument("--resolution", type=float, default=0.02, help="grid of the body's free space, metres")

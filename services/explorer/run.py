@@ -6,6 +6,7 @@ decisions, whether `sim` is a `LocalSim` or a `SimClient` talking to a simulator
 
 from __future__ import annotations
 
+import collections
 import time
 from typing import Callable
 
@@ -73,8 +74,13 @@ def result_json(world: World, explorer: HLCExplorer, last: View, wall_time_s: fl
     out["obstructed_cells"] = [[round(v, 2) for v in g.centre((i, j))] for i, j in g.obstructed_cells()]
     out["regions"] = [[round(r.x, 3), round(r.y, 3), round(r.radius, 3)] for r in sk.regions]
     out["edges"] = [[e.a, e.b, round(e.distance, 3)] for e in sk.edges.values()]
+    when = {pt.step: pt.sim_time_s for pt in explorer.points}
+    cells = collections.Counter(int(k) for _, _, k in g.passage_cells())
     out["passage_log"] = [{"passage": p.number, "length_m": round(p.length_m, 2), "decisions": len(p.steps),
-                           "ended_by": p.ended_by} for p in explorer.passages.values()]
+                           "ended_by": p.ended_by, "cells": cells.get(p.number, 0),
+                           "began_s": round(when.get(p.steps[0], 0.0), 1) if p.steps else None,
+                           "ended_s": round(when.get(p.steps[-1], 0.0), 1) if p.steps else None}
+                          for p in explorer.passages.values()]
     return out
 
 
