@@ -26,7 +26,8 @@ def sensed_map(config: Config, bounds) -> SensedMap | None:
     """The robot's own occupancy grid, or None where the config keeps none (the paper's profile)."""
     a = config.advisors
     return (SensedMap(bounds, a.sensed_cell_m, clearance_m=a.sensed_clearance_m, unknown_cost=a.sensed_unknown_cost,
-                      occupied_ratio=a.sensed_occupied_ratio) if a.sensed_map else None)
+                      occupied_ratio=a.sensed_occupied_ratio, keep_marks_after=a.sensed_keep_marks_after)
+            if a.sensed_map else None)
 
 
 def body_of(config: Config) -> Body:

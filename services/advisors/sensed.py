@@ -130,7 +130,7 @@ class SensedMap:
     def __init__(self, bounds: tuple[float, float, float, float], cell_m: float = 0.1, free_range_m: float = 10.0,
                  clearance_m: float = 0.3, wall_margin_m: float = 0.7, wall_cost: float = 3.0,
                  unknown_cost: float = 2.0, window_margin_m: float = 6.0, beam_stride: int = 2,
-                 occupied_ratio: float = 0.3):
+                 occupied_ratio: float = 0.3, keep_marks_after: int = 2, same_spot_m: float = 0.5):
         x0, y0, x1, y1 = (float(v) for v in bounds)
         self.origin = (x0, y0)
         self.cell = float(cell_m)
@@ -142,6 +142,11 @@ class SensedMap:
         self.occupied_ratio = float(occupied_ratio)
         self.blocked = np.zeros(self.shape, dtype=bool)  # where the body found a route too tight
         self.blocks = 0  # how many spots were marked (a changed count means ways may have changed)
+        # every spot marked too tight: [x, y, radius, times marked]; a mark within same_spot_m of
+        # an earlier one is that spot again. A spot marked keep_marks_after times (0: never) is
+        # kept when the marks are forgotten: the body has failed it again after forgetting it once
+        self.spots: list[list[float]] = []
+        self.keep_marks_after, self.same_spot_m = int(keep_marks_after), float(same_spot_m)
         self.free_range = float(free_range_m)
         self.clearance, self.wall_margin, self.wall_cost = float(clearance_m), float(wall_margin_m), float(wall_cost)
         self.unknown_cost, self.margin = float(unknown_cost), float(window_margin_m)
@@ -257,6 +262,15 @@ class SensedMap:
     def block(self, x: float, y: float, radius_m: float) -> None:
         """Learn that the body cannot pass around (x, y): routes avoid it from now on."""
         self.blocks += 1
+        for spot in self.spots:
+            if math.hypot(spot[0] - x, spot[1] - y) <= self.same_spot_m:
+                spot[3] += 1
+                break
+        else:
+            self.spots.append([float(x), float(y), float(radius_m), 1])
+        self._mark(x, y, radius_m)
+
+    def _mark(self, x: float, y: float, radius_m: float) -> None:
         rr, cc = self.cell_of(x, y)
         k = int(math.ceil(radius_m / self.cell))
         for dr in range(-k, k + 1):
@@ -265,8 +279,18 @@ class SensedMap:
                     self.blocked[rr + dr, cc + dc] = True
 
     def forget_blocks(self) -> None:
-        """Forget every spot marked too tight (one may have been a doorway met at a bad angle)."""
+        """Forget the spots marked too tight (one may have been a doorway met at a bad angle),
+        except those marked `keep_marks_after` times: a doorway the body failed again after its
+        mark was forgotten once (Willow's doorways 4-6 cm narrower than the 0.8 m body, which
+        the map's 0.1 m cells cannot tell from GCWorld's 3 cm wider than it) stays closed."""
         self.blocked[:] = False
+        for x, y, radius, times in self.spots:
+            if 0 < self.keep_marks_after <= times:
+                self._mark(x, y, radius)
+
+    def kept_spots(self) -> list[tuple[float, float]]:
+        """Where the spots that forgetting keeps lie."""
+        return [(x, y) for x, y, _, times in self.spots if 0 < self.keep_marks_after <= times]
 
     def clear_along(self, points: list[tuple[float, float]]) -> bool:
         """Whether every point still keeps the route's clearance from what is known now."""
