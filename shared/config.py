@@ -403,10 +403,11 @@ class AdvisorsConfig:
     sensed_unknown_cost: float = doc("the sensed map's routes (FindAWay's ways, a plan's sensed ends): a step "
                                      "through a cell the laser has not seen costs this many times a seen one",
                                      ge=1, default=2.0)
-    sensed_keep_marks_after: int = doc("ours: a spot of the sensed map marked too tight for the body (FindAWay, "
-                                       "Unwedge) this many times is kept when the marks are forgotten (0: every "
-                                       "mark is forgotten, as before): a doorway the body failed again after "
-                                       "forgetting it once", ge=0, default=2)
+    sensed_keep_marks_after: int = doc("ours: a spot of the sensed map the body failed this many times (marked too "
+                                       "tight by FindAWay or Unwedge, each time after its last mark was forgotten) "
+                                       "is kept when the marks are forgotten again (0: every mark is forgotten, as "
+                                       "before; 2 closes some GCWorld doors the body passes at its third try)",
+                                       ge=0, default=3)
     enclosure_margin_m: float = doc("ours: every 50 actions a target is given up as walled off when the walls the "
                                     "robot has seen, each grown by the body's radius less this margin, leave no way "
                                     "to it (unseen cells count as open). The 0.8 m body: grown by 0.35 m, walls "

@@ -130,7 +130,7 @@ class SensedMap:
     def __init__(self, bounds: tuple[float, float, float, float], cell_m: float = 0.1, free_range_m: float = 10.0,
                  clearance_m: float = 0.3, wall_margin_m: float = 0.7, wall_cost: float = 3.0,
                  unknown_cost: float = 2.0, window_margin_m: float = 6.0, beam_stride: int = 2,
-                 occupied_ratio: float = 0.3, keep_marks_after: int = 2, same_spot_m: float = 0.5):
+                 occupied_ratio: float = 0.3, keep_marks_after: int = 3, same_spot_m: float = 0.5):
         x0, y0, x1, y1 = (float(v) for v in bounds)
         self.origin = (x0, y0)
         self.cell = float(cell_m)
@@ -142,10 +142,11 @@ class SensedMap:
         self.occupied_ratio = float(occupied_ratio)
         self.blocked = np.zeros(self.shape, dtype=bool)  # where the body found a route too tight
         self.blocks = 0  # how many spots were marked (a changed count means ways may have changed)
-        # every spot marked too tight: [x, y, radius, times marked]; a mark within same_spot_m of
-        # an earlier one is that spot again. A spot marked keep_marks_after times (0: never) is
-        # kept when the marks are forgotten: the body has failed it again after forgetting it once
-        self.spots: list[list[float]] = []
+        # every spot marked too tight: [x, y, radius, times failed, marked now]; a mark within
+        # same_spot_m of an earlier one is that spot again, and counts as a new failure only when
+        # the spot's mark had been forgotten since (a wedging marks its spot more than once). A
+        # spot failed keep_marks_after times (0: never) is kept when the marks are forgotten
+        self.spots: list[list] = []
         self.keep_marks_after, self.same_spot_m = int(keep_marks_after), float(same_spot_m)
         self.free_range = float(free_range_m)
         self.clearance, self.wall_margin, self.wall_cost = float(clearance_m), float(wall_margin_m), float(wall_cost)
@@ -264,10 +265,11 @@ class SensedMap:
         self.blocks += 1
         for spot in self.spots:
             if math.hypot(spot[0] - x, spot[1] - y) <= self.same_spot_m:
-                spot[3] += 1
+                if not spot[4]:
+                    spot[3], spot[4] = spot[3] + 1, True
                 break
         else:
-            self.spots.append([float(x), float(y), float(radius_m), 1])
+            self.spots.append([float(x), float(y), float(radius_m), 1, True])
         self._mark(x, y, radius_m)
 
     def _mark(self, x: float, y: float, radius_m: float) -> None:
@@ -280,17 +282,20 @@ class SensedMap:
 
     def forget_blocks(self) -> None:
         """Forget the spots marked too tight (one may have been a doorway met at a bad angle),
-        except those marked `keep_marks_after` times: a doorway the body failed again after its
-        mark was forgotten once (Willow's doorways 4-6 cm narrower than the 0.8 m body, which
-        the map's 0.1 m cells cannot tell from GCWorld's 3 cm wider than it) stays closed."""
+        except those failed `keep_marks_after` times, each after the last mark was forgotten: a
+        doorway the body keeps failing stays closed (Willow's doorways 4-6 cm narrower than the
+        0.8 m body, which the map's 0.1 m cells cannot tell from GCWorld's door 3.6 cm wider than
+        it; that door, met at a bad angle, can take two failures before the body passes)."""
         self.blocked[:] = False
-        for x, y, radius, times in self.spots:
-            if 0 < self.keep_marks_after <= times:
+        for spot in self.spots:
+            x, y, radius, times, _ = spot
+            spot[4] = 0 < self.keep_marks_after <= times
+            if spot[4]:
                 self._mark(x, y, radius)
 
     def kept_spots(self) -> list[tuple[float, float]]:
         """Where the spots that forgetting keeps lie."""
-        return [(x, y) for x, y, _, times in self.spots if 0 < self.keep_marks_after <= times]
+        return [(x, y) for x, y, _, times, _ in self.spots if 0 < self.keep_marks_after <= times]
 
     def clear_along(self, points: list[tuple[float, float]]) -> bool:
         """Whether every point still keeps the route's clearance from what is known now."""

@@ -179,31 +179,42 @@ def test_a_robot_no_nearer_its_target_long_after_marking_a_doorway_forgets_the_m
     assert "forgot" not in reasons[-1]  # once: the best way to go starts afresh
 
 
-def test_a_doorway_the_body_fails_again_after_its_mark_was_forgotten_stays_marked():
+def test_a_doorway_the_body_keeps_failing_after_its_mark_was_forgotten_stays_marked():
     """Willow, list 2, seed 0: three doorways 0.74-0.76 m wide (the body: 0.8 m) lead from the
     robot's room toward its target; the laser sees through them, the 0.1 m cells cannot tell them
     from a door the body passes, and the body wedged in each, again and again, for 750 actions,
-    its marks forgotten every 150 decisions. A spot marked a second time after its mark was
-    forgotten is kept: the body has failed it from two approaches."""
+    its marks forgotten every 150 decisions. A spot failed a third time, each after its mark was
+    forgotten, is kept: the body has failed it from three approaches."""
     m, sim = SensedMap(TWO_ROOMS.bounds), Simulator(TWO_ROOMS, CFG)
     m.observe(sim.reset("t", Pose(7.0, 1.0, 0.0)))
     way = FindAWay()
     way.params = dataclasses.replace(way.params, forget_after=5)
+    step = [1]
 
-    def at(step):
-        view = dataclasses.replace(sim.reset("t", Pose(7.0, 1.0, 0.02 * step)), step=step)
+    def at():
+        step[0] += 1
+        view = dataclasses.replace(sim.reset("t", Pose(7.0, 1.0, 0.02 * step[0])), step=step[0])
         return situation(view, (15.0, 1.0), CFG, sensed=m)
 
     def marked(x, y):
         r, c = m.cell_of(x, y)
         return bool(m.blocked[int(r), int(c)])
 
-    way.rule(at(1))
+    def until_forgotten():
+        assert any("forgot the marks" in way.rule(at()).reason for _ in range(20))
+
+    way.rule(at())
     m.block(9.0, 4.5, 0.3)
-    assert any("forgot the marks" in way.rule(at(k)).reason for k in range(2, 12)) and not m.blocked.any()
+    m.block(9.1, 4.5, 0.3)  # the same wedging marks its spot twice: one failure
+    until_forgotten()
+    assert not m.blocked.any()
     m.block(9.1, 4.4, 0.3)  # the same doorway, failed again from another approach
+    until_forgotten()
+    assert not m.blocked.any()  # two failures: a door met at a bad angle may still be passed
+    m.block(8.9, 4.5, 0.3)  # and a third time
     m.block(5.0, 1.5, 0.2)  # somewhere else, once
-    assert any("forgot the marks" in way.rule(at(k)).reason for k in range(12, 30))
+    m.block(5.1, 1.5, 0.2)  # (marked twice without being forgotten between: still one failure)
+    until_forgotten()
     assert marked(9.0, 4.5) and not marked(5.0, 1.5)
     assert m.kept_spots() == [(9.0, 4.5)]
 
