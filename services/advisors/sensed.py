@@ -130,7 +130,7 @@ class SensedMap:
     def __init__(self, bounds: tuple[float, float, float, float], cell_m: float = 0.1, free_range_m: float = 10.0,
                  clearance_m: float = 0.3, wall_margin_m: float = 0.7, wall_cost: float = 3.0,
                  unknown_cost: float = 2.0, window_margin_m: float = 6.0, beam_stride: int = 2,
-                 occupied_ratio: float = 0.3, keep_marks_after: int = 3, same_spot_m: float = 0.5):
+                 occupied_ratio: float = 0.3, keep_marks_after: int = 3, same_spot_m: float = 1.0):
         x0, y0, x1, y1 = (float(v) for v in bounds)
         self.origin = (x0, y0)
         self.cell = float(cell_m)
@@ -143,7 +143,8 @@ class SensedMap:
         self.blocked = np.zeros(self.shape, dtype=bool)  # where the body found a route too tight
         self.blocks = 0  # how many spots were marked (a changed count means ways may have changed)
         # every spot marked too tight: [x, y, radius, times failed, marked now]; a mark within
-        # same_spot_m of an earlier one is that spot again, and counts as a new failure only when
+        # same_spot_m of an earlier one is that spot again (one doorway's marks, by FindAWay down
+        # the way and by Unwedge where the body stood, fall up to about a metre apart), and counts as a new failure only when
         # the spot's mark had been forgotten since (a wedging marks its spot more than once). A
         # spot failed keep_marks_after times (0: never) is kept when the marks are forgotten
         self.spots: list[list] = []
