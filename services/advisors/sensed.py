@@ -130,7 +130,7 @@ class SensedMap:
     def __init__(self, bounds: tuple[float, float, float, float], cell_m: float = 0.1, free_range_m: float = 10.0,
                  clearance_m: float = 0.3, wall_margin_m: float = 0.7, wall_cost: float = 3.0,
                  unknown_cost: float = 2.0, window_margin_m: float = 6.0, beam_stride: int = 2,
-                 occupied_ratio: float = 0.3, keep_marks_after: int = 3, same_spot_m: float = 1.0):
+                 occupied_ratio: float = 0.3, keep_marks_after: int = 3, same_spot_m: float = 0.5):
         x0, y0, x1, y1 = (float(v) for v in bounds)
         self.origin = (x0, y0)
         self.cell = float(cell_m)
@@ -143,8 +143,9 @@ class SensedMap:
         self.blocked = np.zeros(self.shape, dtype=bool)  # where the body found a route too tight
         self.blocks = 0  # how many spots were marked (a changed count means ways may have changed)
         # every spot marked too tight: [x, y, radius, times failed, marked now]; a mark within
-        # same_spot_m of an earlier one is that spot again (one doorway's marks, by FindAWay down
-        # the way and by Unwedge where the body stood, fall up to about a metre apart), and counts as a new failure only when
+        # same_spot_m of an earlier one is that spot again (1 m, which gathers more of one
+        # doorway's marks, led SemaFORR-A on Willow into a corner where Unwedge held it for 26
+        # targets: `329a8cc`, not kept), and counts as a new failure only when
         # the spot's mark had been forgotten since (a wedging marks its spot more than once). A
         # spot failed keep_marks_after times (0: never) is kept when the marks are forgotten
         self.spots: list[list] = []
@@ -281,16 +282,20 @@ class SensedMap:
                 if math.hypot(dr, dc) * self.cell <= radius_m + 1e-9 and self.inside(rr + dr, cc + dc):
                     self.blocked[rr + dr, cc + dc] = True
 
-    def forget_blocks(self) -> None:
+    def forget_blocks(self, keep: bool = True) -> None:
         """Forget the spots marked too tight (one may have been a doorway met at a bad angle),
         except those failed `keep_marks_after` times, each after the last mark was forgotten: a
         doorway the body keeps failing stays closed (Willow's doorways 4-6 cm narrower than the
         0.8 m body, which the map's 0.1 m cells cannot tell from GCWorld's door 3.6 cm wider than
-        it; that door, met at a bad angle, can take two failures before the body passes)."""
+        it; that door, met at a bad angle, can take two failures before the body passes).
+        `keep=False` forgets those too, and their count: when the marks close every way, the
+        robot may stand among them."""
         self.blocked[:] = False
         for spot in self.spots:
             x, y, radius, times, _ = spot
-            spot[4] = 0 < self.keep_marks_after <= times
+            if not keep:
+                spot[3] = 0
+            spot[4] = keep and 0 < self.keep_marks_after <= times
             if spot[4]:
                 self._mark(x, y, radius)
 
