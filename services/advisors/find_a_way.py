@@ -136,9 +136,8 @@ class FindAWay(Rule):
         field = sensed.cost_to_go((p.x, p.y), goal, within, whole=True)
         if field is None and sensed.blocked.any():
             # the tight spots marked so far close every way: one of them may have been a
-            # doorway taken at a bad angle, so forget them all (those kept after repeated
-            # failures too: the robot may stand among them) and look again
-            sensed.forget_blocks(keep=False)
+            # doorway taken at a bad angle, so forget them and look again
+            sensed.forget_blocks()
             field = sensed.cost_to_go((p.x, p.y), goal, within, whole=True)
         return field
 

@@ -282,20 +282,18 @@ class SensedMap:
                 if math.hypot(dr, dc) * self.cell <= radius_m + 1e-9 and self.inside(rr + dr, cc + dc):
                     self.blocked[rr + dr, cc + dc] = True
 
-    def forget_blocks(self, keep: bool = True) -> None:
+    def forget_blocks(self) -> None:
         """Forget the spots marked too tight (one may have been a doorway met at a bad angle),
         except those failed `keep_marks_after` times, each after the last mark was forgotten: a
         doorway the body keeps failing stays closed (Willow's doorways 4-6 cm narrower than the
         0.8 m body, which the map's 0.1 m cells cannot tell from GCWorld's door 3.6 cm wider than
         it; that door, met at a bad angle, can take two failures before the body passes).
-        `keep=False` forgets those too, and their count: when the marks close every way, the
-        robot may stand among them."""
+        Kept marks stay even when they close every way (forgetting them then too, `28fa9ae`,
+        took Willow from 975 to 951 of 1,000 reachable targets: not kept)."""
         self.blocked[:] = False
         for spot in self.spots:
             x, y, radius, times, _ = spot
-            if not keep:
-                spot[3] = 0
-            spot[4] = keep and 0 < self.keep_marks_after <= times
+            spot[4] = 0 < self.keep_marks_after <= times
             if spot[4]:
                 self._mark(x, y, radius)
 

@@ -219,21 +219,6 @@ def test_a_doorway_the_body_keeps_failing_after_its_mark_was_forgotten_stays_mar
     assert m.kept_spots() == [(9.0, 4.5)]
 
 
-def test_a_doorway_kept_closed_that_leaves_no_way_at_all_is_opened_again():
-    """Marks kept after repeated failures are still only the robot's guesses: when they close
-    every way to the goal (the robot may stand among them), FindAWay forgets them all, kept ones
-    and their count too, and looks again."""
-    m, sim = SensedMap(TWO_ROOMS.bounds), Simulator(TWO_ROOMS, CFG)
-    m.observe(sim.reset("t", Pose(7.0, 1.0, 0.0)))
-    for _ in range(3):  # the only doorway failed three times, its mark forgotten between
-        m.block(10.0, 3.0, 0.7)
-        m.forget_blocks()
-    assert m.kept_spots() == [(10.0, 3.0)] and m.blocked.any()
-    ruling = FindAWay().rule(situation(sim.reset("t", Pose(7.0, 1.0, 0.0)), (15.0, 1.0), CFG, sensed=m))
-    assert m.kept_spots() == [] and not m.blocked.any()
-    assert ruling.mandate is not None and "the target" in ruling.reason
-
-
 def test_with_keep_marks_after_zero_every_mark_is_forgotten():
     m = SensedMap(TWO_ROOMS.bounds, keep_marks_after=0)
     for _ in range(3):
