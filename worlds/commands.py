@@ -1,4 +1,4 @@
-"""`semaforr world list|show|info|reach`."""
+"""`semaforr world list|show|info|reach|targets`."""
 
 from __future__ import annotations
 
@@ -6,14 +6,18 @@ import json
 import sys
 
 
-def _world(args):
-    """The world of `args.world`, with the body and the start of the command's config (--start)."""
+def _config_and_world(args):
+    """The command's config, and the world of `args.world` with its body and start (--start)."""
     from shared.config import load_config
 
     from . import load_world
 
     cfg = load_config(args.config, args.set, args.profile)
-    return load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
+    return cfg, load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
+
+
+def _world(args):
+    return _config_and_world(args)[1]
 
 
 def cmd_world_list(args) -> int:
@@ -42,13 +46,9 @@ def cmd_world_info(args) -> int:
 
 
 def cmd_world_reach(args) -> int:
-    from shared.config import load_config
-
-    from . import load_world
     from .reach import body_space, reachable
 
-    cfg = load_config(args.config, args.set, args.profile)
-    world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
+    cfg, world = _config_and_world(args)
     space = body_space(world, cfg.robot.radius_m, args.resolution)
     within = cfg.navigation.reached_within_m if args.within is None else args.within
     lists = {name: reachable(space, pts, within) for name, pts in world.targets.items()}
@@ -63,14 +63,10 @@ def cmd_world_reach(args) -> int:
 
 
 def cmd_world_targets(args) -> int:
-    from shared.config import load_config
-
-    from . import load_world
     from .reach import body_space
     from .targets import TargetsError, draw_targets, write_target_files
 
-    cfg = load_config(args.config, args.set, args.profile)
-    world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
+    cfg, world = _config_and_world(args)
     space = body_space(world, cfg.robot.radius_m, args.resolution)
     try:
         lists = draw_targets(space, (world.start.x, world.start.y), args.lists, args.count, args.seed,
