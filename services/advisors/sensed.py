@@ -286,8 +286,9 @@ class SensedMap:
         """Forget the spots marked too tight (one may have been a doorway met at a bad angle),
         except those failed `keep_marks_after` times, each after the last mark was forgotten: a
         doorway the body keeps failing stays closed (Willow's doorways 4-6 cm narrower than the
-        0.8 m body, which the map's 0.1 m cells cannot tell from GCWorld's door 3.6 cm wider than
-        it; that door, met at a bad angle, can take two failures before the body passes).
+        0.8 m body, which the map's 0.1 m cells cannot tell from a door the body passes; on
+        GCWorld, list 1, seed 2, a door met at a bad angle failed twice in one target before the
+        body passed it, so two failures are too few).
         Kept marks stay even when they close every way (forgetting them then too, `28fa9ae`,
         took Willow from 975 to 951 of 1,000 reachable targets: not kept)."""
         self.blocked[:] = False
