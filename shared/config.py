@@ -408,6 +408,12 @@ class AdvisorsConfig:
                                        "is kept when the marks are forgotten again (0: every mark is forgotten, as "
                                        "before; 2 closes some GCWorld doors the body passes at its third try)",
                                        ge=0, default=3)
+    sensed_forget_each_target: bool = doc("ours: when a new target begins, the spots marked too tight during earlier "
+                                          "targets are forgotten (all but those kept by sensed_keep_marks_after): one "
+                                          "failure at a doorway, met at a bad angle, otherwise closes it for the rest "
+                                          "of the run (GCWorld list 5, seed 0: a 0.83 m door marked on target 0 sent "
+                                          "target 7 round 93 m of hallways); false: marks last until forgotten by "
+                                          "FindAWay's rules", default=True)
     enclosure_margin_m: float = doc("ours: every 50 actions a target is given up as walled off when the walls the "
                                     "robot has seen, each grown by the body's radius less this margin, leave no way "
                                     "to it (unseen cells count as open). The 0.8 m body: grown by 0.35 m, walls "

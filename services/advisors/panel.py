@@ -95,6 +95,7 @@ class Panel:
         self.actions = action_set(config.actions)
         self.sensed = sensed if sensed is not None else sensed_map(config, bounds)
         self.model: SpatialModel | None = None  # what travel has taught (exits, doors, trails, conveyors)
+        self.target: tuple[float, float] | None = None  # the target of the last request
 
     def learned(self, model: SpatialModel | None) -> None:
         """The spatial model travel has taught so far (a new version after each target): what
@@ -115,6 +116,7 @@ class Panel:
         A request that asks about enclosure (`enclosure_m`) whose target the seen walls enclose
         gets `enclosed` and no advice."""
         self.observe(view)
+        self._new_target((req.target.x, req.target.y))
         if (req.enclosure_m > 0.0 and self.sensed is not None
                 and self.sensed.enclosed((view.pose.x, view.pose.y), (req.target.x, req.target.y), req.enclosure_m,
                                          max(0.0, self.cfg.robot.radius_m - self.cfg.advisors.enclosure_margin_m))):
@@ -133,6 +135,19 @@ class Panel:
         comments = [CommentMsg(adv.name, np.asarray(adv.comment(s, self.actions), dtype="<f8").tobytes())
                     for adv, _ in self.tier3]
         return AdviseReply(ok=True, step=view.step, rulings=rulings, comments=comments)
+
+
+    def _new_target(self, target: tuple[float, float]) -> None:
+        """A new target forgets the spots marked too tight before it (`advisors.sensed_forget_each_target`):
+        a mark is one approach's failure, and the new target's way may meet the spot from another side."""
+        if target == self.target:
+            return
+        begun = self.target is not None
+        self.target = target
+        if begun and self.sensed is not None and self.cfg.advisors.sensed_forget_each_target \
+                and self.sensed.blocked.any():
+            self.sensed.forget_blocks()
+            self.sensed.blocks += 1  # the ways may have changed: every field made before is stale
 
 
 def rulings_of(reply: AdviseReply) -> list[tuple[str, Ruling]]:

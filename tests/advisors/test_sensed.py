@@ -10,7 +10,7 @@ from services.advisors.find_a_way import FindAWay
 from services.advisors.panel import situation
 from services.advisors.sensed import SensedMap
 from services.simulator.core import Simulator
-from shared.config import Config
+from shared.config import Config, apply_overrides
 from shared.messages import Pose
 from tests.helpers.simulation import box_world, cluttered_world
 
@@ -217,6 +217,34 @@ def test_a_doorway_the_body_keeps_failing_after_its_mark_was_forgotten_stays_mar
     until_forgotten()
     assert marked(9.0, 4.5) and not marked(5.0, 1.5)
     assert m.kept_spots() == [(9.0, 4.5)]
+
+
+def test_a_doorway_marked_too_tight_on_one_target_is_open_again_when_the_next_target_begins():
+    """GCWorld, list 5, seed 0: a 0.83 m door (the body: 0.8 m) marked on target 0 stayed closed,
+    and target 7's way went 93 m round the hallways instead of 3 m through it. The mark is one
+    approach's failure: the panel forgets it when a new target begins, but keeps a spot failed
+    `sensed_keep_marks_after` times, and with `sensed_forget_each_target` off keeps every mark."""
+    from services.advisors.panel import Panel
+    from shared.messages import AdviseRequest, Point
+
+    def marks_after_the_next_target(cfg, failures: int):
+        panel = Panel(cfg, TWO_ROOMS.bounds)
+        seen = views(TWO_ROOMS, [(3.0, 3.0, 0.0), (8.0, 3.0, 0.0), (8.5, 3.0, 0.0)])
+        panel.advise(AdviseRequest("t", seen[0].step, Point(15.0, 3.0)), seen[0])
+        for k in range(failures):  # each failure after the last mark was forgotten
+            panel.sensed.block(5.0, 1.0, 0.3)  # a spot off the way (one across it FindAWay forgets itself)
+            if k < failures - 1:
+                panel.sensed.forget_blocks()
+        panel.advise(AdviseRequest("t", seen[1].step, Point(15.0, 3.0)), seen[1])  # the same target
+        before = panel.sensed.blocked.any()
+        blocks = panel.sensed.blocks
+        panel.advise(AdviseRequest("t", seen[2].step, Point(15.0, 5.0)), seen[2])  # the next one
+        return before, panel.sensed.blocked.any(), panel.sensed.blocks > blocks
+
+    assert marks_after_the_next_target(CFG, 1) == (True, False, True)  # forgotten; old ways are stale
+    assert marks_after_the_next_target(CFG, 3) == (True, True, True)  # failed three times: kept
+    off = apply_overrides(Config(), ["advisors.sensed_forget_each_target=false"])
+    assert marks_after_the_next_target(off, 1) == (True, True, False)
 
 
 def test_with_keep_marks_after_zero_every_mark_is_forgotten():
