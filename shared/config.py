@@ -406,14 +406,20 @@ class AdvisorsConfig:
     sensed_keep_marks_after: int = doc("ours: a spot of the sensed map the body failed this many times (marked too "
                                        "tight by FindAWay or Unwedge, each time after its last mark was forgotten) "
                                        "is kept when the marks are forgotten again (0: every mark is forgotten, as "
-                                       "before; 2 closes some GCWorld doors the body passes at its third try)",
-                                       ge=0, default=3)
-    sensed_forget_each_target: bool = doc("ours: when a new target begins, the spots marked too tight during earlier "
-                                          "targets are forgotten (all but those kept by sensed_keep_marks_after): one "
-                                          "failure at a doorway, met at a bad angle, otherwise closes it for the rest "
-                                          "of the run (GCWorld list 5, seed 0: a 0.83 m door marked on target 0 sent "
-                                          "target 7 round 93 m of hallways); false: marks last until forgotten by "
-                                          "FindAWay's rules", default=True)
+                                       "before). A spot the body passes clears its failures (sensed_unmark_passed); "
+                                       "without that, 2 closed GCWorld doors the body passes at its third try and 3 "
+                                       "was the default", ge=0, default=2)
+    sensed_forget_at_new_target: str = doc("ours: which spots marked too tight during earlier targets a new target "
+                                           "forgets (never those kept by sensed_keep_marks_after): 'none' (marks "
+                                           "last until FindAWay's rules forget them), 'predicted' (the spots "
+                                           "FindAWay marked because no move gained, as a doorway met at a bad angle "
+                                           "gives; the spots where the body got wedged stay) or 'all'. 'predicted' "
+                                           "and 'all' are faster on GCWorld, whose 0.836 m doors the body passes, "
+                                           "and slower on Willow, whose 0.74-0.76 m doors it never passes (docs/"
+                                           "RESULTS.md)", choices=("none", "predicted", "all"), default="none")
+    sensed_unmark_passed: bool = doc("ours: a spot marked too tight that the body's centre has since crossed (one "
+                                     "move from outside it, through it, out again) is unmarked and its failures "
+                                     "cleared: the body fits there", default=True)
     enclosure_margin_m: float = doc("ours: every 50 actions a target is given up as walled off when the walls the "
                                     "robot has seen, each grown by the body's radius less this margin, leave no way "
                                     "to it (unseen cells count as open). The 0.8 m body: grown by 0.35 m, walls "

@@ -26,7 +26,8 @@ def sensed_map(config: Config, bounds) -> SensedMap | None:
     """The robot's own occupancy grid, or None where the config keeps none (the paper's profile)."""
     a = config.advisors
     return (SensedMap(bounds, a.sensed_cell_m, clearance_m=a.sensed_clearance_m, unknown_cost=a.sensed_unknown_cost,
-                      occupied_ratio=a.sensed_occupied_ratio, keep_marks_after=a.sensed_keep_marks_after)
+                      occupied_ratio=a.sensed_occupied_ratio, keep_marks_after=a.sensed_keep_marks_after,
+                      unmark_passed=a.sensed_unmark_passed)
             if a.sensed_map else None)
 
 
@@ -138,15 +139,15 @@ class Panel:
 
 
     def _new_target(self, target: tuple[float, float]) -> None:
-        """A new target forgets the spots marked too tight before it (`advisors.sensed_forget_each_target`):
+        """A new target forgets spots marked too tight before it (`advisors.sensed_forget_at_new_target`):
         a mark is one approach's failure, and the new target's way may meet the spot from another side."""
         if target == self.target:
             return
         begun = self.target is not None
         self.target = target
-        if begun and self.sensed is not None and self.cfg.advisors.sensed_forget_each_target \
-                and self.sensed.blocked.any():
-            self.sensed.forget_blocks()
+        which = self.cfg.advisors.sensed_forget_at_new_target
+        if begun and self.sensed is not None and which != "none" and self.sensed.blocked.any():
+            self.sensed.forget_blocks(keep_wedged=which == "predicted")
             self.sensed.blocks += 1  # the ways may have changed: every field made before is stale
 
 

@@ -130,7 +130,8 @@ class SensedMap:
     def __init__(self, bounds: tuple[float, float, float, float], cell_m: float = 0.1, free_range_m: float = 10.0,
                  clearance_m: float = 0.3, wall_margin_m: float = 0.7, wall_cost: float = 3.0,
                  unknown_cost: float = 2.0, window_margin_m: float = 6.0, beam_stride: int = 2,
-                 occupied_ratio: float = 0.3, keep_marks_after: int = 3, same_spot_m: float = 0.5):
+                 occupied_ratio: float = 0.3, keep_marks_after: int = 2, same_spot_m: float = 0.5,
+                 unmark_passed: bool = True):
         x0, y0, x1, y1 = (float(v) for v in bounds)
         self.origin = (x0, y0)
         self.cell = float(cell_m)
@@ -142,7 +143,7 @@ class SensedMap:
         self.occupied_ratio = float(occupied_ratio)
         self.blocked = np.zeros(self.shape, dtype=bool)  # where the body found a route too tight
         self.blocks = 0  # how many spots were marked (a changed count means ways may have changed)
-        # every spot marked too tight: [x, y, radius, times failed, marked now]; a mark within
+        # every spot marked too tight: [x, y, radius, times failed, marked now, ever wedged]; a mark within
         # same_spot_m of an earlier one is that spot again (1 m, which gathers more of one
         # doorway's marks, led SemaFORR-A on Willow into a corner where Unwedge held it for 26
         # targets: `329a8cc`, not kept), and counts as a new failure only when
@@ -150,6 +151,10 @@ class SensedMap:
         # spot failed keep_marks_after times (0: never) is kept when the marks are forgotten
         self.spots: list[list] = []
         self.keep_marks_after, self.same_spot_m = int(keep_marks_after), float(same_spot_m)
+        # a spot the body's centre has since crossed (a move from outside it, through it, to
+        # outside it again) is open: its mark goes and its failures are cleared
+        self.unmark_passed = bool(unmark_passed)
+        self.last_pose: tuple[float, float] | None = None  # where the last view observed was taken
         self.free_range = float(free_range_m)
         self.clearance, self.wall_margin, self.wall_cost = float(clearance_m), float(wall_margin_m), float(wall_cost)
         self.unknown_cost, self.margin = float(unknown_cost), float(window_margin_m)
@@ -207,6 +212,7 @@ class SensedMap:
         if view.step == self.last_step:
             return
         self.last_step = view.step
+        self._passed(view)
         p, r, ang, hits = self._beams(view)
         hr, hc = self.cell_of(p.x + r[hits] * np.cos(ang[hits]), p.y + r[hits] * np.sin(ang[hits]))
         keep = self.inside(hr, hc)
@@ -242,6 +248,7 @@ class SensedMap:
         if view.step == self.last_step:
             return
         self.last_step = view.step
+        self._passed(view)
         p, r, ang, hits = self._beams(view)
         step = self.cell * 0.5
         for k in range(len(r)):
@@ -262,16 +269,47 @@ class SensedMap:
         self._believe(0, self.shape[0], 0, self.shape[1])
         self.views += 1
 
-    def block(self, x: float, y: float, radius_m: float) -> None:
-        """Learn that the body cannot pass around (x, y): routes avoid it from now on."""
+    def _passed(self, view: View) -> None:
+        """The body has since passed a spot marked too tight: the move that led to this view's pose
+        went from outside the spot, within its radius of its centre, to outside it again (GCWorld
+        list 5, seed 0: the 0.83 m door FindAWay marked on target 0 the body went through four
+        decisions later, and the mark sent later targets round the floor). Its mark goes, and its
+        failures count from nothing again: a doorway the body keeps failing is one it never passes."""
+        last, p = self.last_pose, view.pose
+        self.last_pose = (p.x, p.y)
+        if last is None or not self.unmark_passed or not self.spots:
+            return
+        (ax, ay), dx, dy = last, p.x - last[0], p.y - last[1]
+        length2 = dx * dx + dy * dy
+        if length2 < 1e-8:
+            return
+        unmarked = False
+        for spot in self.spots:
+            x, y, radius = spot[0], spot[1], spot[2]
+            t = min(1.0, max(0.0, ((x - ax) * dx + (y - ay) * dy) / length2))
+            if math.hypot(ax - x, ay - y) > radius and math.hypot(p.x - x, p.y - y) > radius \
+                    and math.hypot(ax + t * dx - x, ay + t * dy - y) <= radius:
+                unmarked = unmarked or spot[4]
+                spot[3], spot[4] = 0, False
+        if unmarked:
+            self.blocked[:] = False
+            for x, y, radius, _, marked, _ in self.spots:
+                if marked:
+                    self._mark(x, y, radius)
+            self.blocks += 1  # the ways may have changed: every field made before is stale
+
+    def block(self, x: float, y: float, radius_m: float, wedged: bool = False) -> None:
+        """Learn that the body cannot pass around (x, y): routes avoid it from now on. `wedged`:
+        the body got stuck there (Unwedge), rather than finding no move that gained (FindAWay)."""
         self.blocks += 1
         for spot in self.spots:
             if math.hypot(spot[0] - x, spot[1] - y) <= self.same_spot_m:
                 if not spot[4]:
                     spot[3], spot[4] = spot[3] + 1, True
+                spot[5] = spot[5] or bool(wedged)
                 break
         else:
-            self.spots.append([float(x), float(y), float(radius_m), 1, True])
+            self.spots.append([float(x), float(y), float(radius_m), 1, True, bool(wedged)])
         self._mark(x, y, radius_m)
 
     def _mark(self, x: float, y: float, radius_m: float) -> None:
@@ -282,25 +320,27 @@ class SensedMap:
                 if math.hypot(dr, dc) * self.cell <= radius_m + 1e-9 and self.inside(rr + dr, cc + dc):
                     self.blocked[rr + dr, cc + dc] = True
 
-    def forget_blocks(self) -> None:
+    def forget_blocks(self, keep_wedged: bool = False) -> None:
         """Forget the spots marked too tight (one may have been a doorway met at a bad angle),
         except those failed `keep_marks_after` times, each after the last mark was forgotten: a
         doorway the body keeps failing stays closed (Willow's doorways 4-6 cm narrower than the
         0.8 m body, which the map's 0.1 m cells cannot tell from a door the body passes; on
         GCWorld, list 1, seed 2, a door met at a bad angle failed twice in one target before the
-        body passed it, so two failures are too few).
+        body passed it: with two, such doors closed, until a spot the body passes had its
+        failures cleared, `_passed`).
         Kept marks stay even when they close every way (forgetting them then too, `28fa9ae`,
-        took Willow from 975 to 951 of 1,000 reachable targets: not kept)."""
+        took Willow from 975 to 951 of 1,000 reachable targets: not kept). `keep_wedged`: the
+        marked spots where the body got wedged stay marked too (a new target's forgetting)."""
         self.blocked[:] = False
         for spot in self.spots:
-            x, y, radius, times, _ = spot
-            spot[4] = 0 < self.keep_marks_after <= times
+            x, y, radius, times, marked, wedged = spot
+            spot[4] = 0 < self.keep_marks_after <= times or (keep_wedged and marked and wedged)
             if spot[4]:
                 self._mark(x, y, radius)
 
     def kept_spots(self) -> list[tuple[float, float]]:
         """Where the spots that forgetting keeps lie."""
-        return [(x, y) for x, y, _, times, _ in self.spots if 0 < self.keep_marks_after <= times]
+        return [(x, y) for x, y, _, times, _, _ in self.spots if 0 < self.keep_marks_after <= times]
 
     def clear_along(self, points: list[tuple[float, float]]) -> bool:
         """Whether every point still keeps the route's clearance from what is known now."""

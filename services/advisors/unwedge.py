@@ -77,6 +77,9 @@ class Unwedge(Rule):
         self.turned_to: tuple[int, float, float] | None = None  # (step, heading, room) of a turn toward room
         self.collided_at: tuple[float, float] | None = None  # where forward moves collided in place
         self.collided_headings: list[float] = []  # ... and their headings (world frame)
+        self.unroomy_at: tuple[float, float] | None = None  # where, facing some headings, the view showed no room
+        self.unroomy: list[float] = []  # ... those headings (world frame)
+        self.looked: list[float] | None = None  # [x, y, n]: n turns "to look elsewhere" made at (x, y)
 
     def wedged(self, s: Situation) -> bool:
         n = self.params.wedged_decisions
@@ -99,6 +102,9 @@ class Unwedge(Rule):
         p, spot = s.pose, self.collided_at
         if spot is not None and math.hypot(p.x - spot[0], p.y - spot[1]) > self.params.still_m:
             self.collided_at, self.collided_headings = None, []
+        spot = self.unroomy_at
+        if spot is not None and math.hypot(p.x - spot[0], p.y - spot[1]) > self.params.still_m:
+            self.unroomy_at, self.unroomy = None, []
         if bumped:
             self.collided_at = self.collided_at or (p.x, p.y)
             self.collided_headings.append(p.theta)
@@ -152,7 +158,7 @@ class Unwedge(Rule):
             # the robot is clear of it, so that no way is closed around the robot itself), and
             # FindAWay's ways go around it instead of leading the robot back in
             if s.sensed is not None:
-                s.sensed.block(self.pending[0], self.pending[1], self.params.tight_m)
+                s.sensed.block(self.pending[0], self.pending[1], self.params.tight_m, wedged=True)
             self.pending = None
         if not self.wedged(s):
             return Ruling()
@@ -185,6 +191,13 @@ class Unwedge(Rule):
         committed = self._committed(s, bumped)
         if committed is not None:
             return committed
+        # facing this heading, the view shows no room for a move: a turn back to it is no way out,
+        # whatever room a view from another heading showed there (the laser's field leaves out
+        # what stands beside the body's path: Willow, list 5, seed 1, `sensed_keep_marks_after: 2`,
+        # turned between two headings for 22 targets, each showing room at the other)
+        self.unroomy_at = self.unroomy_at or (p.x, p.y)
+        if all(abs(wrap_angle(p.theta - h)) > 1e-6 for h in self.unroomy):
+            self.unroomy.append(p.theta)
         if not turns:
             return Ruling()
         seen = [a for a in turns if in_field(s, turn_angle(s, a))]
@@ -192,11 +205,30 @@ class Unwedge(Rule):
             seen = [a for a in seen if abs(turn_angle(s, a)) >= self.params.away_turn_rad]
         clear = [a for a in seen if self.clear_of_contact(p.theta + turn_angle(s, a))]
         seen = clear or seen  # facing away from what it touched, where a turn can; else as before
+        half = min(s.body.rotate_rad) / 2.0
+        seen = [a for a in seen if all(abs(wrap_angle(p.theta + turn_angle(s, a) - h)) > half for h in self.unroomy)]
         if seen:  # the turn that faces the most room, if a move would fit there
             room = free_toward(s, [turn_angle(s, a) for a in seen])
             k = int(np.argmax(room))
             if room[k] >= min(s.body.forward_m) + self.params.fit_m:
                 self.turned_to = (s.view.step, wrap_angle(p.theta + turn_angle(s, seen[k])), float(room[k]))
                 return Ruling(mandate=seen[k], reason=f"wedged: turn toward {room[k]:.2f} m of room")
-        quarter = max((a for a in turns if a.kind == "left"), key=lambda a: turn_angle(s, a), default=turns[0])
-        return Ruling(mandate=quarter, reason="wedged, no room in view: turn to look elsewhere")
+        return self._look_elsewhere(s, turns)
+
+    def _look_elsewhere(self, s: Situation, turns) -> Ruling:
+        """No room in view: turn left by the largest rotation; after each full circle of those
+        at one spot, by the next smaller one once, so that the next circle faces new headings
+        (Willow at `329a8cc`, SemaFORR-A: in a notch the one heading with room was barred by a
+        move that collided there, and quarter turns cycled through the same four headings)."""
+        p = s.pose
+        if self.looked is None or math.hypot(p.x - self.looked[0], p.y - self.looked[1]) > self.params.still_m:
+            self.looked = [p.x, p.y, 0]
+        n = int(self.looked[2])
+        self.looked[2] = n + 1
+        lefts = sorted((a for a in turns if a.kind == "left"), key=lambda a: -turn_angle(s, a)) or turns
+        circle = max(1, int(round(2 * math.pi / max(abs(turn_angle(s, lefts[0])), 1e-9))))
+        k = 0
+        if n % (circle + 1) == circle and len(lefts) > 1:
+            k = 1 + (n // (circle + 1)) % (len(lefts) - 1)  # 45, then 15, then 5 degrees, and again
+        return Ruling(mandate=lefts[k], reason="wedged, no room in view: turn to look elsewhere"
+                                               + (" (to new headings)" if k else ""))

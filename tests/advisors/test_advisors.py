@@ -283,6 +283,41 @@ def test_unwedge_marks_the_pocket_as_a_tight_spot_once_the_robot_is_out():
     row, col = sensed.cell_of(29.55, 1.5)
     assert sensed.blocks == 1 and sensed.blocked[row, col]  # FindAWay's ways now keep out of the pocket
 
+def test_unwedge_with_no_room_anywhere_turns_to_new_headings_after_each_full_circle():
+    """Willow at `329a8cc`, SemaFORR-A: in a notch the one heading with room was barred (a move
+    along it had collided), and quarter turns cycled through the same four headings for 26
+    targets. After a full circle of quarter turns at one spot Unwedge turns by 45 degrees once,
+    after the next by 15, so every circle faces headings the last one did not."""
+    box = box_world(0.9, 0.9)  # the 0.8 m body fits, and turns, but cannot move
+    unwedge, theta, turned = advisor("Unwedge"), 0.0, []
+    still = [(0.45, 0.45)] * 11
+    for k in range(12):
+        s = situation(box, 0.45, 0.45, theta, recent=still, step_in_task=20 + k)
+        r = unwedge.rule(s)
+        assert r.mandate is not None and r.mandate.kind == "left" and "look elsewhere" in r.reason
+        turned.append(r.mandate)
+        theta += CFG.actions.rotate_rad[r.mandate.size]
+    assert turned == [L[3]] * 4 + [L[2]] + [L[3]] * 4 + [L[1]] + [L[3]] * 2
+    faced = [round(math.degrees(sum(CFG.actions.rotate_rad[a.size] for a in turned[:n]))) % 360 for n in range(12)]
+    assert faced[:5] == [0, 90, 180, 270, 0] and faced[5:10] == [45, 135, 225, 315, 45] and faced[10:] == [60, 150]
+
+
+def test_unwedge_remembers_each_heading_whose_own_view_showed_no_room_until_the_robot_moves():
+    """Willow, list 5, seed 1, two failures kept: wedged at (21.75, 30.45), the view facing
+    -0.10 rad showed no room for a move, while the view facing 1.47 showed 3 m there (the laser's
+    field leaves out what stands beside the body's path); Unwedge turned between the two for 22
+    targets. Each heading whose own view showed no room is kept while the robot stands there, and
+    no turn toward room goes back to one (the box below: every heading is one, so only the turns
+    to look elsewhere are left); once the robot stands elsewhere they are forgotten."""
+    box = box_world(0.9, 0.9)
+    unwedge, still = advisor("Unwedge"), [(0.45, 0.45)] * 11
+    for k, theta in enumerate((0.0, math.pi / 2)):
+        unwedge.rule(situation(box, 0.45, 0.45, theta, recent=still, step_in_task=20 + k))
+    assert unwedge.unroomy_at == (0.45, 0.45) and unwedge.unroomy == [0.0, math.pi / 2]
+    unwedge.rule(situation(box, 0.45, 0.5, 0.0, recent=[(0.45, 0.5)] * 11, step_in_task=30))
+    assert unwedge.unroomy_at == (0.45, 0.5) and unwedge.unroomy == [0.0]  # a new spot: from nothing
+
+
 def test_unwedge_leaves_a_moving_robot_alone():
     driving = [(20.0 + 0.8 * k, 1.5) for k in range(11)]
     assert advisor("Unwedge").rule(situation(POCKET, 28.0, 1.5, 0.0, recent=driving, step_in_task=20)).mandate is None

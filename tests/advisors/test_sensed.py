@@ -185,7 +185,7 @@ def test_a_doorway_the_body_keeps_failing_after_its_mark_was_forgotten_stays_mar
     from a door the body passes, and the body wedged in each, again and again, for 750 actions,
     its marks forgotten every 150 decisions. A spot failed a third time, each after its mark was
     forgotten, is kept: the body has failed it from three approaches."""
-    m, sim = SensedMap(TWO_ROOMS.bounds), Simulator(TWO_ROOMS, CFG)
+    m, sim = SensedMap(TWO_ROOMS.bounds, keep_marks_after=3), Simulator(TWO_ROOMS, CFG)  # as at f858192
     m.observe(sim.reset("t", Pose(7.0, 1.0, 0.0)))
     way = FindAWay()
     way.params = dataclasses.replace(way.params, forget_after=5)
@@ -217,22 +217,31 @@ def test_a_doorway_the_body_keeps_failing_after_its_mark_was_forgotten_stays_mar
     until_forgotten()
     assert marked(9.0, 4.5) and not marked(5.0, 1.5)
     assert m.kept_spots() == [(9.0, 4.5)]
+    twice = SensedMap(TWO_ROOMS.bounds)  # the default since a spot the body passes is cleared: two failures
+    twice.block(9.0, 4.5, 0.3)
+    twice.forget_blocks()
+    twice.block(9.1, 4.4, 0.3)
+    twice.forget_blocks()
+    assert twice.kept_spots() == [(9.0, 4.5)]
 
 
 def test_a_doorway_marked_too_tight_on_one_target_is_open_again_when_the_next_target_begins():
-    """GCWorld, list 5, seed 0: a 0.83 m door (the body: 0.8 m) marked on target 0 stayed closed,
-    and target 7's way went 93 m round the hallways instead of 3 m through it. The mark is one
-    approach's failure: the panel forgets it when a new target begins, but keeps a spot failed
-    `sensed_keep_marks_after` times, and with `sensed_forget_each_target` off keeps every mark."""
+    """GCWorld, list 5, seed 0: FindAWay found no move that gained at a 0.83 m door (the body:
+    0.8 m) on target 0 and marked it; the mark stayed, and target 7's way went 93 m round the
+    hallways instead of 3 m through it. Such a mark is one approach's failure: with
+    `sensed_forget_at_new_target: predicted` the panel forgets it when a new target begins. A
+    spot where the body got wedged (Unwedge's) stays, as does one failed `sensed_keep_marks_after`
+    times; with `all` the wedged one goes too, and with `none` (the default: on Willow, whose
+    doors the body never passes, forgetting was slower) every mark stays."""
     from services.advisors.panel import Panel
     from shared.messages import AdviseRequest, Point
 
-    def marks_after_the_next_target(cfg, failures: int):
+    def marks_after_the_next_target(cfg, failures: int, wedged: bool = False):
         panel = Panel(cfg, TWO_ROOMS.bounds)
         seen = views(TWO_ROOMS, [(3.0, 3.0, 0.0), (8.0, 3.0, 0.0), (8.5, 3.0, 0.0)])
         panel.advise(AdviseRequest("t", seen[0].step, Point(15.0, 3.0)), seen[0])
         for k in range(failures):  # each failure after the last mark was forgotten
-            panel.sensed.block(5.0, 1.0, 0.3)  # a spot off the way (one across it FindAWay forgets itself)
+            panel.sensed.block(5.0, 1.0, 0.3, wedged=wedged)  # a spot off the way (FindAWay forgets one across it)
             if k < failures - 1:
                 panel.sensed.forget_blocks()
         panel.advise(AdviseRequest("t", seen[1].step, Point(15.0, 3.0)), seen[1])  # the same target
@@ -241,10 +250,42 @@ def test_a_doorway_marked_too_tight_on_one_target_is_open_again_when_the_next_ta
         panel.advise(AdviseRequest("t", seen[2].step, Point(15.0, 5.0)), seen[2])  # the next one
         return before, panel.sensed.blocked.any(), panel.sensed.blocks > blocks
 
-    assert marks_after_the_next_target(CFG, 1) == (True, False, True)  # forgotten; old ways are stale
-    assert marks_after_the_next_target(CFG, 3) == (True, True, True)  # failed three times: kept
-    off = apply_overrides(Config(), ["advisors.sensed_forget_each_target=false"])
-    assert marks_after_the_next_target(off, 1) == (True, True, False)
+    predicted = apply_overrides(Config(), ["advisors.sensed_forget_at_new_target=predicted",
+                                           "advisors.sensed_keep_marks_after=3"])
+    assert marks_after_the_next_target(predicted, 1) == (True, False, True)  # forgotten; old ways are stale
+    assert marks_after_the_next_target(predicted, 3) == (True, True, True)  # failed three times: kept
+    assert marks_after_the_next_target(predicted, 1, wedged=True) == (True, True, True)  # the body got stuck there
+    every = apply_overrides(Config(), ["advisors.sensed_forget_at_new_target=all"])
+    assert marks_after_the_next_target(every, 1, wedged=True) == (True, False, True)
+    assert CFG.advisors.sensed_forget_at_new_target == "none"  # the default: slower on Willow
+    assert marks_after_the_next_target(CFG, 1) == (True, True, False)
+
+
+def test_a_doorway_marked_too_tight_that_the_body_then_goes_through_is_open_again_and_its_failures_cleared():
+    """GCWorld, list 5, seed 0: FindAWay marked a 0.83 m door too tight on target 0 and the body
+    went through it four decisions later; the mark stayed, and later targets went round. A move
+    that crosses a spot (from outside it to outside it, through it) unmarks it and clears its
+    failures; a move that starts or stops in it (backing out of a wedging) does not."""
+    def along(m, poses, first=0):
+        for k, v in enumerate(views(TWO_ROOMS, poses)):
+            m.observe(dataclasses.replace(v, step=first + k))
+
+    m = SensedMap(TWO_ROOMS.bounds)
+    along(m, [(8.0, 3.0, 0.0)])
+    m.block(10.0, 3.0, 0.2)
+    m.forget_blocks()
+    m.block(10.0, 3.0, 0.2)  # failed twice
+    along(m, [(9.9, 3.0, 0.0), (8.0, 3.0, 0.0)], first=1)  # stopped in it, then backed out
+    assert m.blocked.any() and m.spots[0][3] == 2
+    blocks = m.blocks
+    along(m, [(9.5, 3.0, 0.0), (11.0, 3.05, 0.0)], first=3)  # through it
+    assert not m.blocked.any() and m.spots[0][3] == 0 and m.blocks > blocks
+    m.block(10.0, 3.0, 0.2)  # failed again: a first failure
+    assert m.blocked.any() and m.spots[0][3] == 1
+    kept = SensedMap(TWO_ROOMS.bounds, unmark_passed=False)
+    kept.block(10.0, 3.0, 0.2)
+    along(kept, [(9.5, 3.0, 0.0), (11.0, 3.05, 0.0)])
+    assert kept.blocked.any()
 
 
 def test_with_keep_marks_after_zero_every_mark_is_forgotten():
