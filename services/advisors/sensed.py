@@ -292,10 +292,7 @@ class SensedMap:
                 unmarked = unmarked or spot[4]
                 spot[3], spot[4] = 0, False
         if unmarked:
-            self.blocked[:] = False
-            for x, y, radius, _, marked, _ in self.spots:
-                if marked:
-                    self._mark(x, y, radius)
+            self._mark_spots()
             self.blocks += 1  # the ways may have changed: every field made before is stale
 
     def block(self, x: float, y: float, radius_m: float, wedged: bool = False) -> None:
@@ -331,11 +328,16 @@ class SensedMap:
         Kept marks stay even when they close every way (forgetting them then too, `28fa9ae`,
         took Willow from 975 to 951 of 1,000 reachable targets: not kept). `keep_wedged`: the
         marked spots where the body got wedged stay marked too (a new target's forgetting)."""
-        self.blocked[:] = False
         for spot in self.spots:
-            x, y, radius, times, marked, wedged = spot
+            times, marked, wedged = spot[3:]
             spot[4] = 0 < self.keep_marks_after <= times or (keep_wedged and marked and wedged)
-            if spot[4]:
+        self._mark_spots()
+
+    def _mark_spots(self) -> None:
+        """The blocked cells again from the spots marked now."""
+        self.blocked[:] = False
+        for x, y, radius, _, marked, _ in self.spots:
+            if marked:
                 self._mark(x, y, radius)
 
     def kept_spots(self) -> list[tuple[float, float]]:
