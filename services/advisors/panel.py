@@ -137,7 +137,6 @@ class Panel:
                     for adv, _ in self.tier3]
         return AdviseReply(ok=True, step=view.step, rulings=rulings, comments=comments)
 
-
     def _new_target(self, target: tuple[float, float]) -> None:
         """A new target forgets spots marked too tight before it (`advisors.sensed_forget_at_new_target`):
         a mark is one approach's failure, and the new target's way may meet the spot from another side."""
