@@ -17,6 +17,12 @@ def cmd_experiment(args) -> int:
         print("semaforr: error: --cluster runs the in-process runs only (not --transport zenoh or --rrd)",
               file=sys.stderr)
         return 2
+    lengths = args.explore_minutes or [None]
+    bad = [m for m in lengths if m is not None and not m > 0]
+    if bad or len(set(lengths)) < len(lengths):
+        why = f"each length must be > 0, got {bad[0]:g}" if bad else "a length is given twice"
+        print(f"semaforr: error: --explore-minutes: {why}", file=sys.stderr)
+        return 2
     from services.launch import child_env
 
     from .report import write_report
@@ -50,22 +56,53 @@ def cmd_experiment(args) -> int:
             geo["g"] = console.geodesics(cfg, load_world(args.world, cfg.robot.radius_m, cfg.sim.start))
         score_run(result, geo["g"])
 
-    status = run_experiment(args.world, tasks, out, repeats=args.repeats, jobs=args.jobs, seed=args.seed,
-                            explore_minutes=args.explore_minutes, extra=console.config_args(args), env=child_env(),
-                            progress=progress, transport=args.transport, rrd=args.rrd, score=score,
-                            cluster=args.cluster, say=lambda line: print(line, file=sys.stderr, flush=True))
+    def one(folder: Path, minutes: float | None) -> dict:
+        return run_experiment(args.world, tasks, folder, repeats=args.repeats, jobs=args.jobs, seed=args.seed,
+                              explore_minutes=minutes, extra=console.config_args(args), env=child_env(),
+                              progress=progress, transport=args.transport, rrd=args.rrd, score=score,
+                              cluster=args.cluster, say=lambda line: print(line, file=sys.stderr, flush=True))
+
+    if len(lengths) == 1:
+        status = one(out, lengths[0])
+        if bar is not None:
+            bar.close()
+        geo.clear()  # the true map's ceiling is not needed for the report: free it first
+        report = write_report(out)
+        print(json.dumps({**status, **report}, indent=2))
+        return 1 if status["failed"] else 0
+    # how long to explore: one experiment per length, SemaFORR-A's runs run once (services.experiment.sweep)
+    from .sweep import SWEEP_FILE, folder_of, share_ablated_runs, write_sweep
+
+    out.mkdir(parents=True, exist_ok=True)
+    (out / SWEEP_FILE).write_text(json.dumps({"world": args.world, "tasks": tasks, "repeats": args.repeats,
+                                               "seed": args.seed, "explore_minutes": lengths}, indent=1))
+    statuses = []
+    for k, minutes in enumerate(lengths):
+        folder = folder_of(out, minutes)
+        if bar is not None:
+            bar.set_description(f"explore {minutes:g} min")
+        shared = share_ablated_runs(folder_of(out, lengths[0]), folder) if k else 0
+        statuses.append({"explore_minutes": minutes, "semaforr_a_runs_shared": shared, **one(folder, minutes)})
     if bar is not None:
         bar.close()
-    geo.clear()  # the true map's ceiling is not needed for the report: free it first
-    report = write_report(out)
-    print(json.dumps({**status, **report}, indent=2))
-    return 1 if status["failed"] else 0
+    geo.clear()
+    for minutes in lengths:
+        write_report(folder_of(out, minutes))
+    print(json.dumps({"experiments": statuses, **write_sweep(out)}, indent=2))
+    return 1 if any(s["failed"] for s in statuses) else 0
 
 
 def cmd_report(args) -> int:
     from .report import write_report
+    from .sweep import SWEEP_FILE, folder_of, write_sweep
 
-    print(json.dumps(write_report(Path(args.out)), indent=2))
+    out = Path(args.out)
+    if (out / SWEEP_FILE).exists():  # a sweep of exploration lengths: each experiment's tables, then the summary
+        lengths = json.loads((out / SWEEP_FILE).read_text())["explore_minutes"]
+        reports = [write_report(folder_of(out, m)) for m in lengths if (folder_of(out, m) / "runs").is_dir()]
+        print(json.dumps({"experiments": reports, **write_sweep(out)}, indent=2))
+        return 0
+    print(json.dumps(write_report(out), indent=2))
     return 0
 
 
@@ -94,7 +131,10 @@ def add_commands(c) -> None:
     xp.add_argument("world")
     xp.add_argument("--tasks", nargs="+", required=True, help="target lists of the world or target files")
     xp.add_argument("--repeats", type=int, default=5)
-    xp.add_argument("--explore-minutes", type=float, default=None)
+    xp.add_argument("--explore-minutes", type=float, nargs="+", default=None, metavar="M",
+                    help="SemaFORR explores for at most M simulated minutes (default: explorer.minutes, 20); "
+                         "several lengths (e.g. 5 10 20): one experiment each in OUT/explore-<M>min/, SemaFORR-A's "
+                         "runs run once and shared, and OUT/exploration.md, .csv, .png compare them")
     xp.add_argument("--jobs", type=int, default=2,
                     help="runs at a time: the worker processes of the local cluster (or the zenoh runs)")
     xp.add_argument("--cluster", metavar="ADDRESS", default=None,

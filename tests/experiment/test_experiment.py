@@ -127,3 +127,53 @@ def test_a_tasks_runs_come_together_so_the_scorer_computes_its_targets_ways_once
     assert all(s.seed == 10 + s.repeat for s in specs) and KEEP >= 41  # the paper's lists have 41 entries
     assert [(s.navigator, s.repeat) for s in specs[:4]] == [("semaforr", 0), ("semaforr-a", 0), ("semaforr", 1),
                                                             ("semaforr-a", 1)]
+
+
+def test_a_sweep_of_exploration_lengths_runs_semaforr_a_once_and_compares_each_length_with_it(tmp_path):
+    out = tmp_path / "sweep"
+    argv = [sys.executable, "-m", "services.cli", "experiment", "corridor", "--tasks", "task-1", "--repeats", "1",
+            "--explore-minutes", "0.5", "1", "--jobs", "2", "--out", str(out)]
+    done = subprocess.run(argv, capture_output=True, text=True, timeout=300, env=child_env())
+    assert done.returncode == 0, done.stderr
+    status = json.loads(done.stdout)
+    # the first length runs both navigators; the second gets SemaFORR-A's run from it and runs SemaFORR only
+    assert [(s["explore_minutes"], s["done"], s["semaforr_a_runs_shared"]) for s in status["experiments"]] == \
+        [(0.5, 2, 0), (1.0, 1, 1)]
+    short, long_ = (json.loads((out / f"explore-{m}min" / "runs" / "semaforr--task-1--r0.json").read_text())
+                    for m in ("0.5", "1"))
+    assert short["exploration_time_s"] <= 30.5 < long_["exploration_time_s"] <= 60.5
+    # the shared SemaFORR-A run is the run a fresh experiment at that length makes
+    fresh = tmp_path / "fresh"
+    again = subprocess.run([*argv[:argv.index("--explore-minutes")], "--explore-minutes", "1", "--jobs", "2",
+                            "--out", str(fresh)], capture_output=True, text=True, timeout=300, env=child_env())
+    assert again.returncode == 0, again.stderr
+    copied, made = (json.loads((d / "runs" / "semaforr-a--task-1--r0.json").read_text())
+                    for d in (out / "explore-1min", fresh))
+    assert copied["trajectory_sha256"] == made["trajectory_sha256"] and copied["per_target"] == made["per_target"]
+    table = (out / "exploration.md").read_text()
+    rows = [line for line in table.splitlines() if line.startswith("| 0.5 |") or line.startswith("| 1 |")]
+    reached = f"{short['targets_reached']} of {short['targets_reachable']}"
+    assert len(rows) == 2 and rows[0].split(" | ")[1] == reached  # each row: one run a navigator, one pair
+    assert all(r.split(" | ")[7] in ("0 of 1", "1 of 1") for r in rows)
+    csv_rows = (out / "exploration.csv").read_text().splitlines()
+    assert csv_rows[0].startswith("explore_minutes,") and [r.split(",")[0] for r in csv_rows[1:]] == ["0.5", "1"]
+    total = float(csv_rows[2].split(",")[7])
+    assert math.isclose(total, long_["travel_time_s"] + long_["exploration_time_s"], abs_tol=1e-3)
+    from PIL import Image
+
+    with Image.open(out / "exploration.png") as png:
+        assert png.size[0] > 400 and len(png.getcolors(100000)) > 3
+    # the report rebuilds the same summary from the run files
+    rebuilt = subprocess.run([sys.executable, "-m", "services.cli", "report", str(out)], capture_output=True,
+                             text=True, timeout=300, env=child_env())
+    assert rebuilt.returncode == 0, rebuilt.stderr
+    assert (out / "exploration.md").read_text() == table
+
+
+def test_a_sweep_refuses_a_length_that_is_not_positive_or_given_twice(tmp_path):
+    for lengths, why in ((["5", "0"], "each length must be > 0, got 0"), (["5", "5"], "a length is given twice")):
+        done = subprocess.run([sys.executable, "-m", "services.cli", "experiment", "corridor", "--tasks", "task-1",
+                               "--explore-minutes", *lengths, "--out", str(tmp_path / "x")],
+                              capture_output=True, text=True, timeout=120, env=child_env())
+        assert done.returncode == 2 and why in done.stderr
+        assert not (tmp_path / "x").exists()
