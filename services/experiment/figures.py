@@ -32,6 +32,27 @@ def success_by_target(runs: list[dict]) -> dict[str, list[float]]:
     return out
 
 
+def time_by_target(runs: list[dict]) -> dict[str, list[list[tuple[float, float]]]]:
+    """Per navigator, one line: the mean travel time (s) spent before the k-th entry of the task
+    and on it, exploration included (at k = 0, before the first target: SemaFORR's exploring), over
+    the runs that have that entry. Where SemaFORR's line ends below SemaFORR-A's, exploring paid."""
+    out: dict[str, list[list[tuple[float, float]]]] = {}
+    for nav in NAMES:
+        mine = [r for r in runs if r["navigator"] == nav]
+        if not mine:
+            out[nav] = []
+            continue
+        n = max(len(r["per_target"]) for r in mine)
+        total = sum(r["exploration_time_s"] for r in mine) / len(mine)
+        line = [(0.0, total)]
+        for k in range(n):
+            times = [r["per_target"][k]["time_s"] for r in mine if k < len(r["per_target"])]
+            total += sum(times) / len(times)
+            line.append((float(k + 1), total))
+        out[nav] = [line]
+    return out
+
+
 def line_chart(series: dict[str, list[float]], path: Path, title: str, xlabel: str, ylabel: str,
                size: tuple[int, int] = (900, 420)) -> None:
     img, d, (w, h, left, right, top, bottom) = _frame(size, title)
@@ -57,6 +78,11 @@ def line_chart(series: dict[str, list[float]], path: Path, title: str, xlabel: s
     img.save(path)
 
 
+def _tick(v: float) -> str:
+    """An axis label: whole numbers with thousands separators from 1,000 on, else 3 digits."""
+    return f"{v:,.0f}" if abs(v) >= 1000 else f"{v:.3g}"
+
+
 def xy_chart(series: dict[str, list[list[tuple[float, float]]]], path: Path, title: str, xlabel: str,
              ylabel: str, size: tuple[int, int] = (900, 420)) -> None:
     """One polyline per run (x, y), coloured by navigator; axes from the data (y from 0)."""
@@ -72,10 +98,10 @@ def xy_chart(series: dict[str, list[list[tuple[float, float]]]], path: Path, tit
     for k in range(0, 11):
         y = h - bottom - (h - top - bottom) * k / 10
         d.line([left, y, w - right, y], fill=(225, 225, 225))
-        d.text((left - 50, y - 6), f"{y1 * k / 10:.3g}", fill="black")
+        d.text((left - 50, y - 6), _tick(y1 * k / 10), fill="black")
     for k in range(0, 11):
         x = left + (w - left - right) * k / 10
-        d.text((x - 8, h - bottom + 6), f"{x1 * k / 10:.3g}", fill="black")
+        d.text((x - 8, h - bottom + 6), _tick(x1 * k / 10), fill="black")
     d.text((w // 2 - 60, h - 22), xlabel, fill="black")
     d.text((6, top - 18), ylabel, fill="black")
     for i, (name, lines) in enumerate(series.items()):

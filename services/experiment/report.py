@@ -202,7 +202,38 @@ def markdown(world: str, runs: list[dict], tables: dict[str, list[dict]]) -> str
                          f"| {'-' if math.isnan(p) else f'{p:.3g}'} | {'-' if math.isnan(pa) else f'{pa:,.2f}'} "
                          f"| {'-' if math.isnan(pb) else f'{pb:,.2f}'} |")
         lines.append("")
-    return "\n".join(lines + advisor_markdown(runs))
+    return "\n".join(lines + advisor_markdown(runs) + entries_markdown(runs))
+
+
+def time_by_entries(runs: list[dict], group: int = 5) -> list[tuple[int, int, float, float]]:
+    """(first entry, last entry, SemaFORR-A's, SemaFORR's mean travel time over those entries of
+    the task, per run): where the time exploring saves is saved."""
+    mean = {}
+    for nav in NAMES:
+        mine = [r for r in runs if r["navigator"] == nav]
+        n = max((len(r["per_target"]) for r in mine), default=0)
+        mean[nav] = [sum(sum(t["time_s"] for t in r["per_target"][k:k + group]) for r in mine) / max(1, len(mine))
+                     for k in range(0, n, group)]
+    n = min(len(v) for v in mean.values()) if mean else 0
+    last = max((len(r["per_target"]) for r in runs), default=0)
+    return [(k * group, min(last, (k + 1) * group) - 1, mean["semaforr-a"][k], mean["semaforr"][k]) for k in range(n)]
+
+
+def entries_markdown(runs: list[dict]) -> list[str]:
+    rows = time_by_entries(runs)
+    if not rows:
+        return []
+    lines = [f"## Travel time by entries of the task (profile {profiles(runs)})", "",
+             "Mean per run of the travel time spent on each five entries of the task, in order: SemaFORR knows "
+             "the floor's hallways from exploring before its first target, SemaFORR-A learns them in travel "
+             "(`time_by_target.png`: the travel so far, exploration included, entry by entry).", "",
+             "| entries | SemaFORR-A (s) | SemaFORR (s) | SemaFORR-A - SemaFORR (s) |", "|---|---|---|---|"]
+    for first, last, a, s in rows:
+        lines.append(f"| {first}-{last} | {a:,.0f} | {s:,.0f} | {a - s:+,.0f} |")
+    exp = [r["exploration_time_s"] for r in runs if r["navigator"] == "semaforr"]
+    if exp:
+        lines += ["", f"SemaFORR explored for {sum(exp) / len(exp):,.0f} s a run before its first target."]
+    return lines
 
 
 def write_report(out_dir: Path) -> dict:
@@ -254,12 +285,17 @@ def _floor(world: str, runs: list[dict]):
 
 
 def write_figures(out_dir: Path, world: str, runs: list[dict]) -> list[Path]:
-    from .figures import coverage_heat_map, line_chart, plan_map, skeleton_map, success_by_target, xy_chart
+    from .figures import (coverage_heat_map, line_chart, plan_map, skeleton_map, success_by_target, time_by_target,
+                          xy_chart)
 
     made = []
     png = out_dir / "success_by_target.png"
     line_chart(success_by_target(runs), png, f"{world}: share of runs reaching each entry of the task",
                "entry of the task (0 = first)", "reached")
+    made.append(png)
+    png = out_dir / "time_by_target.png"
+    xy_chart(time_by_target(runs), png, f"{world}: travel time so far, exploration included (mean of runs)",
+             "entries of the task done (0: SemaFORR's exploration only)", "travel (s)")
     made.append(png)
     over = {nav: [[(t / 60.0, 100.0 * c) for t, c in r["coverage_over_time"]] for r in runs
                   if r["navigator"] == nav and r.get("coverage_over_time")] for nav in NAMES}

@@ -33,7 +33,8 @@ def test_a_tiny_experiment_runs_end_to_end_resumes_without_redoing_runs_and_repo
     assert rows and "70.60" in rows[0]  # the paper's figure beside ours
     from PIL import Image
 
-    for name in ("success_by_target", "coverage_over_time", "coverage_heat_map", "skeleton", "plan"):
+    for name in ("success_by_target", "time_by_target", "coverage_over_time", "coverage_heat_map", "skeleton",
+                 "plan"):
         with Image.open(out / f"{name}.png") as png:
             assert png.size[0] > 400 and png.getcolors(100000) and len(png.getcolors(100000)) > 3  # drawn, not blank
     for name in ("table2.csv", "table3.csv"):
@@ -177,3 +178,22 @@ def test_a_sweep_refuses_a_length_that_is_not_positive_or_given_twice(tmp_path):
                               capture_output=True, text=True, timeout=120, env=child_env())
         assert done.returncode == 2 and why in done.stderr
         assert not (tmp_path / "x").exists()
+
+
+def test_the_travel_so_far_starts_at_semaforrs_exploration_and_shows_where_the_time_it_saves_is_saved():
+    from services.experiment.figures import time_by_target
+    from services.experiment.report import entries_markdown, time_by_entries
+
+    def run(nav, rep, exploring, times):
+        return {"navigator": nav, "task": "t", "repeat": rep, "exploration_time_s": exploring,
+                "per_target": [{"time_s": t} for t in times], "profile": "default"}
+
+    runs = [run("semaforr", 0, 100.0, [10.0] * 6), run("semaforr", 1, 300.0, [20.0] * 6),
+            run("semaforr-a", 0, 0.0, [50.0] * 3 + [10.0] * 3), run("semaforr-a", 1, 0.0, [70.0] * 3 + [20.0] * 3)]
+    lines = time_by_target(runs)
+    assert lines["semaforr"][0][0] == (0.0, 200.0) and lines["semaforr"][0][-1] == (6.0, 290.0)
+    assert lines["semaforr-a"][0][0] == (0.0, 0.0) and lines["semaforr-a"][0][-1] == (6.0, 225.0)
+    # groups of five entries: SemaFORR-A pays for what it has not learned yet in the first ones
+    assert time_by_entries(runs) == [(0, 4, 210.0, 75.0), (5, 5, 15.0, 15.0)]
+    text = "\n".join(entries_markdown(runs))
+    assert "| 0-4 | 210 | 75 | +135 |" in text and "explored for 200 s" in text
