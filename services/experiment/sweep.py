@@ -127,20 +127,24 @@ def sweep_figure(world: str, rows: list[dict], path: Path, size: tuple[int, int]
     d.text((w // 2 - 120, h - 22), "exploration time limit (simulated minutes)", fill="black")
     d.text((6, top - 18), "travel (s)", fill="black")
     light = tuple(int(255 - 0.45 * (255 - c)) for c in COLOURS["semaforr"])
-    series = [("SemaFORR, tasks and exploration", [r["total"] for r in rows], COLOURS["semaforr"]),
-              ("SemaFORR, tasks only", [r["tasks"] for r in rows], light)]
-    for i, (name, values, colour) in enumerate(series):
+    legend = [("SemaFORR-A (does not explore)", COLOURS[A_NAVIGATOR])]
+    a = [r["total_a"] for r in rows if not math.isnan(r["total_a"])]
+    if a:  # first, so that SemaFORR's points are drawn over it where they meet
+        _, y = at(0.0, sum(a) / len(a))
+        d.line([left, y, w - right, y], fill=COLOURS[A_NAVIGATOR], width=2)
+    series = [("SemaFORR, tasks only", [r["tasks"] for r in rows], light),
+              ("SemaFORR, tasks and exploration", [r["total"] for r in rows], COLOURS["semaforr"])]
+    for name, values, colour in series:
         pts = [at(m, v) for m, v in zip(xs, values) if not math.isnan(v)]
         if len(pts) > 1:
             d.line(pts, fill=colour, width=2)
         for x, y in pts:
             d.ellipse([x - 4, y - 4, x + 4, y + 4], fill=colour)
-        d.text((w - right - 260, top + 8 + 16 * i), name, fill=colour)
-    a = [r["total_a"] for r in rows if not math.isnan(r["total_a"])]
-    if a:
-        _, y = at(0.0, sum(a) / len(a))
-        d.line([left, y, w - right, y], fill=COLOURS[A_NAVIGATOR], width=2)
-        d.text((w - right - 260, top + 8 + 32), "SemaFORR-A (does not explore)", fill=COLOURS[A_NAVIGATOR])
+        legend.append((name, colour))
+    for i, (name, colour) in enumerate(reversed(legend)):  # low in the frame, where travel never is
+        y = h - bottom - 20 - 16 * i
+        d.line([left + 12, y + 6, left + 32, y + 6], fill=colour, width=3)
+        d.text((left + 40, y), name, fill=colour)
     img.save(path)
 
 
