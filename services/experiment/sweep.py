@@ -69,7 +69,7 @@ def sweep_rows(by_length: list[tuple[float, list[dict]]]) -> list[dict]:
                "p_total": paired_p(runs, "total_time_s"),
                "reached": _reached(runs, "semaforr"), "reached_a": _reached(runs, A_NAVIGATOR)}
         for key, name in (("travel_time_s", "tasks"), ("exploration_time_s", "exploration"),
-                          ("total_time_s", "total"), ("spl", "spl")):
+                          ("total_time_s", "total"), ("spl", "spl"), ("coverage_initial_pct", "coverage")):
             row[name] = summary(runs, "semaforr", key)[0]
             row[name + "_a"] = summary(runs, A_NAVIGATOR, key)[0]
         rows.append(row)
@@ -86,16 +86,16 @@ def sweep_markdown(world: str, profile: str, rows: list[dict]) -> str:
              "minutes, SemaFORR-A not at all (its runs are shared by every row). Means over runs, seconds "
              "of simulated travel. p: Wilcoxon signed-rank test on runs paired by task and repetition, of "
              "SemaFORR's travel with exploration against SemaFORR-A's travel.", "",
-             "| explore at most (min) | SemaFORR reached | SemaFORR-A reached | SemaFORR tasks (s) | "
-             "exploration (s) | SemaFORR with exploration (s) | SemaFORR-A (s) | SemaFORR faster in | p | "
-             "SPL SemaFORR / SemaFORR-A |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "| explore at most (min) | coverage after exploration (%) | SemaFORR reached | SemaFORR-A reached | "
+             "SemaFORR tasks (s) | exploration (s) | SemaFORR with exploration (s) | SemaFORR-A (s) | "
+             "SemaFORR faster in | p | SPL SemaFORR / SemaFORR-A |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         (got, of), (got_a, of_a) = r["reached"], r["reached_a"]
         p = r["p_total"]
         better = not math.isnan(p) and p < 0.05
         total = _num(r["total"])
-        lines.append(f"| {r['minutes']:g} | {got:,} of {of:,} | {got_a:,} of {of_a:,} | {_num(r['tasks'])} | "
+        lines.append(f"| {r['minutes']:g} | {_num(r['coverage'], '.2f')} | {got:,} of {of:,} | {got_a:,} of {of_a:,} | {_num(r['tasks'])} | "
                      f"{_num(r['exploration'])} | {f'**{total}**' if better and r['total'] < r['total_a'] else total} | "
                      f"{_num(r['total_a'])} | {r['semaforr_faster']} of {r['pairs']} | "
                      f"{'-' if math.isnan(p) else f'{p:.3g}'} | {_num(r['spl'], '.2f')} / {_num(r['spl_a'], '.2f')} |")
@@ -152,7 +152,7 @@ def write_sweep(out_dir: Path) -> dict:
     """The summary of a sweep folder (`sweep.json` names its lengths) from its run files."""
     out_dir = Path(out_dir)
     meta = json.loads((out_dir / SWEEP_FILE).read_text())
-    by_length = [(float(m), load_runs(folder_of(out_dir, float(m)))) for m in meta["explore_minutes"]]
+    by_length = [(float(m), load_runs(folder_of(out_dir, float(m)))) for m in sorted(meta["explore_minutes"])]
     by_length = [(m, runs) for m, runs in by_length if runs]
     if not by_length:
         raise FileNotFoundError(f"{out_dir}: no run files under explore-*min/runs")
@@ -164,11 +164,13 @@ def write_sweep(out_dir: Path) -> dict:
         wr = csv.writer(fh)
         wr.writerow(["explore_minutes", "semaforr_reached", "semaforr_reachable", "semaforr_a_reached",
                      "semaforr_a_reachable", "semaforr_tasks_s", "semaforr_exploration_s", "semaforr_total_s",
-                     "semaforr_a_total_s", "semaforr_faster_runs", "pairs", "p_total", "semaforr_spl", "semaforr_a_spl"])
+                     "semaforr_a_total_s", "semaforr_faster_runs", "pairs", "p_total", "semaforr_spl", "semaforr_a_spl",
+                     "semaforr_coverage_after_exploration_pct"])
         for r in rows:
             wr.writerow([f"{r['minutes']:g}", *r["reached"], *r["reached_a"], f"{r['tasks']:.3f}",
                          f"{r['exploration']:.3f}", f"{r['total']:.3f}", f"{r['total_a']:.3f}", r["semaforr_faster"],
-                         r["pairs"], f"{r['p_total']:.6g}", f"{r['spl']:.4f}", f"{r['spl_a']:.4f}"])
+                         r["pairs"], f"{r['p_total']:.6g}", f"{r['spl']:.4f}", f"{r['spl_a']:.4f}",
+                         f"{r['coverage']:.4f}"])
     sweep_figure(world, rows, out_dir / "exploration.png")
     return {"sweep": [str(out_dir / n) for n in ("exploration.md", "exploration.csv", "exploration.png")],
             "lengths": [r["minutes"] for r in rows]}

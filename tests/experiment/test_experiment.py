@@ -154,8 +154,9 @@ def test_a_sweep_of_exploration_lengths_runs_semaforr_a_once_and_compares_each_l
     table = (out / "exploration.md").read_text()
     rows = [line for line in table.splitlines() if line.startswith("| 0.5 |") or line.startswith("| 1 |")]
     reached = f"{short['targets_reached']} of {short['targets_reachable']}"
-    assert len(rows) == 2 and rows[0].split(" | ")[1] == reached  # each row: one run a navigator, one pair
-    assert all(r.split(" | ")[7] in ("0 of 1", "1 of 1") for r in rows)
+    assert len(rows) == 2 and rows[0].split(" | ")[2] == reached  # each row: one run a navigator, one pair
+    assert all(r.split(" | ")[8] in ("0 of 1", "1 of 1") for r in rows)
+    assert float(rows[0].split(" | ")[1]) == round(100 * short["coverage_initial"], 2)
     csv_rows = (out / "exploration.csv").read_text().splitlines()
     assert csv_rows[0].startswith("explore_minutes,") and [r.split(",")[0] for r in csv_rows[1:]] == ["0.5", "1"]
     total = float(csv_rows[2].split(",")[7])
