@@ -20,7 +20,7 @@ import math
 import shutil
 from pathlib import Path
 
-from .report import load_runs, paired_p, summary
+from .report import figure, load_runs, paired_p, summary
 
 SWEEP_FILE = "sweep.json"
 A_NAVIGATOR = "semaforr-a"
@@ -45,9 +45,8 @@ def share_ablated_runs(source: Path, target: Path) -> int:
 
 def _pairs_faster(runs: list[dict]) -> tuple[int, int]:
     """Runs where SemaFORR's travel with exploration is below SemaFORR-A's, of the pairs."""
-    a = {(r["task"], r["repeat"]): r["travel_time_s"] + r["exploration_time_s"]
-         for r in runs if r["navigator"] == A_NAVIGATOR}
-    s = [(r["travel_time_s"] + r["exploration_time_s"], a[(r["task"], r["repeat"])])
+    a = {(r["task"], r["repeat"]): figure(r, "total_time_s") for r in runs if r["navigator"] == A_NAVIGATOR}
+    s = [(figure(r, "total_time_s"), a[(r["task"], r["repeat"])])
          for r in runs if r["navigator"] == "semaforr" and (r["task"], r["repeat"]) in a]
     return sum(x < y for x, y in s), len(s)
 
