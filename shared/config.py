@@ -265,6 +265,13 @@ class PlannerConfig:
     visible_within_m: float = doc("IV (the authors' code): a region's view sees a point only within this distance "
                                   "(their Controller: 20 m); 0: as far as the view's beams reach (the paper)",
                                   ge=0, default=0.0)
+    region_visibility: str = doc("IV: which views tell whether a region sees a point (the 'visible' end): 'centre' "
+                                 "(ours: the one view the region was built around, all three beams toward the "
+                                 "point reaching past it) or 'views' (the authors' FORRRegion: every view taken "
+                                 "inside the region folded into 360 one-degree bins of how far laser end points "
+                                 "lie from its centre; seen when any of the five bins around the point's bearing "
+                                 "reaches it; services/explorer/visibility.py)", choices=("centre", "views"),
+                                 default="centre")
     score_from_edge: bool = doc("IV (the authors' code): the score's distance is from the region's edge "
                                 "(distance - radius; their Controller uses -3 x that + degree) instead of its "
                                 "centre (the paper)", default=False)

@@ -36,6 +36,7 @@ from services.advisors._forms import heading_first
 from services.arbiter.core import Arbiter, Decision
 from services.explorer.skeleton import (Region, Skeleton, build_skeleton, from_message, grow_regions,
                                        replace_regions, to_message)
+from services.explorer.visibility import ProfileLayout, RegionProfiles
 from services.planner.core import Plan, SkeletonPlanner
 from shared.config import Config
 from shared.messages import (Action, AdviseReply, AdviseRequest, LegsRequest, Point, SkeletonUpdate, View,
@@ -131,6 +132,9 @@ class Navigator:
         self.planner = planner if planner is not None else SkeletonPlanner(config.planner)
         self.actions = action_set(config.actions)
         self.skeleton, self.views = skeleton_from_update(skeleton) if skeleton is not None else (Skeleton(), {})
+        # planner.region_visibility: views: each region's visibility profile (the explorer's came as its views)
+        self.profiles = (RegionProfiles({k: r for k, (_, r) in self.views.items()})
+                         if config.planner.region_visibility == "views" else None)
         self.regions: list[Region] = list(self.skeleton.regions)
         self.path: list[tuple[float, float]] = list(path or [])
         self.missing_advice = 0
@@ -168,6 +172,9 @@ class Navigator:
     # -- the model --------------------------------------------------------------------------------
 
     def skeleton_update(self, run_id: str = "") -> SkeletonUpdate:
+        if self.profiles is not None:  # planner.region_visibility: views
+            layout = ProfileLayout(float(self.laser.range_max)) if self.laser is not None else None
+            return to_message(self.skeleton, run_id or self.run_id, self.profiles.view, laser=layout)
         return to_message(self.skeleton, run_id or self.run_id, self.views.get, laser=self.laser)
 
     def learn(self) -> None:
@@ -175,6 +182,7 @@ class Navigator:
         the target's path becomes a trail, and exits, doors and conveyors are learned again over
         the new regions (a new version of the model, handed to `on_model`)."""
         t0 = time.perf_counter()
+        trail, before = self._trail, list(self.regions)
         if self._trail:
             self._learn_trail(self._record_target(), self._trail)
             self._trail = []
@@ -190,6 +198,11 @@ class Navigator:
             self._travel = []
         if self.cfg.navigation.merge_regions:
             self.regions = merge_regions(self.regions, self.cfg.navigation.merge_within_m)
+        if self.profiles is not None:  # the target's views, in every region that holds them
+            self.profiles.keep(before, self.regions)
+            if trail:
+                self.profiles.fold_views(self.regions, np.array([(x, y, t) for x, y, t, _ in trail]),
+                                         np.stack([r for *_, r in trail]), self.laser)
         if len(self.path) >= 2:
             self.skeleton = build_skeleton(self.skeleton, list(self.regions), np.asarray(self.path))
         keep = {r.step for r in self.regions}

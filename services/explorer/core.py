@@ -31,6 +31,7 @@ from .features import sector_masks, view_features
 from .grid import OBSTRUCTED, PassageGrid, PassageNetwork, occupancy_counts, unobstructed
 from .rooms import RoomClassifier
 from .skeleton import Region, RegionView, Skeleton, build_skeleton, grow_regions, to_message
+from .visibility import ProfileLayout, RegionProfiles
 from .stretches import Candidate, Stretch, find_stretches, similar
 
 Plan = Generator[Action, View, None]
@@ -68,7 +69,10 @@ def circular_mean(angles) -> float:
 
 def skeleton_message(run_id: str, sk: Skeleton, step: int, sim_time_s: float, final: bool = False,
                      explorer: HLCExplorer | None = None, laser=None) -> SkeletonUpdate:
-    """A skeleton version as a message; with the explorer, each region carries the view at its centre."""
+    """A skeleton version as a message; with the explorer, each region carries the view at its centre
+    (`planner.region_visibility: views`: its visibility profile, laid out as `ProfileLayout`)."""
+    if explorer is not None and explorer.profiles is not None and laser is not None:
+        laser = ProfileLayout(float(laser.range_max))
     return to_message(sk, run_id, explorer.region_view if explorer is not None else None, step=step,
                       sim_time_s=sim_time_s, final=final, laser=laser)
 
@@ -90,6 +94,8 @@ class HLCExplorer:
         self.points: list[DecisionPoint] = []
         self.path: list[tuple[float, float]] = []
         self.regions: list[Region] = []
+        # planner.region_visibility: views: each region's visibility profile, from every decision point in it
+        self.profiles = RegionProfiles() if config.planner.region_visibility == "views" else None
         self.skeleton = Skeleton()
         self.skeleton_updates: list[Skeleton] = []  # versions produced since the last drain
         self.distance_m = 0.0
@@ -142,7 +148,10 @@ class HLCExplorer:
         return self.points[k] if 0 <= k < len(self.points) and self.points[k].step == step else None
 
     def region_view(self, step: int) -> RegionView | None:
-        """The view (heading, ranges) of the decision point at view `step`, for `to_message`."""
+        """The view (heading, ranges) of the decision point at view `step`, for `to_message`; with
+        `planner.region_visibility: views`, the profile of the region built around it."""
+        if self.profiles is not None:
+            return self.profiles.view(step)
         d = self.view_of(step)
         return None if d is None else (d.theta, d.ranges)
 
@@ -608,6 +617,10 @@ class HLCExplorer:
         self.current_passage = 0
         self.regions = grow_regions(self.regions, pts, record.number, self.x.region_min_radius_m,
                                     self.x.region_max_radius_m, steps=[d.step for d in mine])
+        if self.profiles is not None and self._view is not None:  # every decision point so far, in every region
+            self.profiles = RegionProfiles()
+            self.profiles.fold_views(self.regions, np.array([[d.x, d.y, d.theta] for d in self.points]),
+                                     np.stack([d.ranges for d in self.points]), self._view)
         self._rebuild_skeleton()
 
     def _rebuild_skeleton(self) -> None:

@@ -19,6 +19,7 @@ import networkx as nx
 import numpy as np
 
 from services.explorer.skeleton import from_message
+from services.explorer.visibility import SPAN
 from shared.config import PlannerConfig
 from shared.geometry import wrap_angle
 from shared.messages import SkeletonUpdate
@@ -70,10 +71,12 @@ class SkeletonModel:
         inside = np.flatnonzero(d <= self.centres[:, 2])
         return int(inside[np.argmin(d[inside])]) if inside.size else None
 
-    def seeing(self, p: tuple[float, float], within_m: float = 0.0) -> list[int]:
-        """Regions whose recorded view detects p: p lies inside the view's measured free space
-        (the beam toward p, and its two neighbours, all reach past it), and within `within_m` of
-        the region's centre when that is > 0."""
+    def seeing(self, p: tuple[float, float], within_m: float = 0.0, rule: str = "centre") -> list[int]:
+        """Regions whose recorded view detects p, within `within_m` of the region's centre when
+        that is > 0. `rule` 'centre': p lies inside the view's measured free space (the beam
+        toward p, and its two neighbours, all reach past it); 'views': each region's view is its
+        visibility profile (services.explorer.visibility, 360 bins around the centre) and any of
+        the five bins around p's bearing reaches p (the authors' `visibleFromRegion`)."""
         views = self.view_table
         if views is None or self.angle_increment <= 0:
             return []
@@ -82,6 +85,8 @@ class SkeletonModel:
         rel = wrap_angle(np.arctan2(dy, dx) - self.thetas)
         beam = np.rint((rel - self.angle_min) / self.angle_increment).astype(np.int64)
         n = views.shape[1]
+        if rule == "views":
+            beam %= n  # the bins go all the way round
         ok = self.has_view & (beam >= 0) & (beam < n)
         if within_m > 0:
             ok &= dist <= within_m
@@ -89,6 +94,9 @@ class SkeletonModel:
         if rows.size == 0:
             return []
         b = beam[rows]
+        if rule == "views":
+            reach = np.maximum.reduce([views[rows, (b + d) % n] for d in range(-SPAN, SPAN + 1)])
+            return [int(k) for k in rows[dist[rows] <= reach]]
         reach = np.minimum.reduce([views[rows, np.clip(b + d, 0, n - 1)] for d in (-1, 0, 1)])
         return [int(k) for k in rows[dist[rows] < reach]]
 
@@ -128,7 +136,7 @@ class SkeletonPlanner:
         k = m.containing(p)
         if k is not None:
             return k, "contains"
-        seen = m.seeing(p, self.cfg.visible_within_m)
+        seen = m.seeing(p, self.cfg.visible_within_m, self.cfg.region_visibility)
         if seen:
             d = np.hypot(m.centres[seen, 0] - p[0], m.centres[seen, 1] - p[1])
             return int(seen[int(np.argmin(d))]), "visible"
