@@ -70,7 +70,7 @@ def bench_all(world_spec: str, targets: str, cfg, seed: int = 0, zenoh: bool = T
 
         minutes = ["--set", f"explorer.minutes={cfg.explorer.minutes}"]
         remote = run_system(Plan(world_spec, targets, f"bench-{uuid.uuid4().hex[:8]}",
-                                 config_args=[*config_args, *minutes], seed=seed))
+                                 config_args=[*config_args, *minutes], seed=seed), keep=False)
         rows.append(("Zenoh round trip per decision (median over the in-process one)",
                      f"{remote['decision_ms']['median'] - local['decision_ms']['median']:.3f}", "ms"))
         rows.append(("same trajectory over Zenoh", str(remote["trajectory_sha256"] == local["trajectory_sha256"]), ""))

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -267,22 +268,27 @@ class System:
         self.close()
 
 
-def run_system(plan: Plan, timeout_s: float = 3600.0, watch: Callable[[System], Callable[[], None]] | None = None
-               ) -> dict:
+def run_system(plan: Plan, timeout_s: float = 3600.0, watch: Callable[[System], Callable[[], None]] | None = None,
+               keep: bool = True) -> dict:
     """All the plan's services as separate processes over Zenoh on loopback; the arbiter's JSON.
 
     `watch(system)`, once every service is started, may listen on `system.session` (progress
-    on a terminal); what it returns is called when the run ends."""
+    on a terminal); what it returns is called when the run ends. Without `keep`, the plan's
+    folder (its services' parts: result, journals, recordings) is removed once the run has
+    succeeded; a failed run's is left for a person to read."""
     system = System(plan)
-    done = None
+    done = result = None
     try:
         system.start()
         done = watch(system) if watch is not None else None
         code = system.wait("arbiter", timeout_s)
         if code != 0:
             raise RuntimeError(f"the arbiter exited with {code}:\n{system.stop('arbiter')}")
-        return json.loads(plan.result.read_text())
+        result = json.loads(plan.result.read_text())
+        return result
     finally:
         if done is not None:
             done()
         system.close()
+        if not keep and result is not None:
+            shutil.rmtree(plan.out, ignore_errors=True)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import uuid
 from pathlib import Path
 
@@ -101,6 +102,7 @@ def _run(args, cfg, world, targets, live: str) -> dict:
         result = launch.run_system(plan)
         if args.rrd:
             merge_rrd(plan.out, str(Path(args.rrd).resolve()))
+        shutil.rmtree(plan.out, ignore_errors=True)  # the services' parts, in a folder of its own: all merged or read
         return result
     from shared.logging import Recording
 
@@ -144,7 +146,7 @@ def cmd_bench_decide(args) -> int:
         if args.zenoh:
             remote = launch.run_system(launch.Plan(args.world, spec, f"bench-{uuid.uuid4().hex[:8]}",
                                                    config_args=console.config_args(args) + _minutes(args.minutes),
-                                                   seed=args.seed, placement=args.placement))
+                                                   seed=args.seed, placement=args.placement), keep=False)
             pair["zenoh"] = {k: remote[k] for k in keep}
             pair["same_trajectory"] = remote["trajectory_sha256"] == local["trajectory_sha256"]
             pair["zenoh_overhead_ms_per_decision"] = {

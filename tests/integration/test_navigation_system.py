@@ -34,11 +34,14 @@ def _over_zenoh_and_in_one_process(tmp_path, sets: list[str] = ()) -> tuple[dict
     targets = tmp_path / "four.conf"
     targets.write_text(THREE + f"{OFF_MAP[0]} {OFF_MAP[1]}\n")
     out = tmp_path / "zenoh.json"
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
     done = subprocess.run([sys.executable, "-m", "services.cli", "run", "small-office", "--targets", str(targets),
                            "--explore-minutes", "3", "--transport", "zenoh", "--json", str(out),
                            *[a for item in sets for a in ("--set", item)]],
-                          capture_output=True, text=True, timeout=240, env=child_env())
+                          capture_output=True, text=True, timeout=240, env={**child_env(), "TMPDIR": str(scratch)})
     assert done.returncode == 0, done.stderr
+    assert not list(scratch.glob("semaforr-run-*"))  # the services' parts are not left behind
     cfg = apply_overrides(Config(), ["explorer.minutes=3.0", *sets])
     return json.loads(out.read_text()), run_task(load_world("small-office"), cfg, [*TARGETS, OFF_MAP], seed=0)
 
@@ -55,6 +58,16 @@ def test_five_services_over_zenoh_reach_a_short_task_along_the_same_trajectory_a
     for key in ("decisions_by_tier", "skeleton", "travel_time_s", "distance_m", "exploration_time_s",
                 "coverage_initial", "coverage_final"):
         assert remote[key] == local[key], key
+
+
+def test_regions_that_keep_every_view_inside_them_plan_alike_over_zenoh_and_in_one_process(tmp_path):
+    """`planner.region_visibility: views`: the explorer's and the arbiter's skeleton updates carry
+    each region's visibility profile in place of its view, and the planner service reads them."""
+    remote, local = _over_zenoh_and_in_one_process(tmp_path, ["planner.region_visibility=views",
+                                                              "navigation.plan_ends=rules"])
+    assert remote["trajectory_sha256"] == local["trajectory_sha256"]
+    assert remote["per_target"] == local["per_target"]
+    assert any(t["plan_rules"][1] == "visible" for t in local["per_target"])
 
 
 CONVEYED = ["advisors.tier3.Conveyed.class=tests.fixtures.my_advisors:Conveyed", "advisors.tier3.Conveyed.weight=3"]
