@@ -23,6 +23,21 @@ def cmd_experiment(args) -> int:
         why = f"each length must be > 0, got {bad[0]:g}" if bad else "a length is given twice"
         print(f"semaforr: error: --explore-minutes: {why}", file=sys.stderr)
         return 2
+    varied = None
+    if args.vary:
+        from shared.config import ConfigError, apply_overrides
+
+        from .vary import parse_vary
+
+        try:
+            if len(lengths) > 1:
+                raise ValueError("vary one thing at a time: not with several --explore-minutes")
+            varied = parse_vary(args.vary)
+            for value in varied[1]:  # every value refused before anything runs, as a --set would be
+                apply_overrides(console.config_of(args), [f"{varied[0]}={value}"])
+        except (ValueError, ConfigError) as exc:
+            print(f"semaforr: error: --vary: {exc}", file=sys.stderr)
+            return 2
     from services.launch import child_env
 
     from .report import write_report
@@ -46,21 +61,46 @@ def cmd_experiment(args) -> int:
     tasks = [t if not Path(t).exists() else str(Path(t).resolve()) for t in args.tasks]
     geo = {}
 
+    more: list[str] = []  # a varied setting's --set, for the experiment under way
+
     def score(result: dict) -> None:  # the true map's ceiling, loaded once, when the first run is in
+        from shared.config import apply_overrides
         from worlds import load_world
 
         from .spl import score_run
 
         if not geo:
-            cfg = console.config_of(args)
+            cfg = apply_overrides(console.config_of(args), more[1::2])
             geo["g"] = console.geodesics(cfg, load_world(args.world, cfg.robot.radius_m, cfg.sim.start))
         score_run(result, geo["g"])
 
     def one(folder: Path, minutes: float | None) -> dict:
         return run_experiment(args.world, tasks, folder, repeats=args.repeats, jobs=args.jobs, seed=args.seed,
-                              explore_minutes=minutes, extra=console.config_args(args), env=child_env(),
+                              explore_minutes=minutes, extra=console.config_args(args) + more, env=child_env(),
                               progress=progress, transport=args.transport, rrd=args.rrd, score=score,
                               cluster=args.cluster, say=lambda line: print(line, file=sys.stderr, flush=True))
+
+    if varied is not None:  # one setting at several values: an experiment each (services.experiment.vary)
+        from .vary import VARY_FILE, folder_of, write_vary
+
+        key, values = varied
+        out.mkdir(parents=True, exist_ok=True)
+        (out / VARY_FILE).write_text(json.dumps({"world": args.world, "tasks": tasks, "repeats": args.repeats,
+                                                  "seed": args.seed, "key": key, "values": values}, indent=1))
+        statuses = []
+        for value in values:
+            more[:] = ["--set", f"{key}={value}"]
+            geo.clear()  # the body, say, may be what varies: the true map's ceiling is its own
+            if bar is not None:
+                bar.set_description(f"{key}={value}")
+            statuses.append({"value": value, **one(folder_of(out, key, value), lengths[0])})
+        if bar is not None:
+            bar.close()
+        geo.clear()
+        for value in values:
+            write_report(folder_of(out, key, value))
+        print(json.dumps({"experiments": statuses, **write_vary(out)}, indent=2))
+        return 1 if any(s["failed"] for s in statuses) else 0
 
     if len(lengths) == 1:
         status = one(out, lengths[0])
@@ -97,6 +137,15 @@ def cmd_report(args) -> int:
     from .sweep import SWEEP_FILE, folder_of, write_sweep
 
     out = Path(args.out)
+    from .vary import VARY_FILE, write_vary
+    from .vary import folder_of as value_folder
+
+    if (out / VARY_FILE).exists():  # one setting varied: each experiment's tables, then the summary
+        meta = json.loads((out / VARY_FILE).read_text())
+        reports = [write_report(value_folder(out, meta["key"], v)) for v in meta["values"]
+                   if (value_folder(out, meta["key"], v) / "runs").is_dir()]
+        print(json.dumps({"experiments": reports, **write_vary(out)}, indent=2))
+        return 0
     if (out / SWEEP_FILE).exists():  # a sweep of exploration lengths: each experiment's tables, then the summary
         lengths = json.loads((out / SWEEP_FILE).read_text())["explore_minutes"]
         reports = [write_report(folder_of(out, m)) for m in lengths if (folder_of(out, m) / "runs").is_dir()]
@@ -135,6 +184,10 @@ def add_commands(c) -> None:
                     help="SemaFORR explores for at most M simulated minutes (default: explorer.minutes, 20); "
                          "several lengths (e.g. 5 10 20): one experiment each in OUT/explore-<M>min/, SemaFORR-A's "
                          "runs run once and shared, and OUT/exploration.md, .csv, .png compare them")
+    xp.add_argument("--vary", metavar="KEY=V1,V2,...", default=None,
+                    help="one setting at several values (e.g. robot.body_width_m=0.2,0.4,0.8): one experiment "
+                         "each in OUT/KEY=VALUE/, both navigators, and OUT/varied.md, .csv, .png set the paper's "
+                         "claims (success, the gap, the vote's share, travel with exploration) side by side")
     xp.add_argument("--jobs", type=int, default=2,
                     help="runs at a time: the worker processes of the local cluster (or the zenoh runs)")
     xp.add_argument("--cluster", metavar="ADDRESS", default=None,

@@ -21,6 +21,14 @@ def _frame(size: tuple[int, int], title: str):
     return img, d, (w, h, left, right, top, bottom)
 
 
+def legend_low(d, left: int, h: int, bottom: int, entries: list[tuple[str, tuple]]) -> None:
+    """A legend in the frame's lower left: the first entry lowest."""
+    for i, (name, colour) in enumerate(entries):
+        y = h - bottom - 20 - 16 * i
+        d.line([left + 12, y + 6, left + 32, y + 6], fill=colour, width=3)
+        d.text((left + 40, y), name, fill=colour)
+
+
 def success_by_target(runs: list[dict]) -> dict[str, list[float]]:
     """Per navigator, the share of runs that reached the k-th entry of their task, for each k."""
     out: dict[str, list[float]] = {}

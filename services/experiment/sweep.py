@@ -104,7 +104,7 @@ def sweep_markdown(world: str, profile: str, rows: list[dict]) -> str:
 def sweep_figure(world: str, rows: list[dict], path: Path, size: tuple[int, int] = (900, 420)) -> None:
     """Travel against the exploration length: SemaFORR with exploration and on the tasks alone
     (points joined), SemaFORR-A as a level line."""
-    from .figures import COLOURS, _frame
+    from .figures import COLOURS, _frame, legend_low
 
     img, d, (w, h, left, right, top, bottom) = _frame(size, f"{world}: travel time against how long SemaFORR "
                                                       "explored (means over runs)")
@@ -140,10 +140,7 @@ def sweep_figure(world: str, rows: list[dict], path: Path, size: tuple[int, int]
         for x, y in pts:
             d.ellipse([x - 4, y - 4, x + 4, y + 4], fill=colour)
         legend.append((name, colour))
-    for i, (name, colour) in enumerate(reversed(legend)):  # low in the frame, where travel never is
-        y = h - bottom - 20 - 16 * i
-        d.line([left + 12, y + 6, left + 32, y + 6], fill=colour, width=3)
-        d.text((left + 40, y), name, fill=colour)
+    legend_low(d, left, h, bottom, list(reversed(legend)))  # low in the frame, where travel never is
     img.save(path)
 
 

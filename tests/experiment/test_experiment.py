@@ -198,3 +198,42 @@ def test_the_travel_so_far_starts_at_semaforrs_exploration_and_shows_where_the_t
     assert time_by_entries(runs) == [(0, 4, 210.0, 75.0), (5, 5, 15.0, 15.0)]
     text = "\n".join(entries_markdown(runs))
     assert "| 0-4 | 210 | 75 | +135 |" in text and "explored for 200 s" in text
+
+
+def test_a_setting_varied_runs_both_navigators_at_each_value_and_sets_the_papers_claims_side_by_side(tmp_path):
+    out = tmp_path / "bodies"
+    argv = [sys.executable, "-m", "services.cli", "experiment", "corridor", "--tasks", "task-1", "--repeats", "1",
+            "--explore-minutes", "0.5", "--vary", "robot.body_width_m=0.3,0.5", "--jobs", "2", "--out", str(out)]
+    done = subprocess.run(argv, capture_output=True, text=True, timeout=300, env=child_env())
+    assert done.returncode == 0, done.stderr
+    status = json.loads(done.stdout)
+    assert [(s["value"], s["done"]) for s in status["experiments"]] == [("0.3", 2), ("0.5", 2)]
+    runs = {w: {nav: json.loads((out / f"robot.body_width_m={w}" / "runs" / f"{nav}--task-1--r0.json").read_text())
+                for nav in ("semaforr", "semaforr-a")} for w in ("0.3", "0.5")}
+    # each value's runs were made with that body, and scored against that body's true map
+    assert runs["0.3"]["semaforr"]["trajectory_sha256"] != runs["0.5"]["semaforr"]["trajectory_sha256"]
+    assert all("targets_reachable" in r for by in runs.values() for r in by.values())
+    table = (out / "varied.md").read_text()
+    row = next(line for line in table.splitlines() if line.startswith("| 0.5 |")).split(" | ")
+    s, a = (100 * runs["0.5"][n]["success_rate"] for n in ("semaforr", "semaforr-a"))
+    assert float(row[2]) == round(s, 2) and float(row[3]) == round(a, 2) and float(row[4]) == round(s - a, 2)
+    csv_rows = (out / "varied.csv").read_text().splitlines()
+    assert csv_rows[0].startswith("robot.body_width_m,runs,") and [r.split(",")[0] for r in csv_rows[1:]] == ["0.3", "0.5"]
+    from PIL import Image
+
+    with Image.open(out / "varied.png") as png:
+        assert png.size[0] > 400 and len(png.getcolors(100000)) > 3
+    rebuilt = subprocess.run([sys.executable, "-m", "services.cli", "report", str(out)], capture_output=True,
+                             text=True, timeout=300, env=child_env())
+    assert rebuilt.returncode == 0, rebuilt.stderr
+    assert (out / "varied.md").read_text() == table
+
+
+def test_a_varied_setting_that_is_malformed_or_refused_stops_before_anything_runs(tmp_path):
+    for vary, why in (("robot.body_width_m", "expected KEY=V1,V2"), ("robot.body_width_m=0.2,0.2", "given twice"),
+                      ("robot.body_width_m=0.2,-1", "robot.body_width_m"), ("robot.nothing=1", "robot.nothing")):
+        done = subprocess.run([sys.executable, "-m", "services.cli", "experiment", "corridor", "--tasks", "task-1",
+                               "--vary", vary, "--out", str(tmp_path / "x")],
+                              capture_output=True, text=True, timeout=120, env=child_env())
+        assert done.returncode == 2 and "--vary" in done.stderr and why in done.stderr, done.stderr
+        assert not (tmp_path / "x").exists()
