@@ -34,3 +34,6 @@ navigation:
   plan_ends: rules  # IV's endpoint rules (contains, visible, score), not the sensed map's ways to the regions (ours)
 planner:
   edge_midpoint: path  # IV: "the midpoint on the path between the regions"
+  # IV: "a region with visibility, where a view associated with that region is able to detect the target":
+  # every view taken inside the region, as the authors' FORRRegion keeps them (services/explorer/visibility.py)
+  region_visibility: views
