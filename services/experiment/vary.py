@@ -88,7 +88,8 @@ def vary_figure(world: str, key: str, rows: list[dict], path: Path, size: tuple[
     from .figures import COLOURS, NAMES, _frame, legend_low
     from .paper import PAPER_GCWORLD
 
-    img, d, (w, h, left, right, top, bottom) = _frame(size, f"{world}: success against {key} (means over runs)")
+    name = Path(world).stem if "/" in world else world
+    img, d, (w, h, left, right, top, bottom) = _frame(size, f"{name}: success against {key} (means over runs)")
     n = len(rows)
 
     def at(k: float, y: float) -> tuple[float, float]:
