@@ -37,6 +37,25 @@ def test_a_bearing_lands_in_the_bin_around_it_and_wraps_at_the_back():
     assert not sees(p, 1.0, -math.pi + math.radians(5))  # five bins around the bearing, no more
 
 
+def test_the_planners_test_of_every_regions_profile_at_once_says_what_the_rule_says_for_each():
+    from services.planner.core import SkeletonModel
+
+    rng = np.random.default_rng(9)
+    profiles = rng.uniform(0.0, 12.0, (6, BINS)).astype(np.float32)
+    profiles[:, rng.integers(0, BINS, 200)] = 0.0  # bins nothing was seen in
+    centres = rng.uniform(0.0, 10.0, (6, 2))
+    regions = [RegionMsg(float(x), float(y), 0.5, 1, 0.0, p.astype("<f4").tobytes(), k)
+               for k, ((x, y), p) in enumerate(zip(centres, profiles))]
+    lay = ProfileLayout(25.0)
+    model = SkeletonModel.from_update(SkeletonUpdate("t", 1, 0, 0.0, regions, [], True, lay.angle_min,
+                                                     lay.angle_increment, 25.0))
+    for p in rng.uniform(-5.0, 15.0, (300, 2)):
+        d = np.hypot(p[0] - centres[:, 0], p[1] - centres[:, 1])
+        bearing = np.arctan2(p[1] - centres[:, 1], p[0] - centres[:, 0])
+        slow = [k for k in range(6) if sees(profiles[k], float(d[k]), float(bearing[k]))]
+        assert model.seeing(tuple(p), rule="views") == slow
+
+
 def hallway_and_room():
     """A hallway (y 0-3) under a room (y 3-8), joined by a door from x = 13.5 to 16.5."""
     return box_world(20.0, 8.0, extra=[[0.0, 3.0, 13.5, 3.0], [16.5, 3.0, 20.0, 3.0]])
