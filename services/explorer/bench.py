@@ -51,19 +51,20 @@ def noise_of(cfg: Config) -> dict | None:
 
 def bench_explore(worlds: list[str], cfg: Config, seeds: list[int], truth: str = "",
                   generate: list[int] | None = None, progress=print, generate_options: dict | None = None) -> dict:
+    # the labels are the named worlds' own: a generated floor is scored by the areas it was made with
     areas = load_areas(truth) if truth else None
-    jobs = [(load_world(w, cfg.robot.radius_m, cfg.sim.start), s) for w in worlds for s in seeds]
+    jobs = [(load_world(w, cfg.robot.radius_m, cfg.sim.start), s, areas) for w in worlds for s in seeds]
     if generate:
         from worlds.generator import generate_office, generate_open_plan
 
         opts = {k: tuple(v) if isinstance(v, list) else v for k, v in (generate_options or {}).items()}
         kind = opts.pop("kind", "office")  # "open-plan": generate_open_plan's floors
         make = generate_open_plan if kind == "open-plan" else generate_office
-        jobs += [(make(g, name=f"generated-{kind}-{g}" if kind != "office" else f"generated-{g}", **opts), s)
+        jobs += [(make(g, name=f"generated-{kind}-{g}" if kind != "office" else f"generated-{g}", **opts), s, None)
                  for g in generate for s in seeds]
     rows = []
-    for world, seed in jobs:
-        row = explore_once(world, cfg, seed, areas)
+    for world, seed, labels in jobs:
+        row = explore_once(world, cfg, seed, labels)
         rows.append(row)
         progress(" ".join(f"{k}={row[k]}" for k in ("world", "seed", "start_heading", *FIELDS[:3], "sim_time_s",
                                                    "vertices",
