@@ -219,17 +219,37 @@ def time_by_entries(runs: list[dict], group: int = 5) -> list[tuple[int, int, fl
     return [(k * group, min(last, (k + 1) * group) - 1, mean["semaforr-a"][k], mean["semaforr"][k]) for k in range(n)]
 
 
+def reached_by_entries(runs: list[dict], group: int = 5) -> list[tuple[int, int, float, float]]:
+    """(first entry, last entry, SemaFORR-A's, SemaFORR's share of those entries reached, over all
+    runs): whether SemaFORR-A catches up as it learns the floor in travel."""
+    share = {}
+    for nav in NAMES:
+        mine = [r for r in runs if r["navigator"] == nav]
+        n = max((len(r["per_target"]) for r in mine), default=0)
+        share[nav] = []
+        for k in range(0, n, group):
+            done = [t["reached"] for r in mine for t in r["per_target"][k:k + group]]
+            share[nav].append(sum(done) / max(1, len(done)))
+    n = min(len(v) for v in share.values()) if share else 0
+    last = max((len(r["per_target"]) for r in runs), default=0)
+    return [(k * group, min(last, (k + 1) * group) - 1, share["semaforr-a"][k], share["semaforr"][k])
+            for k in range(n)]
+
+
 def entries_markdown(runs: list[dict]) -> list[str]:
     rows = time_by_entries(runs)
     if not rows:
         return []
-    lines = [f"## Travel time by entries of the task (profile {profiles(runs)})", "",
-             "Mean per run of the travel time spent on each five entries of the task, in order: SemaFORR knows "
-             "the floor's hallways from exploring before its first target, SemaFORR-A learns them in travel "
-             "(`time_by_target.png`: the travel so far, exploration included, entry by entry).", "",
-             "| entries | SemaFORR-A (s) | SemaFORR (s) | SemaFORR-A - SemaFORR (s) |", "|---|---|---|---|"]
-    for first, last, a, s in rows:
-        lines.append(f"| {first}-{last} | {a:,.0f} | {s:,.0f} | {a - s:+,.0f} |")
+    reached = reached_by_entries(runs)
+    lines = [f"## Travel time and targets reached by entries of the task (profile {profiles(runs)})", "",
+             "Mean per run of the travel time spent on each five entries of the task, in order, and the share "
+             "of those entries reached over all runs: SemaFORR knows the floor's hallways from exploring before "
+             "its first target, SemaFORR-A learns them in travel (`time_by_target.png`: the travel so far, "
+             "exploration included, entry by entry; `success_by_target.png`: entry by entry).", "",
+             "| entries | SemaFORR-A (s) | SemaFORR (s) | SemaFORR-A - SemaFORR (s) | SemaFORR-A reached | "
+             "SemaFORR reached |", "|---|---|---|---|---|---|"]
+    for (first, last, a, s), (_, _, ra, rs) in zip(rows, reached):
+        lines.append(f"| {first}-{last} | {a:,.0f} | {s:,.0f} | {a - s:+,.0f} | {100 * ra:.1f}% | {100 * rs:.1f}% |")
     exp = [r["exploration_time_s"] for r in runs if r["navigator"] == "semaforr"]
     if exp:
         lines += ["", f"SemaFORR explored for {sum(exp) / len(exp):,.0f} s a run before its first target."]

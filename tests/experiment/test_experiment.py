@@ -181,23 +181,27 @@ def test_a_sweep_refuses_a_length_that_is_not_positive_or_given_twice(tmp_path):
         assert not (tmp_path / "x").exists()
 
 
-def test_the_travel_so_far_starts_at_semaforrs_exploration_and_shows_where_the_time_it_saves_is_saved():
+def test_the_travel_so_far_starts_at_semaforrs_exploration_and_shows_where_the_time_it_saves_is_saved_and_what_is_reached():
     from services.experiment.figures import time_by_target
-    from services.experiment.report import entries_markdown, time_by_entries
+    from services.experiment.report import entries_markdown, reached_by_entries, time_by_entries
 
-    def run(nav, rep, exploring, times):
-        return {"navigator": nav, "task": "t", "repeat": rep, "exploration_time_s": exploring,
-                "per_target": [{"time_s": t} for t in times], "profile": "default"}
+    def run(nav, rep, exploring, times, reached=None):
+        return {"navigator": nav, "task": "t", "repeat": rep, "exploration_time_s": exploring, "profile": "default",
+                "per_target": [{"time_s": t, "reached": k not in (reached or [])} for k, t in enumerate(times)]}
 
-    runs = [run("semaforr", 0, 100.0, [10.0] * 6), run("semaforr", 1, 300.0, [20.0] * 6),
-            run("semaforr-a", 0, 0.0, [50.0] * 3 + [10.0] * 3), run("semaforr-a", 1, 0.0, [70.0] * 3 + [20.0] * 3)]
+    # SemaFORR-A misses entries 0 and 1 in one run, entry 2 in the other; SemaFORR misses entry 5 once
+    runs = [run("semaforr", 0, 100.0, [10.0] * 6), run("semaforr", 1, 300.0, [20.0] * 6, reached=[5]),
+            run("semaforr-a", 0, 0.0, [50.0] * 3 + [10.0] * 3, reached=[0, 1]),
+            run("semaforr-a", 1, 0.0, [70.0] * 3 + [20.0] * 3, reached=[2])]
     lines = time_by_target(runs)
     assert lines["semaforr"][0][0] == (0.0, 200.0) and lines["semaforr"][0][-1] == (6.0, 290.0)
     assert lines["semaforr-a"][0][0] == (0.0, 0.0) and lines["semaforr-a"][0][-1] == (6.0, 225.0)
     # groups of five entries: SemaFORR-A pays for what it has not learned yet in the first ones
     assert time_by_entries(runs) == [(0, 4, 210.0, 75.0), (5, 5, 15.0, 15.0)]
     text = "\n".join(entries_markdown(runs))
-    assert "| 0-4 | 210 | 75 | +135 |" in text and "explored for 200 s" in text
+    assert reached_by_entries(runs) == [(0, 4, 0.7, 1.0), (5, 5, 1.0, 0.5)]
+    assert "| 0-4 | 210 | 75 | +135 | 70.0% | 100.0% |" in text and "explored for 200 s" in text
+    assert "| 5-5 | 15 | 15 | +0 | 100.0% | 50.0% |" in text
 
 
 def test_a_setting_varied_runs_both_navigators_at_each_value_and_sets_the_papers_claims_side_by_side(tmp_path):
