@@ -168,6 +168,11 @@ class ExplorerConfig:
                                          gt=0, default_factory=lambda: [0.2, 0.4])
     stretch_probe_margin_m: float = doc("III-A: a stretch must be free for the body plus this margin each side",
                                         ge=0, default=0.05)
+    stretch_body_width_m: float = doc("III-A: the body a stretch must be free for (0: the robot's own, robot.body_width_m). "
+                                      "The paper's HLC is set for Freight's 0.8 m body ('moves of 0.8 m to match "
+                                      "Freight's size'); with a smaller simulated body, 0.8 keeps the stretches it "
+                                      "sees those Freight would see, while the robot still moves as its own body",
+                                      ge=0, default=0.0)
     front_factor: float = doc("III-A: a candidate goes to the front of the list when its average length "
                               "exceeds this many d (2d)", gt=0, default=2.0)
     nearest_front: bool = doc("III-C (ours): among the candidates at the front of the list, take the one nearest "

@@ -99,7 +99,7 @@ def find_stretches(view: View, radius: float, cfg: ExplorerConfig) -> list[Stret
     apart is still found. The stretch then starts at that point (within the robot's reach).
     """
     headings = probe_headings(view, cfg)
-    probe = radius + cfg.stretch_probe_margin_m
+    probe = (0.5 * cfg.stretch_body_width_m if cfg.stretch_body_width_m > 0 else radius) + cfg.stretch_probe_margin_m
     points = scan_points(view)
     p = view.pose
     found: list[Stretch] = []

@@ -32,6 +32,10 @@ navigation:
   conveyors_from_reached_only: true  # the authors' code fills the conveyor grid only from targets reached
   sensed_route: false  # no way through a sensed map (ours, services/arbiter/shortcut.py): the paper plans on the skeleton
   plan_ends: rules  # IV's endpoint rules (contains, visible, score), not the sensed map's ways to the regions (ours)
+explorer:
+  # V: HLC's parameters are set for Freight ("moves of 0.8 m to match Freight's size"); its stretches are the ones
+  # a 0.8 m body would find clear, whatever body is simulated (--set robot.body_width_m=0.2 for the Menge scenes')
+  stretch_body_width_m: 0.8
 planner:
   edge_midpoint: path  # IV: "the midpoint on the path between the regions"
   # IV: "a region with visibility, where a view associated with that region is able to detect the target":

@@ -98,6 +98,28 @@ def test_dead_end_room_seen_down_a_short_hallway_is_wider_than_long():
     assert explorer.candidates == []
 
 
+def test_a_side_passage_narrower_than_freight_is_a_stretch_for_a_small_body_but_not_for_the_papers_hlc():
+    # a 2.4 m hallway along +x with a 0.6 m gap in its upper wall, and a 15 m passage beyond it:
+    # a 0.2 m body (the authors' Menge scenes) sees a stretch up it; HLC set for Freight's 0.8 m
+    # body (explorer.stretch_body_width_m = 0.8, the paper profile) does not, and still sees the hallway
+    walls = [[0, 0, 40, 0], [0, 2.4, 10, 2.4], [10.6, 2.4, 40, 2.4], [0, 0, 0, 2.4], [40, 0, 40, 2.4],
+             [10, 2.4, 10, 17.4], [10.6, 2.4, 10.6, 17.4], [10, 17.4, 10.6, 17.4]]
+    w = world("side-gap", walls, StartPose(10.3, 1.2, math.pi / 2))
+
+    def up_and_along(width: float) -> tuple[bool, bool]:
+        cfg = config()
+        cfg.robot.body_width_m = 0.2
+        cfg.explorer.stretch_body_width_m = width
+        found = [s for k in (math.pi / 2, 0.0, math.pi)
+                 for s in find_stretches(view_at(w, 10.3, 1.2, k, cfg), cfg.robot.radius_m, cfg.explorer)]
+        up = any(abs(s.direction - math.pi / 2) < 0.2 and s.length >= cfg.explorer.stretch_min_m for s in found)
+        along = any(min(abs(s.direction), abs(abs(s.direction) - math.pi)) < 0.2 for s in found)
+        return up, along
+
+    assert up_and_along(0.0) == (True, True)  # the body's own width: the gap passes
+    assert up_and_along(0.8) == (False, True)
+
+
 def test_similar_stretches_are_merged():
     cfg = config()
     r = cfg.robot.radius_m
