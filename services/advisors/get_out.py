@@ -6,12 +6,6 @@ the body); when that direction is straight ahead it mandates the longest unblock
 instead (so it does not turn forever in place), and when nothing in view is open it turns 90
 degrees to look elsewhere.
 
-With the authors' steering (`advisors.steer: authors`, the paper profile) it chooses only among
-the actions the rules consulted before it leave standing (`Situation.vetoed`), as Victory and
-Enforcer do there: a mandate an earlier veto strikes is dropped by the arbiter, and a confined
-robot whose longest forward move AvoidObstacles' laser rule struck was turned by the vote, a
-quarter at a time, for 16 targets (SemaFORR-A, GCWorld list 4, seed 0, 0.2 m body).
-
 With `escape_m` > 0 (the authors' GetOut, read from their code: commit to a way out), a
 confined robot instead picks the most open direction of its scan, sets a point up to `escape_m`
 along it as its way out and keeps heading there, decision after decision, whether or not it is
@@ -126,12 +120,7 @@ class GetOut(Rule):
             going = self._escape(s)
             if going is not None:
                 return going
-        # with the authors' steering (advisors.steer: authors) a rule picks only among the actions the
-        # rules before it leave standing, as their moveTowards does: a mandate an earlier veto strikes is
-        # dropped, and a robot whose longest forward move is vetoed turned in place for whole tasks
-        standing = [a for a in s.actions if a not in s.vetoed] if s.steer == "authors" else list(s.actions)
-        turns = [a for a in (s.actions if self.params.turns_override_vetoes else standing)
-                 if a.kind in ("left", "right")]
+        turns = [a for a in s.actions if a.kind in ("left", "right")]
         if self.params.turns_override_vetoes and s.previous is not None and s.previous.kind in ("left", "right"):
             # its turns stand against NotOpposite, so it keeps turning the way it turned last (the
             # authors' GetOut only ever turns right): it never undoes its own turn and swings back and forth
@@ -140,7 +129,7 @@ class GetOut(Rule):
         room = free_toward(s, [0.0] + [turn_angle(s, a) for a in seen])
         ahead, turned = float(room[0]), room[1:]
         best = int(np.argmax(turned)) if len(seen) else -1
-        forwards = [a for a in standing if a.kind == "forward" and outcome_of(s, a).moved_m > 0.0]
+        forwards = [a for a in s.actions if a.kind == "forward" and outcome_of(s, a).moved_m > 0.0]
         if ahead >= self.params.open_m and (best < 0 or ahead >= turned[best]) and forwards:
             action = max(forwards, key=lambda a: outcome_of(s, a).moved_m)
             return Ruling(mandate=action, reason=f"confined: open ahead ({ahead:.1f} m)")

@@ -243,31 +243,6 @@ def test_get_out_turns_a_robot_wedged_in_a_slit_round_only_when_its_turn_overrid
         assert d.advisor != "GetOut"  # its turn was vetoed: the robot stays wedged
 
 
-def test_get_out_in_a_narrow_dead_end_leaves_by_a_forward_move_the_vetoes_leave_standing():
-    """SemaFORR-A's strand on GCWorld (list 4, seed 0, paper profile, 0.2 m body): confined in a
-    corner, GetOut mandated its longest forward move, AvoidObstacles' laser rule had struck it
-    (a hit within 30 degrees of the heading nearer than the move), the arbiter dropped the mandate,
-    the vote turned the robot, and it turned in place for 16 targets. With the authors' steering
-    GetOut picks among the actions the rules before it leave standing, as Victory and Enforcer do
-    (ours, `advisors.steer: nearest`, the default profile's, is left as it was measured)."""
-    from services.advisors.panel import Panel, comments_of, rulings_of
-    from services.arbiter.core import Arbiter
-    from shared.config import load_config
-    from shared.messages import AdviseRequest, Point, xy_bytes
-
-    cfg = load_config(None, ["robot.body_width_m=0.2"], "paper")
-    pocket = box_world(6.0, 1.0)  # 1 m wide: every beam 30 degrees off the heading meets a side wall ~1 m off
-    view = Simulator(pocket, cfg).reset("t", Pose(1.0, 0.5, 0.0))
-    panel = Panel(cfg, pocket.bounds)
-    req = AdviseRequest("t", view.step, Point(20.0, 20.0), recent=xy_bytes([(1.0, 0.5)] * 12), step_in_task=12)
-    reply = panel.advise(req, view)
-    rulings = dict(rulings_of(reply))
-    vetoed = set().union(*(r.vetoes for r in rulings.values()))
-    assert F[5] in vetoed and F[4] in vetoed and F[3] not in vetoed  # 3.2 and 1.6 m struck, 0.8 m left
-    d = Arbiter(0).resolve(panel.actions, rulings_of(reply), comments_of(reply, cfg), len(cfg.actions.rotate_rad) - 1)
-    assert (d.tier, d.advisor, d.action) == (1, "GetOut", F[3])  # out, by the longest move left standing
-
-
 def test_get_out_whose_turns_override_the_vetoes_keeps_turning_one_way_in_open_space():
     """Confined in the middle of a room, with more room a quarter turn either way than ahead: a
     turn that NotOpposite cannot stop must not undo the last one, or it swings back and forth."""
