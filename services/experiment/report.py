@@ -30,6 +30,16 @@ def load_runs(out_dir: Path) -> list[dict]:
     return runs
 
 
+def runs_by_group(folders, missing: str) -> tuple[list, str]:
+    """[(group, runs)] for each (group, folder) that holds run files, and the profiles they were
+    run under; `missing` is the error when none does (a sweep's lengths, a varied setting's values)."""
+    by = [(g, load_runs(folder)) for g, folder in folders]
+    by = [(g, runs) for g, runs in by if runs]
+    if not by:
+        raise FileNotFoundError(missing)
+    return by, ", ".join(sorted({r.get("profile", "default") for _, runs in by for r in runs}))
+
+
 def figure(run: dict, key: str) -> float:
     if key == "success_pct":
         return 100.0 * run["success_rate"]

@@ -20,7 +20,7 @@ import math
 import shutil
 from pathlib import Path
 
-from .report import figure, load_runs, paired_p, summary
+from .report import figure, paired_p, runs_by_group, summary
 
 SWEEP_FILE = "sweep.json"
 A_NAVIGATOR = "semaforr-a"
@@ -148,13 +148,10 @@ def write_sweep(out_dir: Path) -> dict:
     """The summary of a sweep folder (`sweep.json` names its lengths) from its run files."""
     out_dir = Path(out_dir)
     meta = json.loads((out_dir / SWEEP_FILE).read_text())
-    by_length = [(float(m), load_runs(folder_of(out_dir, float(m)))) for m in sorted(meta["explore_minutes"])]
-    by_length = [(m, runs) for m, runs in by_length if runs]
-    if not by_length:
-        raise FileNotFoundError(f"{out_dir}: no run files under explore-*min/runs")
+    by_length, profile = runs_by_group([(float(m), folder_of(out_dir, float(m))) for m in sorted(meta["explore_minutes"])],
+                                       f"{out_dir}: no run files under explore-*min/runs")
     rows = sweep_rows(by_length)
     world = meta.get("world", "?")
-    profile = ", ".join(sorted({r.get("profile", "default") for _, runs in by_length for r in runs}))
     (out_dir / "exploration.md").write_text(sweep_markdown(world, profile, rows))
     with open(out_dir / "exploration.csv", "w", newline="") as fh:
         wr = csv.writer(fh)

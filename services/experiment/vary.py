@@ -18,7 +18,7 @@ import json
 import math
 from pathlib import Path
 
-from .report import load_runs, paired_p, summary
+from .report import paired_p, runs_by_group, summary
 
 VARY_FILE = "vary.json"
 A_NAVIGATOR = "semaforr-a"
@@ -128,13 +128,10 @@ def write_vary(out_dir: Path) -> dict:
     out_dir = Path(out_dir)
     meta = json.loads((out_dir / VARY_FILE).read_text())
     key = meta["key"]
-    by_value = [(v, load_runs(folder_of(out_dir, key, v))) for v in meta["values"]]
-    by_value = [(v, runs) for v, runs in by_value if runs]
-    if not by_value:
-        raise FileNotFoundError(f"{out_dir}: no run files under {key}=*/runs")
+    by_value, profile = runs_by_group([(v, folder_of(out_dir, key, v)) for v in meta["values"]],
+                                      f"{out_dir}: no run files under {key}=*/runs")
     rows = vary_rows(by_value)
     world = meta.get("world", "?")
-    profile = ", ".join(sorted({r.get("profile", "default") for _, runs in by_value for r in runs}))
     (out_dir / "varied.md").write_text(vary_markdown(world, profile, key, rows))
     with open(out_dir / "varied.csv", "w", newline="") as fh:
         wr = csv.writer(fh)

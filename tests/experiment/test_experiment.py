@@ -130,6 +130,18 @@ def test_a_tasks_runs_come_together_so_the_scorer_computes_its_targets_ways_once
                                                             ("semaforr-a", 1)]
 
 
+def assert_drawn_and_rebuilt(out, name: str, table: str) -> None:
+    """OUT/NAME.png is a drawn figure, and `semaforr report OUT` writes OUT/NAME.md again, the same."""
+    from PIL import Image
+
+    with Image.open(out / f"{name}.png") as png:
+        assert png.size[0] > 400 and len(png.getcolors(100000)) > 3
+    rebuilt = subprocess.run([sys.executable, "-m", "services.cli", "report", str(out)], capture_output=True,
+                             text=True, timeout=300, env=child_env())
+    assert rebuilt.returncode == 0, rebuilt.stderr
+    assert (out / f"{name}.md").read_text() == table
+
+
 def test_a_sweep_of_exploration_lengths_runs_semaforr_a_once_and_compares_each_length_with_it(tmp_path):
     out = tmp_path / "sweep"
     argv = [sys.executable, "-m", "services.cli", "experiment", "corridor", "--tasks", "task-1", "--repeats", "1",
@@ -161,15 +173,8 @@ def test_a_sweep_of_exploration_lengths_runs_semaforr_a_once_and_compares_each_l
     assert csv_rows[0].startswith("explore_minutes,") and [r.split(",")[0] for r in csv_rows[1:]] == ["0.5", "1"]
     total = float(csv_rows[2].split(",")[7])
     assert math.isclose(total, long_["travel_time_s"] + long_["exploration_time_s"], abs_tol=1e-3)
-    from PIL import Image
-
-    with Image.open(out / "exploration.png") as png:
-        assert png.size[0] > 400 and len(png.getcolors(100000)) > 3
     # the report rebuilds the same summary from the run files
-    rebuilt = subprocess.run([sys.executable, "-m", "services.cli", "report", str(out)], capture_output=True,
-                             text=True, timeout=300, env=child_env())
-    assert rebuilt.returncode == 0, rebuilt.stderr
-    assert (out / "exploration.md").read_text() == table
+    assert_drawn_and_rebuilt(out, "exploration", table)
 
 
 def test_a_sweep_refuses_a_length_that_is_not_positive_or_given_twice(tmp_path):
@@ -223,14 +228,7 @@ def test_a_setting_varied_runs_both_navigators_at_each_value_and_sets_the_papers
     assert float(row[2]) == round(s, 2) and float(row[3]) == round(a, 2) and float(row[4]) == round(s - a, 2)
     csv_rows = (out / "varied.csv").read_text().splitlines()
     assert csv_rows[0].startswith("robot.body_width_m,runs,") and [r.split(",")[0] for r in csv_rows[1:]] == ["0.3", "0.5"]
-    from PIL import Image
-
-    with Image.open(out / "varied.png") as png:
-        assert png.size[0] > 400 and len(png.getcolors(100000)) > 3
-    rebuilt = subprocess.run([sys.executable, "-m", "services.cli", "report", str(out)], capture_output=True,
-                             text=True, timeout=300, env=child_env())
-    assert rebuilt.returncode == 0, rebuilt.stderr
-    assert (out / "varied.md").read_text() == table
+    assert_drawn_and_rebuilt(out, "varied", table)
 
 
 def test_a_varied_setting_that_is_malformed_or_refused_stops_before_anything_runs(tmp_path):
