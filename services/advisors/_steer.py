@@ -10,7 +10,7 @@ import math
 import numpy as np
 
 from shared.geometry import wrap_angle
-from shared.messages import Action
+from shared.messages import Action, View
 from shared.perception import free_distances, robust_ranges
 
 from .base import Outcome, Situation
@@ -150,14 +150,12 @@ def _head_for_authors(s: Situation, b: float, dist: float) -> tuple[Action | Non
     return _forward_toward(s, dist, s.vetoed)
 
 
-def visible_points(s: Situation, points: np.ndarray, slack_m: float,
-                   beams_only: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """`visible` for many points at once: (in sight and reachable, bearings, distances). The
-    beam nearest each point's bearing is checked first: a beam that stops short of the point
-    stops the body short of it too, so only the points it passes cost a free-run query (and
-    with `beams_only`, none does: in sight of the laser, the body's clearance not asked)."""
+def beams_reach(v: View, points, slack_m: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Which points a view's laser sees from the pose it was taken at (within its arc, and the
+    beam nearest the bearing reaching the point, less `slack_m`): (seen, bearings, distances).
+    Any view, not only the decision's: GetOut's retrace asks the last few."""
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
-    p, v = s.pose, s.view
+    p = v.pose
     dx, dy = pts[:, 0] - p.x, pts[:, 1] - p.y
     dist = np.hypot(dx, dy)
     b = (np.arctan2(dy, dx) - p.theta + np.pi) % (2.0 * np.pi) - np.pi
@@ -166,6 +164,16 @@ def visible_points(s: Situation, points: np.ndarray, slack_m: float,
     if len(ranges):
         beam = np.clip(np.rint((b - v.angle_min) / v.angle_increment).astype(int), 0, len(ranges) - 1)
         seen &= ranges[beam] >= dist - slack_m
+    return seen, b, dist
+
+
+def visible_points(s: Situation, points: np.ndarray, slack_m: float,
+                   beams_only: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """`visible` for many points at once: (in sight and reachable, bearings, distances). The
+    beam nearest each point's bearing is checked first: a beam that stops short of the point
+    stops the body short of it too, so only the points it passes cost a free-run query (and
+    with `beams_only`, none does: in sight of the laser, the body's clearance not asked)."""
+    seen, b, dist = beams_reach(s.view, points, slack_m)
     if seen.any() and not beams_only:
         k = np.flatnonzero(seen)
         seen[k] = free_toward(s, b[k]) >= dist[k] - slack_m

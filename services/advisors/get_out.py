@@ -38,7 +38,7 @@ from shared.params import doc
 
 from .base import Rule, Ruling, Situation
 from .registry import register
-from ._steer import bearing, free_toward, head_for, in_field, outcome_of, turn_angle
+from ._steer import beams_reach, bearing, free_toward, head_for, in_field, outcome_of, turn_angle, visible_points
 
 
 @register("GetOut")
@@ -55,6 +55,18 @@ class GetOut(Rule):
         escape_reached_m: float = doc("... the way-out point counts as reached this close", gt=0, default=1.0)
         escape_decisions: int = doc("... and is given up after this many decisions", ge=1, default=30)
         escape_directions: int = doc("... the scan's directions it is chosen among", ge=2, default=45)
+        retrace: bool = doc("the authors' GetOut (Tier1Advisor::advisorGetOut): confined, it turns right by the "
+                            "largest rotation, binding, and after four such turns in a row retraces the robot's "
+                            "trail back to the first of its positions the last four views do not see; it then "
+                            "heads for the farthest point of that stretch in sight, decision after decision, until "
+                            "it stands at its end, retrace_decisions have passed or a new target begins; off: "
+                            "ours (turn toward room)", default=False)
+        retrace_positions: int = doc("... the trail it looks back over (positions, one a decision)", ge=1,
+                                     default=400)
+        retrace_beyond: int = doc("... and how many positions past the first unseen one it goes on (the authors' "
+                                  "inserted waypoints run two further)", ge=0, default=2)
+        retrace_decisions: int = doc("... and gives it up after this many decisions", ge=1, default=100)
+        retrace_reached_m: float = doc("... the stretch's end counts as reached this close", gt=0, default=0.3)
         turns_override_vetoes: bool = doc("a turn it mandates stands against the earlier rules' vetoes (authors' "
                                           "code: Controller::tierOneDecision takes advisorGetOut's turn unchecked; "
                                           "a turn is in place and cannot collide)", default=False)
@@ -64,10 +76,14 @@ class GetOut(Rule):
         self.escape: tuple[float, float] | None = None  # the way-out point committed to
         self.escape_left = 0  # decisions it may still take
         self.last_step_in_task = -1
+        self.route: list[tuple[float, float]] = []  # retrace: the trail back, in the order to travel it
+        self.quarters: list[int] = []  # retrace: the steps of its quarter turns in a row
+        self.views: list = []  # retrace: the views of the last four decisions it was asked about
+        self.target: tuple[float, float] | None = None  # retrace: the target it last ruled for
 
     @classmethod
     def recent_needed(cls, params) -> int:
-        return params.confined_decisions
+        return max(params.confined_decisions, params.retrace_positions if params.retrace else 0)
 
     def confined(self, s: Situation) -> bool:
         n = self.params.confined_decisions
@@ -106,7 +122,103 @@ class GetOut(Rule):
         self.escape_left = self.params.escape_decisions
         return self._committed(s)
 
+    def _retrace_from_here(self, s: Situation) -> list[tuple[float, float]]:
+        """The trail back from the newest position the last four views see to the first one none
+        of them sees (and `retrace_beyond` more), in the order to travel it; [] when none is left."""
+        trail = np.asarray(s.recent[:-1], dtype=np.float64).reshape(-1, 2)  # the current position left out
+        if not len(trail):
+            return []
+        seen = np.zeros(len(trail), dtype=bool)
+        for v in self.views:
+            seen |= beams_reach(v, trail)[0]
+        unseen = np.flatnonzero(~seen)
+        first_unseen = int(unseen[-1]) if len(unseen) else 0  # walking back from the newest
+        end = max(0, first_unseen - self.params.retrace_beyond)
+        return [tuple(map(float, q)) for q in trail[end:][::-1]]
+
+    def _retracing(self, s: Situation) -> Ruling | None:
+        """Head on along the route back, or drop it (None: at its end, out of decisions)."""
+        if not self.route:
+            return None
+        p = s.pose
+        self.escape_left -= 1
+        end = self.route[-1]
+        if math.hypot(end[0] - p.x, end[1] - p.y) <= self.params.retrace_reached_m or self.escape_left < 0:
+            self.route = []
+            return None
+        while math.hypot(self.route[0][0] - p.x, self.route[0][1] - p.y) <= self.params.retrace_reached_m:
+            del self.route[0]  # passed (the stretch's end is not: it is farther than that)
+        why = f"retracing the trail to ({end[0]:.1f}, {end[1]:.1f})"
+        seen, b, dist = visible_points(s, self.route, 0.0)
+        if seen.any():
+            k = int(np.flatnonzero(seen)[-1])  # the farthest along the way back in sight
+            del self.route[:k]
+            return self._toward(s, float(b[k]), float(dist[k]), why)
+        if not in_field(s, float(b[0])):  # the way back is behind: turn to face its next point
+            going = self._toward(s, float(b[0]), float(dist[0]), why)
+            if going is not None:
+                return going
+        # the way back hidden: the authors step half a metre, toward its end, where the view lets,
+        # else turn left a quarter to look elsewhere
+        steps = [(p.x + dx, p.y + dy) for dx, dy in ((0.5, 0), (-0.5, 0), (0, 0.5), (0, -0.5),
+                                                      (0.5, 0.5), (-0.5, -0.5), (-0.5, 0.5), (0.5, -0.5))]
+        seen, b, dist = visible_points(s, steps, 0.0)
+        order = sorted(range(len(steps)), key=lambda i: math.hypot(steps[i][0] - end[0], steps[i][1] - end[1]))
+        for i in order:
+            if seen[i]:
+                return self._toward(s, float(b[i]), float(dist[i]), "retracing: half a metre toward the trail's end")
+        return self._quarter(s, "left", "retracing: the trail out of sight, turn left a quarter")
+
+    def _toward(self, s: Situation, b: float, dist: float, why: str) -> Ruling | None:
+        action, how = head_for(s, b, dist)
+        if action is not None:
+            return Ruling(mandate=action, reason=f"{why}: {how}", binding=action.kind in ("left", "right"))
+        if abs(b) <= min(s.body.rotate_rad) + 1e-9:
+            return None  # facing it and no forward move stands
+        kind = "left" if b > 0 else "right"  # a turn is in place: the largest short of the bearing, vetoed or not
+        short = [a for a in s.actions if a.kind == kind and s.body.rotate_rad[a.size] <= abs(b) + 1e-9]
+        if not short:
+            return None
+        turn = max(short, key=lambda a: s.body.rotate_rad[a.size])
+        return Ruling(mandate=turn, reason=f"{why}: turn {math.degrees(b):+.0f} deg off", binding=True)
+
+    def _quarter(self, s: Situation, kind: str, why: str) -> Ruling | None:
+        turns = [a for a in s.actions if a.kind == kind]
+        if not turns:
+            return None
+        return Ruling(mandate=max(turns, key=lambda a: s.body.rotate_rad[a.size]), reason=why, binding=True)
+
+    def _retrace_rule(self, s: Situation) -> Ruling:
+        """The authors' GetOut: four quarter turns right where it is confined, then the trail back."""
+        if s.step_in_task <= self.last_step_in_task or s.target != self.target:  # a new target, a restarted task
+            self.route, self.quarters, self.views = [], [], []
+        self.last_step_in_task, self.target = s.step_in_task, s.target
+        self.views = [v for v in self.views if v.step >= s.view.step - 3][-3:] + [s.view]
+        going = self._retracing(s)
+        if going is not None:
+            return going
+        if not self.confined(s):
+            self.quarters = []
+            return Ruling()
+        n = s.step_in_task
+        while self.quarters and self.quarters[-1] != n - 1:  # the turns in a row up to the last decision
+            self.quarters = []
+        if len(self.quarters) >= 4:
+            self.quarters = []
+            self.route = self._retrace_from_here(s)
+            self.escape_left = self.params.retrace_decisions
+            going = self._retracing(s)
+            if going is not None:
+                return going
+        turn = self._quarter(s, "right", f"confined: turn right a quarter ({len(self.quarters) + 1} of 4)")
+        if turn is None:
+            return Ruling()
+        self.quarters.append(n)
+        return turn
+
     def rule(self, s: Situation) -> Ruling:
+        if self.params.retrace:
+            return self._retrace_rule(s)
         if self.params.escape_m > 0:
             if s.step_in_task <= self.last_step_in_task:  # a new target (or a restarted task)
                 self.escape = None

@@ -15,12 +15,10 @@ advisors:
   steer: authors
   # AvoidObstacles as the authors' code rules: a forward move must clear the nearest hit within 30 degrees
   # of the heading by 0.1 m (AgentState::maxForwardAction), a turn must face 0.1 m of laser
+  # GetOut as the authors' Tier1Advisor::advisorGetOut: confined, four quarter turns right, then back along the
+  # robot's trail past the first position its last four views do not see (its turns stand against the vetoes)
   tier1: [Victory, {name: AvoidObstacles, params: {rule: laser}}, NotOpposite, BehindYou, Doorway, Enforcer,
-          GetOut]
-# GetOut.params.turns_override_vetoes (the authors' controller takes GetOut's turn unchecked) stays off:
-# their GetOut spins right and then retraces its trail, ours picks a turn toward room and has no
-# retrace, and with its turns unvetoable it spun in place for whole tasks (GCWorld list 1, seed 0,
-# both navigators). With the laser rule above, the slit that stranded SemaFORR-A no longer traps it.
+          {name: GetOut, params: {retrace: true}}]
   tier3: [Greedy, ElbowRoom, BigStep, Explorer, GoAround, RegionLeaver, Enter,
           UnlikelyField, UnlikelyFieldRotation, ConveyLinear, ConveyRotation,
           TrailerLinear, TrailerRotation, LeastAngle, LeastAngleRotation]

@@ -227,7 +227,8 @@ def test_get_out_turns_a_robot_wedged_in_a_slit_round_only_when_its_turn_overrid
     from shared.config import load_config
 
     cfg = load_config(None, ["robot.body_width_m=0.2", "advisors.tier1.AvoidObstacles.params.rule=body",
-                             f"advisors.tier1.GetOut.params.turns_override_vetoes={str(binding).lower()}"], "paper")
+                             f"advisors.tier1.GetOut.params.turns_override_vetoes={str(binding).lower()}",
+                             "advisors.tier1.GetOut.params.retrace=false"], "paper")  # ours, not the authors' (below)
     view = Simulator(NOTCH, cfg).reset("t", Pose(1.838, 0.692, 0.079))
     s = situation_of(view, (3.5, 2.5), cfg, previous=L[0], recent=[(1.838, 0.692)] * 12)
     tier1, _ = load_advisors(cfg)
@@ -599,3 +600,40 @@ def test_a_robot_in_an_office_doorway_barely_wider_than_it_goes_through_on_the_h
         assert ruling.mandate is not None, ruling.reason
         view = sim.act(view.step, ruling.mandate)
     assert math.hypot(view.pose.x - target[0], view.pose.y - target[1]) <= cfg.navigation.reached_within_m
+
+
+def test_a_robot_confined_at_the_end_of_a_pocket_turns_right_four_quarters_then_retraces_its_trail_out():
+    """The authors' GetOut (`retrace`, the paper profile's): confined, four quarter turns right,
+    then back along its own trail to the first position its last four views do not see. Driven
+    here in the simulator by the paper profile's rules before it (AvoidObstacles' laser rule,
+    NotOpposite), with no plan and the target out of sight, so GetOut is what decides."""
+    from services.arbiter.core import Arbiter
+    from shared.config import load_config
+
+    cfg = load_config(None, ["robot.body_width_m=0.2", "advisors.tier1=[{name: AvoidObstacles, params: {rule: laser}},"
+                             " NotOpposite, {name: GetOut, params: {retrace: true}}]"], "paper")
+    tier1, _ = load_advisors(cfg)
+    # came along the lower lane, turned up at x = 19.5 and drove to the pocket's end
+    trail = [(5.0 + 0.5 * k, 0.5) for k in range(30)] + [(19.5, 1.0), (19.5, 1.5)] + \
+            [(20.0 + 0.5 * k, 1.5) for k in range(19)]
+    trail += [trail[-1]] * 10  # and stood there, confined
+    sim = Simulator(POCKET, cfg)
+    view, previous = sim.reset("t", Pose(*trail[-1], 0.0)), None
+    taken = []
+    for k in range(60):
+        s = situation_of(view, (2.0, 2.5), cfg, previous=previous, recent=trail, step_in_task=100 + k)
+        rulings = []
+        for rule in tier1:
+            s.vetoed = frozenset().union(*(r.vetoes for _, r in rulings))
+            rulings.append((rule.name, rule.rule(s)))
+        d = Arbiter(0).resolve(s.actions, rulings, [], len(cfg.actions.rotate_rad) - 1)
+        if d.tier != 1:
+            break  # GetOut is done: the vote would take over
+        assert d.advisor == "GetOut"
+        taken.append(d.action)
+        view, previous = sim.act(view.step, d.action), d.action
+        trail.append((view.pose.x, view.pose.y))
+    assert taken[:4] == [R[3]] * 4  # confined: the authors' four quarter turns right
+    assert taken[4:] and all(a.kind != "pause" for a in taken[4:]) and len(taken) < 60  # and then it was done
+    assert view.pose.x < 20.0 and not view.collided  # out of the pocket, back where its trail is out of sight
+    assert math.hypot(view.pose.x - 19.5, view.pose.y - 1.0) < 1.5
