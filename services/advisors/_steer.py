@@ -115,7 +115,7 @@ def head_for(s: Situation, b: float, dist: float) -> tuple[Action | None, str]:
             turn = min(side, key=lambda a: s.body.rotate_rad[a.size])
             if _runs_free(s, turn_angle(s, turn), dist):
                 return turn, f"turn {math.degrees(b):+.0f} deg off: straight on meets a wall at once"
-    return _forward_toward(s, dist, frozenset())
+    return forward_toward(s, dist, frozenset())
 
 
 def _runs_free(s: Situation, rel: float, dist: float) -> bool:
@@ -127,7 +127,7 @@ def _runs_free(s: Situation, rel: float, dist: float) -> bool:
     return float(free_toward(s, [rel])[0]) >= need - 1e-9
 
 
-def _forward_toward(s: Situation, dist: float, vetoed: frozenset) -> tuple[Action | None, str]:
+def forward_toward(s: Situation, dist: float, vetoed: frozenset = frozenset()) -> tuple[Action | None, str]:
     """The longest unblocked forward move not in `vetoed` that does not overshoot `dist` (the
     shortest such move when every one would)."""
     forwards = [(s.body.forward_m[a.size], a) for a in s.actions
@@ -147,7 +147,7 @@ def _head_for_authors(s: Situation, b: float, dist: float) -> tuple[Action | Non
         if not standing:
             return None, f"every turn short of {math.degrees(b):+.0f} deg is vetoed"
         return max(standing, key=lambda a: s.body.rotate_rad[a.size]), f"turn {math.degrees(b):+.0f} deg off"
-    return _forward_toward(s, dist, s.vetoed)
+    return forward_toward(s, dist, s.vetoed)
 
 
 def beams_reach(v: View, points, slack_m: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -12,6 +12,20 @@ along it as its way out and keeps heading there, decision after decision, whethe
 still confined, until it stands within `escape_reached_m` of the point, no forward move toward it
 is unblocked, `escape_decisions` decisions have passed, or a new target begins. Off by default.
 
+With `retrace` (the authors' `Tier1Advisor::advisorGetOut`, read from their code; on in the paper
+profile), a confined robot turns right by the largest rotation, binding, and once its last four
+actions were such turns (whichever rule chose them) it looks back along its own trail: the
+positions it passed, 0.1 m apart with their loops erased, kept by GetOut from every request's
+recent positions, so a robot that has wandered round one spot for hundreds of decisions still
+has the way it came. The way
+back runs to the first of them, more than `confined_m` away, that none of the last four views
+sees (and `retrace_beyond` more). It then heads, decision after decision, for the farthest
+point of that way in sight; with none in sight, for the nearest of eight points half a metre
+round it toward the way's end; else it turns left a quarter. It stops at the way's end, after
+`retrace_decisions`, or when a new target begins. Its decisions stand against the vetoes (the
+authors' controller takes GetOut's decision unchecked) where the body can make them: a turn in
+place, or a forward move the body's own prediction clears when the laser rule struck them all.
+
 With `turns_override_vetoes` (the authors' code; off in both profiles, see below), a turn GetOut
 mandates stands even when an earlier rule vetoed it: their `Controller::tierOneDecision` takes
 `advisorGetOut`'s turn without consulting the vetoes, where Victory, Enforcer and BehindYou
@@ -21,10 +35,8 @@ NotOpposite forbids undoing the last one) can never turn round: SemaFORR-A on GC
 seed 4, 0.2 m body, spent all 40 targets in such a slit. Its turns then keep the direction of
 the last turn (the authors' GetOut always turns right), or a confined robot with room on both
 sides swings 90 degrees left and right for ever (SemaFORR-A, list 2, seed 0: 3,725 decisions).
-Even so it is off in the paper profile: the authors' GetOut, after four quarter turns, retraces
-the robot's trail, and ours has no such retrace, so with AvoidObstacles' laser rule a robot in
-a corner turned a quarter at a time for whole tasks (GCWorld list 1, seed 0, both navigators);
-the laser rule alone lets the robot in the slit turn round.
+Without `retrace` it turned a quarter at a time for whole tasks (GCWorld list 1, seed 0, both
+navigators), so it is off; with `retrace` the quarter turns are binding in any case.
 """
 
 from __future__ import annotations
@@ -38,7 +50,13 @@ from shared.params import doc
 
 from .base import Rule, Ruling, Situation
 from .registry import register
-from ._steer import beams_reach, bearing, free_toward, head_for, in_field, outcome_of, turn_angle, visible_points
+from ._steer import (beams_reach, bearing, forward_toward, free_toward, head_for, in_field, outcome_of, turn_angle,
+                     visible_points)
+
+
+TRAIL_SPACING_M = 0.1  # the retrace's trail keeps positions at least this far apart
+LONGEST_TASK = 1500  # confined_every: the requests carry enough positions for a task this many decisions long
+RECENT_FOR_TRAIL = 100  # and merges each request's last this-many positions: decisions another rule took between
 
 
 @register("GetOut")
@@ -47,6 +65,8 @@ class GetOut(Rule):
     class Params:
         confined_decisions: int = doc("confined when the last this-many positions stay within confined_m of their "
                                       "mean (0 = never)", ge=0, default=10)
+        confined_every: int = doc("... and one decision more for every this-many the task has taken (the authors' "
+                                  "10 + positions / 50; 0 = a fixed count)", ge=0, default=0)
         confined_m: float = doc("... within this distance", ge=0, default=1.0)
         open_m: float = doc("a direction with less free distance than this is not a way out", ge=0, default=0.5)
         escape_m: float = doc("the authors' committed escape: head for a point this far along the scan's most "
@@ -61,11 +81,11 @@ class GetOut(Rule):
                             "heads for the farthest point of that stretch in sight, decision after decision, until "
                             "it stands at its end, retrace_decisions have passed or a new target begins; off: "
                             "ours (turn toward room)", default=False)
-        retrace_positions: int = doc("... the trail it looks back over (positions, one a decision)", ge=1,
+        retrace_positions: int = doc("... the trail it keeps and looks back over (positions 0.1 m apart)", ge=1,
                                      default=400)
         retrace_beyond: int = doc("... and how many positions past the first unseen one it goes on (the authors' "
                                   "inserted waypoints run two further)", ge=0, default=2)
-        retrace_decisions: int = doc("... and gives it up after this many decisions", ge=1, default=100)
+        retrace_decisions: int = doc("... and gives it up after this many decisions", ge=1, default=30)
         retrace_reached_m: float = doc("... the stretch's end counts as reached this close", gt=0, default=0.3)
         turns_override_vetoes: bool = doc("a turn it mandates stands against the earlier rules' vetoes (authors' "
                                           "code: Controller::tierOneDecision takes advisorGetOut's turn unchecked; "
@@ -77,16 +97,22 @@ class GetOut(Rule):
         self.escape_left = 0  # decisions it may still take
         self.last_step_in_task = -1
         self.route: list[tuple[float, float]] = []  # retrace: the trail back, in the order to travel it
-        self.quarters: list[int] = []  # retrace: the steps of its quarter turns in a row
+        self.quarters = 0  # retrace: the robot's right quarter turns in a row, up to view step `known_step`
+        self.known_step = -2
         self.views: list = []  # retrace: the views of the last four decisions it was asked about
         self.target: tuple[float, float] | None = None  # retrace: the target it last ruled for
+        self.trail: list[tuple[float, float]] = []  # retrace: the robot's way here, loops erased
+        self.trail_step = -1  # ... merged up to this view's step
 
     @classmethod
     def recent_needed(cls, params) -> int:
-        return max(params.confined_decisions, params.retrace_positions if params.retrace else 0)
+        most = params.confined_decisions + (LONGEST_TASK // params.confined_every if params.confined_every else 0)
+        return max(most, RECENT_FOR_TRAIL if params.retrace else 0)
 
     def confined(self, s: Situation) -> bool:
         n = self.params.confined_decisions
+        if self.params.confined_every:
+            n += s.step_in_task // self.params.confined_every
         if n <= 0 or len(s.recent) < n:
             return False
         pts = np.asarray(s.recent[-n:], dtype=np.float64)
@@ -125,14 +151,20 @@ class GetOut(Rule):
     def _retrace_from_here(self, s: Situation) -> list[tuple[float, float]]:
         """The trail back from the newest position the last four views see to the first one none
         of them sees (and `retrace_beyond` more), in the order to travel it; [] when none is left."""
-        trail = np.asarray(s.recent[:-1], dtype=np.float64).reshape(-1, 2)  # the current position left out
+        trail = np.asarray(self.trail[:-1], dtype=np.float64).reshape(-1, 2)  # the current position left out
         if not len(trail):
             return []
         seen = np.zeros(len(trail), dtype=bool)
         for v in self.views:
             seen |= beams_reach(v, trail)[0]
-        unseen = np.flatnonzero(~seen)
-        first_unseen = int(unseen[-1]) if len(unseen) else 0  # walking back from the newest
+        # out of the spot it is confined to: a knot of positions round the robot, some hidden by
+        # the jamb it stands at, is no way back
+        p = s.pose
+        away = np.hypot(trail[:, 0] - p.x, trail[:, 1] - p.y) > self.params.confined_m
+        if not away.any():
+            return []
+        unseen = np.flatnonzero(~seen & away)
+        first_unseen = int(unseen[-1]) if len(unseen) else int(np.flatnonzero(away)[0])  # walking back from the newest
         end = max(0, first_unseen - self.params.retrace_beyond)
         return [tuple(map(float, q)) for q in trail[end:][::-1]]
 
@@ -152,29 +184,34 @@ class GetOut(Rule):
         seen, b, dist = visible_points(s, self.route, 0.0)
         if seen.any():
             k = int(np.flatnonzero(seen)[-1])  # the farthest along the way back in sight
-            del self.route[:k]
-            return self._toward(s, float(b[k]), float(dist[k]), why)
-        if not in_field(s, float(b[0])):  # the way back is behind: turn to face its next point
-            going = self._toward(s, float(b[0]), float(dist[0]), why)
+            going = self._toward(s, float(b[k]), float(dist[k]), why)
             if going is not None:
+                del self.route[:k]
                 return going
-        # the way back hidden: the authors step half a metre, toward its end, where the view lets,
-        # else turn left a quarter to look elsewhere
+        # the way back out of sight: the authors step half a metre, toward its end, where the view
+        # lets, else turn left a quarter to look elsewhere
         steps = [(p.x + dx, p.y + dy) for dx, dy in ((0.5, 0), (-0.5, 0), (0, 0.5), (0, -0.5),
                                                       (0.5, 0.5), (-0.5, -0.5), (-0.5, 0.5), (0.5, -0.5))]
         seen, b, dist = visible_points(s, steps, 0.0)
         order = sorted(range(len(steps)), key=lambda i: math.hypot(steps[i][0] - end[0], steps[i][1] - end[1]))
         for i in order:
-            if seen[i]:
-                return self._toward(s, float(b[i]), float(dist[i]), "retracing: half a metre toward the trail's end")
+            going = self._toward(s, float(b[i]), float(dist[i]), "retracing: half a metre toward the trail's end") \
+                if seen[i] else None
+            if going is not None:
+                return going
         return self._quarter(s, "left", "retracing: the trail out of sight, turn left a quarter")
 
     def _toward(self, s: Situation, b: float, dist: float, why: str) -> Ruling | None:
+        """Head for a point of the way back as the rules before leave it; else, as the authors'
+        controller takes GetOut's decision unchecked, by the body's own prediction: a turn in place,
+        or the longest forward move the body can make toward it (the laser rule's 30-degree sweep
+        strikes every move where the robot came in past a jamb; its trail shows the way is there)."""
         action, how = head_for(s, b, dist)
         if action is not None:
             return Ruling(mandate=action, reason=f"{why}: {how}", binding=action.kind in ("left", "right"))
         if abs(b) <= min(s.body.rotate_rad) + 1e-9:
-            return None  # facing it and no forward move stands
+            action, how = forward_toward(s, dist)
+            return None if action is None else Ruling(mandate=action, reason=f"{why}: {how}", binding=True)
         kind = "left" if b > 0 else "right"  # a turn is in place: the largest short of the bearing, vetoed or not
         short = [a for a in s.actions if a.kind == kind and s.body.rotate_rad[a.size] <= abs(b) + 1e-9]
         if not short:
@@ -182,39 +219,83 @@ class GetOut(Rule):
         turn = max(short, key=lambda a: s.body.rotate_rad[a.size])
         return Ruling(mandate=turn, reason=f"{why}: turn {math.degrees(b):+.0f} deg off", binding=True)
 
-    def _quarter(self, s: Situation, kind: str, why: str) -> Ruling | None:
+    @staticmethod
+    def _largest(s: Situation, kind: str):
         turns = [a for a in s.actions if a.kind == kind]
-        if not turns:
-            return None
-        return Ruling(mandate=max(turns, key=lambda a: s.body.rotate_rad[a.size]), reason=why, binding=True)
+        return max(turns, key=lambda a: s.body.rotate_rad[a.size]) if turns else None
+
+    def _quarter(self, s: Situation, kind: str, why: str) -> Ruling:
+        turn = self._largest(s, kind)
+        return Ruling() if turn is None else Ruling(mandate=turn, reason=why, binding=True)
+
+    def _remember(self, s: Situation) -> None:
+        """Keep the robot's trail as distinct positions (`TRAIL_SPACING_M` apart), over every
+        request's recent positions since the last: a robot that turned in place for hundreds of
+        decisions still has the way it came (the request carries only its last positions)."""
+        step = s.view.step
+        if self.trail_step < 0 or step < self.trail_step:  # the first request, or a restarted run
+            self.trail, new = [], s.recent
+        else:
+            new = s.recent[len(s.recent) - min(len(s.recent), step - self.trail_step):]
+        self.trail_step = step
+        for x, y in [*new, (s.pose.x, s.pose.y)]:
+            self._pass(float(x), float(y))
+        del self.trail[:-self.params.retrace_positions]
+
+    def _pass(self, x: float, y: float) -> None:
+        """Add a position to the trail with its loops erased: back within `TRAIL_SPACING_M` of an
+        earlier position, the trail is cut back to that one, so a robot that wandered round one
+        spot for a whole task keeps the way it came there, not a knot of that spot."""
+        if self.trail:
+            t = np.asarray(self.trail, dtype=np.float64)
+            near = np.flatnonzero(np.hypot(t[:, 0] - x, t[:, 1] - y) < TRAIL_SPACING_M)
+            if len(near):
+                del self.trail[int(near[0]) + 1:]
+                return
+        self.trail.append((x, y))
 
     def _retrace_rule(self, s: Situation) -> Ruling:
         """The authors' GetOut: four quarter turns right where it is confined, then the trail back."""
+        self._remember(s)
         if s.step_in_task <= self.last_step_in_task or s.target != self.target:  # a new target, a restarted task
-            self.route, self.quarters, self.views = [], [], []
+            self.route, self.views = [], []
         self.last_step_in_task, self.target = s.step_in_task, s.target
         self.views = [v for v in self.views if v.step >= s.view.step - 3][-3:] + [s.view]
+        self._count_quarters(s)
         going = self._retracing(s)
         if going is not None:
-            return going
+            return self._taken(s, going)
         if not self.confined(s):
-            self.quarters = []
             return Ruling()
-        n = s.step_in_task
-        while self.quarters and self.quarters[-1] != n - 1:  # the turns in a row up to the last decision
-            self.quarters = []
-        if len(self.quarters) >= 4:
-            self.quarters = []
+        if self.quarters >= 4:
+            self.quarters = 0
             self.route = self._retrace_from_here(s)
             self.escape_left = self.params.retrace_decisions
             going = self._retracing(s)
             if going is not None:
-                return going
-        turn = self._quarter(s, "right", f"confined: turn right a quarter ({len(self.quarters) + 1} of 4)")
-        if turn is None:
-            return Ruling()
-        self.quarters.append(n)
-        return turn
+                return self._taken(s, going)
+            return self._taken(s, self._toward_room(s))  # no way back (it has not moved since it began): ours
+        return self._taken(s, self._quarter(s, "right", f"confined: turn right a quarter ({self.quarters + 1} of 4)"))
+
+    def _count_quarters(self, s: Situation) -> None:
+        """How many of the robot's last actions in a row were right turns by the largest rotation
+        (whichever rule chose them: the authors' GetOut reads the task's previous decisions):
+        the action before this view is `previous`; the ones before it are known when GetOut was
+        asked then, or chose them itself."""
+        n = s.view.step
+        quarter = s.previous is not None and s.previous == self._largest(s, "right")
+        if self.known_step == n - 2:
+            self.quarters = self.quarters + 1 if quarter else 0
+        elif self.known_step != n - 1:
+            self.quarters = 1 if quarter else 0
+        self.known_step = n - 1
+
+    def _taken(self, s: Situation, ruling: Ruling) -> Ruling:
+        """A binding mandate is the action taken at this step: count it."""
+        if ruling.binding and ruling.mandate is not None:
+            self.known_step = s.view.step
+            self.quarters = self.quarters + 1 if ruling.mandate == self._largest(s, "right") else 0
+        return ruling
 
     def rule(self, s: Situation) -> Ruling:
         if self.params.retrace:
@@ -232,6 +313,11 @@ class GetOut(Rule):
             going = self._escape(s)
             if going is not None:
                 return going
+        return self._toward_room(s)
+
+    def _toward_room(self, s: Situation) -> Ruling:
+        """Ours: turn toward the most open direction in view, or leave by the longest move when
+        that is ahead, or turn a quarter when nothing is open."""
         turns = [a for a in s.actions if a.kind in ("left", "right")]
         if self.params.turns_override_vetoes and s.previous is not None and s.previous.kind in ("left", "right"):
             # its turns stand against NotOpposite, so it keeps turning the way it turned last (the

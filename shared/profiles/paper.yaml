@@ -15,10 +15,11 @@ advisors:
   steer: authors
   # AvoidObstacles as the authors' code rules: a forward move must clear the nearest hit within 30 degrees
   # of the heading by 0.1 m (AgentState::maxForwardAction), a turn must face 0.1 m of laser
-  # GetOut as the authors' Tier1Advisor::advisorGetOut: confined, four quarter turns right, then back along the
-  # robot's trail past the first position its last four views do not see (its turns stand against the vetoes)
+  # GetOut as the authors' Tier1Advisor::advisorGetOut: confined (within 1 m for 10 decisions, one more per 50
+  # the task has taken), four quarter turns right, then back along the robot's trail past the first position
+  # its last four views do not see; its decisions stand against the vetoes where the body can make them
   tier1: [Victory, {name: AvoidObstacles, params: {rule: laser}}, NotOpposite, BehindYou, Doorway, Enforcer,
-          {name: GetOut, params: {retrace: true}}]
+          {name: GetOut, params: {retrace: true, confined_every: 50}}]
   tier3: [Greedy, ElbowRoom, BigStep, Explorer, GoAround, RegionLeaver, Enter,
           UnlikelyField, UnlikelyFieldRotation, ConveyLinear, ConveyRotation,
           TrailerLinear, TrailerRotation, LeastAngle, LeastAngleRotation]

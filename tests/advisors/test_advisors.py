@@ -611,7 +611,7 @@ def test_a_robot_confined_at_the_end_of_a_pocket_turns_right_four_quarters_then_
     from shared.config import load_config
 
     cfg = load_config(None, ["robot.body_width_m=0.2", "advisors.tier1=[{name: AvoidObstacles, params: {rule: laser}},"
-                             " NotOpposite, {name: GetOut, params: {retrace: true}}]"], "paper")
+                             " NotOpposite, {name: GetOut, params: {retrace: true, retrace_decisions: 60}}]"], "paper")
     tier1, _ = load_advisors(cfg)
     # came along the lower lane, turned up at x = 19.5 and drove to the pocket's end
     trail = [(5.0 + 0.5 * k, 0.5) for k in range(30)] + [(19.5, 1.0), (19.5, 1.5)] + \
@@ -637,3 +637,37 @@ def test_a_robot_confined_at_the_end_of_a_pocket_turns_right_four_quarters_then_
     assert taken[4:] and all(a.kind != "pause" for a in taken[4:]) and len(taken) < 60  # and then it was done
     assert view.pose.x < 20.0 and not view.collided  # out of the pocket, back where its trail is out of sight
     assert math.hypot(view.pose.x - 19.5, view.pose.y - 1.0) < 1.5
+
+
+def test_a_robot_that_wandered_round_one_spot_for_a_whole_task_still_has_the_way_it_came():
+    """GetOut's retrace keeps the trail with its loops erased: hundreds of decisions of jitter
+    round the pocket's end (each request carries only the last positions) leave the way in."""
+    from dataclasses import replace
+
+    rule = advisor("GetOut")
+    rule.params = replace(rule.params, retrace=True)
+    way_in = [(20.0 + 0.5 * k, 1.5) for k in range(19)]  # to (29.0, 1.5)
+    rng = np.random.default_rng(3)
+    jitter = [(29.0 + 0.3 * math.cos(a), 1.5 + 0.3 * math.sin(a)) for a in rng.uniform(0, 2 * math.pi, 600)]
+    path = way_in + jitter
+    sim = Simulator(POCKET, CFG)
+    view = sim.reset("t", Pose(29.0, 1.5, 0.0))
+    for step in range(0, len(path), 50):  # asked now and then, each time with its last 100 positions
+        rule._remember(situation_of(dataclasses.replace(view, step=step), (2.0, 2.5), CFG,
+                                    recent=path[max(0, step - 99):step + 1]))
+    trail = np.asarray(rule.trail)
+    assert len(trail) < 40  # not 400 positions of one spot
+    assert trail[0] == pytest.approx((20.0, 1.5))  # the way in is all there, from its first position
+    assert np.hypot(*(trail[-1] - (29.0, 1.5))) < 0.45
+
+
+def test_late_in_a_long_task_the_authors_get_out_waits_longer_before_it_calls_the_robot_confined():
+    from dataclasses import replace
+
+    rule = advisor("GetOut")
+    rule.params = replace(rule.params, confined_every=50)  # the authors' 10 + positions / 50
+    still = [(29.0 + 0.05 * math.cos(k), 1.5) for k in range(12)]
+    assert rule.confined(situation(HALLWAY, 29.0, 1.5, 0.0, recent=still, step_in_task=40))  # 10 decisions
+    assert not rule.confined(situation(HALLWAY, 29.0, 1.5, 0.0, recent=still, step_in_task=150))  # 13: too few
+    assert rule.confined(situation(HALLWAY, 29.0, 1.5, 0.0, recent=still * 2, step_in_task=150))
+    assert advisor_class("GetOut").recent_needed(rule.params) >= 10 + 1500 // 50  # the requests carry enough
