@@ -181,7 +181,7 @@ class GetOut(Rule):
         while math.hypot(self.route[0][0] - p.x, self.route[0][1] - p.y) <= self.params.retrace_reached_m:
             del self.route[0]  # passed (the stretch's end is not: it is farther than that)
         why = f"retracing the trail to ({end[0]:.1f}, {end[1]:.1f})"
-        seen, b, dist = visible_points(s, self.route, 0.0)
+        seen, b, dist = self._in_front(s, self.route)
         if seen.any():
             k = int(np.flatnonzero(seen)[-1])  # the farthest along the way back in sight
             going = self._toward(s, float(b[k]), float(dist[k]), why)
@@ -192,7 +192,7 @@ class GetOut(Rule):
         # lets, else turn left a quarter to look elsewhere
         steps = [(p.x + dx, p.y + dy) for dx, dy in ((0.5, 0), (-0.5, 0), (0, 0.5), (0, -0.5),
                                                       (0.5, 0.5), (-0.5, -0.5), (-0.5, 0.5), (0.5, -0.5))]
-        seen, b, dist = visible_points(s, steps, 0.0)
+        seen, b, dist = self._in_front(s, steps)
         order = sorted(range(len(steps)), key=lambda i: math.hypot(steps[i][0] - end[0], steps[i][1] - end[1]))
         for i in order:
             going = self._toward(s, float(b[i]), float(dist[i]), "retracing: half a metre toward the trail's end") \
@@ -200,6 +200,14 @@ class GetOut(Rule):
             if going is not None:
                 return going
         return self._quarter(s, "left", "retracing: the trail out of sight, turn left a quarter")
+
+    @staticmethod
+    def _in_front(s: Situation, points) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """`visible_points`, within 90 degrees of the heading: near the laser's edge the body's
+        sweep has no beams beside it, so a point there looks clear and, turned to, is not (the
+        0.8 m body on GCWorld turned toward one and back for hundreds of decisions)."""
+        seen, b, dist = visible_points(s, points, 0.0)
+        return seen & (np.abs(b) <= math.pi / 2 + 1e-9), b, dist
 
     def _toward(self, s: Situation, b: float, dist: float, why: str) -> Ruling | None:
         """Head for a point of the way back as the rules before leave it; else, as the authors'
