@@ -139,14 +139,21 @@ def forward_toward(s: Situation, dist: float, vetoed: frozenset = frozenset()) -
     return action, f"{length:g} m toward it, {dist:.2f} m away"
 
 
+def turn_short_of(s: Situation, b: float, vetoed: frozenset = frozenset()) -> Action | None:
+    """The largest rotation toward bearing `b` that does not pass it, among those not in `vetoed`
+    (AgentState::moveTowards); None when there is none."""
+    kind = "left" if b > 0 else "right"
+    short = [a for a in s.actions if a.kind == kind and s.body.rotate_rad[a.size] <= abs(b) + 1e-9
+             and a not in vetoed]
+    return max(short, key=lambda a: s.body.rotate_rad[a.size]) if short else None
+
+
 def _head_for_authors(s: Situation, b: float, dist: float) -> tuple[Action | None, str]:
     if abs(b) > min(s.body.rotate_rad) + 1e-9:
-        kind = "left" if b > 0 else "right"
-        short = [a for a in s.actions if a.kind == kind and s.body.rotate_rad[a.size] <= abs(b) + 1e-9]
-        standing = [a for a in short if a not in s.vetoed]
-        if not standing:
+        turn = turn_short_of(s, b, s.vetoed)
+        if turn is None:
             return None, f"every turn short of {math.degrees(b):+.0f} deg is vetoed"
-        return max(standing, key=lambda a: s.body.rotate_rad[a.size]), f"turn {math.degrees(b):+.0f} deg off"
+        return turn, f"turn {math.degrees(b):+.0f} deg off"
     return forward_toward(s, dist, s.vetoed)
 
 

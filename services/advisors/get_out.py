@@ -51,7 +51,7 @@ from shared.params import doc
 from .base import Rule, Ruling, Situation
 from .registry import register
 from ._steer import (beams_reach, bearing, forward_toward, free_toward, head_for, in_field, outcome_of, turn_angle,
-                     visible_points)
+                     turn_short_of, visible_points)
 
 
 TRAIL_SPACING_M = 0.1  # the retrace's trail keeps positions at least this far apart
@@ -220,11 +220,9 @@ class GetOut(Rule):
         if abs(b) <= min(s.body.rotate_rad) + 1e-9:
             action, how = forward_toward(s, dist)
             return None if action is None else Ruling(mandate=action, reason=f"{why}: {how}", binding=True)
-        kind = "left" if b > 0 else "right"  # a turn is in place: the largest short of the bearing, vetoed or not
-        short = [a for a in s.actions if a.kind == kind and s.body.rotate_rad[a.size] <= abs(b) + 1e-9]
-        if not short:
+        turn = turn_short_of(s, b)  # a turn is in place: the largest short of the bearing, vetoed or not
+        if turn is None:
             return None
-        turn = max(short, key=lambda a: s.body.rotate_rad[a.size])
         return Ruling(mandate=turn, reason=f"{why}: turn {math.degrees(b):+.0f} deg off", binding=True)
 
     @staticmethod
