@@ -87,6 +87,11 @@ class GetOut(Rule):
                                   "inserted waypoints run two further)", ge=0, default=2)
         retrace_decisions: int = doc("... and gives it up after this many decisions", ge=1, default=30)
         retrace_reached_m: float = doc("... the stretch's end counts as reached this close", gt=0, default=0.3)
+        retrace_yields: bool = doc("... and after a retrace that ended within confined_m of where it began, it "
+                                   "calls the robot confined again only once a whole confinement window has passed, "
+                                   "so the other rules and the vote get those decisions (ours: the authors' retrace "
+                                   "begins again at once, and a robot it cannot move turns in place for the rest of "
+                                   "its task)", default=True)
         turns_override_vetoes: bool = doc("a turn it mandates stands against the earlier rules' vetoes (authors' "
                                           "code: Controller::tierOneDecision takes advisorGetOut's turn unchecked; "
                                           "a turn is in place and cannot collide)", default=False)
@@ -103,16 +108,23 @@ class GetOut(Rule):
         self.target: tuple[float, float] | None = None  # retrace: the target it last ruled for
         self.trail: list[tuple[float, float]] = []  # retrace: the robot's way here, loops erased
         self.trail_step = -1  # ... merged up to this view's step
+        self.retrace_from: tuple[float, float] | None = None  # retrace: where the one under way began
+        self.quiet_until = -1  # retrace: it calls the robot confined again from this step in the task on
 
     @classmethod
     def recent_needed(cls, params) -> int:
         most = params.confined_decisions + (LONGEST_TASK // params.confined_every if params.confined_every else 0)
         return max(most, RECENT_FOR_TRAIL if params.retrace else 0)
 
-    def confined(self, s: Situation) -> bool:
+    def window(self, s: Situation) -> int:
+        """How many of the last positions must stay close for the robot to count as confined."""
         n = self.params.confined_decisions
         if self.params.confined_every:
             n += s.step_in_task // self.params.confined_every
+        return n
+
+    def confined(self, s: Situation) -> bool:
+        n = self.window(s)
         if n <= 0 or len(s.recent) < n:
             return False
         pts = np.asarray(s.recent[-n:], dtype=np.float64)
@@ -177,6 +189,9 @@ class GetOut(Rule):
         end = self.route[-1]
         if math.hypot(end[0] - p.x, end[1] - p.y) <= self.params.retrace_reached_m or self.escape_left < 0:
             self.route = []
+            if self.params.retrace_yields and self.retrace_from is not None and \
+                    math.hypot(self.retrace_from[0] - p.x, self.retrace_from[1] - p.y) <= self.params.confined_m:
+                self.quiet_until = s.step_in_task + self.window(s)  # it got nowhere: let the others try
             return None
         while math.hypot(self.route[0][0] - p.x, self.route[0][1] - p.y) <= self.params.retrace_reached_m:
             del self.route[0]  # passed (the stretch's end is not: it is farther than that)
@@ -264,18 +279,19 @@ class GetOut(Rule):
         """The authors' GetOut: four quarter turns right where it is confined, then the trail back."""
         self._remember(s)
         if s.step_in_task <= self.last_step_in_task or s.target != self.target:  # a new target, a restarted task
-            self.route, self.views = [], []
+            self.route, self.views, self.quiet_until = [], [], -1
         self.last_step_in_task, self.target = s.step_in_task, s.target
         self.views = [v for v in self.views if v.step >= s.view.step - 3][-3:] + [s.view]
         self._count_quarters(s)
         going = self._retracing(s)
         if going is not None:
             return self._taken(s, going)
-        if not self.confined(s):
+        if s.step_in_task < self.quiet_until or not self.confined(s):
             return Ruling()
         if self.quarters >= 4:
             self.quarters = 0
             self.route = self._retrace_from_here(s)
+            self.retrace_from = (s.pose.x, s.pose.y)
             self.escape_left = self.params.retrace_decisions
             going = self._retracing(s)
             if going is not None:

@@ -18,7 +18,11 @@ advisors:
   # GetOut as the authors' Tier1Advisor::advisorGetOut: confined (within 1 m for 10 decisions, one more per 50
   # the task has taken), four quarter turns right, then back along the robot's trail past the first position
   # its last four views do not see; its decisions stand against the vetoes where the body can make them
-  tier1: [Victory, {name: AvoidObstacles, params: {rule: laser}}, NotOpposite, BehindYou, Doorway, Enforcer,
+  # Enforcer holds the waypoint it turned toward while the robot turns in place (ours: a plan that bends round the
+  # robot had it turn toward each later waypoint the 220-degree laser brought into sight, round and round); GetOut,
+  # after a retrace that got nowhere, leaves one confinement window to the others (ours, retrace_yields)
+  tier1: [Victory, {name: AvoidObstacles, params: {rule: laser}}, NotOpposite, BehindYou, Doorway,
+          {name: Enforcer, params: {hold_while_turning: true}},
           {name: GetOut, params: {retrace: true, confined_every: 50}}]
   tier3: [Greedy, ElbowRoom, BigStep, Explorer, GoAround, RegionLeaver, Enter,
           UnlikelyField, UnlikelyFieldRotation, ConveyLinear, ConveyRotation,

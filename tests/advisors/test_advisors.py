@@ -170,6 +170,25 @@ def test_enforcer_steering_as_the_authors_takes_the_longest_move_an_earlier_veto
     assert ruling.mandate is None
 
 
+def test_a_robot_turning_toward_a_waypoint_keeps_it_when_the_turn_brings_a_later_one_into_sight():
+    # a plan that bends round the robot: the next waypoint 60 degrees right, the one after it 140
+    # degrees right (beyond the laser's 110); turning toward the first brings the second into sight
+    def around(deg):
+        return (10.0 + 3.0 * math.cos(math.radians(deg)), 10.0 + 3.0 * math.sin(math.radians(deg)))
+    plan = dict(waypoints=[around(-60), around(-140)], steer="authors")
+    held = advisor_class("Enforcer")(advisor_class("Enforcer").Params(hold_while_turning=True))
+    first = held.rule(situation(ROOM, 10.0, 10.0, 0.0, **plan))
+    assert first.mandate == R[2] and "waypoint 0" in first.reason  # 45 degrees, short of 60
+    turned = situation(ROOM, 10.0, 10.0, -math.pi / 4, previous=R[2], **plan)
+    # without the hold, the farthest in sight is now the second, 95 degrees off: round it goes
+    assert "waypoint 1" in advisor("Enforcer").rule(turned).reason
+    ruling = held.rule(turned)
+    assert ruling.mandate == R[1] and "waypoint 0" in ruling.reason and "held" in ruling.reason
+    # once the robot has moved, the farthest waypoint in sight is its aim again
+    moved = situation(ROOM, 9.6, 9.6, -math.pi / 4, previous=F[3], **plan)
+    assert "waypoint 1" in held.rule(moved).reason
+
+
 def test_the_panel_shows_each_rule_the_vetoes_of_the_rules_before_it():
     seen = []
 
@@ -637,6 +656,43 @@ def test_a_robot_confined_at_the_end_of_a_pocket_turns_right_four_quarters_then_
     assert taken[4:] and all(a.kind != "pause" for a in taken[4:]) and len(taken) < 60  # and then it was done
     assert view.pose.x < 20.0 and not view.collided  # out of the pocket, back where its trail is out of sight
     assert math.hypot(view.pose.x - 19.5, view.pose.y - 1.0) < 1.5
+
+
+def _drive_get_out_at_the_pocket_end(yields: bool, decisions: int) -> list:
+    """GetOut's rulings, decision after decision, for a robot confined at the pocket's end whose
+    retrace is given up after two decisions (it gets nowhere); where GetOut has no mandate the
+    robot pauses (the vote's action is not what is tested here)."""
+    from shared.config import load_config
+
+    cfg = load_config(None, ["robot.body_width_m=0.2", "advisors.tier1=[{name: GetOut, params: {retrace: true, "
+                             f"retrace_decisions: 2, retrace_yields: {str(yields).lower()}}}}}]"], "paper")
+    (get_out,), _ = load_advisors(cfg)
+    trail = [(20.0 + 0.5 * k, 1.5) for k in range(19)] + [(29.0, 1.5)] * 10
+    sim = Simulator(POCKET, cfg)
+    view, previous, out = sim.reset("t", Pose(29.0, 1.5, 0.0)), None, []
+    for k in range(decisions):
+        ruling = get_out.rule(situation_of(view, (2.0, 2.5), cfg, previous=previous, recent=trail[-100:],
+                                           step_in_task=100 + k))
+        out.append(ruling)
+        previous = ruling.mandate or PAUSE
+        view = sim.act(view.step, previous)
+        trail.append((view.pose.x, view.pose.y))
+    return out
+
+
+def test_a_retrace_that_got_the_robot_nowhere_leaves_the_next_decisions_to_the_other_rules():
+    rulings = _drive_get_out_at_the_pocket_end(yields=True, decisions=30)
+    kinds = ["-" if r.mandate is None else r.reason.split(":")[0] for r in rulings]
+    assert kinds[:4] == ["confined"] * 4 and kinds[4].startswith("retracing")
+    quiet = kinds.index("-")
+    assert quiet <= 7  # the retrace is given up after its two decisions, the robot still at the pocket's end
+    window = 10  # the confinement window (confined_decisions; confined_every is not set here)
+    assert kinds[quiet:quiet + window] == ["-"] * window  # one whole window left to the others
+    assert kinds[quiet + window] == "confined"  # and then, still confined, GetOut begins again
+    # the authors' retrace begins again at once: four quarter turns right after the retrace
+    kinds = ["-" if r.mandate is None else r.reason.split(":")[0] for r in
+             _drive_get_out_at_the_pocket_end(yields=False, decisions=12)]
+    assert "-" not in kinds and kinds.count("confined") == 8
 
 
 def test_a_robot_that_wandered_round_one_spot_for_a_whole_task_still_has_the_way_it_came():
