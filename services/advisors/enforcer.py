@@ -65,7 +65,7 @@ class Enforcer(Rule):
             if seen:
                 action, why = head_for(s, b, dist)
                 if action is not None:
-                    if action.kind in ("left", "right"):
+                    if self.params.hold_while_turning and action.kind in ("left", "right"):
                         self._held = (tuple(s.waypoints), j, s.pose.x, s.pose.y)
                     return Ruling(mandate=action, reason=f"waypoint {j} in sight: {why}"
                                                          + (" (held while turning)" if j == held else ""))
