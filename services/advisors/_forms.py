@@ -64,10 +64,10 @@ class TwoForms(Voter):
                 return out
             scores = self.judge(s, list(actions))
             return out if scores is None else np.asarray(scores, dtype=np.float64)
-        mine = [k for k, a in enumerate(actions) if judged_by(self.form, a)]
+        mine, theirs = _of_form(self.form, actions)
         if not mine:
             return out
-        scores = self.judge(s, [actions[k] for k in mine])
+        scores = self.judge(s, theirs)
         if scores is None:
             return out
         scores = np.asarray(scores, dtype=np.float64)
@@ -79,6 +79,20 @@ class TwoForms(Voter):
     def judge(self, s: Situation, actions: list[Action]) -> np.ndarray | None:
         """One score per action of this form (all forward moves, or all turns), higher better;
         None when the advisor has no opinion in this situation."""
+
+
+_FORM_OF: dict[str, tuple] = {}  # form -> (the actions asked last, as a tuple; their places of the form; those actions)
+
+
+def _of_form(form: str, actions) -> tuple[list[int], list[Action]]:
+    """The places and the actions of a list that a form judges: every voter asks this of the
+    panel's one action list, decision after decision (the same actions: compared by identity)."""
+    key = tuple(actions)
+    last = _FORM_OF.get(form)
+    if last is None or last[0] != key:
+        mine = [k for k, a in enumerate(actions) if judged_by(form, a)]
+        last = _FORM_OF[form] = (key, mine, [actions[k] for k in mine])
+    return last[1], last[2]
 
 
 def turn_runs(s: Situation, actions: list[Action], look_ahead_m: float) -> tuple[np.ndarray, np.ndarray]:

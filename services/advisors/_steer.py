@@ -36,6 +36,8 @@ def outcome_of(s: Situation, action: Action) -> Outcome:
 
 
 def outcomes_for(s: Situation, actions: list[Action]) -> list[Outcome]:
+    if actions is s.actions:
+        return list(s.outcomes)
     if _PLACES[0] is not s:  # every voter asks this of one decision's situation: index its actions once
         _PLACES[:] = [s, {a: k for k, a in enumerate(s.actions)}]
     index = _PLACES[1]

@@ -22,6 +22,10 @@ class ElbowRoom(Voter):
             return np.zeros(len(actions))
         p = s.pose
         c, si = math.cos(p.theta), math.sin(p.theta)
-        o = np.array([(q.x - p.x, q.y - p.y) for q in outcomes_for(s, actions)], dtype=np.float64).reshape(-1, 2)
+        # turns and a pause end where the robot stands: each distinct end point is measured once
+        where: dict[tuple[float, float], int] = {}
+        which = [where.setdefault((q.x, q.y), len(where)) for q in outcomes_for(s, actions)]
+        o = np.array(list(where), dtype=np.float64).reshape(-1, 2) - (p.x, p.y)
         local = np.stack([c * o[:, 0] + si * o[:, 1], -si * o[:, 0] + c * o[:, 1]], axis=1)  # in the robot frame
-        return np.hypot(pts[None, :, 0] - local[:, None, 0], pts[None, :, 1] - local[:, None, 1]).min(axis=1)
+        nearest = np.hypot(pts[None, :, 0] - local[:, None, 0], pts[None, :, 1] - local[:, None, 1]).min(axis=1)
+        return nearest[which]

@@ -106,7 +106,7 @@ class GetOut(Rule):
         self.known_step = -2
         self.views: list = []  # retrace: the views of the last four decisions it was asked about
         self.target: tuple[float, float] | None = None  # retrace: the target it last ruled for
-        self.trail: list[tuple[float, float]] = []  # retrace: the robot's way here, loops erased
+        self.trail = np.zeros((0, 2))  # retrace: the robot's way here (x, y rows), loops erased
         self.trail_step = -1  # ... merged up to this view's step
         self.retrace_from: tuple[float, float] | None = None  # retrace: where the one under way began
         self.quiet_until = -1  # retrace: it calls the robot confined again from this step in the task on
@@ -163,7 +163,7 @@ class GetOut(Rule):
     def _retrace_from_here(self, s: Situation) -> list[tuple[float, float]]:
         """The trail back from the newest position the last four views see to the first one none
         of them sees (and `retrace_beyond` more), in the order to travel it; [] when none is left."""
-        trail = np.asarray(self.trail[:-1], dtype=np.float64).reshape(-1, 2)  # the current position left out
+        trail = self.trail[:-1]  # the current position left out
         if not len(trail):
             return []
         seen = np.zeros(len(trail), dtype=bool)
@@ -255,25 +255,25 @@ class GetOut(Rule):
         decisions still has the way it came (the request carries only its last positions)."""
         step = s.view.step
         if self.trail_step < 0 or step < self.trail_step:  # the first request, or a restarted run
-            self.trail, new = [], s.recent
+            self.trail, new = np.zeros((0, 2)), s.recent
         else:
             new = s.recent[len(s.recent) - min(len(s.recent), step - self.trail_step):]
         self.trail_step = step
         for x, y in [*new, (s.pose.x, s.pose.y)]:
             self._pass(float(x), float(y))
-        del self.trail[:-self.params.retrace_positions]
+        self.trail = self.trail[-self.params.retrace_positions:]
 
     def _pass(self, x: float, y: float) -> None:
         """Add a position to the trail with its loops erased: back within `TRAIL_SPACING_M` of an
         earlier position, the trail is cut back to that one, so a robot that wandered round one
         spot for a whole task keeps the way it came there, not a knot of that spot."""
-        if self.trail:
-            t = np.asarray(self.trail, dtype=np.float64)
+        t = self.trail
+        if len(t):
             near = np.flatnonzero(np.hypot(t[:, 0] - x, t[:, 1] - y) < TRAIL_SPACING_M)
             if len(near):
-                del self.trail[int(near[0]) + 1:]
+                self.trail = t[:int(near[0]) + 1]
                 return
-        self.trail.append((x, y))
+        self.trail = np.concatenate([t, [(x, y)]])
 
     def _retrace_rule(self, s: Situation) -> Ruling:
         """The authors' GetOut: four quarter turns right where it is confined, then the trail back."""

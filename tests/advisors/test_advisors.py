@@ -420,6 +420,23 @@ def test_enter_heads_into_the_region_holding_the_target():
     assert not advisor("Enter").comment(s, s.actions).any()  # already inside
 
 
+def test_regions_off_the_wire_answer_which_hold_a_point_as_a_fresh_reading_does_request_after_request():
+    from services.advisors._regions import holding
+
+    def wire(rows):  # a request's regions, as `situation_for` reads them: read-only, off the bytes
+        return np.frombuffer(np.asarray(rows, dtype="<f8").tobytes(), dtype="<f8").reshape(-1, 3)
+
+    first = wire([[0.0, 0.0, 2.0], [1.0, 0.0, 2.0], [9.0, 9.0, 1.0]])
+    assert holding(first, 0.9, 0.0).tolist() == [1, 0] and holding(first, 0.9, 0.0).tolist() == [1, 0]
+    assert holding(first, 9.2, 9.0).tolist() == [2]
+    nxt = wire([[9.0, 9.0, 1.0], [0.0, 0.0, 2.0]])  # the next request's regions: new answers
+    assert holding(nxt, 0.9, 0.0).tolist() == [1] and holding(nxt, 9.2, 9.0).tolist() == [0]
+    writable = np.array([[0.0, 0.0, 2.0]])
+    assert holding(writable, 0.9, 0.0).tolist() == [0]
+    writable[0, 0] = 5.0  # a caller's own array may change between questions: never answered from memory
+    assert holding(writable, 0.9, 0.0).tolist() == []
+
+
 def test_tier_three_advisors_comment_on_the_surviving_actions_only():
     s = situation(HALLWAY, 10.0, 1.5, 0.0, recent=[(9.0, 1.5)], regions=np.array([[10.0, 1.5, 2.0]]))
     survivors = [F[5], L[3], PAUSE]
