@@ -8,6 +8,8 @@ import shutil
 import uuid
 from pathlib import Path
 
+import numpy as np
+
 from services import console
 
 
@@ -129,7 +131,10 @@ def cmd_bench_decide(args) -> int:
     """Decisions (advisors + arbiter) and a whole run, in one process and (with --zenoh) over Zenoh.
     With --repeats N the two wirings run N times, alternating, and the pair whose wall-time ratio
     is the median is the one reported (a machine whose speed drifts moves both halves of a pair
-    alike, not one): every pair's figures are listed under `pairs`."""
+    alike, not one): every pair's figures are listed under `pairs`. The in-process runs repeat
+    one trajectory, decision for decision, so with N >= 2 `decision_ms_steady` is the median over
+    decisions of each decision's fastest run: what the code costs, with the moments the machine
+    was slowed (a virtual machine's neighbours, another process) left out."""
     from services import launch
     from worlds import load_world, task_targets
 
@@ -139,9 +144,10 @@ def cmd_bench_decide(args) -> int:
     world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
     spec = args.targets or next(iter(world.targets), "")
     keep = ("targets_total", "targets_reached", "wall_time_s", "decision_ms", "planning_time_s", "trajectory_sha256")
-    pairs = []
+    pairs, times = [], []
     for _ in range(max(1, args.repeats)):
-        local = run_task(world, cfg, task_targets(world, spec, cfg.navigation), seed=args.seed)
+        times.append([])
+        local = run_task(world, cfg, task_targets(world, spec, cfg.navigation), seed=args.seed, decision_s=times[-1])
         pair = {"local": {k: local[k] for k in keep}}
         if args.zenoh:
             remote = launch.run_system(launch.Plan(args.world, spec, f"bench-{uuid.uuid4().hex[:8]}",
@@ -164,6 +170,11 @@ def cmd_bench_decide(args) -> int:
                          **({"zenoh_wall_s": p["zenoh"]["wall_time_s"], "zenoh_wall_ratio": p["zenoh_wall_ratio"],
                              "zenoh_overhead_median_ms": p["zenoh_overhead_ms_per_decision"]["median"]}
                             if "zenoh" in p else {})} for p in pairs]
+        if len({p["local"]["trajectory_sha256"] for p in pairs}) == 1:
+            fastest = np.min(np.array(times), axis=0) * 1e3
+            out["decision_ms_steady"] = {"median": round(float(np.median(fastest)), 3),
+                                         "p95": round(float(np.percentile(fastest, 95)), 3), "runs": len(times),
+                                         "n": len(fastest)}
     print(json.dumps(out, indent=2))
     return 0
 
@@ -219,5 +230,6 @@ def add_commands(c) -> None:
     bd.add_argument("--zenoh", action="store_true", help="also run the five services over Zenoh and compare")
     bd.add_argument("--repeats", type=int, default=1,
                     help="run the wirings this many times, alternating; report the pair of median wall-time ratio "
-                         "and list every pair (a machine whose speed drifts)")
+                         "and list every pair (a machine whose speed drifts); from 2, also decision_ms_steady: the "
+                         "median over decisions of each one's fastest in-process run")
     console.add_placement(bd)
