@@ -134,14 +134,31 @@ class SpatialModel:
                 "conveyor_max": int(c.counts.max()) if c is not None and c.counts.size else 0}
 
     def exits_of(self, region: int) -> list[Exit]:
-        return [e for e in self.exits if e.region == region]
+        return list(self._by_region()[0].get(region, ()))
 
     def doors_of(self, region: int) -> list[Door]:
-        return [d for d in self.doors if d.region == region]
+        return list(self._by_region()[1].get(region, ()))
 
     def leads_to(self, region: int) -> set[int]:
         """The regions the robot has gone to from `region` (through its exits)."""
-        return {e.to for e in self.exits if e.region == region and e.to >= 0}
+        return {e.to for e in self._by_region()[0].get(region, ()) if e.to >= 0}
+
+    def _by_region(self) -> tuple[dict[int, list[Exit]], dict[int, list[Door]]]:
+        """The exits and the doors of each region, in their order: the advisors ask about a few
+        regions each decision, of a model with hundreds of exits. Made again when the lists are
+        replaced or grow (a model is learned by adding to them)."""
+        kept = self.__dict__.get("_region_index")  # (the lists indexed, held; their lengths; the index)
+        if (kept is None or kept[0][0] is not self.exits or kept[0][1] is not self.doors
+                or kept[1] != (len(self.exits), len(self.doors))):
+            exits: dict[int, list[Exit]] = {}
+            doors: dict[int, list[Door]] = {}
+            for e in self.exits:
+                exits.setdefault(e.region, []).append(e)
+            for d in self.doors:
+                doors.setdefault(d.region, []).append(d)
+            kept = self.__dict__["_region_index"] = ((self.exits, self.doors), (len(self.exits), len(self.doors)),
+                                                     exits, doors)
+        return kept[2], kept[3]
 
     def dead_end(self, region: int) -> bool:
         """A region the robot has left only toward one place (the way it came): a dead end, as far

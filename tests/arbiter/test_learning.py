@@ -244,3 +244,22 @@ def test_a_model_whose_door_names_another_regions_exit_is_refused():
     bad = dataclasses.replace(msg, doors=[DoorMsg(0, 1.0, 1.0, 0.0, [1])])
     with pytest.raises(MessageError, match="doors"):
         decode(encode(bad), SpatialModelUpdate)
+
+
+def test_a_regions_exits_and_doors_follow_the_model_as_travel_adds_to_it_or_replaces_its_lists():
+    from shared.spatial import Door
+
+    model = SpatialModel(1, [Exit(1.0, 1.0, 0, 1), Exit(3.0, 1.0, 1, -1), Exit(1.5, 0.5, 0, 2)],
+                         [Door(0, 1.2, 0.8, 0.9, (0, 2))])
+    assert model.exits_of(0) == [model.exits[0], model.exits[2]] and model.leads_to(0) == {1, 2}
+    assert model.leads_to(1) == set() and model.doors_of(0) == model.doors and model.doors_of(1) == []
+    assert not model.dead_end(0) and model.dead_end(1)  # 1 was left only toward no region known
+    model.exits.append(Exit(3.5, 1.0, 1, 0))  # the next targets' ways out of region 1
+    assert model.leads_to(1) == {0} and model.dead_end(1)
+    model.exits.append(Exit(3.0, 1.5, 1, 2))
+    assert model.leads_to(1) == {0, 2} and not model.dead_end(1)
+    model.exits = [Exit(1.0, 1.0, 0, 1)]  # a new model's lists
+    model.doors = []
+    assert model.exits_of(1) == [] and model.leads_to(0) == {1} and model.doors_of(0) == []
+    model.exits_of(0).clear()  # an answer is the caller's own list
+    assert model.exits_of(0) == [Exit(1.0, 1.0, 0, 1)]
