@@ -86,7 +86,8 @@ _FORM_OF: dict[str, tuple] = {}  # form -> (the actions asked last, as a tuple; 
 
 def _of_form(form: str, actions) -> tuple[list[int], list[Action]]:
     """The places and the actions of a list that a form judges: every voter asks this of the
-    panel's one action list, decision after decision (the same actions: compared by identity)."""
+    panel's one action list, decision after decision (the same action objects, so the tuples
+    compare equal by identity, without a field compared)."""
     key = tuple(actions)
     last = _FORM_OF.get(form)
     if last is None or last[0] != key:
