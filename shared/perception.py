@@ -197,19 +197,21 @@ def _free_distances(view: View, radius: float, directions: np.ndarray, offset: f
     px, py, neg_px = _columns(view)
     radius = max(0.0, radius - graze_m(view))
     directions = np.atleast_1d(np.asarray(directions, dtype=np.float64))
-    out = np.full(directions.shape, float(view.range_max))
     if len(px) == 0:
-        return out
+        return np.full(directions.shape, float(view.range_max))
     c, s = np.cos(directions)[:, None], np.sin(directions)[:, None]
     along = px * c + py * s
-    across = neg_px * s + py * c - offset
+    across = neg_px * s + py * c
+    if offset:
+        across -= offset
     half_chord = np.sqrt(np.maximum(radius * radius - across * across, 0.0))
     # a point is met while the centre travels (along - half_chord, along + half_chord); one whose
     # whole chord lies behind the centre is never touched by moving forward, and neither is one
-    # behind the centre: moving forward takes the body away from it (inside the body, it is noise)
-    blocking = (np.abs(across) < radius) & (along + half_chord > 0) & (along > 0)
+    # behind the centre: moving forward takes the body away from it (inside the body, it is noise).
+    # (along > 0 with half_chord >= 0 already has the chord's far end ahead: along + half_chord > 0)
+    blocking = (np.abs(across) < radius) & (along > 0)
     stop = np.where(blocking, along - half_chord, np.inf)
-    return np.minimum(out, np.maximum(stop.min(axis=1), 0.0))
+    return np.minimum(np.maximum(stop.min(axis=1), 0.0), float(view.range_max))
 
 
 _COLUMNS: list = [None, None]  # the points asked last, and their (x, y, -x) columns (contiguous)
