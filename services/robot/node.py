@@ -237,7 +237,10 @@ class RobotNode(Node):
             view = self.drive.reset(req.run_id, time.monotonic())
         self.episode, self.episode_id = [], uuid.uuid4().hex[:12]
         self._world_pub.put(encode(world_info_of(self.world)))
-        self.recording.event(f"reset: robot at ({view.pose.x:.2f}, {view.pose.y:.2f}, {view.pose.theta:.3f})")
+        # a simulator turns a seed's run to a drawn start heading (services.simulator.core.start_heading);
+        # a robot stands where it was put, and its odometry is laid on the world's start there
+        seeded = f"; seed {req.seed} draws no start heading on a robot" if req.seed else ""
+        self.recording.event(f"reset: robot at ({view.pose.x:.2f}, {view.pose.y:.2f}, {view.pose.theta:.3f}){seeded}")
         return self._publish(view)
 
     def _on_act(self, req: ActRequest) -> SimReply:

@@ -57,7 +57,11 @@ def main(argv: list[str] | None = None) -> int:
     cfg = load_config(overrides=args.set)
     world = load_world(args.world, cfg.robot.radius_m, cfg.sim.start)
     sim = Simulator(world, cfg)
-    sim.reset("fake", None, args.seed)  # the true pose: the world's start; sim.rng: the laser faults
+    # the true pose: the world's start, heading and all, where `semaforr robot` lays its odometry (a
+    # robot stands where it was put: the simulator's seeded start heading is not a robot's); the
+    # seed sets the laser faults (sim.rng) and the odometry's drift
+    w = world.start
+    sim.reset("fake", Pose(w.x, w.y, w.theta), args.seed)
     rng = np.random.default_rng(args.seed + 1000)
     scale = 1.0 + args.odom_scale_error * float(rng.standard_normal())
     wire = Wire(args.mode, args.namespace, args.domain)

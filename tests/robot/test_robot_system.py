@@ -88,14 +88,15 @@ def reasons_of(output: str) -> list[str]:
 def test_with_noisy_ranges_and_drifting_odometry_the_robot_still_reaches_most_targets(tmp_path):
     # range noise, dropouts and a drifting odometry (tests.helpers.robot.NOISE, DRIFT); a target not
     # reached in 50 actions is given up, so a lost one costs seconds, not minutes (the reached ones
-    # took 4 to 31 actions; a lost one took 45 s of the run's 74 at 100 actions a target)
+    # take 2 to 12 actions each)
     with RobotRun(tmp_path, "rmw", seed=2, noise=True, sets=["navigation.actions_per_target=50"]) as run:
         result = run.result(timeout_s=420)
     print(f"noise, seed 2: {result['targets_reached']}/5, {result['travel_time_s']:.1f} s")
-    # the run is real time, so it does not repeat: the same seed reached 4, 3, 4, 4 and 2 of 5
-    # (README, "Drive a ROS 2 robot"); what must hold is that the task goes to its end, every
-    # target reached or given up in its budget, and that the robot does reach targets
-    assert result["targets_total"] == 5 and result["targets_reached"] >= 1
+    # the run is real time, so it does not repeat: eight runs of seeds 2-4 under this noise and
+    # more reached 39 of 40 targets, none fewer than 4 of 5 (README, "Drive a ROS 2 robot"); what
+    # must hold is that the task goes to its end, every target reached or given up in its budget,
+    # and that the robot reaches most of them
+    assert result["targets_total"] == 5 and result["targets_reached"] >= 3
     assert all(t["reached"] or t["actions"] <= 50 for t in result["per_target"])
 
 
