@@ -107,6 +107,7 @@ class Plan:
     record: str = ""  # a recorder writes every sample here (MCAP)
     resume: bool = False  # every service that can takes up its state when restarted (faults, compose)
     explorer_json: str = ""
+    png: str = ""  # the arbiter draws the run here (services.arbiter.figure)
     rerun_connect: str = ""  # with rrd: every service also streams its recording here (a live viewer)
     robot: list[str] | None = None  # a ROS 2 robot in the simulator's place: `semaforr robot` with these flags
     # auto: the lock-step chain on one CPU and the advisors on another (shared.cpus); off: the scheduler's
@@ -151,6 +152,7 @@ SERVICES: dict[str, ServiceSpec] = {s.name: s for s in (
                                                    *p.common()]),
     ServiceSpec("arbiter", "arbiter", lambda p: ["arbiter", p.world, "--targets", p.targets, "--seed", str(p.seed),
                                                  "--json", str(p.result), *p.rrd_of("arbiter"),
+                                                 *(["--png", str(Path(p.png).resolve())] if p.png else []),
                                                  *(["--ablation"] if p.ablation else []), *p.resume_flags(),
                                                  *p.common()]),
     # The explorer's token comes only once it has seen the tokens of every service that follows

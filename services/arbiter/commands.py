@@ -53,6 +53,10 @@ def cmd_arbiter(args) -> int:
     result["profile"] = args.profile or "default"
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=1))
+    if args.png and node.nav is not None:
+        from .figure import run_png
+
+        run_png(world, node.nav, node.explored_positions, result, args.png)
     console.print_json(result, indent=None)
     return 0
 
@@ -83,7 +87,7 @@ def cmd_run(args) -> int:
         console.summary(f"semaforr run: {world.name}, {args.targets}, seed {args.seed}, "
                         f"{'SemaFORR-A' if args.ablation else 'SemaFORR'} ({args.transport})",
                         [*console.task_rows(result), ("wall time", f"{result['wall_time_s']:.1f} s")],
-                        [args.rrd, args.record, written])
+                        [args.rrd, args.record, args.png, written])
     return 0
 
 
@@ -98,7 +102,8 @@ def _run(args, cfg, world, targets, live: str) -> dict:
         plan = launch.Plan(args.world, args.targets, args.run or f"run-{uuid.uuid4().hex[:8]}",
                            config_args=console.config_args(args) + _minutes(args.explore_minutes),
                            seed=args.seed, ablation=args.ablation, rrd=bool(args.rrd or live), record=args.record,
-                           explorer_json=args.explorer_json, rerun_connect=live, placement=args.placement)
+                           explorer_json=args.explorer_json, png=args.png, rerun_connect=live,
+                           placement=args.placement)
         if args.listen:
             plan.endpoint = args.listen
         result = launch.run_system(plan)
@@ -115,7 +120,8 @@ def _run(args, cfg, world, targets, live: str) -> dict:
         rec.walls(world.segments)
         rec.targets(world.targets)
     try:
-        return run_task(world, cfg, targets, seed=args.seed, ablation=args.ablation, progress=bar, recording=rec)
+        return run_task(world, cfg, targets, seed=args.seed, ablation=args.ablation, progress=bar, recording=rec,
+                        png=args.png)
     finally:
         bar.close()
         if rec is not None:
@@ -190,6 +196,8 @@ def add_commands(c) -> None:
     arb.add_argument("--ablation", action="store_true", help="SemaFORR-A: no explorer; reset the simulator itself")
     arb.add_argument("--seed", type=int, default=0)
     arb.add_argument("--json", default="", help="write the run's JSON here")
+    arb.add_argument("--png", default="", help="draw the run here: walls, skeleton, exploration and travel, each "
+                                               "target reached (green) or failed (red)")
     arb.add_argument("--wait", type=float, default=60.0, help="seconds to wait for the other services")
     arb.add_argument("--journal", default=os.environ.get("SEMAFORR_JOURNAL", ""),
                      help="write the task's position here as it goes (default: the --json path + .journal; env "
@@ -209,6 +217,8 @@ def add_commands(c) -> None:
     rn.add_argument("--json", default="semaforr-run.json", help="write the run's JSON here (`-`: on stdout)")
     rn.add_argument("--rrd", default="", help="write a Rerun recording of the travel here (zenoh: merged from "
                                               "every service, exploration included)")
+    rn.add_argument("--png", default="", help="draw the run here: walls, skeleton, exploration and travel, each "
+                                              "target reached (green) or failed (red)")
     rn.add_argument("--reach", action="store_true",
                     help="also mark each target reachable or not for the body on the true map (2 cm; ~15 s on "
                          "GCWorld) and give success over the reachable ones")

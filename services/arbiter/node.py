@@ -196,6 +196,8 @@ class ArbiterNode(Node):
         self.got_final = threading.Event()
         self.presence: bus.Presence | None = None
         self.patience: Patience | None = None
+        self.nav: Navigator | None = None  # the travel's navigator, once `run` has begun it
+        self.explored_positions = 0
 
     def start(self) -> "ArbiterNode":
         self.open()
@@ -350,6 +352,9 @@ class ArbiterNode(Node):
                         seed=self.seed, skeleton=skeleton, path=followed.path, sensed=followed.sensed,
                         run_id=k.run_id, bounds=bounds, legs=self._legs,
                         on_model=learned_to(self._take_model, self.rec.spatial_model))
+        # for the run's picture (services.arbiter.figure): the positions before travel are the
+        # exploration's, unless the task was taken up from a journal (then they hold travel too)
+        self.nav, self.explored_positions = nav, (len(followed.path) if where is None else 0)
         result = self._travel(sim, nav, followed.last, where, history, explore, t_wall)
         self.session.put(k.arbiter_result, json.dumps(result).encode())
         bus.flush(self.session, k.sim_stats)  # the result is out before the session closes

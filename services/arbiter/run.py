@@ -185,12 +185,13 @@ def wire_travel(world: World, cfg: Config, explored: Explored, seed: int = 0, ru
 
 def run_task(world: World, cfg: Config, targets: list[tuple[float, float]], seed: int = 0,
              ablation: bool = False, run_id: str = "run", progress=None, recording=None,
-             explored: Explored | None = None, decision_s: list | None = None) -> dict:
+             explored: Explored | None = None, decision_s: list | None = None, png: str = "") -> dict:
     """`progress(targets_done, reached_so_far)` is called after each target (a progress bar);
     `recording` (a `shared.logging.Recording`) shows the travel in Rerun; `explored` (from
     `explore` with the same world, config, seed and ablation) skips exploring again: it is
     copied, never changed. `decision_s`, a list, is given each decision's wall time (seconds,
-    in order), which the run's JSON sums up as `decision_ms`."""
+    in order), which the run's JSON sums up as `decision_ms`. `png`: draw the run there
+    (`services.arbiter.figure`)."""
     t_wall = time.perf_counter()
     if explored is None:
         explored = explore(world, cfg, seed, ablation, run_id)
@@ -205,6 +206,10 @@ def run_task(world: World, cfg: Config, targets: list[tuple[float, float]], seed
     result["run_id"], result["transport"] = run_id, "local"
     if decision_s is not None:
         decision_s.extend(nav.decision_s)
+    if png:
+        from .figure import run_png
+
+        run_png(world, nav, len(mine.path), result, png)
     return result
 
 

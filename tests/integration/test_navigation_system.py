@@ -8,6 +8,7 @@ import sys
 import time
 
 import pytest
+from PIL import Image
 
 from services.arbiter.run import run_task
 from services.launch import child_env, spawn, stop
@@ -15,6 +16,7 @@ from shared import bus
 from shared.config import Config
 from shared.messages import AdviseReply, AdviseRequest, NodeStats, Point, ResetRequest, SimReply, decode, encode
 from worlds import load_world
+from worlds.render import MapCanvas
 
 pytestmark = pytest.mark.integration
 
@@ -38,7 +40,7 @@ def _over_zenoh_and_in_one_process(tmp_path, sets: list[str] = ()) -> tuple[dict
     scratch.mkdir()
     done = subprocess.run([sys.executable, "-m", "services.cli", "run", "small-office", "--targets", str(targets),
                            "--explore-minutes", "3", "--transport", "zenoh", "--json", str(out),
-                           *[a for item in sets for a in ("--set", item)]],
+                           "--png", str(tmp_path / "zenoh.png"), *[a for item in sets for a in ("--set", item)]],
                           capture_output=True, text=True, timeout=240, env={**child_env(), "TMPDIR": str(scratch)})
     assert done.returncode == 0, done.stderr
     assert not list(scratch.glob("semaforr-run-*"))  # the services' parts are not left behind
@@ -50,6 +52,9 @@ def test_five_services_over_zenoh_reach_a_short_task_along_the_same_trajectory_a
     remote, local = _over_zenoh_and_in_one_process(tmp_path)
     assert remote["transport"] == "zenoh" and local["transport"] == "local"
     assert remote["targets_reached"] >= 2
+    # the arbiter process drew the run (services.arbiter.figure), at the world's picture size
+    with Image.open(tmp_path / "zenoh.png") as img:
+        assert img.format == "PNG" and img.size == MapCanvas(load_world("small-office"), areas=False).size
     assert remote["trajectory_sha256"] == local["trajectory_sha256"]
     assert remote["final_pose"] == local["final_pose"]
     assert remote["per_target"] == local["per_target"]

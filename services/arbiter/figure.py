@@ -1,0 +1,53 @@
+"""A run as a picture (`semaforr run ... --png FILE`, `semaforr arbiter ... --png FILE`): the walls,
+the skeleton as the run left it (regions and edges, as the paper's Figure 4 draws them), the
+exploration's path in grey, the travel in blue, and each target numbered in the task's order:
+green where it was reached, red where it failed. Pure drawing from what the Navigator holds; the
+same picture in either wiring, since both hand it the same Navigator state.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from services.explorer.figures import EDGE, REGION
+from worlds.model import World
+from worlds.render import MapCanvas
+
+EXPLORED = (160, 160, 160)
+TRAVELLED = (30, 110, 200)
+REACHED = (20, 150, 60)
+FAILED = (215, 35, 35)
+
+
+def run_png(world: World, nav, explored_positions: int, result: dict, out: str | Path) -> tuple[int, int]:
+    """Draw the run to `out` (PNG); returns its (width, height) in pixels. `explored_positions`:
+    how many of `nav.path`'s first positions are the exploration's (0 for SemaFORR-A)."""
+    canvas = MapCanvas(world, areas=False)
+    canvas.walls()
+    sk = nav.skeleton
+    for e in sk.edges.values():
+        a, b = sk.regions[e.a], sk.regions[e.b]
+        canvas.polyline([(a.x, a.y), e.endpoint_a, e.endpoint_b, (b.x, b.y)], EDGE, width=1)
+    canvas.circles([(r.x, r.y, r.radius) for r in sk.regions], REGION, width=1)
+    path = list(nav.path)
+    k = max(0, min(int(explored_positions), len(path)))
+    if k:
+        canvas.polyline(path[:k], EXPLORED, width=1, name="- exploration")
+    if len(path) > k:
+        canvas.polyline(path[max(0, k - 1):], TRAVELLED, width=2, name="- travel")
+    arm = min(9.0, max(4.0, 0.3 * canvas.s))
+    for i, t in enumerate(result.get("per_target", [])):
+        colour = REACHED if t.get("reached") else FAILED
+        cx, cy = (float(v) for v in canvas.px(*t["target"]))
+        if t.get("reached"):
+            canvas.draw.ellipse([cx - arm, cy - arm, cx + arm, cy + arm], outline=colour, width=3)
+        else:
+            canvas.draw.line([cx - arm, cy - arm, cx + arm, cy + arm], fill=colour, width=3)
+            canvas.draw.line([cx - arm, cy + arm, cx + arm, cy - arm], fill=colour, width=3)
+        canvas.draw.text((cx + arm + 2, cy - arm - 2), str(i + 1), fill=colour, font=canvas.small)
+    canvas.legend += [("o reached", REACHED), ("x failed", FAILED), ("regions", REGION), ("edges", EDGE)]
+    canvas.robot(world.start.x, world.start.y, world.start.theta)
+    who = "SemaFORR-A" if result.get("ablation") else "SemaFORR"
+    caption = (f"{world.name}: {who}, {result.get('targets_reached', 0)} of {result.get('targets_total', 0)} "
+               f"reached, travel {result.get('travel_time_s', 0.0):.0f} s")
+    return canvas.save(out, caption)
