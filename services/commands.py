@@ -43,7 +43,7 @@ def cmd_up(args) -> int:
     record = args.record or (str(out / "run.mcap") if args.ros2_bag else "")
     plan = launch.Plan(args.world, targets, args.run or f"up-{uuid.uuid4().hex[:8]}",
                        config_args=console.config_args(args) + minutes, seed=args.seed, rrd=True, record=record,
-                       out=out, placement=args.placement)
+                       png=args.png, out=out, placement=args.placement)
     if args.listen:
         plan.endpoint = args.listen
     web = console.WebViewer() if args.serve_web else None
@@ -62,7 +62,7 @@ def cmd_up(args) -> int:
         if web is not None:  # the browser keeps what it was sent
             web.close()
     merge_rrd(plan.out, rrd)
-    files = [args.rrd]
+    files = [args.rrd, args.png]
     if args.ros2_bag:
         from services.recorder.to_ros2 import recording_to_ros2
 
@@ -175,6 +175,9 @@ def add_commands(c) -> None:
     up.add_argument("--minutes", type=float, default=None, help="simulated minutes of exploration (default 20)")
     up.add_argument("--seed", type=int, default=0)
     up.add_argument("--rrd", default="semaforr-up.rrd")
+    up.add_argument("--png", default="semaforr-up.png",
+                    help="the run as a picture: walls, skeleton, exploration and travel, each target reached "
+                         "(green) or failed (red); '' for none")
     up.add_argument("--run", default="", help="run id (default: a fresh one)")
     up.add_argument("--listen", default="", help="endpoint for the simulator (default: a free loopback port)")
     console.add_placement(up)

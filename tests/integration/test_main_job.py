@@ -25,6 +25,8 @@ def test_main_job_runs_five_services_and_writes_one_recording_with_plans_and_any
     assert len(lines) <= 20, done.stdout  # a person's summary, not the JSON: it fits on one screen
     assert "reached      2 of 2 targets" in done.stdout or "reached      1 of 2 targets" in done.stdout
     assert f"rerun {rrd}" in done.stdout and str(bag) in done.stdout
+    # the run as a picture, by default beside where it ran (services.arbiter.figure)
+    assert "semaforr-up.png" in done.stdout and (tmp_path / "semaforr-up.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     summary = json.loads(result.read_text())
     assert summary["transport"] == "zenoh" and summary["targets_total"] == 2
     assert summary["targets_reached"] >= 1 and summary["skeleton"]["vertices"] > 5
