@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from services.explorer.figures import EDGE, REGION
+from services.explorer.figures import EDGE, REGION, skeleton_on
 from worlds.model import World
 from worlds.render import MapCanvas
 
@@ -24,11 +24,7 @@ def run_png(world: World, nav, explored_positions: int, result: dict, out: str |
     how many of `nav.path`'s first positions are the exploration's (0 for SemaFORR-A)."""
     canvas = MapCanvas(world, areas=False)
     canvas.walls()
-    sk = nav.skeleton
-    for e in sk.edges.values():
-        a, b = sk.regions[e.a], sk.regions[e.b]
-        canvas.polyline([(a.x, a.y), e.endpoint_a, e.endpoint_b, (b.x, b.y)], EDGE, width=1)
-    canvas.circles([(r.x, r.y, r.radius) for r in sk.regions], REGION, width=1)
+    skeleton_on(canvas, nav.skeleton, width=1)
     path = list(nav.path)
     k = max(0, min(int(explored_positions), len(path)))
     if k:

@@ -24,6 +24,15 @@ def passage_colour(k: int) -> tuple[int, int, int, int]:
     return int(r * 255), int(g * 255), int(b * 255), 170
 
 
+def skeleton_on(canvas: MapCanvas, skeleton: Skeleton, width: int = 2) -> None:
+    """The skeleton as Figure 4 draws it: each edge from a region's centre through its two
+    endpoints to the other's centre, and the regions as circles."""
+    for e in skeleton.edges.values():
+        a, b = skeleton.regions[e.a], skeleton.regions[e.b]
+        canvas.polyline([(a.x, a.y), e.endpoint_a, e.endpoint_b, (b.x, b.y)], EDGE, width=width)
+    canvas.circles([(r.x, r.y, r.radius) for r in skeleton.regions], REGION, width=width)
+
+
 def exploration_png(world: World, grid: PassageGrid, skeleton: Skeleton, path, out: str | Path,
                     caption: str = "") -> tuple[int, int]:
     canvas = MapCanvas(world, areas=False)
@@ -39,10 +48,7 @@ def exploration_png(world: World, grid: PassageGrid, skeleton: Skeleton, path, o
     canvas.rects(cells, fills)
     canvas.walls()
     canvas.polyline(path, (150, 150, 150), width=1, name="- path")
-    for e in skeleton.edges.values():
-        a, b = skeleton.regions[e.a], skeleton.regions[e.b]
-        canvas.polyline([(a.x, a.y), e.endpoint_a, e.endpoint_b, (b.x, b.y)], EDGE, width=2)
-    canvas.circles([(r.x, r.y, r.radius) for r in skeleton.regions], REGION, width=2)
+    skeleton_on(canvas, skeleton, width=2)
     canvas.legend += [("passages (blue)", (40, 110, 220)), ("obstructed (pink)", (230, 90, 150)),
                       ("regions", REGION), ("edges", EDGE)]
     canvas.robot(world.start.x, world.start.y, world.start.theta)
