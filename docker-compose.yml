@@ -4,7 +4,7 @@
 # targets, asking the planner for plans and the advisors for their rulings, writes the run's
 # JSON and publishes it; every service ends when that result is out, so `docker compose up`
 # returns with everything on the `data` volume:
-#   /data/result.json (the run), /data/run.mcap (every sample on the bus, MCAP),
+#   /data/result.json (the run), /data/result.png (the run as a picture), /data/run.mcap (every sample on the bus, MCAP),
 #   /data/*.rrd (each service's Rerun recording), /data/*.journal (what a restart resumes from).
 # A service that crashes is started again (`restart: on-failure`) and takes up where it was:
 # the explorer and the advisors from the simulator's views (and the advisors' journal), the
@@ -81,7 +81,7 @@ services:
       SEMAFORR_TARGETS: ${SEMAFORR_TARGETS:-task-1}
       SEMAFORR_RRD: /data/arbiter.rrd
       SEMAFORR_JOURNAL: /data/arbiter.journal
-    command: ["arbiter", "--json", "/data/result.json"]
+    command: ["arbiter", "--json", "/data/result.json", "--png", "/data/result.png"]
     volumes:
       - data:/data
 

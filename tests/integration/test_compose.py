@@ -92,6 +92,7 @@ def test_compose_up_runs_exploration_and_a_task_and_every_service_exits_cleanly(
     summary = json.loads((tmp_path / "explorer.json").read_text())
     assert summary["decisions"] > 20 and summary["skeleton"]["vertices"] > 0
     result = json.loads((tmp_path / "result.json").read_text())
+    assert (tmp_path / "result.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"  # the arbiter drew the run
     assert result["targets_total"] == 2 and result["decisions_without_advice"] == 0
     assert result["targets_reached"] >= 1 and result["faults"] == []
     for name in ("explorer", "simulator", "arbiter"):
