@@ -674,10 +674,10 @@ class RunOrder:
     """One run of an experiment, sent to an experiment worker (a Dask task's only argument): the
     world and target list as the worker can open them (a built-in name or a path there), the
     config flags of the experiment (`--config`, `--set`, `--profile`), the seed and which
-    navigator (SemaFORR-A when `ablation`)."""
+    navigator (SemaFORR-A when `ablation`); `png`: draw the run too (`experiment --png`)."""
 
     KIND: ClassVar[str] = "run_order"
-    VERSION: ClassVar[int] = 1
+    VERSION: ClassVar[int] = 2
     name: str
     world: str
     targets: str
@@ -685,6 +685,7 @@ class RunOrder:
     ablation: bool
     config_args: list[str] = dataclasses.field(default_factory=list)
     explore_minutes: float | None = None
+    png: bool = False
 
     def check(self) -> None:
         for field_name in ("name", "world", "targets"):
@@ -695,26 +696,31 @@ class RunOrder:
             raise MessageError(self.KIND, "explore_minutes", f"must be > 0, got {self.explore_minutes}")
 
 
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 RUN_KEYS = {"targets_reached": int, "targets_total": int, "per_target": list, "trajectory_sha256": str}
 
 
 @dataclass(frozen=True)
 class RunOutcome:
     """An experiment worker's answer to a `RunOrder` (a Dask task's result): the run's JSON as
-    `semaforr run --json` writes it (`ok`), or why it failed; the worker's peak resident memory."""
+    `semaforr run --json` writes it (`ok`), or why it failed; the worker's peak resident memory;
+    the run's picture (PNG bytes) when the order asked for one."""
 
     KIND: ClassVar[str] = "run_outcome"
-    VERSION: ClassVar[int] = 1
+    VERSION: ClassVar[int] = 2
     name: str
     ok: bool
     result_json: str = ""
     error: str = ""
     peak_rss_mb: float = 0.0
     worker: str = ""
+    png: bytes = b""
 
     def check(self) -> None:
         if not self.name:
             raise MessageError(self.KIND, "name", "must not be empty")
+        if self.png and not self.png.startswith(PNG_SIGNATURE):
+            raise MessageError(self.KIND, "png", f"not a PNG ({len(self.png)} bytes without its signature)")
         if not self.ok:
             return
         try:

@@ -139,7 +139,8 @@ class MapCanvas:
                     self.draw.text((cx + arm + 1, cy - arm - 1), str(i + 1), fill=colour, font=self.small)
             self.legend.append((f"x {name}", colour))
 
-    def save(self, out_path: str | Path, caption: str | None = None) -> tuple[int, int]:
+    def save(self, out_path, caption: str | None = None) -> tuple[int, int]:
+        """Write the PNG to `out_path` (a path, or a binary file such as `io.BytesIO`)."""
         world = self.world
         title = _font(18)
         caption = caption or (f"{world.name}   {world.width_m:.1f} m x {world.height_m:.1f} m   "
@@ -150,7 +151,7 @@ class MapCanvas:
             self.draw.text((x_text, 11), label, fill=colour, font=self.small)
             x_text += self.draw.textlength(label, font=self.small) + 12
         _scale_bar(self.draw, self.s, self.size[1], self.small)
-        self.img.save(Path(out_path), format="PNG")
+        self.img.save(out_path if hasattr(out_path, "write") else Path(out_path), format="PNG")
         return self.size
 
 

@@ -7,7 +7,6 @@ same picture in either wiring, since both hand it the same Navigator state.
 
 from __future__ import annotations
 
-from pathlib import Path
 
 from services.explorer.figures import EDGE, REGION, skeleton_on
 from worlds.model import World
@@ -17,10 +16,11 @@ EXPLORED = (160, 160, 160)
 TRAVELLED = (30, 110, 200)
 REACHED = (20, 150, 60)
 FAILED = (215, 35, 35)
+START = (110, 50, 170)  # not red: red is a failed target here
 
 
-def run_png(world: World, nav, explored_positions: int, result: dict, out: str | Path) -> tuple[int, int]:
-    """Draw the run to `out` (PNG); returns its (width, height) in pixels. `explored_positions`:
+def run_png(world: World, nav, explored_positions: int, result: dict, out) -> tuple[int, int]:
+    """Draw the run to `out` (PNG; a path or a binary file); returns its (width, height) in pixels. `explored_positions`:
     how many of `nav.path`'s first positions are the exploration's (0 for SemaFORR-A)."""
     canvas = MapCanvas(world, areas=False)
     canvas.walls()
@@ -41,8 +41,9 @@ def run_png(world: World, nav, explored_positions: int, result: dict, out: str |
             canvas.draw.line([cx - arm, cy - arm, cx + arm, cy + arm], fill=colour, width=3)
             canvas.draw.line([cx - arm, cy + arm, cx + arm, cy - arm], fill=colour, width=3)
         canvas.draw.text((cx + arm + 2, cy - arm - 2), str(i + 1), fill=colour, font=canvas.small)
-    canvas.legend += [("o reached", REACHED), ("x failed", FAILED), ("regions", REGION), ("edges", EDGE)]
-    canvas.robot(world.start.x, world.start.y, world.start.theta)
+    canvas.legend += [("o reached", REACHED), ("x failed", FAILED), ("o- start", START), ("regions", REGION),
+                      ("edges", EDGE)]
+    canvas.robot(world.start.x, world.start.y, world.start.theta, colour=START)
     who = "SemaFORR-A" if result.get("ablation") else "SemaFORR"
     caption = (f"{world.name}: {who}, {result.get('targets_reached', 0)} of {result.get('targets_total', 0)} "
                f"reached, travel {result.get('travel_time_s', 0.0):.0f} s")

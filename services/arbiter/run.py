@@ -185,13 +185,13 @@ def wire_travel(world: World, cfg: Config, explored: Explored, seed: int = 0, ru
 
 def run_task(world: World, cfg: Config, targets: list[tuple[float, float]], seed: int = 0,
              ablation: bool = False, run_id: str = "run", progress=None, recording=None,
-             explored: Explored | None = None, decision_s: list | None = None, png: str = "") -> dict:
+             explored: Explored | None = None, decision_s: list | None = None, png="") -> dict:
     """`progress(targets_done, reached_so_far)` is called after each target (a progress bar);
     `recording` (a `shared.logging.Recording`) shows the travel in Rerun; `explored` (from
     `explore` with the same world, config, seed and ablation) skips exploring again: it is
     copied, never changed. `decision_s`, a list, is given each decision's wall time (seconds,
-    in order), which the run's JSON sums up as `decision_ms`. `png`: draw the run there
-    (`services.arbiter.figure`)."""
+    in order), which the run's JSON sums up as `decision_ms`. `png`: draw the run there, a path or
+    a binary file (`services.arbiter.figure`)."""
     t_wall = time.perf_counter()
     if explored is None:
         explored = explore(world, cfg, seed, ablation, run_id)

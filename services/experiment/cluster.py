@@ -58,15 +58,17 @@ def dashboard_line(link: str | None, local: bool) -> str:
     return f"dashboard: {link}" + ("" if local else " (it needs bokeh where the scheduler runs)")
 
 
-def orders(world: str, todo, explore_minutes: float | None, extra: list[str]) -> list[bytes]:
+def orders(world: str, todo, explore_minutes: float | None, extra: list[str], png: bool = False) -> list[bytes]:
     return [encode(RunOrder(spec.name, world, spec.task, spec.seed, spec.navigator == "semaforr-a", list(extra),
-                            explore_minutes)) for spec in todo]
+                            explore_minutes, png)) for spec in todo]
 
 
 def run_on_cluster(world: str, todo: list, runs_dir: Path, address: str | None, jobs: int,
-                   explore_minutes: float | None, extra: list[str], env: dict | None, finished, say) -> list[float]:
-    """Run `todo` (RunSpecs) on the cluster; `finished(spec, result or None)` for each, in the order
-    they end. Returns the peak resident memory (MB) each worker reported."""
+                   explore_minutes: float | None, extra: list[str], env: dict | None, finished, say,
+                   png: bool = False) -> list[float]:
+    """Run `todo` (RunSpecs) on the cluster; `finished(spec, result or None, png bytes)` for each,
+    in the order they end (`png`: each run drawn too). Returns the peak resident memory (MB) each
+    worker reported."""
     if not todo:
         return []
     from distributed import Client, as_completed
@@ -86,7 +88,7 @@ def run_on_cluster(world: str, todo: list, runs_dir: Path, address: str | None, 
             token = uuid.uuid4().hex[:8]
             by_key = {}
             futures = []
-            for k, (spec, payload) in enumerate(zip(todo, orders(world, todo, explore_minutes, extra))):
+            for k, (spec, payload) in enumerate(zip(todo, orders(world, todo, explore_minutes, extra, png))):
                 # earlier runs first (a task's runs share the scorer's fields for its targets)
                 fut = client.submit(run_order, payload, key=f"run-{token}-{spec.name}", pure=False,
                                     priority=len(todo) - k)
@@ -100,12 +102,12 @@ def run_on_cluster(world: str, todo: list, runs_dir: Path, address: str | None, 
                         raise MessageError(RunOutcome.KIND, "name", f"expected {spec.name!r}, got {outcome.name!r}")
                 except Exception as exc:  # KilledWorker after too many deaths, or a bad answer
                     (runs_dir / f"{spec.name}.log").write_text(f"{type(exc).__name__}: {exc}\n")
-                    finished(spec, None)
+                    finished(spec, None, b"")
                     continue
                 peaks[outcome.worker] = max(peaks.get(outcome.worker, 0.0), outcome.peak_rss_mb)
                 if not outcome.ok:
                     (runs_dir / f"{spec.name}.log").write_text(f"on {outcome.worker}\n{outcome.error}")
-                finished(spec, outcome.result() if outcome.ok else None)
+                finished(spec, outcome.result() if outcome.ok else None, outcome.png)
                 fut.release()
     finally:
         if local is not None:

@@ -78,7 +78,8 @@ def cmd_experiment(args) -> int:
         return run_experiment(args.world, tasks, folder, repeats=args.repeats, jobs=args.jobs, seed=args.seed,
                               explore_minutes=minutes, extra=console.config_args(args) + more, env=child_env(),
                               progress=progress, transport=args.transport, rrd=args.rrd, score=score,
-                              cluster=args.cluster, say=lambda line: print(line, file=sys.stderr, flush=True))
+                              cluster=args.cluster, say=lambda line: print(line, file=sys.stderr, flush=True),
+                              png=args.png)
 
     if varied is not None:  # one setting at several values: an experiment each (services.experiment.vary)
         from .vary import VARY_FILE, folder_of, write_vary
@@ -198,6 +199,9 @@ def add_commands(c) -> None:
     xp.add_argument("--transport", choices=["local", "zenoh"], default="local",
                     help="local: the cores in worker processes (default); zenoh: each run the five services")
     xp.add_argument("--rrd", action="store_true", help="also keep each run's Rerun recording (runs/NAME.rrd; large)")
+    xp.add_argument("--png", action="store_true", help="also draw each run (runs/NAME.png: walls, skeleton, "
+                                                       "exploration and travel, each target reached or failed); "
+                                                       "tables.md links the runs that reached fewest")
 
     rp = c.command("report", cmd_report, "rebuild an experiment's tables from its run files")
     rp.add_argument("out")

@@ -266,6 +266,44 @@ def entries_markdown(runs: list[dict]) -> list[str]:
     return lines
 
 
+WORST_SHOWN = 3  # runs a navigator, in the table of the runs that reached fewest
+
+
+def worst_runs(runs: list[dict], navigator: str, n: int = WORST_SHOWN) -> list[dict]:
+    """The navigator's `n` runs that reached the smallest share of their reachable targets (all
+    targets for unscored runs), the longest travel first among equals: the runs to look at."""
+    mine = [r for r in runs if r["navigator"] == navigator]
+
+    def share(r: dict) -> float:
+        return r.get("reached_of_reachable", r["targets_reached"]) / max(1, r.get("targets_reachable",
+                                                                                  r["targets_total"]))
+    return sorted(mine, key=lambda r: (share(r), -r.get("travel_time_s", 0.0), r["task"], r["repeat"]))[:n]
+
+
+def run_name(run: dict) -> str:
+    """The run's file name in `runs/`, without its suffix (`runner.RunSpec.name`)."""
+    return f"{run['navigator']}--{Path(run['task']).stem}--r{run['repeat']}"
+
+
+def worst_markdown(runs: list[dict], out_dir: Path) -> list[str]:
+    lines = [f"## The runs that reached fewest (profile {profiles(runs)})", "",
+             f"Each navigator's {WORST_SHOWN} runs with the smallest share of their reachable targets reached "
+             "(the longest travel first among equals), with the run's picture where the experiment drew them "
+             "(`semaforr experiment ... --png`: walls, skeleton, exploration in grey, travel in blue, each target "
+             "green where reached and red where failed).", "",
+             "| navigator | run | task | repetition (seed) | reached | travel (s) | picture |", "|---|---|---|---|---|---|---|"]
+    for nav, label in NAMES.items():
+        for r in worst_runs(runs, nav):
+            name = run_name(r)
+            drawn = (Path(out_dir) / "runs" / f"{name}.png").exists()
+            reached = f"{r.get('reached_of_reachable', r['targets_reached'])} of " \
+                      f"{r.get('targets_reachable', r['targets_total'])}"
+            picture = f"[{name}.png](runs/{name}.png)" if drawn else "-"
+            lines.append(f"| {label} | `{name}` | {Path(r['task']).stem} | {r['repeat']} ({r.get('seed', '-')}) | "
+                         f"{reached} | {r.get('travel_time_s', 0.0):,.0f} | {picture} |")
+    return lines + [""]
+
+
 def write_report(out_dir: Path) -> dict:
     out_dir = Path(out_dir)
     runs = load_runs(out_dir)
@@ -276,7 +314,8 @@ def write_report(out_dir: Path) -> dict:
     tables = {"Table 2: success and coverage": table(runs, ROWS2),
               "Table 3: travel time and distance": table(runs, ROWS3),
               "More: decisions, planning, model, collisions": table(runs, ROWS_MORE)}
-    (out_dir / "tables.md").write_text(markdown(world, runs, tables))
+    (out_dir / "tables.md").write_text(markdown(world, runs, tables).rstrip("\n") + "\n\n"
+                                       + "\n".join(worst_markdown(runs, out_dir)))
     for name, rows in zip(("table2.csv", "table3.csv", "more.csv"), tables.values()):
         with open(out_dir / name, "w", newline="") as fh:
             w = csv.writer(fh)

@@ -57,12 +57,17 @@ def run_argv(world: str, spec: RunSpec, out: Path, explore_minutes: float | None
     return argv
 
 
-def _keep(spec: RunSpec, result: dict, runs_dir: Path, score) -> dict:
+def _keep(spec: RunSpec, result: dict, runs_dir: Path, score, png: bytes = b"") -> dict:
     """Score a finished run and write its JSON under its final name in one rename, so the file
-    appears once, complete, or not at all."""
+    appears once, complete, or not at all; its picture (`png`, bytes) first, the same way, so a
+    run's JSON is never there without the picture that was asked for."""
     result["navigator"], result["task"], result["repeat"] = spec.navigator, spec.task, spec.repeat
     if score is not None:
         score(result)
+    if png:
+        part = runs_dir / f"{spec.name}.png.part"
+        part.write_bytes(png)
+        os.replace(part, runs_dir / f"{spec.name}.png")
     tmp = runs_dir / f"{spec.name}.json.part"
     tmp.write_text(json.dumps(result, indent=1))
     os.replace(tmp, runs_dir / f"{spec.name}.json")
@@ -72,19 +77,20 @@ def _keep(spec: RunSpec, result: dict, runs_dir: Path, score) -> dict:
 def run_experiment(world: str, tasks: list[str], out_dir: Path, repeats: int = 5, jobs: int = 2, seed: int = 0,
                    explore_minutes: float | None = None, extra: list[str] | None = None, env=None,
                    progress=None, transport: str = "local", rrd: bool = False, score=None,
-                   cluster: str | None = None, say=None) -> dict:
+                   cluster: str | None = None, say=None, png: bool = False) -> dict:
     """Run what is missing in `out_dir/runs/`; return {"runs", "done", "skipped", "failed": [names]}.
 
     `progress(done, total, reached)` after each finished run; `score(result)` adds to a run's
     JSON before it is kept (reachability and SPL); `say(line)` hears about the cluster (its
     dashboard). In-process runs go to the Dask cluster at `cluster`, or to a local one of `jobs`
-    worker processes (`services.experiment.cluster`)."""
+    worker processes (`services.experiment.cluster`). `png`: each run is also drawn,
+    `runs/NAME.png` (`services.arbiter.figure`)."""
     runs_dir = out_dir / "runs"
     runs_dir.mkdir(parents=True, exist_ok=True)
     specs = plan_runs(tasks, repeats, seed)
     (out_dir / "experiment.json").write_text(json.dumps(
         {"world": world, "tasks": tasks, "repeats": repeats, "seed": seed, "explore_minutes": explore_minutes,
-         "transport": transport, "runs": [s.name for s in specs]}, indent=1))
+         "transport": transport, "png": png, "runs": [s.name for s in specs]}, indent=1))
     todo = [s for s in specs if not (runs_dir / f"{s.name}.json").exists()]
     skipped = len(specs) - len(todo)
     reached = sum(json.loads((runs_dir / f"{s.name}.json").read_text())["targets_reached"]
@@ -96,11 +102,11 @@ def run_experiment(world: str, tasks: list[str], out_dir: Path, repeats: int = 5
     if progress is not None:
         progress(done, len(specs), reached)
 
-    def finished(spec: RunSpec, result: dict | None) -> None:
+    def finished(spec: RunSpec, result: dict | None, picture: bytes = b"") -> None:
         nonlocal done, reached
         done += 1
         if result is not None:
-            reached += _keep(spec, result, runs_dir, score)["targets_reached"]
+            reached += _keep(spec, result, runs_dir, score, picture)["targets_reached"]
         else:
             failed.append(spec.name)
         if progress is not None:
@@ -110,7 +116,7 @@ def run_experiment(world: str, tasks: list[str], out_dir: Path, repeats: int = 5
         from .cluster import run_on_cluster
 
         peaks = run_on_cluster(world, todo, runs_dir, cluster, jobs, explore_minutes, extra or [], env, finished,
-                               say or (lambda line: None))
+                               say or (lambda line: None), png)
     else:
         running: list[tuple[RunSpec, subprocess.Popen, Path]] = []
         while todo or running:
@@ -122,6 +128,8 @@ def run_experiment(world: str, tasks: list[str], out_dir: Path, repeats: int = 5
                     more += ["--placement", "off"]
                 if rrd:
                     more += ["--rrd", str(runs_dir / f"{spec.name}.rrd")]
+                if png:
+                    more += ["--png", str(runs_dir / f"{spec.name}.png.part")]
                 with open(runs_dir / f"{spec.name}.log", "w") as log:
                     proc = subprocess.Popen(run_argv(world, spec, tmp, explore_minutes, more), stdout=log,
                                             stderr=subprocess.STDOUT, env=env)
@@ -133,7 +141,10 @@ def run_experiment(world: str, tasks: list[str], out_dir: Path, repeats: int = 5
                     continue
                 running.remove(item)
                 ok = proc.returncode == 0 and tmp.exists()
-                finished(spec, json.loads(tmp.read_text()) if ok else None)
+                drawn = runs_dir / f"{spec.name}.png.part"
+                picture = drawn.read_bytes() if ok and png and drawn.exists() else b""
+                drawn.unlink(missing_ok=True)
+                finished(spec, json.loads(tmp.read_text()) if ok else None, picture)
     return {"runs": len(specs), "done": len(specs) - skipped - len(failed), "skipped": skipped, "failed": failed,
             "wall_time_s": round(time.perf_counter() - t0, 1), "worker_peak_rss_mb": peaks,
             "main_peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, 1)}  # Linux: KB

@@ -32,12 +32,14 @@ def folder_of(out_dir: Path, minutes: float) -> Path:
 
 def share_ablated_runs(source: Path, target: Path) -> int:
     """Copy SemaFORR-A's finished run files from one length's folder to another's (those the
-    target lacks); how many were copied."""
+    target lacks), each with its picture when it has one; how many runs were copied."""
     (target / "runs").mkdir(parents=True, exist_ok=True)
     n = 0
     for f in sorted((source / "runs").glob(f"{A_NAVIGATOR}--*.json")):
         dest = target / "runs" / f.name
         if not dest.exists():
+            if f.with_suffix(".png").exists():  # the picture first: a run's JSON means it is complete
+                shutil.copyfile(f.with_suffix(".png"), dest.with_suffix(".png"))
             shutil.copyfile(f, dest)
             n += 1
     return n

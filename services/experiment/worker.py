@@ -10,13 +10,15 @@ A worker process loads the world once and keeps each seed's exploration
 (`services.arbiter.run.explore`): exploration depends only on the world, the config and the
 seed, and the five tasks of a repetition share a seed, so a repetition explores once per worker
 instead of once per task. A run started from a kept exploration is the run it would have been
-(a test shows it). The run's JSON goes back to the client, which scores it and writes it; the
-worker writes no files.
+(a test shows it). The run's JSON (and, with `experiment --png`, its picture) goes back to the
+client, which scores it and writes it; the worker writes no files.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import io
 import json
 import os
 import resource
@@ -56,8 +58,9 @@ def _setup(order: RunOrder) -> dict:
     return _setups[key]
 
 
-def run_one(order: RunOrder) -> dict:
-    """The run's JSON (as `semaforr run --json` writes it) for one order, in this process."""
+def run_one(order: RunOrder, png=None) -> dict:
+    """The run's JSON (as `semaforr run --json` writes it) for one order, in this process; with
+    `png` (a binary file), the run's picture is drawn into it."""
     from services.arbiter.run import explore, run_task
     from worlds import task_targets
 
@@ -70,7 +73,8 @@ def run_one(order: RunOrder) -> dict:
             if order.seed not in setup["kept"]:  # a few MB each (GCWorld's sensed map is 2.3 MB)
                 setup["kept"][order.seed] = explore(world, cfg, order.seed, False)
             explored = setup["kept"][order.seed]
-        result = run_task(world, cfg, targets, seed=order.seed, ablation=order.ablation, explored=explored)
+        result = run_task(world, cfg, targets, seed=order.seed, ablation=order.ablation, explored=explored,
+                          png=png if png is not None else "")
     result["profile"] = setup["profile"]
     return result
 
@@ -81,9 +85,12 @@ def run_order(payload: bytes) -> bytes:
     order = decode(payload, RunOrder)
     where = f"{socket.gethostname()}:{os.getpid()}"
     try:
-        outcome = RunOutcome(order.name, True, result_json=json.dumps(run_one(order), indent=1), worker=where)
+        picture = io.BytesIO() if order.png else None  # the worker writes no files: the picture travels back
+        result_json = json.dumps(run_one(order, picture), indent=1)
+        outcome = RunOutcome(order.name, True, result_json=result_json, worker=where,
+                             png=picture.getvalue() if picture is not None else b"")
     except Exception as exc:
         outcome = RunOutcome(order.name, False, error=f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}",
                              worker=where)
     peak = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, 1)  # Linux: KB
-    return encode(RunOutcome(outcome.name, outcome.ok, outcome.result_json, outcome.error, peak, outcome.worker))
+    return encode(dataclasses.replace(outcome, peak_rss_mb=peak))

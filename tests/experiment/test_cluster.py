@@ -26,14 +26,17 @@ def _tiny(tmp_path, **kw):
     return run_experiment("corridor", ["task-1"], tmp_path / "xp", explore_minutes=1, score=None, **kw)
 
 
-def test_an_order_with_a_negative_seed_or_an_outcome_without_a_trajectory_is_refused():
-    bad = msgpack.packb({"kind": "run_order", "v": 1, "name": "n", "world": "corridor", "targets": "task-1",
+def test_an_order_with_a_negative_seed_or_an_outcome_without_a_trajectory_or_with_a_picture_not_png_is_refused():
+    bad = msgpack.packb({"kind": "run_order", "v": RunOrder.VERSION, "name": "n", "world": "corridor", "targets": "task-1",
                          "seed": -1, "ablation": False})
     with pytest.raises(MessageError, match="seed"):
         run_order(bad)
     no_sha = encode(RunOutcome("n", True, json.dumps({"targets_reached": 1, "targets_total": 1, "per_target": []})))
     with pytest.raises(MessageError, match="trajectory_sha256"):
         decode(no_sha, RunOutcome)
+    run = json.dumps({"targets_reached": 1, "targets_total": 1, "per_target": [], "trajectory_sha256": "ab"})
+    with pytest.raises(MessageError, match="png"):
+        decode(encode(RunOutcome("n", True, run, png=b"GIF89a")), RunOutcome)
     failed = decode(encode(RunOutcome("n", False, error="boom")), RunOutcome)
     assert not failed.ok and failed.error == "boom"  # a failed run needs no JSON
 
@@ -45,20 +48,23 @@ def test_a_run_that_fails_on_a_worker_comes_back_as_failed_not_raised():
 
 
 @pytest.mark.integration
-def test_a_run_on_the_local_cluster_is_the_run_of_one_process(tmp_path):
+def test_a_run_on_the_local_cluster_is_the_run_of_one_process_and_its_picture_the_one_it_draws(tmp_path):
     from services.arbiter.run import run_task
     from shared.config import apply_overrides, load_config
     from worlds import load_world, read_targets
 
-    status = _tiny(tmp_path, repeats=1, jobs=2)
+    status = _tiny(tmp_path, repeats=1, jobs=2, png=True)
     assert status["done"] == 2 and status["failed"] == [] and len(status["worker_peak_rss_mb"]) >= 1
     cfg = load_config(None, [], None)
     apply_overrides(cfg, ["explorer.minutes=1.0"])
     world = load_world("corridor", cfg.robot.radius_m, cfg.sim.start)
     for spec in plan_runs(["task-1"], 1, 0):
         kept = json.loads((tmp_path / "xp" / "runs" / f"{spec.name}.json").read_text())
+        drawn = tmp_path / f"{spec.name}-alone.png"
         alone = run_task(world, cfg, read_targets(world, "task-1"), seed=spec.seed,
-                         ablation=spec.navigator == "semaforr-a")
+                         ablation=spec.navigator == "semaforr-a", png=str(drawn))
+        # the worker drew it into bytes that came back in its answer; the client wrote them
+        assert (tmp_path / "xp" / "runs" / f"{spec.name}.png").read_bytes() == drawn.read_bytes()
         alone.update(profile="default", navigator=spec.navigator, task=spec.task, repeat=spec.repeat)
         assert kept["trajectory_sha256"] == alone["trajectory_sha256"]
         assert _timeless(kept) == json.loads(json.dumps(_timeless(alone)))  # the whole JSON, as written

@@ -57,6 +57,26 @@ def test_the_signed_rank_test_agrees_with_the_hand_computed_case():
     assert paired_p(same, "success_pct") == 1.0
 
 
+def test_the_runs_to_look_at_first_are_those_that_reached_the_smallest_share_of_what_they_could_reach(tmp_path):
+    from services.experiment.report import worst_markdown, worst_runs
+
+    def run(nav, rep, got, of, travel):
+        return {"navigator": nav, "task": "/x/task-1.conf", "repeat": rep, "seed": rep, "targets_reached": got,
+                "targets_total": 40, "reached_of_reachable": got, "targets_reachable": of, "travel_time_s": travel}
+
+    runs = [run("semaforr", 0, 38, 38, 900.0), run("semaforr", 1, 36, 38, 950.0), run("semaforr", 2, 36, 38, 990.0),
+            run("semaforr", 3, 30, 30, 700.0), run("semaforr-a", 0, 37, 40, 800.0)]
+    # 36 of 38 twice: the longer travel first; 30 of 30 (all it could reach) is not among the worst
+    assert [r["repeat"] for r in worst_runs(runs, "semaforr")] == [2, 1, 0]
+    (tmp_path / "runs").mkdir()
+    (tmp_path / "runs" / "semaforr--task-1--r2.png").write_bytes(b"\x89PNG\r\n\x1a\n")
+    rows = [line for line in worst_markdown(runs, tmp_path) if line.startswith("| SemaFORR")]
+    assert rows[0].startswith("| SemaFORR | `semaforr--task-1--r2` | task-1 | 2 (2) | 36 of 38 | 990 |")
+    assert rows[0].endswith("[semaforr--task-1--r2.png](runs/semaforr--task-1--r2.png) |")
+    assert rows[1].endswith("| - |")  # not drawn
+    assert [r.split(" | ")[1] for r in rows if r.startswith("| SemaFORR-A")] == ["`semaforr-a--task-1--r0`"]
+
+
 def test_a_report_of_an_empty_folder_says_so(tmp_path):
     with pytest.raises(FileNotFoundError, match="no run files"):
         write_report(tmp_path)
@@ -101,9 +121,9 @@ def test_bench_all_prints_every_micro_figure_in_one_table(tmp_path):
         assert f"| {figure} |" in done.stdout
 
 
-def test_an_experiment_over_zenoh_gives_the_runs_of_the_in_process_one(tmp_path):
+def test_an_experiment_over_zenoh_gives_the_runs_and_pictures_of_the_in_process_one(tmp_path):
     common = [sys.executable, "-m", "services.cli", "experiment", "corridor", "--tasks", "task-1", "--repeats", "1",
-              "--explore-minutes", "1", "--jobs", "2"]
+              "--explore-minutes", "1", "--jobs", "2", "--png"]
     for transport in ("local", "zenoh"):
         done = subprocess.run([*common, "--transport", transport, "--out", str(tmp_path / transport)],
                               capture_output=True, text=True, timeout=300, env=child_env())
@@ -113,6 +133,15 @@ def test_an_experiment_over_zenoh_gives_the_runs_of_the_in_process_one(tmp_path)
         assert zenoh["transport"] == "zenoh" and local["transport"] == "local"
         assert zenoh["trajectory_sha256"] == local["trajectory_sha256"]
         assert zenoh["per_target"] == local["per_target"]  # reachability, SPL, plans and directions too
+        # drawn by the arbiter process over Zenoh, and by a cluster worker in one process: the same picture
+        local_png, zenoh_png = ((tmp_path / t / "runs" / name.replace(".json", ".png")).read_bytes()
+                                for t in ("local", "zenoh"))
+        assert local_png[:8] == b"\x89PNG\r\n\x1a\n" and local_png == zenoh_png
+    assert not list((tmp_path / "zenoh" / "runs").glob("*.part"))  # nothing half-written left behind
+    tables = (tmp_path / "zenoh" / "tables.md").read_text()
+    section = tables[tables.index("## The runs that reached fewest"):]
+    for name in ("semaforr--task-1--r0", "semaforr-a--task-1--r0"):  # each navigator's run, linked to its picture
+        assert f"[{name}.png](runs/{name}.png)" in section
 
 
 def test_a_tasks_runs_come_together_so_the_scorer_computes_its_targets_ways_once():

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tests.helpers.world_files import GROUPS, OBSTACLES, PROFILES, scene, write_scene
+from tests.helpers.world_files import GROUPS, OBSTACLES, scene, write_scene
 from worlds import load_world
 from worlds.menge import load_menge
 from worlds.model import WorldError
