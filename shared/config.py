@@ -256,6 +256,19 @@ class ExplorerConfig:
     back_off_m: float = doc("ours: how far a back-off steps (at most)", gt=0, default=0.4)
     last_attempts: int = doc("III-C: when the list empties, trips to the farthest labelled cell to look again",
                              ge=0, default=1)
+    frontier_attempts: int = doc("III-C (ours): after the last attempts, trips to the edge of what the laser has "
+                                 "seen (a cell a view found free beside one no view has entered: a side hallway "
+                                 "glimpsed through a gap, which no stretch from where the robot stood reaches) "
+                                 "to look round again; exploration ends after this many in a row list no candidate "
+                                 "(0: the paper's end)", ge=0, default=0)
+    frontier_order: str = doc("III-C (ours): which frontier a trip goes to first: the nearest, or the farthest "
+                              "(as the paper's last attempt goes to the farthest labelled cell: to look from "
+                              "somewhere else)", choices=("nearest", "farthest"), default="nearest")
+    frontier_clear_m: float = doc("III-C (ours): a frontier trip's last leg runs straight where the view of the "
+                                  "decision point it starts from shows this much room beside the body",
+                                  ge=0, default=0.1)
+    frontier_from_m: float = doc("III-C (ours): a frontier trip goes only where no decision point is this near "
+                                 "(the robot has not looked round from there)", ge=0, default=1.5)
     # III-C: the skeleton
     region_min_radius_m: float = doc("III-C: smallest region kept (a circle around a decision point)",
                                      gt=0, default=0.5)

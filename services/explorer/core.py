@@ -23,8 +23,8 @@ from typing import Generator
 import numpy as np
 
 from shared.config import Config
-from shared.geometry import wrap_angle
-from shared.messages import Action, SkeletonUpdate, View
+from shared.geometry import cell_index, wrap_angle
+from shared.messages import Action, Pose, SkeletonUpdate, View
 from shared.perception import free_distance, free_distances, robust_ranges, scan_points
 
 from .features import sector_masks, view_features
@@ -77,6 +77,21 @@ def skeleton_message(run_id: str, sk: Skeleton, step: int, sim_time_s: float, fi
                       sim_time_s=sim_time_s, final=final, laser=laser)
 
 
+FRONTIER_CELL_M = 0.25  # the cells of the frontier trips' beam masks (ours): a 1 m gap is four of them
+FRONTIER_TRIES, FRONTIER_GOALS, FRONTIER_VIEWS = 40, 25, 12  # frontier cells, goals near each, views to check
+FRONTIER_VIEW_M = 8.0  # a goal is checked from decision points this near it
+
+
+def _beside(mask: np.ndarray) -> np.ndarray:
+    """Cells with a 4-neighbour in `mask`."""
+    out = np.zeros_like(mask)
+    out[1:, :] |= mask[:-1, :]
+    out[:-1, :] |= mask[1:, :]
+    out[:, 1:] |= mask[:, :-1]
+    out[:, :-1] |= mask[:, 1:]
+    return out
+
+
 class HLCExplorer:
     def __init__(self, bounds: tuple[float, float, float, float], config: Config,
                  rooms: RoomClassifier | None = None):
@@ -84,6 +99,12 @@ class HLCExplorer:
         self.x = config.explorer
         self.radius = config.robot.radius_m
         self.grid = PassageGrid(bounds, self.x.cell_m)
+        # the frontier trips (ours, `explorer.frontier_attempts`): cells some beam of a decision point's view
+        # crossed, and cells some beam ended in; filled from the decision points when a trip is planned
+        self.beams = PassageGrid(bounds, FRONTIER_CELL_M)  # its own finer cells; labels unused
+        self.beam_crossed = np.zeros(self.beams.labels.shape, dtype=bool)
+        self.beam_ended = np.zeros(self.beams.labels.shape, dtype=bool)
+        self._beams_upto = 0
         self.network = PassageNetwork()
         self.rooms = rooms or (RoomClassifier.from_file(self.x.room_rules) if self.x.room_rules
                                else RoomClassifier.default())
@@ -365,30 +386,41 @@ class HLCExplorer:
 
     def _explore(self) -> Plan:
         yield from self._look_around(until_candidate=True)
-        attempts = 0
+        attempts = frontier_tries = 0
         while True:
             cand = self._next_candidate()
             if cand is None and self._open_floor() and self._readmit_room_stretches():
                 self.events.append("open floor: stretches seen from room-like views are candidates again")
                 cand = self._next_candidate()
             if cand is None:
-                if attempts >= self.x.last_attempts:
+                goal, kind, via = None, "farthest", None
+                if attempts < self.x.last_attempts:
+                    target = self._farthest_labelled_cell()
+                    goal = self.grid.centre(target) if target is not None else None
+                if goal is None and frontier_tries < self.x.frontier_attempts:
+                    goal, via = self._frontier() or (None, None)
+                    kind = "frontier"
+                    frontier_tries += goal is not None
+                if goal is None:
                     self.ended_by = "no candidates remain"
                     return
-                attempts += 1
-                target = self._farthest_labelled_cell()
-                if target is None:
-                    self.ended_by = "no candidates remain"
-                    return
-                self.events.append(f"candidate list empty: travelling to the farthest labelled cell {target}")
-                attempt = {"sim_time_s": round(self._view.sim_time_s, 3),
-                           "to": [round(v, 2) for v in self.grid.centre(target)]}
+                attempts += kind == "farthest"
+                where = f"({goal[0]:.1f}, {goal[1]:.1f})"
+                self.events.append("candidate list empty: travelling to " +
+                                   (f"the farthest labelled cell {where}" if kind == "farthest"
+                                    else f"the edge of what the laser has seen {where}"))
+                attempt = {"sim_time_s": round(self._view.sim_time_s, 3), "to": [round(v, 2) for v in goal],
+                           "kind": kind}
                 self.last_attempts.append(attempt)
-                yield from self._travel_through_network(self.grid.centre(target))
+                if via is not None:  # the place that saw the goal with a clear way for the body, then straight on
+                    if (yield from self._travel_through_network(via)):
+                        yield from self._goto([goal], within=self.x.start_within_m)
+                else:
+                    yield from self._travel_through_network(goal)
                 yield from self._look_around(until_candidate=False)
                 attempt["candidates_found"] = len(self.candidates)
                 continue
-            attempts = 0
+            attempts = frontier_tries = 0
             setbacks = self.network.setbacks
             arrived = yield from self._travel_through_network(cand.stretch.start)
             if not arrived:
@@ -639,6 +671,88 @@ class HLCExplorer:
         start = self._nearest_vertex(self.grid.cell_of(p.x, p.y))
         reachable = self.network.component(start)
         return max(reachable, key=lambda c: (math.dist(self.grid.centre(c), (p.x, p.y)), c))
+
+    def _mark_beams(self) -> None:
+        """Fold the decision points not yet folded into `beam_crossed` and `beam_ended` (ours), on
+        cells of FRONTIER_CELL_M: every beam at its whole length, a sample each 0.2 m (a no-return
+        beam crossed everything to range_max). Done only when a frontier trip is planned, so
+        exploring costs nothing more until the list runs dry."""
+        view = self._view
+        angles, rmax, g = view.angles(), view.range_max, self.beams
+        t = np.arange(0.0, rmax, 0.8 * g.cell)
+        for d in self.points[self._beams_upto:]:
+            r = d.ranges.astype(np.float64)
+            a = d.theta + angles
+            c, s = np.cos(a), np.sin(a)
+            returned = r < rmax
+            along = t[None, :] < np.where(returned, r - 0.05, rmax)[:, None]
+            xs, ys = (d.x + t[None, :] * c[:, None])[along], (d.y + t[None, :] * s[:, None])[along]
+            for mask, px, py in ((self.beam_crossed, xs, ys),
+                                 (self.beam_ended, d.x + r[returned] * c[returned], d.y + r[returned] * s[returned])):
+                i, j = cell_index(g.x0, px, g.cell), cell_index(g.y0, py, g.cell)
+                inside = (i >= 0) & (i < g.nx) & (j >= 0) & (j < g.ny)
+                mask[i[inside], j[inside]] = True
+        self._beams_upto = len(self.points)
+
+    def _frontier(self) -> tuple[tuple[float, float], tuple[float, float]] | None:
+        """Ours (`explorer.frontier_attempts`): where a frontier trip goes, and the decision point
+        it goes by; None when there is nowhere.
+
+        A frontier cell (FRONTIER_CELL_M) is one the beams of the robot's views crossed, with no
+        beam end in it or beside it, beside a cell no beam entered: the edge of what the laser has
+        seen, such as a hallway glimpsed through a gap in its wall, off to the side of every
+        stretch the robot could see. (A beam end beside it: the cell lies along a wall seen at a
+        grazing angle, whose hits are sparse.) Frontier cells count where no decision point lies
+        within `frontier_from_m` (the robot has not looked round there), outside the passage
+        grid's obstructed cells, and not within 2 m of an earlier trip's goal; the nearest first (or
+        the farthest, `explorer.frontier_order`).
+        The trip's goal is a crossed cell within 1.5 m of the frontier cell that some decision
+        point's own view shows a clear way to for the body (the frontier cell itself lies at the
+        edge of the beams that passed a door jamb): the robot travels to that decision point
+        through the passage network, then straight to the goal."""
+        self._mark_beams()
+        unseen = ~(self.beam_crossed | self.beam_ended)
+        near_end = _beside(self.beam_ended) | self.beam_ended
+        open_ = self.beam_crossed & ~near_end
+        i, j = np.nonzero(open_ & _beside(unseen))
+        if not len(i):
+            return None
+        g = self.beams
+        centres = g.centres(np.stack([i, j], axis=1))
+        ok = np.array([self.grid.label_at(x, y) != OBSTRUCTED for x, y in centres], dtype=bool)
+        stood = np.array([[d.x, d.y] for d in self.points])
+        for k0 in range(0, len(stood), 256):  # the nearest decision point, in blocks (cells x points)
+            block = stood[k0:k0 + 256]
+            ok &= np.hypot(centres[:, None, 0] - block[None, :, 0],
+                           centres[:, None, 1] - block[None, :, 1]).min(axis=1) >= self.x.frontier_from_m
+        for att in self.last_attempts:
+            ok &= np.hypot(centres[:, 0] - att["to"][0], centres[:, 1] - att["to"][1]) >= 2.0
+        p = self._view.pose
+        away = np.hypot(centres[:, 0] - p.x, centres[:, 1] - p.y)
+        order = [int(k) for k in np.argsort(-away if self.x.frontier_order == "farthest" else away, kind="stable")
+                 if ok[k]]
+        reach = int(round(1.5 / g.cell))
+        body = self.radius + self.x.frontier_clear_m
+        views: dict[int, View] = {}
+        for k in order[:FRONTIER_TRIES]:
+            ci, cj = int(i[k]), int(j[k])
+            gi, gj = np.nonzero(open_[max(0, ci - reach):ci + reach + 1, max(0, cj - reach):cj + reach + 1])
+            goals = g.centres(np.stack([gi + max(0, ci - reach), gj + max(0, cj - reach)], axis=1))
+            goals = goals[np.argsort(np.hypot(goals[:, 0] - centres[k, 0], goals[:, 1] - centres[k, 1]),
+                                     kind="stable")]
+            for gx, gy in goals[:FRONTIER_GOALS]:
+                dist = np.hypot(stood[:, 0] - gx, stood[:, 1] - gy)
+                for m in np.argsort(dist, kind="stable")[:FRONTIER_VIEWS]:
+                    if dist[m] > FRONTIER_VIEW_M:
+                        break
+                    d = self.points[int(m)]
+                    if int(m) not in views:
+                        views[int(m)] = dataclasses.replace(self._view, pose=Pose(d.x, d.y, d.theta),
+                                                            ranges=d.ranges.astype("<f4").tobytes())
+                    bearing = wrap_angle(math.atan2(gy - d.y, gx - d.x) - d.theta)
+                    if free_distances(views[int(m)], body, np.array([bearing]))[0] >= dist[m]:
+                        return (round(float(gx), 3), round(float(gy), 3)), (d.x, d.y)
+        return None
 
     def _nearest_vertex(self, cell: tuple[int, int]) -> tuple[int, int]:
         if cell in self.network.graph:

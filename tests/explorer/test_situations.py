@@ -354,3 +354,92 @@ def test_on_an_open_floor_a_stretch_mostly_along_explored_passages_is_not_worth_
     assert explorer._still_worth_it(Candidate(along, pose, 0))
     cfg.explorer.open_floor_novelty = 0.0
     assert explorer._still_worth_it(Candidate(along, pose, 0, open_space=True))
+
+
+# -- the edge of what the laser has seen (ours: explorer.frontier_attempts) ----------------------------
+
+def room_beside_a_hall_through_a_gap() -> World:
+    """A 10 m x 8 m room (x 0.5..10.5, y 0.5..8.5) whose east wall (x 10.5) has a 1.6 m gap at y
+    1.5..3.1 into a 1.8 m hall running north-south (x 10.5..12.3, y -11.5..20.5). (No wall on a
+    passage grid cell's border: there a 1 m cell would be obstructed on both sides of it.)"""
+    walls = outline((10.5, 3.1), (10.5, 8.5), (0.5, 8.5), (0.5, 0.5), (10.5, 0.5), (10.5, 1.5))
+    walls += outline((10.5, 0.5), (10.5, -11.5), (12.3, -11.5), (12.3, 20.5), (10.5, 20.5), (10.5, 8.5))
+    return world("room-beside-a-hall", walls, StartPose(6.5, 4.5, 0.0))
+
+
+def test_a_hall_glimpsed_through_a_gap_in_its_wall_is_where_a_frontier_trip_goes():
+    # the robot looks round in the room: through the gap its beams cross the hall and end on the
+    # hall's far wall, so no stretch along the hall starts where it stands; the cells just past the
+    # gap are free and border cells no beam has entered (the hall north and south of the gap)
+    w = room_beside_a_hall_through_a_gap()
+    cfg = config(minutes=5.0, frontier_attempts=3)
+    sim = LocalSim(Simulator(w, cfg), "situation")
+    explorer = HLCExplorer(w.bounds, cfg, RoomClassifier.default())
+    view = sim.reset(seed=0)
+    explorer._record(view)
+    view = drive(sim, explorer, view, explorer._look_around(until_candidate=False))
+    assert not any(abs(math.cos(s.direction)) < 0.5 and s.start[0] > 10.0 for s in explorer._stretches)
+    goal, via = explorer._frontier()
+    assert 10.5 < goal[0] < 12.3 and -0.5 < goal[1] < 5.1, goal
+    assert via == (6.5, 4.5)  # the one place the robot has looked from: the way from there is clear
+    # once the robot has stood there and looked round, the next trip goes somewhere else
+    view = drive(sim, explorer, view, explorer._goto([goal], within=0.3))
+    drive(sim, explorer, view, explorer._look_around(until_candidate=False))
+    assert any(abs(math.sin(s.direction)) > 0.9 for s in explorer._stretches)  # the hall, north or south
+    after = explorer._frontier()
+    assert after is None or math.dist(after[0], goal) >= 1.0
+
+
+def test_with_frontier_trips_an_explorer_whose_list_ran_dry_finds_the_hall_beside_its_room():
+    # the robot starts in the room, where its first look round sees no stretch: the paper's HLC
+    # ends there ("HLC can only learn passages if it can find at least one stretch"; the search
+    # for a first one is its future work); a frontier trip takes it through the gap to look again
+    w = room_beside_a_hall_through_a_gap()
+    reach = []
+    for trips in (0, 3):
+        explorer, _, last = explored(w, config(minutes=10.0, frontier_attempts=trips))
+        assert explorer.ended_by == "no candidates remain"
+        hall = [r.y for r in explorer.skeleton.regions if r.x > 10.5]
+        reach.append((min(hall, default=None), max(hall, default=None)))
+        kinds = [a["kind"] for a in explorer.last_attempts]
+        assert ("frontier" in kinds) == (trips > 0)
+    assert reach[0] == (None, None)  # the paper's end: the hall is never entered
+    assert reach[1][0] < -5.0 and reach[1][1] > 13.0  # a trip stood in the hall, looked round, and went both ways
+
+
+def test_the_beam_masks_of_the_frontier_trips_are_those_of_walking_each_beam_one_sample_at_a_time():
+    # the vectorised fold against a slow reference: every beam's samples 0.2 m apart to its end
+    # less 5 cm (a no-return beam to range_max), and the cell of each returned beam's end
+    from services.explorer.core import FRONTIER_CELL_M
+    from shared.geometry import cell_index
+
+    w = load_world("small-office")
+    cfg = config(minutes=1.0)
+    explorer, _, last = explored(w, cfg)
+    explorer._mark_beams()
+    g = explorer.beams
+    crossed = np.zeros_like(explorer.beam_crossed)
+    ended = np.zeros_like(explorer.beam_ended)
+    angles, rmax = last.angles(), last.range_max
+    step = 0.8 * FRONTIER_CELL_M
+    for d in explorer.points[::7]:
+        for r, a in zip(d.ranges.astype(float), angles):
+            c, s = math.cos(d.theta + a), math.sin(d.theta + a)
+            end = r - 0.05 if r < rmax else rmax
+            k = 0
+            while k * step < end:
+                i, j = cell_index(g.x0, d.x + k * step * c, g.cell), cell_index(g.y0, d.y + k * step * s, g.cell)
+                if 0 <= i < g.nx and 0 <= j < g.ny:
+                    crossed[i, j] = True
+                k += 1
+            if r < rmax:
+                i, j = cell_index(g.x0, d.x + r * c, g.cell), cell_index(g.y0, d.y + r * s, g.cell)
+                if 0 <= i < g.nx and 0 <= j < g.ny:
+                    ended[i, j] = True
+    # every seventh decision point's beams: their cells are all in the fold of all of them
+    assert crossed.sum() > 500 and ended.sum() > 100
+    assert not (crossed & ~explorer.beam_crossed).any() and not (ended & ~explorer.beam_ended).any()
+    fresh = HLCExplorer(w.bounds, cfg, RoomClassifier.default())
+    fresh.points, fresh._view = explorer.points[::7], last
+    fresh._mark_beams()
+    assert (fresh.beam_crossed == crossed).all() and (fresh.beam_ended == ended).all()
