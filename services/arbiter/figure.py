@@ -1,7 +1,7 @@
 """A run as a picture (`semaforr run ... --png FILE`, `semaforr arbiter ... --png FILE`): the walls,
 the skeleton as the run left it (regions and edges, as the paper's Figure 4 draws them), the
 exploration's path in grey, the travel in blue, and each target numbered in the task's order:
-green where it was reached, red where it failed. Pure drawing from what the Navigator holds; the
+green where it was reached, red where it failed, with why ("3 (750 actions)", "3 (walled off)"). Pure drawing from what the Navigator holds; the
 same picture in either wiring, since both hand it the same Navigator state.
 """
 
@@ -17,6 +17,16 @@ TRAVELLED = (30, 110, 200)
 REACHED = (20, 150, 60)
 FAILED = (215, 35, 35)
 START = (110, 50, 170)  # not red: red is a failed target here
+
+
+def _why(target: dict) -> str:
+    """After a failed target's number: why it failed, in a word or two (the JSON has the whole reason)."""
+    if target.get("reached"):
+        return ""
+    reason = target.get("reason", "")
+    if "enclose" in reason:
+        return " (walled off)"
+    return f" ({target.get('actions', '?')} actions)" if reason.startswith("not reached") else ""
 
 
 def run_png(world: World, nav, explored_positions: int, result: dict, out) -> tuple[int, int]:
@@ -40,7 +50,7 @@ def run_png(world: World, nav, explored_positions: int, result: dict, out) -> tu
         else:
             canvas.draw.line([cx - arm, cy - arm, cx + arm, cy + arm], fill=colour, width=3)
             canvas.draw.line([cx - arm, cy + arm, cx + arm, cy - arm], fill=colour, width=3)
-        canvas.draw.text((cx + arm + 2, cy - arm - 2), str(i + 1), fill=colour, font=canvas.small)
+        canvas.draw.text((cx + arm + 2, cy - arm - 2), f"{i + 1}{_why(t)}", fill=colour, font=canvas.small)
     canvas.legend += [("o reached", REACHED), ("x failed", FAILED), ("o- start", START), ("regions", REGION),
                       ("edges", EDGE)]
     canvas.robot(world.start.x, world.start.y, world.start.theta, colour=START)

@@ -35,3 +35,12 @@ def test_a_run_drawn_as_a_picture_marks_the_reached_target_green_the_failed_one_
     flat = img.reshape(-1, 3)
     for colour in (EXPLORED, TRAVELLED):  # exploration in grey, then the travel in blue
         assert np.all(flat == np.array(colour, dtype=np.uint8), axis=-1).sum() > 50, colour
+
+
+def test_a_failed_targets_label_says_why_it_failed_in_a_word_or_two():
+    from services.arbiter.figure import _why
+
+    assert _why({"reached": True, "actions": 12}) == ""
+    assert _why({"reached": False, "actions": 750, "reason": "not reached within 750 actions"}) == " (750 actions)"
+    assert _why({"reached": False, "actions": 31,
+                 "reason": "no way to the target: the walls the robot has seen enclose it"}) == " (walled off)"
