@@ -281,8 +281,10 @@ def worst_runs(runs: list[dict], navigator: str, n: int = WORST_SHOWN) -> list[d
 
 
 def run_name(run: dict) -> str:
-    """The run's file name in `runs/`, without its suffix (`runner.RunSpec.name`)."""
-    return f"{run['navigator']}--{Path(run['task']).stem}--r{run['repeat']}"
+    """The run's file name in `runs/`, without its suffix: its `RunSpec`'s name."""
+    from .runner import RunSpec
+
+    return RunSpec(run["navigator"], run["task"], run["repeat"], run.get("seed", 0)).name
 
 
 def worst_markdown(runs: list[dict], out_dir: Path) -> list[str]:

@@ -719,7 +719,11 @@ class HLCExplorer:
             return None
         g = self.beams
         centres = g.centres(np.stack([i, j], axis=1))
-        ok = np.array([self.grid.label_at(x, y) != OBSTRUCTED for x, y in centres], dtype=bool)
+        gi, gj = cell_index(self.grid.x0, centres[:, 0], self.grid.cell), cell_index(self.grid.y0, centres[:, 1],
+                                                                                     self.grid.cell)
+        inside = (gi >= 0) & (gi < self.grid.nx) & (gj >= 0) & (gj < self.grid.ny)
+        ok = inside.copy()  # outside the grid counts as obstructed, as `PassageGrid.label` has it
+        ok[inside] = self.grid.labels[gi[inside], gj[inside]] != OBSTRUCTED
         stood = np.array([[d.x, d.y] for d in self.points])
         for k0 in range(0, len(stood), 256):  # the nearest decision point, in blocks (cells x points)
             block = stood[k0:k0 + 256]
